@@ -1,0 +1,32 @@
+cmake_minimum_required(VERSION 3.25)
+project(boogie VERSION 0.1.0 LANGUAGES CXX)
+
+# BOOGIE_CORE_ONLY builds just the portable core (common/ + firmware/core), as the cross
+# build for Cortex-M does; the desktop tools, the simulator and the tests need the host.
+option(BOOGIE_CORE_ONLY "Build only the portable core (cross builds)" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Warnings are errors on the project's own code.
+add_library(boogie_warnings INTERFACE)
+target_compile_options(boogie_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow -Wdouble-promotion -Werror)
+
+# Floating-point results must not depend on the compiler's choice to fuse multiply-adds:
+# the host and the MCU agree bit for bit only with contraction off (docs/ARCHITECTURE.md).
+add_compile_options(-ffp-contract=off)
+
+add_subdirectory(common)
+add_subdirectory(firmware)
+
+if(BOOGIE_CORE_ONLY)
+  add_subdirectory(tests/cross)
+  return()
+endif()
+
+enable_testing()
+add_subdirectory(tools)
+add_subdirectory(tests)

@@ -1,0 +1,142 @@
+// Transcendental functions for the portable core, written once over `Scalar T` so float and
+// fixed-point run the same algorithm. Each uses range reduction plus a truncated series; the
+// error bounds below hold in exact arithmetic and are checked (with rounding) in
+// tests/unit/common/math_test.cpp. Cost is a fixed number of operations: no loops over data.
+#pragma once
+
+#include <array>
+
+#include "boogie/common/scalar.hpp"
+
+namespace boogie::math {
+
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double kTwoPi = 2.0 * kPi;
+inline constexpr double kHalfPi = 0.5 * kPi;
+inline constexpr double kLn2 = 0.69314718055994530942;
+
+template <Scalar T>
+struct SinCos {
+  T sin;
+  T cos;
+};
+
+/// sin and cos of any angle [rad] with |theta| < 1e6. Reduction to [-π/4, π/4] by quarter turns,
+/// then series to x^9 (sin) and x^10 (cos): series error < 2e-9.
+template <Scalar T>
+constexpr SinCos<T> sin_cos(T theta_rad) {
+  const T quarters = theta_rad * lit<T>(1.0 / kHalfPi) + lit<T>(0.5);
+  const int q = ScalarOps<T>::floor_to_int(quarters);
+  // Split π/2 in two parts so the reduction stays accurate for a few turns in low precision.
+  const T qt = from_int<T>(q);
+  const T r = (theta_rad - qt * lit<T>(1.5707963705062866)) - qt * lit<T>(-4.3711388286737929e-8);
+  const T r2 = r * r;
+  const T s = r * (lit<T>(1.0) +
+                   r2 * (lit<T>(-1.0 / 6) +
+                         r2 * (lit<T>(1.0 / 120) + r2 * (lit<T>(-1.0 / 5040) + r2 * lit<T>(1.0 / 362880)))));
+  const T c = lit<T>(1.0) +
+              r2 * (lit<T>(-0.5) +
+                    r2 * (lit<T>(1.0 / 24) +
+                          r2 * (lit<T>(-1.0 / 720) + r2 * (lit<T>(1.0 / 40320) + r2 * lit<T>(-1.0 / 3628800)))));
+  switch (q & 3) {
+    case 0: return {s, c};
+    case 1: return {c, -s};
+    case 2: return {-s, -c};
+    default: return {-c, s};
+  }
+}
+
+/// atan(t) for t in [0, 1]. Reduced to |u| <= tan(π/12) by atan(t) = π/6 + atan((√3t-1)/(t+√3)),
+/// then the odd series to u^11: series error < 3e-9.
+template <Scalar T>
+constexpr T atan_unit(T t) {
+  constexpr double kTanPi12 = 0.26794919243112270;  // 2 - √3
+  constexpr double kSqrt3 = 1.7320508075688772;
+  T base{};
+  T u = t;
+  if (lit<T>(kTanPi12) < t) {
+    base = lit<T>(kPi / 6);
+    u = (t * lit<T>(kSqrt3) - lit<T>(1.0)) / (t + lit<T>(kSqrt3));
+  }
+  const T u2 = u * u;
+  const T series =
+      u * (lit<T>(1.0) +
+           u2 * (lit<T>(-1.0 / 3) +
+                 u2 * (lit<T>(1.0 / 5) + u2 * (lit<T>(-1.0 / 7) + u2 * (lit<T>(1.0 / 9) + u2 * lit<T>(-1.0 / 11))))));
+  return base + series;
+}
+
+/// Angle of (x, y) in (-π, π]; (0, 0) gives 0. Series error < 3e-9 rad.
+template <Scalar T>
+constexpr T atan2(T y, T x) {
+  const T ax = abs(x);
+  const T ay = abs(y);
+  if (ax == T{} && ay == T{}) return T{};
+  const bool steep = ax < ay;
+  T a = steep ? atan_unit(ax / ay) : atan_unit(ay / ax);
+  if (steep) a = lit<T>(kHalfPi) - a;
+  if (x < T{}) a = lit<T>(kPi) - a;
+  return y < T{} ? -a : a;
+}
+
+/// Wraps an angle into [0, 2π). Valid for |theta| < 1e6 rad.
+template <Scalar T>
+constexpr T wrap_two_pi(T theta_rad) {
+  const int turns = ScalarOps<T>::floor_to_int(theta_rad * lit<T>(1.0 / kTwoPi));
+  T r = theta_rad - from_int<T>(turns) * lit<T>(kTwoPi);
+  if (r < T{}) r += lit<T>(kTwoPi);
+  if (!(r < lit<T>(kTwoPi))) r -= lit<T>(kTwoPi);
+  return r;
+}
+
+/// Wraps a fraction of a cycle into [0, 1).
+template <Scalar T>
+constexpr T wrap_unit(T cycles) {
+  T r = cycles - from_int<T>(ScalarOps<T>::floor_to_int(cycles));
+  if (r < T{}) r += lit<T>(1.0);
+  if (!(r < lit<T>(1.0))) r -= lit<T>(1.0);
+  return r;
+}
+
+/// e^-u for u >= 0 (negative u is taken as 0). u = n·ln2 + r with r in [0, ln2): 2^-n from a
+/// table, e^-r by its series to r^9: relative error < 1e-8. Returns 0 for u >= 24·ln2 (≈16.6), where e^-u < 6e-8.
+template <Scalar T>
+constexpr T exp_neg(T u) {
+  constexpr int kMaxHalvings = 24;
+  if (u < T{}) u = T{};
+  if (lit<T>(kMaxHalvings * kLn2) <= u) return T{};
+  const int n = ScalarOps<T>::floor_to_int(u * lit<T>(1.0 / kLn2));
+  const T r = u - from_int<T>(n) * lit<T>(kLn2);
+  T series = lit<T>(-1.0 / 362880);
+  series = lit<T>(1.0 / 40320) + r * series;
+  series = lit<T>(-1.0 / 5040) + r * series;
+  series = lit<T>(1.0 / 720) + r * series;
+  series = lit<T>(-1.0 / 120) + r * series;
+  series = lit<T>(1.0 / 24) + r * series;
+  series = lit<T>(-1.0 / 6) + r * series;
+  series = lit<T>(0.5) + r * series;
+  series = lit<T>(-1.0) + r * series;
+  series = lit<T>(1.0) + r * series;
+  constexpr auto kPow2Neg = [] {
+    std::array<T, kMaxHalvings + 1> p{};
+    double v = 1.0;
+    for (auto& e : p) {
+      e = lit<T>(v);
+      v *= 0.5;
+    }
+    return p;
+  }();
+  const int idx = n < 0 ? 0 : (n > kMaxHalvings ? kMaxHalvings : n);
+  return series * kPow2Neg[static_cast<std::size_t>(idx)];
+}
+
+/// Logistic function 1 / (1 + e^-z), computed without overflow for any z; error < 1e-8.
+template <Scalar T>
+constexpr T sigmoid(T z) {
+  const bool negative = z < T{};
+  const T e = exp_neg(negative ? -z : z);
+  const T denom = lit<T>(1.0) + e;
+  return negative ? e / denom : lit<T>(1.0) / denom;
+}
+
+}  // namespace boogie::math

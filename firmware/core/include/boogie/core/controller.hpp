@@ -1,0 +1,119 @@
+// One control tick of the firmware: CPG step -> joint targets -> PD -> ±10 N·m commands.
+// Everything lives in fixed-size members; no heap, no I/O. The same source runs in float and in
+// Q7.24 (`Controller<float>`, `Controller<Q7_24>`).
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "boogie/common/robot.hpp"
+#include "boogie/common/scalar.hpp"
+#include "boogie/core/cpg.hpp"
+#include "boogie/core/joint_map.hpp"
+#include "boogie/core/pd.hpp"
+
+namespace boogie::core {
+
+struct ControllerConfig {
+  double rate_hz = 1000.0;  ///< tick rate, in [100, 10000]
+  CpgConfig cpg{};
+  JointMapping mapping = JointMapping::kDefault;
+  std::array<PdGains, robot::kJointsPerLeg> pd = kThesisPdGains;
+  /// Largest change of a joint target per second [rad/s]; per tick it is this / rate_hz.
+  /// Never reached in steady walking (the fastest default target moves at ≈25 rad/s in wave);
+  /// it bounds what a gait change, a μ step or a fault can do to the targets.
+  double max_target_rate_rad_s = 30.0;
+  double mu_max = robot::kPi;  ///< amplitude inputs are clamped to [0, mu_max]
+
+  static constexpr ControllerConfig thesis() {
+    ControllerConfig c;
+    c.cpg = CpgConfig::thesis();
+    c.mapping = JointMapping::kIdentity;
+    return c;
+  }
+};
+
+enum class ConfigError : std::uint8_t {
+  kOk,
+  kRate,
+  kAlpha,
+  kOmega,
+  kSharpness,
+  kCoupling,
+  kTransition,
+  kGains,
+  kTargetRate,
+  kMuMax,
+};
+
+/// Checks every field against its range; the first bad one is returned.
+ConfigError validate(const ControllerConfig& config);
+/// Name of the field a ConfigError is about, e.g. "rate_hz".
+const char* config_error_field(ConfigError error);
+
+template <Scalar T>
+struct JointSensors {
+  std::array<T, robot::kNumJoints> q_rad{};
+  std::array<T, robot::kNumJoints> qd_rad_s{};
+};
+
+template <Scalar T>
+struct TickOutput {
+  std::array<T, robot::kNumJoints> q_ref_rad{};
+  std::array<T, robot::kNumJoints> qd_ref_rad_s{};
+  std::array<T, robot::kNumJoints> tau_Nm{};  ///< always within ±kServoTorqueLimit_Nm
+};
+
+/// Counters only grow; the port decides what to show.
+struct ControllerFaults {
+  std::uint32_t non_finite_sensor = 0;  ///< joint ticks commanded 0 N·m for a non-finite input
+  std::uint32_t rejected_input = 0;     ///< CPG inputs that were not finite and were ignored
+  std::uint32_t target_rate_limited = 0;  ///< joint ticks whose target change hit the limit
+};
+
+template <Scalar T>
+class Controller {
+ public:
+  /// `config` must have passed validate().
+  explicit Controller(const ControllerConfig& config, Gait gait = Gait::kTripod);
+
+  /// Puts the CPG on its pattern at amplitude mu with the given lags, targets following it.
+  void reset(const CpgInput<T>& input);
+  void set_gait(Gait gait) { cpg_.set_gait(gait); }
+
+  /// Advances one tick. Non-finite μ or θ_h^k keep their previous value; μ is clamped to
+  /// [0, mu_max]. Cost: one Cpg::step plus 18 map/limit/PD evaluations.
+  const TickOutput<T>& tick(const JointSensors<T>& sensors, const CpgInput<T>& input);
+
+  const Cpg<T>& cpg() const { return cpg_; }
+  Cpg<T>& cpg() { return cpg_; }
+  const TickOutput<T>& output() const { return out_; }
+  const ControllerFaults& faults() const { return faults_; }
+  T dt_s() const { return dt_s_; }
+  T max_target_step_rad() const { return max_step_rad_; }
+
+ private:
+  void accept_input(const CpgInput<T>& input);
+  void map_targets(bool rate_limit);
+
+  ControllerConfig config_;
+  T dt_s_;
+  T rate_hz_;
+  T max_step_rad_;
+  T mu_max_;
+  std::array<T, robot::kJointsPerLeg> kp_{};
+  std::array<T, robot::kJointsPerLeg> kd_{};
+  Cpg<T> cpg_;
+  CpgInput<T> input_{};
+  JointMapTable<T> map_{};
+  T map_beta_{};  ///< β the map table was made for
+  std::array<T, robot::kNumJoints> x_prev_{};
+  TickOutput<T> out_{};
+  ControllerFaults faults_{};
+};
+
+extern template class Controller<float>;
+extern template class Controller<Q7_24>;
+extern template class Controller<double>;
+
+}  // namespace boogie::core

@@ -1,0 +1,42 @@
+// Joint PD control with the servo torque limit (thesis 5.2.1, table 5.2).
+//
+// Sign convention. The thesis' Simulink PD (fig. 5.5) feeds the error measured − reference and
+// so prints negative gains (Kp = −5, Kd = −3 on the hip). Here the error is reference − measured
+// and the gains are positive, which is the same law:
+//     τ = Kp·(q_ref − q) + Kd·(q̇_ref − q̇),  then saturated to ±10 N·m.
+#pragma once
+
+#include <array>
+
+#include "boogie/common/robot.hpp"
+#include "boogie/common/scalar.hpp"
+
+namespace boogie::core {
+
+struct PdGains {
+  double kp_Nm_per_rad;
+  double kd_Nms_per_rad;
+};
+
+/// Table 5.2 with the sign converted: hip, knee, ankle.
+inline constexpr std::array<PdGains, robot::kJointsPerLeg> kThesisPdGains{{{5.0, 3.0}, {5.0, 4.0}, {4.0, 2.0}}};
+
+/// The safe output: a joint whose inputs are not all finite gets 0 N·m (the servo goes limp rather
+/// than being driven by garbage) and `*fault` is set. Finite inputs of any size give a command
+/// in [−10, 10] N·m; in Fixed, out-of-range products saturate and the clamp still holds.
+template <Scalar T>
+constexpr T pd_torque_Nm(T kp, T kd, T q_ref_rad, T q_rad, T qd_ref_rad_s, T qd_rad_s, bool* fault) {
+  constexpr T kLimit = lit<T>(robot::kServoTorqueLimit_Nm);
+  if (!(is_finite(q_ref_rad) && is_finite(q_rad) && is_finite(qd_ref_rad_s) && is_finite(qd_rad_s))) {
+    *fault = true;
+    return T{};
+  }
+  const T tau = kp * (q_ref_rad - q_rad) + kd * (qd_ref_rad_s - qd_rad_s);
+  if (!(tau == tau)) {  // float: huge errors of opposite sign, inf − inf
+    *fault = true;
+    return T{};
+  }
+  return clamp(tau, -kLimit, kLimit);
+}
+
+}  // namespace boogie::core

@@ -1,0 +1,139 @@
+#include "boogie/core/controller.hpp"
+
+namespace boogie::core {
+
+namespace {
+
+constexpr bool in_range(double v, double lo, double hi) { return v >= lo && v <= hi; }  // false for NaN
+
+}  // namespace
+
+ConfigError validate(const ControllerConfig& c) {
+  if (!in_range(c.rate_hz, 100.0, 10000.0)) return ConfigError::kRate;
+  if (!(c.cpg.alpha_per_s > 0.0 && c.cpg.alpha_per_s <= 10000.0)) return ConfigError::kAlpha;
+  if (!(c.cpg.omega_swing_rad_s > 0.0 && c.cpg.omega_swing_rad_s <= 100.0)) return ConfigError::kOmega;
+  if (!in_range(c.cpg.switch_sharpness, 0.0, 1000.0)) return ConfigError::kSharpness;
+  if (!in_range(c.cpg.body_coupling_per_s, 0.0, 100.0) || !in_range(c.cpg.limb_coupling_per_s, 0.0, 100.0)) {
+    return ConfigError::kCoupling;
+  }
+  if (!in_range(c.cpg.gait_transition_s, 0.0, 60.0)) return ConfigError::kTransition;
+  for (const PdGains& g : c.pd) {
+    if (!in_range(g.kp_Nm_per_rad, 0.0, 1000.0) || !in_range(g.kd_Nms_per_rad, 0.0, 1000.0)) return ConfigError::kGains;
+  }
+  if (!(c.max_target_rate_rad_s > 0.0 && c.max_target_rate_rad_s <= 1000.0)) return ConfigError::kTargetRate;
+  // The Q7.24 state must hold μ² and the radial terms with room to spare.
+  if (!(c.mu_max > 0.0 && c.mu_max <= 4.0)) return ConfigError::kMuMax;
+  return ConfigError::kOk;
+}
+
+const char* config_error_field(ConfigError error) {
+  switch (error) {
+    case ConfigError::kOk: return "";
+    case ConfigError::kRate: return "rate_hz (100..10000)";
+    case ConfigError::kAlpha: return "cpg.alpha_per_s (0..10000]";
+    case ConfigError::kOmega: return "cpg.omega_swing_rad_s (0..100]";
+    case ConfigError::kSharpness: return "cpg.switch_sharpness (0..1000)";
+    case ConfigError::kCoupling: return "cpg coupling gains (0..100)";
+    case ConfigError::kTransition: return "cpg.gait_transition_s (0..60)";
+    case ConfigError::kGains: return "pd gains (0..1000)";
+    case ConfigError::kTargetRate: return "max_target_rate_rad_s (0..1000]";
+    case ConfigError::kMuMax: return "mu_max (0..4]";
+  }
+  return "?";
+}
+
+template <Scalar T>
+Controller<T>::Controller(const ControllerConfig& config, Gait gait)
+    : config_(config),
+      dt_s_(lit<T>(1.0 / config.rate_hz)),
+      rate_hz_(lit<T>(config.rate_hz)),
+      max_step_rad_(lit<T>(config.max_target_rate_rad_s / config.rate_hz)),
+      mu_max_(lit<T>(config.mu_max)),
+      cpg_(config.cpg, 1.0 / config.rate_hz, gait) {
+  for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
+    kp_[j] = lit<T>(config.pd[j].kp_Nm_per_rad);
+    kd_[j] = lit<T>(config.pd[j].kd_Nms_per_rad);
+  }
+  CpgInput<T> input{};
+  const T theta = lit<T>(aligned_theta_hk_rad(gait_pattern(gait).duty_factor));
+  for (T& t : input.theta_hk_rad) t = theta;
+  reset(input);
+}
+
+template <Scalar T>
+void Controller<T>::reset(const CpgInput<T>& input) {
+  input_ = CpgInput<T>{lit<T>(1.0), {}};
+  accept_input(input);
+  cpg_.reset_to_pattern(input_.mu, input_.theta_hk_rad);
+  for (std::size_t i = 0; i < robot::kNumJoints; ++i) x_prev_[i] = cpg_.states()[i].x;
+  map_targets(false);
+  out_.tau_Nm = {};
+}
+
+template <Scalar T>
+void Controller<T>::accept_input(const CpgInput<T>& input) {
+  if (is_finite(input.mu)) {
+    input_.mu = clamp(input.mu, T{}, mu_max_);
+  } else {
+    ++faults_.rejected_input;
+  }
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    // Lags beyond a few turns are meaningless and would leave sin_cos's domain.
+    if (is_finite(input.theta_hk_rad[leg]) && abs(input.theta_hk_rad[leg]) < lit<T>(16.0)) {
+      input_.theta_hk_rad[leg] = input.theta_hk_rad[leg];
+    } else {
+      ++faults_.rejected_input;
+    }
+  }
+}
+
+template <Scalar T>
+void Controller<T>::map_targets(bool rate_limit) {
+  if (!(map_beta_ == cpg_.duty_factor())) {  // only while a gait change glides
+    map_beta_ = cpg_.duty_factor();
+    map_ = joint_map_table(config_.mapping, map_beta_);
+  }
+  for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
+    const std::size_t j = i % robot::kJointsPerLeg;
+    const robot::JointRange range = robot::joint_range(static_cast<robot::Joint>(j));
+    const T x = cpg_.states()[i].x;
+    const T raw = map_[j].offset_rad + map_[j].gain_rad * x;
+    const T lo = lit<T>(range.min_rad);
+    const T hi = lit<T>(range.max_rad);
+    T q_ref = clamp(raw, lo, hi);
+    T qd_ref = (raw < lo || hi < raw) ? T{} : map_[j].gain_rad * (x - x_prev_[i]) * rate_hz_;
+    if (rate_limit) {
+      const T prev = out_.q_ref_rad[i];
+      const T step = q_ref - prev;
+      if (max_step_rad_ < abs(step)) {
+        q_ref = prev + (step < T{} ? -max_step_rad_ : max_step_rad_);
+        qd_ref = (step < T{} ? -max_step_rad_ : max_step_rad_) * rate_hz_;
+        ++faults_.target_rate_limited;
+      }
+    }
+    out_.q_ref_rad[i] = q_ref;
+    out_.qd_ref_rad_s[i] = qd_ref;
+    x_prev_[i] = x;
+  }
+}
+
+template <Scalar T>
+const TickOutput<T>& Controller<T>::tick(const JointSensors<T>& sensors, const CpgInput<T>& input) {
+  accept_input(input);
+  cpg_.step(input_);
+  map_targets(true);
+  for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
+    const std::size_t j = i % robot::kJointsPerLeg;
+    bool fault = false;
+    out_.tau_Nm[i] = pd_torque_Nm(kp_[j], kd_[j], out_.q_ref_rad[i], sensors.q_rad[i], out_.qd_ref_rad_s[i],
+                                  sensors.qd_rad_s[i], &fault);
+    if (fault) ++faults_.non_finite_sensor;
+  }
+  return out_;
+}
+
+template class Controller<float>;
+template class Controller<Q7_24>;
+template class Controller<double>;
+
+}  // namespace boogie::core

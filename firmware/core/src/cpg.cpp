@@ -1,0 +1,192 @@
+#include "boogie/core/cpg.hpp"
+
+namespace boogie::core {
+
+namespace {
+
+using robot::Joint;
+using robot::joint_index;
+using robot::kNumLegs;
+
+/// Shortest signed difference b - a of two cycle fractions, in [-1/2, 1/2).
+template <Scalar T>
+T cycle_difference(T a, T b) {
+  return math::wrap_unit(b - a + lit<T>(0.5)) - lit<T>(0.5);
+}
+
+}  // namespace
+
+template <Scalar T>
+Cpg<T>::Cpg(const CpgConfig& config, double dt_s, Gait gait)
+    : config_(config),
+      dt_s_(lit<T>(dt_s)),
+      alpha_dt_(lit<T>(config.alpha_per_s * dt_s)),
+      omega_swing_rad_s_(lit<T>(config.omega_swing_rad_s)),
+      sharpness_(lit<T>(config.switch_sharpness)),
+      k_body_(lit<T>(config.body_coupling_per_s)),
+      k_limb_(lit<T>(config.limb_coupling_per_s)),
+      transition_step_(lit<T>(config.gait_transition_s > dt_s ? dt_s / config.gait_transition_s : 1.0)),
+      target_gait_(gait),
+      from_(to_pattern(gait)),
+      to_(from_),
+      pattern_(from_),
+      transition_progress_(lit<T>(1.0)) {
+  reset_to_pattern(lit<T>(1.0), {});
+}
+
+template <Scalar T>
+typename Cpg<T>::Pattern Cpg<T>::to_pattern(Gait gait) {
+  const GaitPattern g = gait_pattern(gait);
+  Pattern p{lit<T>(g.duty_factor), {}};
+  for (std::size_t leg = 0; leg < kNumLegs; ++leg) p.offset_cycles[leg] = lit<T>(g.touchdown_offset_cycles[leg]);
+  return p;
+}
+
+template <Scalar T>
+void Cpg<T>::reset_to_pattern(T mu, const std::array<T, kNumLegs>& theta_hk_rad) {
+  const auto map = TimePhaseMap<T>::make(pattern_.beta);
+  const auto place = [&](std::size_t index, T cycles) {
+    const auto sc = math::sin_cos(map.angle_rad(math::wrap_unit(cycles)));
+    osc_[index] = {mu * sc.cos, mu * sc.sin};
+  };
+  for (std::size_t leg = 0; leg < kNumLegs; ++leg) {
+    const T hip = -pattern_.offset_cycles[leg];
+    const T knee = hip - theta_hk_rad[leg] * lit<T>(1.0 / math::kTwoPi);
+    place(joint_index(leg, Joint::kHip), hip);
+    place(joint_index(leg, Joint::kKnee), knee);
+    place(joint_index(leg, Joint::kAnkle), knee - lit<T>(0.5));
+  }
+}
+
+template <Scalar T>
+void Cpg<T>::set_gait(Gait gait) {
+  if (gait == target_gait_ && !in_transition()) return;
+  target_gait_ = gait;
+  from_ = pattern_;
+  to_ = to_pattern(gait);
+  transition_progress_ = T{};
+}
+
+template <Scalar T>
+void Cpg<T>::set_gait_immediately(Gait gait) {
+  target_gait_ = gait;
+  from_ = to_ = pattern_ = to_pattern(gait);
+  transition_progress_ = lit<T>(1.0);
+}
+
+template <Scalar T>
+void Cpg<T>::advance_transition() {
+  if (!in_transition()) return;
+  transition_progress_ = min(lit<T>(1.0), transition_progress_ + transition_step_);
+  const T s = transition_progress_;
+  pattern_.beta = from_.beta + (to_.beta - from_.beta) * s;
+  // Lags glide along the shorter way round the cycle.
+  for (std::size_t leg = 0; leg < kNumLegs; ++leg) {
+    const T d = cycle_difference(from_.offset_cycles[leg], to_.offset_cycles[leg]);
+    pattern_.offset_cycles[leg] = math::wrap_unit(from_.offset_cycles[leg] + d * s);
+  }
+}
+
+template <Scalar T>
+void Cpg<T>::step(const CpgInput<T>& input) {
+  advance_transition();
+
+  std::array<T, kNumOscillators> angle_rad{};
+  std::array<T, kNumOscillators> radius{};
+  for (std::size_t i = 0; i < kNumOscillators; ++i) {
+    radius[i] = sqrt(osc_[i].x * osc_[i].x + osc_[i].y * osc_[i].y);
+    if (config_.coupling == Coupling::kTimePhase) angle_rad[i] = math::wrap_two_pi(math::atan2(osc_[i].y, osc_[i].x));
+  }
+
+  std::array<HopfState<T>, kNumOscillators> f{};
+  if (config_.coupling == Coupling::kTimePhase) {
+    couple_time_phase(angle_rad, radius, input, f);
+  } else {
+    couple_thesis(radius, input, f);
+  }
+
+  // ω_st = (1 − β)/β · ω_sw (eq. 3.8).
+  const T omega_stance = (lit<T>(1.0) - pattern_.beta) / pattern_.beta * omega_swing_rad_s_;
+  const T mu2 = input.mu * input.mu;
+  constexpr T kMinRadius = lit<T>(1e-3);
+  for (std::size_t i = 0; i < kNumOscillators; ++i) {
+    const T s = config_.switch_on_unit_circle ? osc_[i].y / max(radius[i], kMinRadius) : osc_[i].y;
+    const T omega = switched_frequency(s, sharpness_, omega_stance, omega_swing_rad_s_);
+    osc_[i] = hopf_step(osc_[i], omega, mu2, alpha_dt_, dt_s_, f[i]);
+  }
+}
+
+template <Scalar T>
+void Cpg<T>::couple_time_phase(const std::array<T, kNumOscillators>& angle_rad,
+                               const std::array<T, kNumOscillators>& radius, const CpgInput<T>& input,
+                               std::array<HopfState<T>, kNumOscillators>& f) const {
+  const auto map = TimePhaseMap<T>::make(pattern_.beta);
+  std::array<T, kNumOscillators> cycles{};
+  for (std::size_t i = 0; i < kNumOscillators; ++i) cycles[i] = map.cycles(angle_rad[i]);
+
+  // Pull of partner j on i, where i should lag j by `lag_cycles`.
+  const auto pull = [&](std::size_t i, std::size_t j, T lag_cycles, T k) {
+    const auto sc = math::sin_cos(map.angle_rad(math::wrap_unit(cycles[j] - lag_cycles)));
+    f[i].x += k * (radius[j] * sc.cos - osc_[i].x);
+    f[i].y += k * (radius[j] * sc.sin - osc_[i].y);
+  };
+
+  for (const BodyEdge& e : kBodyEdges) {
+    const std::size_t a = joint_index(e.from, Joint::kHip);
+    const std::size_t b = joint_index(e.to, Joint::kHip);
+    const T lag_b = pattern_.offset_cycles[e.to] - pattern_.offset_cycles[e.from];  // b lags a
+    pull(b, a, lag_b, k_body_);
+    pull(a, b, -lag_b, k_body_);
+  }
+  for (std::size_t leg = 0; leg < kNumLegs; ++leg) {
+    const std::size_t hip = joint_index(leg, Joint::kHip);
+    const std::size_t knee = joint_index(leg, Joint::kKnee);
+    const std::size_t ankle = joint_index(leg, Joint::kAnkle);
+    const T knee_lag = input.theta_hk_rad[leg] * lit<T>(1.0 / math::kTwoPi);
+    pull(knee, hip, knee_lag, k_limb_);
+    pull(ankle, hip, knee_lag + lit<T>(0.5), k_limb_);
+    pull(ankle, knee, lit<T>(0.5), k_limb_);
+    pull(knee, ankle, lit<T>(0.5), k_limb_);
+  }
+}
+
+template <Scalar T>
+void Cpg<T>::couple_thesis(const std::array<T, kNumOscillators>& radius, const CpgInput<T>& input,
+                           std::array<HopfState<T>, kNumOscillators>& f) const {
+  constexpr T kMinRadius = lit<T>(1e-6);
+  // Term of eq. 3.9 from partner j on i: k·R(θ_j^i)·[0, (x_j + y_j)/r_j]ᵀ = k·v·(−sin θ, cos θ).
+  const auto pull = [&](std::size_t i, std::size_t j, T theta_rad, T k) {
+    const T v = (osc_[j].x + osc_[j].y) / max(radius[j], kMinRadius);
+    const auto sc = math::sin_cos(theta_rad);
+    f[i].x -= k * v * sc.sin;
+    f[i].y += k * v * sc.cos;
+  };
+
+  for (std::size_t e = 0; e < kNumBodyEdges; ++e) {
+    const BodyEdge edge = kBodyEdges[e];
+    const std::size_t a = joint_index(edge.from, Joint::kHip);
+    const std::size_t b = joint_index(edge.to, Joint::kHip);
+    // θ_from^to of table 3.1 is 2π(ψ_from − ψ_to); the printed table flips θ_4^5.
+    T theta = (pattern_.offset_cycles[edge.from] - pattern_.offset_cycles[edge.to]) * lit<T>(math::kTwoPi);
+    theta = math::wrap_two_pi(theta);
+    if (e == kEdge45 && config_.theta45_as_printed) theta = lit<T>(math::kTwoPi) - theta;
+    pull(b, a, theta, k_body_);
+    pull(a, b, -theta, k_body_);
+  }
+  for (std::size_t leg = 0; leg < kNumLegs; ++leg) {
+    const std::size_t hip = joint_index(leg, Joint::kHip);
+    const std::size_t knee = joint_index(leg, Joint::kKnee);
+    const std::size_t ankle = joint_index(leg, Joint::kAnkle);
+    const T theta_hk = input.theta_hk_rad[leg];
+    pull(knee, hip, theta_hk, k_limb_);
+    pull(ankle, hip, theta_hk + lit<T>(math::kPi), k_limb_);
+    pull(ankle, knee, lit<T>(math::kPi), k_limb_);
+    pull(knee, ankle, lit<T>(-math::kPi), k_limb_);
+  }
+}
+
+template class Cpg<float>;
+template class Cpg<Q7_24>;
+template class Cpg<double>;
+
+}  // namespace boogie::core

@@ -1,0 +1,35 @@
+find_package(GTest REQUIRED)
+
+add_library(boogie_test_support INTERFACE)
+target_include_directories(boogie_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(boogie_test_support INTERFACE boogie_core boogie_analysis GTest::gtest GTest::gtest_main)
+
+include(GoogleTest)
+
+# One binary per folder of the tree it tests.
+function(boogie_unit_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE boogie_test_support boogie_warnings)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+boogie_unit_test(common_test
+  unit/common/fixed_test.cpp
+  unit/common/math_test.cpp
+  unit/common/robot_test.cpp)
+
+boogie_unit_test(core_test
+  unit/core/hopf_test.cpp
+  unit/core/body_layer_test.cpp
+  unit/core/limb_layer_test.cpp
+  unit/core/gait_switch_test.cpp
+  unit/core/pd_test.cpp
+  unit/core/controller_test.cpp)
+
+# Counts heap use by replacing operator new and malloc in its own binary.
+add_executable(core_no_alloc_test unit/core/no_alloc_test.cpp)
+target_link_libraries(core_no_alloc_test PRIVATE boogie_test_support boogie_warnings)
+gtest_discover_tests(core_no_alloc_test)
+
+add_subdirectory(cli)
+add_subdirectory(bench)
