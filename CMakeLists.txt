@@ -13,7 +13,12 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # Warnings are errors on the project's own code.
 add_library(boogie_warnings INTERFACE)
 target_compile_options(boogie_warnings INTERFACE
-  -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow -Wdouble-promotion -Werror)
+  -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow -Werror)
+# The portable core also rejects silent float -> double promotion: double is software-emulated on
+# the Cortex-M4F, so any double in the tick must be deliberate.
+add_library(boogie_core_warnings INTERFACE)
+target_link_libraries(boogie_core_warnings INTERFACE boogie_warnings)
+target_compile_options(boogie_core_warnings INTERFACE -Wdouble-promotion)
 
 # Floating-point results must not depend on the compiler's choice to fuse multiply-adds:
 # the host and the MCU agree bit for bit only with contraction off (docs/ARCHITECTURE.md).

@@ -5,5 +5,5 @@ add_library(boogie_core STATIC
   src/controller.cpp)
 add_library(boogie::core ALIAS boogie_core)
 target_include_directories(boogie_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(boogie_core PUBLIC boogie_common PRIVATE boogie_warnings)
+target_link_libraries(boogie_core PUBLIC boogie_common PRIVATE boogie_core_warnings)
 target_compile_options(boogie_core PRIVATE -fno-exceptions -fno-rtti)

@@ -6,7 +6,7 @@ set(BOOGIE_HEAP_WRAP
   "-Wl,--wrap=malloc,--wrap=free,--wrap=calloc,--wrap=realloc,--wrap=_malloc_r,--wrap=_free_r,--wrap=_sbrk,--wrap=_sbrk_r")
 
 add_executable(core_link_guard link_guard_main.cpp)
-target_link_libraries(core_link_guard PRIVATE boogie_core boogie_warnings)
+target_link_libraries(core_link_guard PRIVATE boogie_core boogie_core_warnings)
 target_compile_options(core_link_guard PRIVATE -fno-exceptions -fno-rtti)
 target_link_options(core_link_guard PRIVATE
   -nostartfiles --specs=nano.specs

@@ -12,17 +12,20 @@ ConfigError validate(const ControllerConfig& c) {
   if (!in_range(c.rate_hz, 100.0, 10000.0)) return ConfigError::kRate;
   if (!(c.cpg.alpha_per_s > 0.0 && c.cpg.alpha_per_s <= 10000.0)) return ConfigError::kAlpha;
   if (!(c.cpg.omega_swing_rad_s > 0.0 && c.cpg.omega_swing_rad_s <= 100.0)) return ConfigError::kOmega;
-  if (!in_range(c.cpg.switch_sharpness, 0.0, 1000.0)) return ConfigError::kSharpness;
+  // Per-step angles must stay small enough for one sin_cos and a sampled switch.
+  if (c.cpg.omega_swing_rad_s / c.rate_hz > 0.2) return ConfigError::kOmega;
+  if (!in_range(c.cpg.switch_sharpness, 0.0, 250.0)) return ConfigError::kSharpness;  // √a fits Q4.27
   if (!in_range(c.cpg.body_coupling_per_s, 0.0, 100.0) || !in_range(c.cpg.limb_coupling_per_s, 0.0, 100.0)) {
     return ConfigError::kCoupling;
   }
   if (!in_range(c.cpg.gait_transition_s, 0.0, 60.0)) return ConfigError::kTransition;
   for (const PdGains& g : c.pd) {
-    if (!in_range(g.kp_Nm_per_rad, 0.0, 1000.0) || !in_range(g.kd_Nms_per_rad, 0.0, 1000.0)) return ConfigError::kGains;
+    // Gains are Q7.24 constants.
+    if (!in_range(g.kp_Nm_per_rad, 0.0, 100.0) || !in_range(g.kd_Nms_per_rad, 0.0, 100.0)) return ConfigError::kGains;
   }
   if (!(c.max_target_rate_rad_s > 0.0 && c.max_target_rate_rad_s <= 1000.0)) return ConfigError::kTargetRate;
-  // The Q7.24 state must hold μ² and the radial terms with room to spare.
-  if (!(c.mu_max > 0.0 && c.mu_max <= 4.0)) return ConfigError::kMuMax;
+  // The Q4.27 CPG state must hold r² = μ² with room to spare.
+  if (!(c.mu_max > 0.0 && c.mu_max <= 3.5)) return ConfigError::kMuMax;
   return ConfigError::kOk;
 }
 
@@ -32,12 +35,12 @@ const char* config_error_field(ConfigError error) {
     case ConfigError::kRate: return "rate_hz (100..10000)";
     case ConfigError::kAlpha: return "cpg.alpha_per_s (0..10000]";
     case ConfigError::kOmega: return "cpg.omega_swing_rad_s (0..100]";
-    case ConfigError::kSharpness: return "cpg.switch_sharpness (0..1000)";
+    case ConfigError::kSharpness: return "cpg.switch_sharpness (0..250)";
     case ConfigError::kCoupling: return "cpg coupling gains (0..100)";
     case ConfigError::kTransition: return "cpg.gait_transition_s (0..60)";
-    case ConfigError::kGains: return "pd gains (0..1000)";
+    case ConfigError::kGains: return "pd gains (0..100)";
     case ConfigError::kTargetRate: return "max_target_rate_rad_s (0..1000]";
-    case ConfigError::kMuMax: return "mu_max (0..4]";
+    case ConfigError::kMuMax: return "mu_max (0..3.5]";
   }
   return "?";
 }
@@ -46,7 +49,7 @@ template <Scalar T>
 Controller<T>::Controller(const ControllerConfig& config, Gait gait)
     : config_(config),
       dt_s_(lit<T>(1.0 / config.rate_hz)),
-      rate_hz_(lit<T>(config.rate_hz)),
+      sqrt_rate_(lit<T>(boogie::sqrt(config.rate_hz))),
       max_step_rad_(lit<T>(config.max_target_rate_rad_s / config.rate_hz)),
       mu_max_(lit<T>(config.mu_max)),
       cpg_(config.cpg, 1.0 / config.rate_hz, gait) {
@@ -62,10 +65,10 @@ Controller<T>::Controller(const ControllerConfig& config, Gait gait)
 
 template <Scalar T>
 void Controller<T>::reset(const CpgInput<T>& input) {
-  input_ = CpgInput<T>{lit<T>(1.0), {}};
+  input_ = CpgInput<CpgT>{lit<CpgT>(1.0), {}};
   accept_input(input);
   cpg_.reset_to_pattern(input_.mu, input_.theta_hk_rad);
-  for (std::size_t i = 0; i < robot::kNumJoints; ++i) x_prev_[i] = cpg_.states()[i].x;
+  for (std::size_t i = 0; i < robot::kNumJoints; ++i) x_prev_[i] = scalar_cast<T>(cpg_.states()[i].x);
   map_targets(false);
   out_.tau_Nm = {};
 }
@@ -73,14 +76,14 @@ void Controller<T>::reset(const CpgInput<T>& input) {
 template <Scalar T>
 void Controller<T>::accept_input(const CpgInput<T>& input) {
   if (is_finite(input.mu)) {
-    input_.mu = clamp(input.mu, T{}, mu_max_);
+    input_.mu = scalar_cast<CpgT>(clamp(input.mu, T{}, mu_max_));
   } else {
     ++faults_.rejected_input;
   }
   for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
-    // Lags beyond a few turns are meaningless and would leave sin_cos's domain.
-    if (is_finite(input.theta_hk_rad[leg]) && abs(input.theta_hk_rad[leg]) < lit<T>(16.0)) {
-      input_.theta_hk_rad[leg] = input.theta_hk_rad[leg];
+    // Lags beyond two turns are meaningless and would not fit the CPG's Q4.27.
+    if (is_finite(input.theta_hk_rad[leg]) && abs(input.theta_hk_rad[leg]) <= lit<T>(2.0 * math::kTwoPi)) {
+      input_.theta_hk_rad[leg] = scalar_cast<CpgT>(input.theta_hk_rad[leg]);
     } else {
       ++faults_.rejected_input;
     }
@@ -89,25 +92,26 @@ void Controller<T>::accept_input(const CpgInput<T>& input) {
 
 template <Scalar T>
 void Controller<T>::map_targets(bool rate_limit) {
-  if (!(map_beta_ == cpg_.duty_factor())) {  // only while a gait change glides
-    map_beta_ = cpg_.duty_factor();
+  const T beta = scalar_cast<T>(cpg_.duty_factor());
+  if (!(map_beta_ == beta)) {  // only while a gait change glides
+    map_beta_ = beta;
     map_ = joint_map_table(config_.mapping, map_beta_);
   }
   for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
     const std::size_t j = i % robot::kJointsPerLeg;
     const robot::JointRange range = robot::joint_range(static_cast<robot::Joint>(j));
-    const T x = cpg_.states()[i].x;
+    const T x = scalar_cast<T>(cpg_.states()[i].x);
     const T raw = map_[j].offset_rad + map_[j].gain_rad * x;
     const T lo = lit<T>(range.min_rad);
     const T hi = lit<T>(range.max_rad);
     T q_ref = clamp(raw, lo, hi);
-    T qd_ref = (raw < lo || hi < raw) ? T{} : map_[j].gain_rad * (x - x_prev_[i]) * rate_hz_;
+    T qd_ref = (raw < lo || hi < raw) ? T{} : map_[j].gain_rad * per_second(x - x_prev_[i]);
     if (rate_limit) {
       const T prev = out_.q_ref_rad[i];
       const T step = q_ref - prev;
       if (max_step_rad_ < abs(step)) {
         q_ref = prev + (step < T{} ? -max_step_rad_ : max_step_rad_);
-        qd_ref = (step < T{} ? -max_step_rad_ : max_step_rad_) * rate_hz_;
+        qd_ref = per_second(step < T{} ? -max_step_rad_ : max_step_rad_);
         ++faults_.target_rate_limited;
       }
     }

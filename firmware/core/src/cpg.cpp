@@ -19,12 +19,12 @@ T cycle_difference(T a, T b) {
 template <Scalar T>
 Cpg<T>::Cpg(const CpgConfig& config, double dt_s, Gait gait)
     : config_(config),
-      dt_s_(lit<T>(dt_s)),
       alpha_dt_(lit<T>(config.alpha_per_s * dt_s)),
-      omega_swing_rad_s_(lit<T>(config.omega_swing_rad_s)),
-      sharpness_(lit<T>(config.switch_sharpness)),
-      k_body_(lit<T>(config.body_coupling_per_s)),
-      k_limb_(lit<T>(config.limb_coupling_per_s)),
+      swing_step_rad_(lit<T>(config.omega_swing_rad_s * dt_s)),
+      sqrt_sharpness_(lit<T>(boogie::sqrt(config.switch_sharpness))),
+      saturation_s_(lit<T>(15.9 / (config.switch_sharpness > 1.0 ? config.switch_sharpness : 1.0))),
+      k_body_dt_(lit<T>(config.body_coupling_per_s * dt_s)),
+      k_limb_dt_(lit<T>(config.limb_coupling_per_s * dt_s)),
       transition_step_(lit<T>(config.gait_transition_s > dt_s ? dt_s / config.gait_transition_s : 1.0)),
       target_gait_(gait),
       from_(to_pattern(gait)),
@@ -98,7 +98,7 @@ void Cpg<T>::step(const CpgInput<T>& input) {
     if (config_.coupling == Coupling::kTimePhase) angle_rad[i] = math::wrap_two_pi(math::atan2(osc_[i].y, osc_[i].x));
   }
 
-  std::array<HopfState<T>, kNumOscillators> f{};
+  std::array<HopfState<T>, kNumOscillators> f{};  // coupling increments over this step
   if (config_.coupling == Coupling::kTimePhase) {
     couple_time_phase(angle_rad, radius, input, f);
   } else {
@@ -106,13 +106,13 @@ void Cpg<T>::step(const CpgInput<T>& input) {
   }
 
   // ω_st = (1 − β)/β · ω_sw (eq. 3.8).
-  const T omega_stance = (lit<T>(1.0) - pattern_.beta) / pattern_.beta * omega_swing_rad_s_;
+  const T stance_step_rad = (lit<T>(1.0) - pattern_.beta) / pattern_.beta * swing_step_rad_;
   const T mu2 = input.mu * input.mu;
   constexpr T kMinRadius = lit<T>(1e-3);
   for (std::size_t i = 0; i < kNumOscillators; ++i) {
     const T s = config_.switch_on_unit_circle ? osc_[i].y / max(radius[i], kMinRadius) : osc_[i].y;
-    const T omega = switched_frequency(s, sharpness_, omega_stance, omega_swing_rad_s_);
-    osc_[i] = hopf_step(osc_[i], omega, mu2, alpha_dt_, dt_s_, f[i]);
+    const T step_rad = switched_step_rad(s, sqrt_sharpness_, saturation_s_, stance_step_rad, swing_step_rad_);
+    osc_[i] = hopf_step(osc_[i], step_rad, mu2, alpha_dt_, f[i]);
   }
 }
 
@@ -124,29 +124,29 @@ void Cpg<T>::couple_time_phase(const std::array<T, kNumOscillators>& angle_rad,
   std::array<T, kNumOscillators> cycles{};
   for (std::size_t i = 0; i < kNumOscillators; ++i) cycles[i] = map.cycles(angle_rad[i]);
 
-  // Pull of partner j on i, where i should lag j by `lag_cycles`.
-  const auto pull = [&](std::size_t i, std::size_t j, T lag_cycles, T k) {
+  // Pull of partner j on i over one step, where i should lag j by `lag_cycles`.
+  const auto pull = [&](std::size_t i, std::size_t j, T lag_cycles, T k_dt) {
     const auto sc = math::sin_cos(map.angle_rad(math::wrap_unit(cycles[j] - lag_cycles)));
-    f[i].x += k * (radius[j] * sc.cos - osc_[i].x);
-    f[i].y += k * (radius[j] * sc.sin - osc_[i].y);
+    f[i].x += k_dt * (radius[j] * sc.cos - osc_[i].x);
+    f[i].y += k_dt * (radius[j] * sc.sin - osc_[i].y);
   };
 
   for (const BodyEdge& e : kBodyEdges) {
     const std::size_t a = joint_index(e.from, Joint::kHip);
     const std::size_t b = joint_index(e.to, Joint::kHip);
     const T lag_b = pattern_.offset_cycles[e.to] - pattern_.offset_cycles[e.from];  // b lags a
-    pull(b, a, lag_b, k_body_);
-    pull(a, b, -lag_b, k_body_);
+    pull(b, a, lag_b, k_body_dt_);
+    pull(a, b, -lag_b, k_body_dt_);
   }
   for (std::size_t leg = 0; leg < kNumLegs; ++leg) {
     const std::size_t hip = joint_index(leg, Joint::kHip);
     const std::size_t knee = joint_index(leg, Joint::kKnee);
     const std::size_t ankle = joint_index(leg, Joint::kAnkle);
     const T knee_lag = input.theta_hk_rad[leg] * lit<T>(1.0 / math::kTwoPi);
-    pull(knee, hip, knee_lag, k_limb_);
-    pull(ankle, hip, knee_lag + lit<T>(0.5), k_limb_);
-    pull(ankle, knee, lit<T>(0.5), k_limb_);
-    pull(knee, ankle, lit<T>(0.5), k_limb_);
+    pull(knee, hip, knee_lag, k_limb_dt_);
+    pull(ankle, hip, knee_lag + lit<T>(0.5), k_limb_dt_);
+    pull(ankle, knee, lit<T>(0.5), k_limb_dt_);
+    pull(knee, ankle, lit<T>(0.5), k_limb_dt_);
   }
 }
 
@@ -155,11 +155,11 @@ void Cpg<T>::couple_thesis(const std::array<T, kNumOscillators>& radius, const C
                            std::array<HopfState<T>, kNumOscillators>& f) const {
   constexpr T kMinRadius = lit<T>(1e-6);
   // Term of eq. 3.9 from partner j on i: k·R(θ_j^i)·[0, (x_j + y_j)/r_j]ᵀ = k·v·(−sin θ, cos θ).
-  const auto pull = [&](std::size_t i, std::size_t j, T theta_rad, T k) {
+  const auto pull = [&](std::size_t i, std::size_t j, T theta_rad, T k_dt) {
     const T v = (osc_[j].x + osc_[j].y) / max(radius[j], kMinRadius);
     const auto sc = math::sin_cos(theta_rad);
-    f[i].x -= k * v * sc.sin;
-    f[i].y += k * v * sc.cos;
+    f[i].x -= k_dt * v * sc.sin;
+    f[i].y += k_dt * v * sc.cos;
   };
 
   for (std::size_t e = 0; e < kNumBodyEdges; ++e) {
@@ -170,23 +170,23 @@ void Cpg<T>::couple_thesis(const std::array<T, kNumOscillators>& radius, const C
     T theta = (pattern_.offset_cycles[edge.from] - pattern_.offset_cycles[edge.to]) * lit<T>(math::kTwoPi);
     theta = math::wrap_two_pi(theta);
     if (e == kEdge45 && config_.theta45_as_printed) theta = lit<T>(math::kTwoPi) - theta;
-    pull(b, a, theta, k_body_);
-    pull(a, b, -theta, k_body_);
+    pull(b, a, theta, k_body_dt_);
+    pull(a, b, -theta, k_body_dt_);
   }
   for (std::size_t leg = 0; leg < kNumLegs; ++leg) {
     const std::size_t hip = joint_index(leg, Joint::kHip);
     const std::size_t knee = joint_index(leg, Joint::kKnee);
     const std::size_t ankle = joint_index(leg, Joint::kAnkle);
     const T theta_hk = input.theta_hk_rad[leg];
-    pull(knee, hip, theta_hk, k_limb_);
-    pull(ankle, hip, theta_hk + lit<T>(math::kPi), k_limb_);
-    pull(ankle, knee, lit<T>(math::kPi), k_limb_);
-    pull(knee, ankle, lit<T>(-math::kPi), k_limb_);
+    pull(knee, hip, theta_hk, k_limb_dt_);
+    pull(ankle, hip, theta_hk + lit<T>(math::kPi), k_limb_dt_);
+    pull(ankle, knee, lit<T>(math::kPi), k_limb_dt_);
+    pull(knee, ankle, lit<T>(-math::kPi), k_limb_dt_);
   }
 }
 
 template class Cpg<float>;
-template class Cpg<Q7_24>;
+template class Cpg<Q4_27>;
 template class Cpg<double>;
 
 }  // namespace boogie::core

@@ -1,1 +1,174 @@
+// The control tick: float and Q7.24 agree, fixed-point never wraps, bad inputs stay safe.
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
 #include <gtest/gtest.h>
+
+#include "boogie/core/controller.hpp"
+
+namespace boogie::core {
+namespace {
+
+/// A scripted minute of walking: policy updates at 20 Hz (μ and lags wander), a gait change at
+/// 20 s and 40 s, and joint readings that trail the targets like a sluggish servo would.
+struct Scenario {
+  static constexpr double kDuration_s = 60.0;
+  static CpgInput<double> policy(double t_s) {
+    const double t = std::floor(t_s * 20.0) / 20.0;  // held for 50 ms
+    CpgInput<double> in{};
+    in.mu = 0.9 + 0.2 * std::sin(0.3 * t);
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+      in.theta_hk_rad[leg] = aligned_theta_hk_rad(0.5) + 0.3 * std::sin(0.2 * t + static_cast<double>(leg));
+    }
+    return in;
+  }
+  static Gait gait(double t_s) { return t_s < 20.0 ? Gait::kTripod : (t_s < 40.0 ? Gait::kWave : Gait::kRipple); }
+};
+
+template <class T>
+CpgInput<T> convert(const CpgInput<double>& in) {
+  CpgInput<T> out{lit<T>(in.mu), {}};
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) out.theta_hk_rad[leg] = lit<T>(in.theta_hk_rad[leg]);
+  return out;
+}
+
+TEST(Controller, FixedPointTracksFloatWithinAMilliradianOverSixtySeconds) {
+  const ControllerConfig config{};
+  FixedEvents::reset();  // before construction: set-up conversions must not saturate either
+  Controller<float> cf(config, Gait::kTripod);
+  Controller<Q7_24> cq(config, Gait::kTripod);
+  Controller<double> cd(config, Gait::kTripod);
+  JointSensors<double> sensors{};
+  for (std::size_t i = 0; i < robot::kNumJoints; ++i) sensors.q_rad[i] = cd.output().q_ref_rad[i];
+
+  double worst_fixed_float = 0.0;
+  double worst_fixed_double = 0.0;
+  double worst_float_double = 0.0;
+  double worst_tau = 0.0;
+  const double dt = 1.0 / config.rate_hz;
+  const int ticks = static_cast<int>(Scenario::kDuration_s * config.rate_hz);
+  Gait gait = Gait::kTripod;
+  for (int n = 0; n < ticks; ++n) {
+    const double t = n * dt;
+    if (Scenario::gait(t) != gait) {
+      gait = Scenario::gait(t);
+      cf.set_gait(gait);
+      cq.set_gait(gait);
+      cd.set_gait(gait);
+    }
+    const auto in = Scenario::policy(t);
+    JointSensors<float> sf;
+    JointSensors<Q7_24> sq;
+    for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
+      sf.q_rad[i] = static_cast<float>(sensors.q_rad[i]);
+      sf.qd_rad_s[i] = static_cast<float>(sensors.qd_rad_s[i]);
+      sq.q_rad[i] = lit<Q7_24>(sensors.q_rad[i]);
+      sq.qd_rad_s[i] = lit<Q7_24>(sensors.qd_rad_s[i]);
+    }
+    const auto& of = cf.tick(sf, convert<float>(in));
+    const auto& oq = cq.tick(sq, convert<Q7_24>(in));
+    const auto& od = cd.tick(sensors, in);
+    for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
+      const double qf = of.q_ref_rad[i];
+      const double qq = oq.q_ref_rad[i].to_double();
+      worst_fixed_float = std::max(worst_fixed_float, std::abs(qq - qf));
+      worst_fixed_double = std::max(worst_fixed_double, std::abs(qq - od.q_ref_rad[i]));
+      worst_float_double = std::max(worst_float_double, std::abs(qf - od.q_ref_rad[i]));
+      worst_tau = std::max(worst_tau, std::abs(oq.tau_Nm[i].to_double() - of.tau_Nm[i]));
+      // The "servo": first-order lag of 20 ms behind the double controller's target.
+      const double qd = (od.q_ref_rad[i] - sensors.q_rad[i]) / 0.02;
+      sensors.q_rad[i] += qd * dt;
+      sensors.qd_rad_s[i] = qd;
+    }
+  }
+  EXPECT_LT(worst_fixed_float, 1e-3);
+  EXPECT_EQ(FixedEvents::saturations(), 0U) << "saturation in normal operation";
+  std::printf("[figure] 60 s scripted run (gait changes, 20 Hz policy): max |q_ref fixed - float| %.3g rad, "
+              "fixed - double %.3g rad, float - double %.3g rad, max |tau fixed - float| %.3g N m, "
+              "fixed saturations %u\n",
+              worst_fixed_float, worst_fixed_double, worst_float_double, worst_tau, FixedEvents::saturations());
+}
+
+TEST(Controller, ExtremeFixedInputsSaturateAndNeverWrap) {
+  Controller<Q7_24> c(ControllerConfig{}, Gait::kTripod);
+  FixedEvents::reset();
+  JointSensors<Q7_24> s;
+  // Readings far below every target with huge negative velocity: every joint must push hard +.
+  for (auto& q : s.q_rad) q = Q7_24::lowest();
+  for (auto& qd : s.qd_rad_s) qd = Q7_24::lowest();
+  const auto& out = c.tick(s, CpgInput<Q7_24>{});
+  for (const Q7_24 tau : out.tau_Nm) EXPECT_EQ(tau, lit<Q7_24>(robot::kServoTorqueLimit_Nm));
+  EXPECT_GT(FixedEvents::saturations(), 0U);
+  for (auto& q : s.q_rad) q = Q7_24::max();
+  for (auto& qd : s.qd_rad_s) qd = Q7_24::max();
+  const auto& out2 = c.tick(s, CpgInput<Q7_24>{});
+  for (const Q7_24 tau : out2.tau_Nm) EXPECT_EQ(tau, lit<Q7_24>(-robot::kServoTorqueLimit_Nm));
+}
+
+TEST(Controller, NonFiniteReadingsGiveZeroTorqueOnThatJointOnly) {
+  Controller<float> c(ControllerConfig{}, Gait::kTripod);
+  JointSensors<float> s{};
+  s.q_rad[4] = std::numeric_limits<float>::quiet_NaN();
+  s.qd_rad_s[7] = std::numeric_limits<float>::infinity();
+  const auto& out = c.tick(s, CpgInput<float>{});
+  EXPECT_EQ(out.tau_Nm[4], 0.0f);
+  EXPECT_EQ(out.tau_Nm[7], 0.0f);
+  EXPECT_EQ(c.faults().non_finite_sensor, 2U);
+  for (float tau : out.tau_Nm) EXPECT_LE(std::abs(tau), robot::kServoTorqueLimit_Nm);
+}
+
+TEST(Controller, RejectsNonFiniteCpgInputsAndClampsTheAmplitude) {
+  Controller<float> c(ControllerConfig{}, Gait::kTripod);
+  CpgInput<float> in{};
+  in.mu = std::numeric_limits<float>::quiet_NaN();
+  in.theta_hk_rad[0] = std::numeric_limits<float>::infinity();
+  c.tick(JointSensors<float>{}, in);
+  EXPECT_EQ(c.faults().rejected_input, 2U);
+  // μ far above mu_max: the oscillators settle at mu_max, not beyond.
+  in = CpgInput<float>{};
+  in.mu = 1e6f;
+  for (int n = 0; n < 3000; ++n) c.tick(JointSensors<float>{}, in);
+  for (const auto& s : c.cpg().states()) EXPECT_LE(std::hypot(s.x, s.y), ControllerConfig{}.mu_max * 1.01);
+}
+
+TEST(Controller, SetUpOfEveryPresetFitsTheFixedFormats) {
+  for (const ControllerConfig& config : {ControllerConfig{}, ControllerConfig::thesis()}) {
+    for (Gait gait : kAllGaits) {
+      FixedEvents::reset();
+      Controller<Q7_24> c(config, gait);
+      for (int n = 0; n < 2000; ++n) c.tick(JointSensors<Q7_24>{}, CpgInput<Q7_24>{});
+      EXPECT_EQ(FixedEvents::saturations(), 0U) << gait_name(gait);
+    }
+  }
+}
+
+TEST(Controller, RateIsConfigurable) {
+  ControllerConfig config{};
+  config.rate_hz = 500.0;
+  ASSERT_EQ(validate(config), ConfigError::kOk);
+  Controller<float> c(config, Gait::kTripod);
+  EXPECT_FLOAT_EQ(c.dt_s(), 0.002f);
+  // One tripod period (0.5 s) is 250 ticks at 500 Hz: the hip returns to where it started.
+  const float x0 = c.cpg().states()[0].x;
+  const CpgInput<float> in{};
+  for (int n = 0; n < 250; ++n) c.tick(JointSensors<float>{}, in);
+  EXPECT_NEAR(c.cpg().states()[0].x, x0, 0.02f);
+}
+
+TEST(Controller, ValidateNamesTheBadField) {
+  ControllerConfig c{};
+  c.rate_hz = 0.0;
+  EXPECT_EQ(validate(c), ConfigError::kRate);
+  c = ControllerConfig{};
+  c.cpg.alpha_per_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(validate(c), ConfigError::kAlpha);
+  c = ControllerConfig{};
+  c.mu_max = 5.0;
+  EXPECT_EQ(validate(c), ConfigError::kMuMax);
+  EXPECT_EQ(validate(ControllerConfig{}), ConfigError::kOk);
+  EXPECT_EQ(validate(ControllerConfig::thesis()), ConfigError::kOk);
+}
+
+}  // namespace
+}  // namespace boogie::core

@@ -66,6 +66,18 @@ class Fixed {
   constexpr Raw raw() const { return raw_; }
   constexpr double to_double() const { return static_cast<double>(raw_) / static_cast<double>(kRawOne); }
   constexpr float to_float() const { return static_cast<float>(to_double()); }
+  /// The same value in another format: exact when gaining fraction bits (saturating if the range
+  /// shrinks), rounded to nearest when losing them.
+  template <int G>
+  constexpr Fixed<G> rescale() const {
+    if constexpr (G >= FracBits) {
+      return Fixed<G>::from_wide(static_cast<std::int64_t>(raw_) * (std::int64_t{1} << (G - FracBits)));
+    } else {
+      constexpr int kShift = FracBits - G;
+      return Fixed<G>::from_wide((static_cast<std::int64_t>(raw_) + (std::int64_t{1} << (kShift - 1))) >> kShift);
+    }
+  }
+
   /// Largest integer not above the value.
   constexpr int floor_to_int() const { return static_cast<int>(raw_ >> FracBits); }
 
@@ -101,6 +113,9 @@ class Fixed {
   friend constexpr bool operator==(Fixed a, Fixed b) = default;
 
  private:
+  template <int>
+  friend class Fixed;
+
   static constexpr Fixed saturated(Raw raw) {
     if (!std::is_constant_evaluated()) FixedEvents::count();
     return from_raw(raw);
@@ -114,8 +129,12 @@ class Fixed {
   Raw raw_ = 0;
 };
 
-/// The firmware's fixed-point format: Q7.24. Range ±128 covers PD torques before the 10 N·m clamp
-/// and the CPG's transients; 6e-8 resolution keeps the CPG phase within 1e-3 rad of float over 60 s.
+/// The firmware's control format, Q7.24: range ±128 covers PD terms before the 10 N·m clamp
+/// (Kd·Δq̇ reaches 40 N·m when a joint is knocked), resolution 6e-8 rad.
 using Q7_24 = Fixed<24>;
+/// The CPG's format, Q4.27: range ±16 holds r² at μ = 3.5; resolution 7.5e-9 puts the per-step
+/// phase advance ω·dt ≈ 0.0126 rad within 3e-7 of its value, so the phase stays within 3e-4 rad
+/// of exact over a minute. In Q7.24 that error is 5e-6 and the phase drifts 4e-3 rad a minute.
+using Q4_27 = Fixed<27>;
 
 }  // namespace boogie

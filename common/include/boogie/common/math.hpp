@@ -99,14 +99,20 @@ constexpr T wrap_unit(T cycles) {
 }
 
 /// e^-u for u >= 0 (negative u is taken as 0). u = n·ln2 + r with r in [0, ln2): 2^-n from a
-/// table, e^-r by its series to r^9: relative error < 1e-8. Returns 0 for u >= 24·ln2 (≈16.6), where e^-u < 6e-8.
+/// table, e^-r by its series to r^9: relative error < 1e-8. Returns 0 for u >= 23·ln2 (≈15.9), where e^-u < 1.2e-7.
 template <Scalar T>
 constexpr T exp_neg(T u) {
-  constexpr int kMaxHalvings = 24;
+  constexpr int kMaxHalvings = 23;  // 23·ln2 ≈ 15.9 fits Q4.27
   if (u < T{}) u = T{};
   if (lit<T>(kMaxHalvings * kLn2) <= u) return T{};
-  const int n = ScalarOps<T>::floor_to_int(u * lit<T>(1.0 / kLn2));
-  const T r = u - from_int<T>(n) * lit<T>(kLn2);
+  // n = floor(u/ln2) in two halves, so that u/ln2 (up to 23) need not fit a narrow format.
+  const int m = ScalarOps<T>::floor_to_int(u * lit<T>(0.5 / kLn2));
+  T r = u - from_int<T>(m) * lit<T>(2.0 * kLn2);
+  int n = 2 * m;
+  if (!(r < lit<T>(kLn2))) {
+    r -= lit<T>(kLn2);
+    ++n;
+  }
   T series = lit<T>(-1.0 / 362880);
   series = lit<T>(1.0 / 40320) + r * series;
   series = lit<T>(-1.0 / 5040) + r * series;
@@ -130,13 +136,27 @@ constexpr T exp_neg(T u) {
   return series * kPow2Neg[static_cast<std::size_t>(idx)];
 }
 
-/// Logistic function 1 / (1 + e^-z), computed without overflow for any z; error < 1e-8.
+/// Logistic function 1 / (1 + e^-z), computed without overflow for any z; error < 1.2e-7.
 template <Scalar T>
 constexpr T sigmoid(T z) {
   const bool negative = z < T{};
   const T e = exp_neg(negative ? -z : z);
   const T denom = lit<T>(1.0) + e;
   return negative ? e / denom : lit<T>(1.0) / denom;
+}
+
+}  // namespace boogie::math
+
+namespace boogie::math {
+
+/// σ(a·s) for a gain a that need not fit a narrow format (a = 50 does not fit Q4.27): the caller
+/// passes √a, and a·s is formed as (s·√a)·√a only where it is below 15.9, beyond which the result
+/// is 0 or 1 (error < 1.2e-7). `saturation_s` = 15.9/a, computed once by the caller.
+template <Scalar T>
+constexpr T sigmoid_of_product(T sqrt_a, T s, T saturation_s) {
+  if (saturation_s < s) return lit<T>(1.0);
+  if (s < -saturation_s) return T{};
+  return sigmoid((s * sqrt_a) * sqrt_a);
 }
 
 }  // namespace boogie::math

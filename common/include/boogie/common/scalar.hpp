@@ -3,6 +3,7 @@
 #pragma once
 
 #include <concepts>
+#include <type_traits>
 
 #include "boogie/common/fixed.hpp"
 
@@ -104,6 +105,31 @@ template <Scalar T>
 T sqrt(T v) {
   return ScalarOps<T>::sqrt(v);
 }
+/// The number type the CPG runs in next to control type T. Oscillators need resolution more than
+/// range (phase accuracy over minutes); PD needs range. Float serves both; Q7.24 pairs with Q4.27.
+template <class T>
+struct CpgNumber {
+  using type = T;
+};
+template <>
+struct CpgNumber<Fixed<24>> {
+  using type = Fixed<27>;
+};
+template <class T>
+using cpg_number_t = typename CpgNumber<T>::type;
+
+/// Converts between number types: identity, a fixed-point rescale (shifts), or via double.
+template <Scalar To, Scalar From>
+constexpr To scalar_cast(From v) {
+  if constexpr (std::is_same_v<To, From>) {
+    return v;
+  } else if constexpr (requires { v.template rescale<To::kFracBits>(); }) {
+    return v.template rescale<To::kFracBits>();
+  } else {
+    return ScalarOps<To>::from_double(ScalarOps<From>::to_double(v));
+  }
+}
+
 template <Scalar T>
 constexpr T abs(T v) {
   return v < T{} ? -v : v;

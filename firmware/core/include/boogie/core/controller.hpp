@@ -23,7 +23,7 @@ struct ControllerConfig {
   /// Never reached in steady walking (the fastest default target moves at ≈25 rad/s in wave);
   /// it bounds what a gait change, a μ step or a fault can do to the targets.
   double max_target_rate_rad_s = 30.0;
-  double mu_max = robot::kPi;  ///< amplitude inputs are clamped to [0, mu_max]
+  double mu_max = robot::kPi;  ///< amplitude inputs are clamped to [0, mu_max]; mu_max <= 3.5
 
   static constexpr ControllerConfig thesis() {
     ControllerConfig c;
@@ -74,6 +74,8 @@ struct ControllerFaults {
 template <Scalar T>
 class Controller {
  public:
+  using CpgT = cpg_number_t<T>;  ///< number type of the CPG inside (float, or Q4.27 for Q7.24)
+
   /// `config` must have passed validate().
   explicit Controller(const ControllerConfig& config, Gait gait = Gait::kTripod);
 
@@ -81,12 +83,12 @@ class Controller {
   void reset(const CpgInput<T>& input);
   void set_gait(Gait gait) { cpg_.set_gait(gait); }
 
-  /// Advances one tick. Non-finite μ or θ_h^k keep their previous value; μ is clamped to
-  /// [0, mu_max]. Cost: one Cpg::step plus 18 map/limit/PD evaluations.
+  /// Advances one tick. Non-finite μ, and θ_h^k that is not finite or beyond ±4π, keep their
+  /// previous value; μ is clamped to [0, mu_max]. Cost: one Cpg::step plus 18 map/limit/PD evaluations.
   const TickOutput<T>& tick(const JointSensors<T>& sensors, const CpgInput<T>& input);
 
-  const Cpg<T>& cpg() const { return cpg_; }
-  Cpg<T>& cpg() { return cpg_; }
+  const Cpg<CpgT>& cpg() const { return cpg_; }
+  Cpg<CpgT>& cpg() { return cpg_; }
   const TickOutput<T>& output() const { return out_; }
   const ControllerFaults& faults() const { return faults_; }
   T dt_s() const { return dt_s_; }
@@ -97,14 +99,17 @@ class Controller {
   void map_targets(bool rate_limit);
 
   ControllerConfig config_;
+  /// Per tick -> per second: multiply by √rate twice (the rate itself, 1000, does not fit Q7.24).
+  T per_second(T per_tick) const { return (per_tick * sqrt_rate_) * sqrt_rate_; }
+
   T dt_s_;
-  T rate_hz_;
+  T sqrt_rate_;  ///< √rate_hz
   T max_step_rad_;
   T mu_max_;
   std::array<T, robot::kJointsPerLeg> kp_{};
   std::array<T, robot::kJointsPerLeg> kd_{};
-  Cpg<T> cpg_;
-  CpgInput<T> input_{};
+  Cpg<CpgT> cpg_;
+  CpgInput<CpgT> input_{};
   JointMapTable<T> map_{};
   T map_beta_{};  ///< β the map table was made for
   std::array<T, robot::kNumJoints> x_prev_{};

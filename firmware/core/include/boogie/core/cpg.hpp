@@ -2,7 +2,8 @@
 // (fig. 3.9), and per leg a limb layer of femur and tibia oscillators driven one way by the
 // leg's coxa oscillator (eq. 3.10, fig. 3.14).
 //
-// No heap, no I/O. step() costs a fixed amount of work: 18 atan2, 56 sin_cos, 20 divisions.
+// No heap, no I/O. step() costs a fixed amount of work: 18 atan2, 56 sin_cos, 40 divisions.
+// T is the CPG's number type: float, or Q4.27 under a Q7.24 controller (see cpg_number_t).
 #pragma once
 
 #include <array>
@@ -64,12 +65,12 @@ class Cpg {
                      std::array<HopfState<T>, kNumOscillators>& f) const;
 
   CpgConfig config_;
-  T dt_s_;
-  T alpha_dt_;
-  T omega_swing_rad_s_;
-  T sharpness_;
-  T k_body_;
-  T k_limb_;
+  T alpha_dt_;         ///< α·dt
+  T swing_step_rad_;   ///< ω_sw·dt
+  T sqrt_sharpness_;   ///< √a (a itself may not fit Q4.27)
+  T saturation_s_;     ///< |s| beyond which σ(a·s) is 0 or 1
+  T k_body_dt_;        ///< k·dt of the body layer
+  T k_limb_dt_;        ///< k·dt of the limb layers
   T transition_step_;  ///< fraction of a transition done per step
 
   Gait target_gait_;
@@ -82,7 +83,7 @@ class Cpg {
 };
 
 extern template class Cpg<float>;
-extern template class Cpg<Q7_24>;
+extern template class Cpg<Q4_27>;
 extern template class Cpg<double>;
 
 }  // namespace boogie::core

@@ -15,31 +15,33 @@ struct HopfState {
   T y{};
 };
 
-/// Frequency of eq. 3.7 [rad/s]: ω_st while y > 0 (stance), ω_sw while y < 0 (swing), switched by
-/// a logistic of sharpness a: ω = ω_sw + (ω_st − ω_sw)·σ(a·s). `s` is y itself (thesis) or y/r.
+/// Phase advance per step [rad] of eq. 3.7: ω_st·dt while y > 0 (stance), ω_sw·dt while y < 0
+/// (swing), switched by a logistic of sharpness a: ω = ω_sw + (ω_st − ω_sw)·σ(a·s), where s is y
+/// itself (thesis) or y/r. Everything is per step so that no frequency in rad/s has to fit T.
 template <Scalar T>
-constexpr T switched_frequency(T s, T sharpness, T omega_stance_rad_s, T omega_swing_rad_s) {
-  return omega_swing_rad_s + (omega_stance_rad_s - omega_swing_rad_s) * math::sigmoid(sharpness * s);
+/// `sqrt_sharpness` is √a and `saturation_s` is 15.9/a (see math::sigmoid_of_product).
+constexpr T switched_step_rad(T s, T sqrt_sharpness, T saturation_s, T stance_step_rad, T swing_step_rad) {
+  return swing_step_rad + (stance_step_rad - swing_step_rad) * math::sigmoid_of_product(sqrt_sharpness, s, saturation_s);
 }
 
-/// Advances one oscillator by one step of dt under eq. 3.6 plus an external input f [1/s].
+/// Advances one oscillator by one step under eq. 3.6, plus the coupling's increment over the step
+/// (`coupling` = dt·f, already integrated).
 ///
 /// Split step, stable for any α·μ²·dt (α = 300, μ = π, dt = 1 ms gives α·μ²·dt ≈ 3, where explicit
 /// Euler diverges):
 ///  1. rotate by ω·dt exactly (the oscillator's phase advance);
 ///  2. radial part ṙ = α(μ² − r²)r, linearly implicit in r²: r ← r·(1 + hμ²)/(1 + hr²), h = α·dt.
 ///     Its fixed point is r = μ and its growth factor there is (1 − hμ²)/(1 + hμ²), in (−1, 1);
-///  3. add dt·f (coupling).
+///  3. add the coupling increment.
 /// Cost: one sin_cos, one division.
 template <Scalar T>
-constexpr HopfState<T> hopf_step(HopfState<T> s, T omega_rad_s, T mu_squared, T alpha_dt, T dt_s,
-                                 HopfState<T> f) {
-  const auto rot = math::sin_cos(omega_rad_s * dt_s);
+constexpr HopfState<T> hopf_step(HopfState<T> s, T step_rad, T mu_squared, T alpha_dt, HopfState<T> coupling) {
+  const auto rot = math::sin_cos(step_rad);
   const T xr = rot.cos * s.x - rot.sin * s.y;
   const T yr = rot.sin * s.x + rot.cos * s.y;
   const T r2 = xr * xr + yr * yr;
   const T g = (lit<T>(1.0) + alpha_dt * mu_squared) / (lit<T>(1.0) + alpha_dt * r2);
-  return {g * xr + dt_s * f.x, g * yr + dt_s * f.y};
+  return {g * xr + coupling.x, g * yr + coupling.y};
 }
 
 /// Time phase: the fraction of the period elapsed since stance onset (x at its maximum, angle 0),

@@ -31,12 +31,18 @@ constexpr T pd_torque_Nm(T kp, T kd, T q_ref_rad, T q_rad, T qd_ref_rad_s, T qd_
     *fault = true;
     return T{};
   }
-  const T tau = kp * (q_ref_rad - q_rad) + kd * (qd_ref_rad_s - qd_rad_s);
-  if (!(tau == tau)) {  // float: huge errors of opposite sign, inf − inf
+  // Formed as τ/16 so that in Q7.24 neither term saturates below 2048 N·m: two terms of opposite
+  // sign that each saturated at 128 could otherwise sum to the wrong sign. Exact in float.
+  constexpr T kSixteenth = lit<T>(1.0 / 16.0);
+  const T tau_16 = (kp * kSixteenth) * (q_ref_rad - q_rad) + (kd * kSixteenth) * (qd_ref_rad_s - qd_rad_s);
+  if (!(tau_16 == tau_16)) {  // float: huge errors of opposite sign, inf − inf
     *fault = true;
     return T{};
   }
-  return clamp(tau, -kLimit, kLimit);
+  constexpr T kLimit16 = lit<T>(robot::kServoTorqueLimit_Nm / 16.0);
+  const T clamped = clamp(tau_16, -kLimit16, kLimit16);
+  // ×16 is exact; at the limit it gives exactly ±kLimit.
+  return clamped == kLimit16 ? kLimit : (clamped == -kLimit16 ? -kLimit : clamped * from_int<T>(16));
 }
 
 }  // namespace boogie::core
