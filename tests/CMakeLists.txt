@@ -26,10 +26,17 @@ boogie_unit_test(core_test
   unit/core/pd_test.cpp
   unit/core/controller_test.cpp)
 
-# Counts heap use by replacing operator new and malloc in its own binary.
-add_executable(core_no_alloc_test unit/core/no_alloc_test.cpp)
-target_link_libraries(core_no_alloc_test PRIVATE boogie_test_support boogie_warnings)
-gtest_discover_tests(core_no_alloc_test)
+# Counts heap use by replacing operator new and malloc in its own binary. Sanitizers replace the
+# allocator themselves, so this test runs in the unsanitized builds only.
+if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  add_executable(core_no_alloc_test unit/core/no_alloc_test.cpp)
+  target_link_libraries(core_no_alloc_test PRIVATE boogie_test_support boogie_warnings)
+  gtest_discover_tests(core_no_alloc_test)
+endif()
+
+# The repository's own rules: README's test command is what CI runs.
+add_test(NAME repo.ci_runs_the_readme_test_command
+         COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/repo/check_ci_command.cmake)
 
 add_subdirectory(cli)
 add_subdirectory(bench)

@@ -1,2 +1,3 @@
 add_subdirectory(analysis)
+add_subdirectory(io)
 add_subdirectory(boogie)

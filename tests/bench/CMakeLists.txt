@@ -1,1 +1,13 @@
+# Benchmarks: Google Benchmark for time, callgrind for instruction counts (tools/scripts/bench.sh).
+find_package(benchmark REQUIRED)
 
+add_executable(tick_bench tick_bench.cpp)
+target_link_libraries(tick_bench PRIVATE boogie_core benchmark::benchmark boogie_warnings)
+
+# Runs a fixed number of ticks and nothing else, for `valgrind --tool=callgrind` to count.
+add_executable(tick_count tick_count.cpp)
+target_link_libraries(tick_count PRIVATE boogie_core boogie_warnings)
+
+# Smoke runs so the benchmarks cannot rot; they assert that they run, not how fast.
+add_test(NAME bench.tick_smoke COMMAND tick_bench --benchmark_min_time=0.01)
+add_test(NAME bench.tick_count_smoke COMMAND tick_count fixed 100)

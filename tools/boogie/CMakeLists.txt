@@ -1,1 +1,8 @@
-add_executable(boogie main.cpp)
+find_package(CLI11 REQUIRED)
+
+add_executable(boogie
+  main.cpp
+  cpg_command.cpp
+  cpg_trace.cpp
+  gnuplot.cpp)
+target_link_libraries(boogie PRIVATE boogie_core boogie_analysis boogie_io CLI11::CLI11 boogie_warnings)

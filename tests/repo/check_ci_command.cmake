@@ -1,0 +1,17 @@
+# Fails unless the last command line of .ci/run appears verbatim in README.md as the test
+# command, and README.md holds exactly two set-up commands (lines starting with "bash tools/").
+file(STRINGS "${ROOT}/.ci/run" ci_lines)
+list(FILTER ci_lines EXCLUDE REGEX "^(#|set |cd |$)")
+list(GET ci_lines -1 ci_command)
+file(STRINGS "${ROOT}/README.md" readme_lines)
+set(commands ${readme_lines})
+list(FILTER commands INCLUDE REGEX "^bash tools/")
+list(LENGTH commands n)
+if(NOT n EQUAL 2)
+  message(FATAL_ERROR "README.md must hold exactly two set-up commands, found ${n}: ${commands}")
+endif()
+list(GET commands 1 readme_test)
+if(NOT readme_test STREQUAL ci_command)
+  message(FATAL_ERROR ".ci/run runs '${ci_command}' but README.md's test command is '${readme_test}'")
+endif()
+message(STATUS "CI runs the README test command: ${ci_command}")
