@@ -46,6 +46,29 @@ double period_s(const CpgConfig& c, Gait gait) {
   return robot::kPi / c.omega_swing_rad_s + robot::kPi / omega_stance;
 }
 
+TEST(BodyLayer, EveryPatternPutsContralateralPairsHalfAPeriodApart) {
+  for (Gait gait : kAllGaits) {
+    const auto p = gait_pattern(gait).touchdown_offset_cycles;
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+      EXPECT_NEAR(std::abs(analysis::wrap_half(p[leg] - p[robot::contralateral(leg)])), 0.5, 1e-12) << gait_name(gait);
+    }
+  }
+}
+
+TEST(BodyLayer, TableThreeOneIsTheOffsetsWithThetaFourFiveFlipped) {
+  for (Gait gait : kAllGaits) {
+    const auto p = gait_pattern(gait).touchdown_offset_cycles;
+    const auto table = thesis_table_3_1_rad(gait);
+    for (std::size_t e = 0; e < kNumBodyEdges; ++e) {
+      const double derived = analysis::wrap_half(p[kBodyEdges[e].from] - p[kBodyEdges[e].to]);
+      const double printed = analysis::wrap_half(table[e] / math::kTwoPi);
+      const bool flipped = e == kEdge45 && gait != Gait::kTripod;
+      EXPECT_NEAR(std::abs(analysis::wrap_half(flipped ? printed + derived : printed - derived)), 0.0, 1e-12)
+          << gait_name(gait) << " edge " << e;
+    }
+  }
+}
+
 class DefaultCouplingLocks : public ::testing::TestWithParam<Gait> {};
 
 TEST_P(DefaultCouplingLocks, FromHundredRandomStatesWithinThreeDegreesAfterSixSeconds) {
