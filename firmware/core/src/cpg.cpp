@@ -117,72 +117,56 @@ void Cpg<T>::step(const CpgInput<T>& input) {
 }
 
 template <Scalar T>
-void Cpg<T>::couple_time_phase(const std::array<T, kNumOscillators>& angle_rad,
-                               const std::array<T, kNumOscillators>& radius, const CpgInput<T>& input,
-                               std::array<HopfState<T>, kNumOscillators>& f) const {
-  const auto map = TimePhaseMap<T>::make(pattern_.beta);
-  std::array<T, kNumOscillators> cycles{};
-  for (std::size_t i = 0; i < kNumOscillators; ++i) cycles[i] = map.cycles(angle_rad[i]);
-
-  // Pull of partner j on i over one step, where i should lag j by `lag_cycles`.
-  const auto pull = [&](std::size_t i, std::size_t j, T lag_cycles, T k_dt) {
-    const auto sc = math::sin_cos(map.angle_rad(math::wrap_unit(cycles[j] - lag_cycles)));
-    f[i].x += k_dt * (radius[j] * sc.cos - osc_[i].x);
-    f[i].y += k_dt * (radius[j] * sc.sin - osc_[i].y);
-  };
-
-  for (const BodyEdge& e : kBodyEdges) {
-    const std::size_t a = joint_index(e.from, Joint::kHip);
-    const std::size_t b = joint_index(e.to, Joint::kHip);
-    const T lag_b = pattern_.offset_cycles[e.to] - pattern_.offset_cycles[e.from];  // b lags a
-    pull(b, a, lag_b, k_body_dt_);
-    pull(a, b, -lag_b, k_body_dt_);
+template <class Pull>
+void Cpg<T>::for_each_pull(const CpgInput<T>& input, Pull&& pull) const {
+  for (std::size_t e = 0; e < kNumBodyEdges; ++e) {
+    const BodyEdge edge = kBodyEdges[e];
+    const std::size_t a = joint_index(edge.from, Joint::kHip);
+    const std::size_t b = joint_index(edge.to, Joint::kHip);
+    const T lag_b = pattern_.offset_cycles[edge.to] - pattern_.offset_cycles[edge.from];  // b lags a
+    pull(b, a, lag_b, k_body_dt_, e == kEdge45);
+    pull(a, b, -lag_b, k_body_dt_, e == kEdge45);
   }
   for (std::size_t leg = 0; leg < kNumLegs; ++leg) {
     const std::size_t hip = joint_index(leg, Joint::kHip);
     const std::size_t knee = joint_index(leg, Joint::kKnee);
     const std::size_t ankle = joint_index(leg, Joint::kAnkle);
     const T knee_lag = input.theta_hk_rad[leg] * lit<T>(1.0 / math::kTwoPi);
-    pull(knee, hip, knee_lag, k_limb_dt_);
-    pull(ankle, hip, knee_lag + lit<T>(0.5), k_limb_dt_);
-    pull(ankle, knee, lit<T>(0.5), k_limb_dt_);
-    pull(knee, ankle, lit<T>(0.5), k_limb_dt_);
+    pull(knee, hip, knee_lag, k_limb_dt_, false);
+    pull(ankle, hip, knee_lag + lit<T>(0.5), k_limb_dt_, false);
+    pull(ankle, knee, lit<T>(0.5), k_limb_dt_, false);
+    pull(knee, ankle, lit<T>(0.5), k_limb_dt_, false);
   }
+}
+
+template <Scalar T>
+void Cpg<T>::couple_time_phase(const std::array<T, kNumOscillators>& angle_rad,
+                               const std::array<T, kNumOscillators>& radius, const CpgInput<T>& input,
+                               std::array<HopfState<T>, kNumOscillators>& f) const {
+  const auto map = TimePhaseMap<T>::make(pattern_.beta);
+  std::array<T, kNumOscillators> cycles{};
+  for (std::size_t i = 0; i < kNumOscillators; ++i) cycles[i] = map.cycles(angle_rad[i]);
+  // Partner j moved to where i should be: j's time phase minus the lag, at j's radius.
+  for_each_pull(input, [&](std::size_t i, std::size_t j, T lag_cycles, T k_dt, bool) {
+    const auto sc = math::sin_cos(map.angle_rad(math::wrap_unit(cycles[j] - lag_cycles)));
+    f[i].x += k_dt * (radius[j] * sc.cos - osc_[i].x);
+    f[i].y += k_dt * (radius[j] * sc.sin - osc_[i].y);
+  });
 }
 
 template <Scalar T>
 void Cpg<T>::couple_thesis(const std::array<T, kNumOscillators>& radius, const CpgInput<T>& input,
                            std::array<HopfState<T>, kNumOscillators>& f) const {
   constexpr T kMinRadius = lit<T>(1e-6);
-  // Term of eq. 3.9 from partner j on i: k·R(θ_j^i)·[0, (x_j + y_j)/r_j]ᵀ = k·v·(−sin θ, cos θ).
-  const auto pull = [&](std::size_t i, std::size_t j, T theta_rad, T k_dt) {
+  // Term of eq. 3.9 from partner j on i: k·R(θ_j^i)·[0, (x_j + y_j)/r_j]ᵀ = k·v·(−sin θ, cos θ),
+  // with θ_j^i = −2π·lag: table 3.1's θ_from^to is 2π(ψ_from − ψ_to) (the printed θ_4^5 flips).
+  for_each_pull(input, [&](std::size_t i, std::size_t j, T lag_cycles, T k_dt, bool is_edge45) {
     const T v = (osc_[j].x + osc_[j].y) / max(radius[j], kMinRadius);
-    const auto sc = math::sin_cos(theta_rad);
+    const T flip = is_edge45 && config_.theta45_as_printed ? lit<T>(-1.0) : lit<T>(1.0);
+    const auto sc = math::sin_cos(flip * -lag_cycles * lit<T>(math::kTwoPi));
     f[i].x -= k_dt * v * sc.sin;
     f[i].y += k_dt * v * sc.cos;
-  };
-
-  for (std::size_t e = 0; e < kNumBodyEdges; ++e) {
-    const BodyEdge edge = kBodyEdges[e];
-    const std::size_t a = joint_index(edge.from, Joint::kHip);
-    const std::size_t b = joint_index(edge.to, Joint::kHip);
-    // θ_from^to of table 3.1 is 2π(ψ_from − ψ_to); the printed table flips θ_4^5.
-    T theta = (pattern_.offset_cycles[edge.from] - pattern_.offset_cycles[edge.to]) * lit<T>(math::kTwoPi);
-    theta = math::wrap_two_pi(theta);
-    if (e == kEdge45 && config_.theta45_as_printed) theta = lit<T>(math::kTwoPi) - theta;
-    pull(b, a, theta, k_body_dt_);
-    pull(a, b, -theta, k_body_dt_);
-  }
-  for (std::size_t leg = 0; leg < kNumLegs; ++leg) {
-    const std::size_t hip = joint_index(leg, Joint::kHip);
-    const std::size_t knee = joint_index(leg, Joint::kKnee);
-    const std::size_t ankle = joint_index(leg, Joint::kAnkle);
-    const T theta_hk = input.theta_hk_rad[leg];
-    pull(knee, hip, theta_hk, k_limb_dt_);
-    pull(ankle, hip, theta_hk + lit<T>(math::kPi), k_limb_dt_);
-    pull(ankle, knee, lit<T>(math::kPi), k_limb_dt_);
-    pull(knee, ankle, lit<T>(-math::kPi), k_limb_dt_);
-  }
+  });
 }
 
 template class Cpg<float>;

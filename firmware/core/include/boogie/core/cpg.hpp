@@ -58,6 +58,11 @@ class Cpg {
   };
   static Pattern to_pattern(Gait gait);
   void advance_transition();
+  /// Calls pull(receiver, sender, lag_cycles, k_dt, is_edge45) for each of the 38 directed
+  /// couplings: 14 in the body layer, 4 per limb layer. `lag_cycles`: how far the receiver
+  /// should lag the sender, in periods.
+  template <class Pull>
+  void for_each_pull(const CpgInput<T>& input, Pull&& pull) const;
   void couple_time_phase(const std::array<T, kNumOscillators>& angle_rad,
                          const std::array<T, kNumOscillators>& radius, const CpgInput<T>& input,
                          std::array<HopfState<T>, kNumOscillators>& f) const;
