@@ -20,3 +20,10 @@ add_custom_target(heap_canary ALL
           -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/heap_canary.cpp -DOUT=${CMAKE_CURRENT_BINARY_DIR}/heap_canary.elf
           -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_link_failure.cmake
   COMMENT "Checking that the heap link guard rejects a malloc")
+
+# Double is software-emulated on the M4F: no function outside set-up may call the soft-double
+# library (checked on the linked image's disassembly).
+add_custom_command(TARGET core_link_guard POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -DOBJDUMP=${CMAKE_OBJDUMP} -DIMAGE=$<TARGET_FILE:core_link_guard>
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_soft_double.cmake
+  COMMENT "Checking that the tick uses no double arithmetic")

@@ -44,7 +44,7 @@ void randomise(core::Cpg<T>& cpg, std::uint64_t seed, bool random_x) {
   std::mt19937_64 rng(seed);
   for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
     const double x = random_x ? uniform(rng, -1.0, 1.0) : 0.0;
-    cpg.set_state(i, {lit<T>(x), lit<T>(uniform(rng, -1.0, 1.0))});
+    cpg.set_state(i, {from_double<T>(x), from_double<T>(uniform(rng, -1.0, 1.0))});
   }
 }
 

@@ -17,12 +17,12 @@ template <class T>
 std::vector<CpgSample> run_typed(const CpgRunSpec& spec) {
   using P = typename core::Controller<T>::CpgT;
   core::Controller<T> controller(spec.config, spec.gait);
-  core::CpgInput<T> input{lit<T>(spec.mu), {}};
-  for (T& theta : input.theta_hk_rad) theta = lit<T>(spec.theta_hk_rad);
+  core::CpgInput<T> input{from_double<T>(spec.mu), {}};
+  for (T& theta : input.theta_hk_rad) theta = from_double<T>(spec.theta_hk_rad);
   controller.reset(input);
   std::mt19937_64 rng(spec.seed);
   for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
-    controller.cpg().set_state(i, {P{}, lit<P>(uniform(rng, -1.0, 1.0))});
+    controller.cpg().set_state(i, {P{}, from_double<P>(uniform(rng, -1.0, 1.0))});
   }
   const double dt = 1.0 / spec.config.rate_hz;
   const auto ticks = static_cast<std::size_t>(spec.duration_s * spec.config.rate_hz + 0.5);

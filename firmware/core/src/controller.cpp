@@ -48,17 +48,20 @@ const char* config_error_field(ConfigError error) {
 template <Scalar T>
 Controller<T>::Controller(const ControllerConfig& config, Gait gait)
     : config_(config),
-      dt_s_(lit<T>(1.0 / config.rate_hz)),
-      sqrt_rate_(lit<T>(boogie::sqrt(config.rate_hz))),
-      max_step_rad_(lit<T>(config.max_target_rate_rad_s / config.rate_hz)),
-      mu_max_(lit<T>(config.mu_max)),
+      dt_s_(from_double<T>(1.0 / config.rate_hz)),
+      sqrt_rate_(from_double<T>(boogie::sqrt(config.rate_hz))),
+      max_step_rad_(from_double<T>(config.max_target_rate_rad_s / config.rate_hz)),
+      mu_max_(from_double<T>(config.mu_max)),
       cpg_(config.cpg, 1.0 / config.rate_hz, gait) {
   for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
-    kp_[j] = lit<T>(config.pd[j].kp_Nm_per_rad);
-    kd_[j] = lit<T>(config.pd[j].kd_Nms_per_rad);
+    kp_[j] = from_double<T>(config.pd[j].kp_Nm_per_rad);
+    kd_[j] = from_double<T>(config.pd[j].kd_Nms_per_rad);
+    const robot::JointRange range = robot::joint_range(static_cast<robot::Joint>(j));
+    q_min_rad_[j] = from_double<T>(range.min_rad);
+    q_max_rad_[j] = from_double<T>(range.max_rad);
   }
   CpgInput<T> input{};
-  const T theta = lit<T>(aligned_theta_hk_rad(gait_pattern(gait).duty_factor));
+  const T theta = from_double<T>(aligned_theta_hk_rad(gait_pattern(gait).duty_factor));
   for (T& t : input.theta_hk_rad) t = theta;
   reset(input);
 }
@@ -99,11 +102,10 @@ void Controller<T>::map_targets(bool rate_limit) {
   }
   for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
     const std::size_t j = i % robot::kJointsPerLeg;
-    const robot::JointRange range = robot::joint_range(static_cast<robot::Joint>(j));
     const T x = scalar_cast<T>(cpg_.states()[i].x);
     const T raw = map_[j].offset_rad + map_[j].gain_rad * x;
-    const T lo = lit<T>(range.min_rad);
-    const T hi = lit<T>(range.max_rad);
+    const T lo = q_min_rad_[j];
+    const T hi = q_max_rad_[j];
     T q_ref = clamp(raw, lo, hi);
     T qd_ref = (raw < lo || hi < raw) ? T{} : map_[j].gain_rad * per_second(x - x_prev_[i]);
     if (rate_limit) {

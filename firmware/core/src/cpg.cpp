@@ -19,15 +19,16 @@ T cycle_difference(T a, T b) {
 template <Scalar T>
 Cpg<T>::Cpg(const CpgConfig& config, double dt_s, Gait gait)
     : config_(config),
-      alpha_dt_(lit<T>(config.alpha_per_s * dt_s)),
-      swing_step_rad_(lit<T>(config.omega_swing_rad_s * dt_s)),
-      sqrt_sharpness_(lit<T>(boogie::sqrt(config.switch_sharpness))),
-      saturation_s_(lit<T>(15.9 / (config.switch_sharpness > 1.0 ? config.switch_sharpness : 1.0))),
-      k_body_dt_(lit<T>(config.body_coupling_per_s * dt_s)),
-      k_limb_dt_(lit<T>(config.limb_coupling_per_s * dt_s)),
-      transition_step_(lit<T>(config.gait_transition_s > dt_s ? dt_s / config.gait_transition_s : 1.0)),
+      alpha_dt_(from_double<T>(config.alpha_per_s * dt_s)),
+      swing_step_rad_(from_double<T>(config.omega_swing_rad_s * dt_s)),
+      sqrt_sharpness_(from_double<T>(boogie::sqrt(config.switch_sharpness))),
+      saturation_s_(from_double<T>(15.9 / (config.switch_sharpness > 1.0 ? config.switch_sharpness : 1.0))),
+      k_body_dt_(from_double<T>(config.body_coupling_per_s * dt_s)),
+      k_limb_dt_(from_double<T>(config.limb_coupling_per_s * dt_s)),
+      transition_step_(from_double<T>(config.gait_transition_s > dt_s ? dt_s / config.gait_transition_s : 1.0)),
+      patterns_{to_pattern(Gait::kTripod), to_pattern(Gait::kRipple), to_pattern(Gait::kWave)},
       target_gait_(gait),
-      from_(to_pattern(gait)),
+      from_(patterns_[static_cast<std::size_t>(gait)]),
       to_(from_),
       pattern_(from_),
       transition_progress_(lit<T>(1.0)) {
@@ -37,8 +38,8 @@ Cpg<T>::Cpg(const CpgConfig& config, double dt_s, Gait gait)
 template <Scalar T>
 typename Cpg<T>::Pattern Cpg<T>::to_pattern(Gait gait) {
   const GaitPattern g = gait_pattern(gait);
-  Pattern p{lit<T>(g.duty_factor), {}};
-  for (std::size_t leg = 0; leg < kNumLegs; ++leg) p.offset_cycles[leg] = lit<T>(g.touchdown_offset_cycles[leg]);
+  Pattern p{from_double<T>(g.duty_factor), {}};
+  for (std::size_t leg = 0; leg < kNumLegs; ++leg) p.offset_cycles[leg] = from_double<T>(g.touchdown_offset_cycles[leg]);
   return p;
 }
 
@@ -63,14 +64,14 @@ void Cpg<T>::set_gait(Gait gait) {
   if (gait == target_gait_ && !in_transition()) return;
   target_gait_ = gait;
   from_ = pattern_;
-  to_ = to_pattern(gait);
+  to_ = patterns_[static_cast<std::size_t>(gait)];
   transition_progress_ = T{};
 }
 
 template <Scalar T>
 void Cpg<T>::set_gait_immediately(Gait gait) {
   target_gait_ = gait;
-  from_ = to_ = pattern_ = to_pattern(gait);
+  from_ = to_ = pattern_ = patterns_[static_cast<std::size_t>(gait)];
   transition_progress_ = lit<T>(1.0);
 }
 

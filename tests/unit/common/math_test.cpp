@@ -14,7 +14,7 @@ double worst_error(double lo, double hi, int n, F f, R reference) {
   double worst = 0.0;
   for (int i = 0; i <= n; ++i) {
     const double x = lo + (hi - lo) * i / n;
-    worst = std::max(worst, std::abs(to_double(f(lit<T>(x))) - reference(to_double(lit<T>(x)))));
+    worst = std::max(worst, std::abs(to_double(f(from_double<T>(x))) - reference(to_double(from_double<T>(x)))));
   }
   return worst;
 }
@@ -39,7 +39,7 @@ TEST(Math, Atan2ErrorBoundsInEveryQuadrant) {
       const double x = r * std::cos(a);
       const double y = r * std::sin(a);
       ASSERT_NEAR(atan2(y, x), std::atan2(y, x), 3e-9);
-      ASSERT_NEAR(to_double(atan2(lit<Q4_27>(y), lit<Q4_27>(x))), std::atan2(y, x), 2e-7);
+      ASSERT_NEAR(to_double(atan2(from_double<Q4_27>(y), from_double<Q4_27>(x))), std::atan2(y, x), 2e-7);
       ASSERT_NEAR(static_cast<double>(atan2(static_cast<float>(y), static_cast<float>(x))), std::atan2(y, x), 1e-6);
     }
   }
@@ -60,8 +60,8 @@ TEST(Math, ExpNegAndSigmoidErrorBounds) {
   // For a gain that does not fit Q4.27 (a = 50), via √a.
   const double a = 50.0;
   for (double s = -1.0; s <= 1.0; s += 0.001) {
-    const auto q = sigmoid_of_product(lit<Q4_27>(std::sqrt(a)), lit<Q4_27>(s), lit<Q4_27>(15.9 / a));
-    ASSERT_NEAR(q.to_double(), sr(a * lit<Q4_27>(s).to_double()), 3e-7) << s;
+    const auto q = sigmoid_of_product(from_double<Q4_27>(std::sqrt(a)), from_double<Q4_27>(s), from_double<Q4_27>(15.9 / a));
+    ASSERT_NEAR(q.to_double(), sr(a * from_double<Q4_27>(s).to_double()), 3e-7) << s;
   }
 }
 
@@ -70,7 +70,7 @@ TEST(Math, WrapIntoOneTurn) {
   EXPECT_NEAR(wrap_two_pi(7.0), 7.0 - 2.0 * M_PI, 1e-12);
   EXPECT_NEAR(wrap_unit(-0.25), 0.75, 1e-12);
   EXPECT_NEAR(wrap_unit(3.5), 0.5, 1e-12);
-  EXPECT_LT(to_double(wrap_unit(lit<Q4_27>(-1e-9))), 1.0);
+  EXPECT_LT(to_double(wrap_unit(from_double<Q4_27>(-1e-9))), 1.0);
 }
 
 }  // namespace

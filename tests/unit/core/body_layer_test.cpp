@@ -26,7 +26,7 @@ LockRun run_from_random(const CpgConfig& config, Gait gait, std::uint64_t seed, 
   test::randomise(cpg, seed, random_x);
   test::CpgRecording rec;
   CpgInput<T> input{};
-  for (auto& theta : input.theta_hk_rad) theta = lit<T>(aligned_theta_hk_rad(gait_pattern(gait).duty_factor));
+  for (auto& theta : input.theta_hk_rad) theta = from_double<T>(aligned_theta_hk_rad(gait_pattern(gait).duty_factor));
   const int steps = static_cast<int>(duration_s / kDt_s);
   for (int n = 0; n < steps; ++n) {
     cpg.step(input);

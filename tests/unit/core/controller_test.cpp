@@ -28,8 +28,8 @@ struct Scenario {
 
 template <class T>
 CpgInput<T> convert(const CpgInput<double>& in) {
-  CpgInput<T> out{lit<T>(in.mu), {}};
-  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) out.theta_hk_rad[leg] = lit<T>(in.theta_hk_rad[leg]);
+  CpgInput<T> out{from_double<T>(in.mu), {}};
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) out.theta_hk_rad[leg] = from_double<T>(in.theta_hk_rad[leg]);
   return out;
 }
 
@@ -63,8 +63,8 @@ TEST(Controller, FixedPointTracksFloatWithinAMilliradianOverSixtySeconds) {
     for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
       sf.q_rad[i] = static_cast<float>(sensors.q_rad[i]);
       sf.qd_rad_s[i] = static_cast<float>(sensors.qd_rad_s[i]);
-      sq.q_rad[i] = lit<Q7_24>(sensors.q_rad[i]);
-      sq.qd_rad_s[i] = lit<Q7_24>(sensors.qd_rad_s[i]);
+      sq.q_rad[i] = from_double<Q7_24>(sensors.q_rad[i]);
+      sq.qd_rad_s[i] = from_double<Q7_24>(sensors.qd_rad_s[i]);
     }
     const auto& of = cf.tick(sf, convert<float>(in));
     const auto& oq = cq.tick(sq, convert<Q7_24>(in));
@@ -98,12 +98,12 @@ TEST(Controller, ExtremeFixedInputsSaturateAndNeverWrap) {
   for (auto& q : s.q_rad) q = Q7_24::lowest();
   for (auto& qd : s.qd_rad_s) qd = Q7_24::lowest();
   const auto& out = c.tick(s, CpgInput<Q7_24>{});
-  for (const Q7_24 tau : out.tau_Nm) EXPECT_EQ(tau, lit<Q7_24>(robot::kServoTorqueLimit_Nm));
+  for (const Q7_24 tau : out.tau_Nm) EXPECT_EQ(tau, from_double<Q7_24>(robot::kServoTorqueLimit_Nm));
   EXPECT_GT(FixedEvents::saturations(), 0U);
   for (auto& q : s.q_rad) q = Q7_24::max();
   for (auto& qd : s.qd_rad_s) qd = Q7_24::max();
   const auto& out2 = c.tick(s, CpgInput<Q7_24>{});
-  for (const Q7_24 tau : out2.tau_Nm) EXPECT_EQ(tau, lit<Q7_24>(-robot::kServoTorqueLimit_Nm));
+  for (const Q7_24 tau : out2.tau_Nm) EXPECT_EQ(tau, from_double<Q7_24>(-robot::kServoTorqueLimit_Nm));
 }
 
 TEST(Controller, NonFiniteReadingsGiveZeroTorqueOnThatJointOnly) {

@@ -23,11 +23,11 @@ TEST(Pd, IsTheThesisLawWithTheSignConverted) {
 template <class T>
 void expect_exact_saturation() {
   bool fault = false;
-  EXPECT_EQ(pd_torque_Nm<T>(lit<T>(5.0), lit<T>(3.0), lit<T>(3.0), T{}, T{}, T{}, &fault), lit<T>(kLimit));
-  EXPECT_EQ(pd_torque_Nm<T>(lit<T>(5.0), lit<T>(3.0), lit<T>(-3.0), T{}, T{}, T{}, &fault), lit<T>(-kLimit));
-  EXPECT_EQ(pd_torque_Nm<T>(lit<T>(5.0), lit<T>(3.0), T{}, T{}, lit<T>(100.0), T{}, &fault), lit<T>(kLimit));
+  EXPECT_EQ(pd_torque_Nm<T>(from_double<T>(5.0), from_double<T>(3.0), from_double<T>(3.0), T{}, T{}, T{}, &fault), from_double<T>(kLimit));
+  EXPECT_EQ(pd_torque_Nm<T>(from_double<T>(5.0), from_double<T>(3.0), from_double<T>(-3.0), T{}, T{}, T{}, &fault), from_double<T>(-kLimit));
+  EXPECT_EQ(pd_torque_Nm<T>(from_double<T>(5.0), from_double<T>(3.0), T{}, T{}, from_double<T>(100.0), T{}, &fault), from_double<T>(kLimit));
   // Just inside the limit is passed through unchanged.
-  EXPECT_EQ(pd_torque_Nm<T>(lit<T>(5.0), T{}, lit<T>(1.5), T{}, T{}, T{}, &fault), lit<T>(7.5));
+  EXPECT_EQ(pd_torque_Nm<T>(from_double<T>(5.0), T{}, from_double<T>(1.5), T{}, T{}, T{}, &fault), from_double<T>(7.5));
   EXPECT_FALSE(fault);
 }
 
@@ -91,7 +91,7 @@ TEST(Pd, FuzzedFixedInputsNeverLeaveTheLimitOrWrap) {
     ASSERT_LE(std::abs(tau.to_double()), kLimit);
     // Saturation keeps the sign: a large positive position error with no velocity term pushes +.
     if (Q7_24::from_int(1) < kp && Q7_24::from_int(64) < q_ref && q < Q7_24::from_int(-64)) {
-      ASSERT_EQ(pd_torque_Nm(kp, Q7_24{}, q_ref, q, Q7_24{}, Q7_24{}, &fault), lit<Q7_24>(kLimit));
+      ASSERT_EQ(pd_torque_Nm(kp, Q7_24{}, q_ref, q, Q7_24{}, Q7_24{}, &fault), from_double<Q7_24>(kLimit));
     }
   }
 }

@@ -127,7 +127,7 @@ constexpr T exp_neg(T u) {
     std::array<T, kMaxHalvings + 1> p{};
     double v = 1.0;
     for (auto& e : p) {
-      e = lit<T>(v);
+      e = from_double<T>(v);
       v *= 0.5;
     }
     return p;

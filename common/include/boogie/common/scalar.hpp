@@ -83,9 +83,15 @@ concept Scalar = requires(T a, T b) {
   { ScalarOps<T>::from_double(1.0) } -> std::convertible_to<T>;
 };
 
-/// A constant in the number type; use for literals: `lit<T>(0.5)`.
+/// A compile-time constant in the number type: `lit<T>(0.5)`. consteval, so double arithmetic
+/// can never reach the tick through it (double is software-emulated on the Cortex-M4F).
 template <Scalar T>
-constexpr T lit(double v) {
+consteval T lit(double v) {
+  return ScalarOps<T>::from_double(v);
+}
+/// A run-time conversion from double, for set-up code and desktop tools, not for the tick.
+template <Scalar T>
+constexpr T from_double(double v) {
   return ScalarOps<T>::from_double(v);
 }
 /// An integer in the number type, without passing through double (soft-float on the MCU).

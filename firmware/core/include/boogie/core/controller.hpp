@@ -108,6 +108,8 @@ class Controller {
   T mu_max_;
   std::array<T, robot::kJointsPerLeg> kp_{};
   std::array<T, robot::kJointsPerLeg> kd_{};
+  std::array<T, robot::kJointsPerLeg> q_min_rad_{};  ///< joint ranges, converted once
+  std::array<T, robot::kJointsPerLeg> q_max_rad_{};
   Cpg<CpgT> cpg_;
   CpgInput<CpgT> input_{};
   JointMapTable<T> map_{};

@@ -78,6 +78,7 @@ class Cpg {
   T k_limb_dt_;        ///< k·dt of the limb layers
   T transition_step_;  ///< fraction of a transition done per step
 
+  std::array<Pattern, kAllGaits.size()> patterns_;  ///< every gait, converted once, by Gait value
   Gait target_gait_;
   Pattern from_;       ///< pattern at the start of the current transition
   Pattern to_;         ///< target pattern
