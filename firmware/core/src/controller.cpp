@@ -81,14 +81,14 @@ void Controller<T>::accept_input(const CpgInput<T>& input) {
   if (is_finite(input.mu)) {
     input_.mu = scalar_cast<CpgT>(clamp(input.mu, T{}, mu_max_));
   } else {
-    ++faults_.rejected_input;
+    ++counters_.rejected_input;
   }
   for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
     // Lags beyond two turns are meaningless and would not fit the CPG's Q4.27.
     if (is_finite(input.theta_hk_rad[leg]) && abs(input.theta_hk_rad[leg]) <= lit<T>(2.0 * math::kTwoPi)) {
       input_.theta_hk_rad[leg] = scalar_cast<CpgT>(input.theta_hk_rad[leg]);
     } else {
-      ++faults_.rejected_input;
+      ++counters_.rejected_input;
     }
   }
 }
@@ -114,7 +114,7 @@ void Controller<T>::map_targets(bool rate_limit) {
       if (max_step_rad_ < abs(step)) {
         q_ref = prev + (step < T{} ? -max_step_rad_ : max_step_rad_);
         qd_ref = per_second(step < T{} ? -max_step_rad_ : max_step_rad_);
-        ++faults_.target_rate_limited;
+        ++counters_.target_rate_limited;
       }
     }
     out_.q_ref_rad[i] = q_ref;
@@ -133,7 +133,7 @@ const TickOutput<T>& Controller<T>::tick(const JointSensors<T>& sensors, const C
     bool fault = false;
     out_.tau_Nm[i] = pd_torque_Nm(kp_[j], kd_[j], out_.q_ref_rad[i], sensors.q_rad[i], out_.qd_ref_rad_s[i],
                                   sensors.qd_rad_s[i], &fault);
-    if (fault) ++faults_.non_finite_sensor;
+    if (fault) ++counters_.non_finite_sensor;
   }
   return out_;
 }

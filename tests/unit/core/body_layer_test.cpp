@@ -69,10 +69,18 @@ TEST(BodyLayer, TableThreeOneIsTheOffsetsWithThetaFourFiveFlipped) {
   }
 }
 
-class DefaultCouplingLocks : public ::testing::TestWithParam<Gait> {};
+enum class Number { kFloat, kFixed };
+
+struct LockCase {
+  Gait gait;
+  Number number;
+};
+
+class DefaultCouplingLocks : public ::testing::TestWithParam<LockCase> {};
 
 TEST_P(DefaultCouplingLocks, FromHundredRandomStatesWithinThreeDegreesAfterSixSeconds) {
-  const Gait gait = GetParam();
+  const Gait gait = GetParam().gait;
+  const bool fixed = GetParam().number == Number::kFixed;
   const CpgConfig config{};
   const double duration_s = kSettle_s + 3.0 * period_s(config, gait);
   std::vector<double> lock_times;
@@ -80,7 +88,8 @@ TEST_P(DefaultCouplingLocks, FromHundredRandomStatesWithinThreeDegreesAfterSixSe
   double worst_duty_error = 0.0;
   const double beta = gait_pattern(gait).duty_factor;
   for (std::uint64_t seed = 1; seed <= 100; ++seed) {
-    const LockRun run = run_from_random<float>(config, gait, seed, /*random_x=*/true, duration_s);
+    const LockRun run = fixed ? run_from_random<Q4_27>(config, gait, seed, /*random_x=*/true, duration_s)
+                              : run_from_random<float>(config, gait, seed, /*random_x=*/true, duration_s);
     ASSERT_GT(run.lock.cycles_checked, 0) << "seed " << seed;
     EXPECT_LT(run.lock.worst_error_deg, kLockToleranceDeg) << gait_name(gait) << " seed " << seed;
     EXPECT_GE(run.lock.locked_at_s, 0.0) << "seed " << seed;
@@ -92,13 +101,19 @@ TEST_P(DefaultCouplingLocks, FromHundredRandomStatesWithinThreeDegreesAfterSixSe
     }
   }
   std::sort(lock_times.begin(), lock_times.end());
-  std::printf("[figure] %s default coupling: 100 random starts, worst lag error after 6 s %.3f deg, "
+  std::printf("[figure] %s default coupling (%s): 100 random starts, worst lag error after 6 s %.3f deg, "
               "lock (3 deg) median %.2f s, max %.2f s, worst |duty - beta| %.4f\n",
-              std::string(gait_name(gait)).c_str(), worst_deg, lock_times[50], lock_times.back(), worst_duty_error);
+              std::string(gait_name(gait)).c_str(), fixed ? "Q4.27" : "float", worst_deg, lock_times[50], lock_times.back(),
+              worst_duty_error);
 }
 
-INSTANTIATE_TEST_SUITE_P(BodyLayer, DefaultCouplingLocks, ::testing::ValuesIn(kAllGaits),
-                         [](const ::testing::TestParamInfo<Gait>& p) { return std::string(gait_name(p.param)); });
+INSTANTIATE_TEST_SUITE_P(BodyLayer, DefaultCouplingLocks,
+                         ::testing::Values(LockCase{Gait::kTripod, Number::kFloat}, LockCase{Gait::kRipple, Number::kFloat},
+                                           LockCase{Gait::kWave, Number::kFloat}, LockCase{Gait::kTripod, Number::kFixed},
+                                           LockCase{Gait::kRipple, Number::kFixed}, LockCase{Gait::kWave, Number::kFixed}),
+                         [](const ::testing::TestParamInfo<LockCase>& p) {
+                           return std::string(gait_name(p.param.gait)) + (p.param.number == Number::kFixed ? "_fixed" : "_float");
+                         });
 
 // Printed eq. 3.9 with the thesis' parameters: the tripod phase-locks (lags drift < 1° over four
 // cycles) in at least 16 of 20 starts, with

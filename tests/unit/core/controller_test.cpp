@@ -114,7 +114,7 @@ TEST(Controller, NonFiniteReadingsGiveZeroTorqueOnThatJointOnly) {
   const auto& out = c.tick(s, CpgInput<float>{});
   EXPECT_EQ(out.tau_Nm[4], 0.0f);
   EXPECT_EQ(out.tau_Nm[7], 0.0f);
-  EXPECT_EQ(c.faults().non_finite_sensor, 2U);
+  EXPECT_EQ(c.counters().non_finite_sensor, 2U);
   for (float tau : out.tau_Nm) EXPECT_LE(std::abs(tau), robot::kServoTorqueLimit_Nm);
 }
 
@@ -124,7 +124,7 @@ TEST(Controller, RejectsNonFiniteCpgInputsAndClampsTheAmplitude) {
   in.mu = std::numeric_limits<float>::quiet_NaN();
   in.theta_hk_rad[0] = std::numeric_limits<float>::infinity();
   c.tick(JointSensors<float>{}, in);
-  EXPECT_EQ(c.faults().rejected_input, 2U);
+  EXPECT_EQ(c.counters().rejected_input, 2U);
   // μ far above mu_max: the oscillators settle at mu_max, not beyond.
   in = CpgInput<float>{};
   in.mu = 1e6f;

@@ -60,7 +60,7 @@ TEST(GaitSwitch, TheTargetLimitNeverBindsInSteadyWalking) {
     JointSensors<float> sensors{};
     const CpgInput<float> input = aligned_input(gait);
     for (int n = 0; n < 10000; ++n) controller.tick(sensors, input);
-    EXPECT_EQ(controller.faults().target_rate_limited, 0U) << gait_name(gait);
+    EXPECT_EQ(controller.counters().target_rate_limited, 0U) << gait_name(gait);
   }
 }
 

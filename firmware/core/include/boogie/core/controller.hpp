@@ -64,11 +64,11 @@ struct TickOutput {
   std::array<T, robot::kNumJoints> tau_Nm{};  ///< always within ±kServoTorqueLimit_Nm
 };
 
-/// Counters only grow; the port decides what to show.
-struct ControllerFaults {
+/// Event counters of the tick; they only grow, and the port decides what to show.
+struct ControllerCounters {
   std::uint32_t non_finite_sensor = 0;  ///< joint ticks commanded 0 N·m for a non-finite input
   std::uint32_t rejected_input = 0;     ///< CPG inputs that were not finite and were ignored
-  std::uint32_t target_rate_limited = 0;  ///< joint ticks whose target change hit the limit
+  std::uint32_t target_rate_limited = 0;  ///< joint ticks whose target change hit the rate limit (not a fault)
 };
 
 template <Scalar T>
@@ -90,7 +90,7 @@ class Controller {
   const Cpg<CpgT>& cpg() const { return cpg_; }
   Cpg<CpgT>& cpg() { return cpg_; }
   const TickOutput<T>& output() const { return out_; }
-  const ControllerFaults& faults() const { return faults_; }
+  const ControllerCounters& counters() const { return counters_; }
   T dt_s() const { return dt_s_; }
   T max_target_step_rad() const { return max_step_rad_; }
 
@@ -116,7 +116,7 @@ class Controller {
   T map_beta_{};  ///< β the map table was made for
   std::array<T, robot::kNumJoints> x_prev_{};
   TickOutput<T> out_{};
-  ControllerFaults faults_{};
+  ControllerCounters counters_{};
 };
 
 extern template class Controller<float>;
