@@ -33,5 +33,6 @@ if(BOOGIE_CORE_ONLY)
 endif()
 
 enable_testing()
+add_subdirectory(sim)
 add_subdirectory(tools)
 add_subdirectory(tests)

@@ -26,6 +26,9 @@ boogie_unit_test(core_test
   unit/core/pd_test.cpp
   unit/core/controller_test.cpp)
 
+boogie_unit_test(plant_test unit/plant/plant_test.cpp)
+target_link_libraries(plant_test PRIVATE boogie_plant)
+
 # Counts heap use by replacing operator new and malloc in its own binary. Sanitizers replace the
 # allocator themselves, so this test runs in the unsanitized builds only.
 if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")

@@ -160,3 +160,14 @@ constexpr T sigmoid_of_product(T sqrt_a, T s, T saturation_s) {
 }
 
 }  // namespace boogie::math
+
+namespace boogie::math {
+
+/// asin(v) for v in [−1, 1] (clamped), as atan2(v, √(1 − v²)): error < 3e-9 plus the square root's.
+template <Scalar T>
+T asin(T v) {
+  const T c = clamp(v, lit<T>(-1.0), lit<T>(1.0));
+  return atan2(c, sqrt(lit<T>(1.0) - c * c));
+}
+
+}  // namespace boogie::math

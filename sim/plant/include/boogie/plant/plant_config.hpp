@@ -1,0 +1,79 @@
+// Parameters of the ODE plant, SI units. Defaults are the project's choices; each one that the
+// thesis gives differently says so, and docs/ARCHITECTURE.md ("Plant") has the measurements.
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+
+namespace boogie::plant {
+
+/// Gravity presets [m/s²].
+inline constexpr double kEarthGravity_mps2 = 9.80665;
+inline constexpr double kMarsGravity_mps2 = 3.721;
+inline constexpr double kMoonGravity_mps2 = 1.62;
+
+/// Parses "earth", "mars", "moon" or a positive number [m/s²]; false otherwise.
+bool parse_gravity(std::string_view text, double& gravity_mps2);
+
+enum class FootShape : std::uint8_t {
+  kHemisphere,  ///< one 0.008 m hemisphere (thesis fig. 5.7a, the default)
+  kCross,       ///< five 0.002 m hemispheres in a cross (fig. 5.7b)
+};
+
+enum class TerrainKind : std::uint8_t { kFlat, kRough, kSlope };
+
+struct TerrainConfig {
+  TerrainKind kind = TerrainKind::kFlat;
+  double amplitude_m = 0.01;   ///< rough: peak height of the bumps
+  double wavelength_m = 0.2;   ///< rough: spatial period of the bumps
+  std::uint64_t seed = 1;      ///< rough: random phases
+  double slope_rad = 0.0;      ///< slope: uphill along +x for a positive angle
+};
+
+/// Parses "flat", "rough" or "slope:DEG"; false otherwise.
+bool parse_terrain(std::string_view text, TerrainConfig& terrain);
+
+enum class Stepper : std::uint8_t {
+  kWorldStep,  ///< dWorldStep: exact LCP; the reference (correct for this robot)
+  kQuickStep,  ///< dWorldQuickStep: iterative; measured wrong here (feet never lift)
+};
+
+struct ContactConfig {
+  double stiffness_N_per_m = 1e6;  ///< thesis table 5.3
+  /// Near critical for one foot carrying a third of the robot (2√(k·m) ≈ 1.9e3 N·s/m). The
+  /// thesis' 1e6 N·s/m gives ERP ≈ 0.001 at 1 ms: feet sink and creep (measured, see docs).
+  double damping_Ns_per_m = 2000.0;
+  /// ODE has one Coulomb coefficient: the dynamic 0.9 of table 5.3, not the static 1.0, so that
+  /// sliding feet are never given more grip than the thesis' model had.
+  double friction = 0.9;
+};
+
+struct JointStopConfig {
+  /// Table 5.1: 350 N·m/deg and 35 N·m·s/deg, as ODE stop ERP/CFM (an implicit spring-damper,
+  /// so it is stable at any step and a joint cannot tunnel through its stop).
+  double stiffness_Nm_per_rad = 350.0 * 57.29577951308232;
+  double damping_Nms_per_rad = 35.0 * 57.29577951308232;
+  double transition_width_rad = 2.0 * 0.017453292519943295;  ///< table 5.1's 2°
+};
+
+/// The servo as a geared motor: the firmware's command is the torque at the joint, saturated to
+/// ±10 N·m and never otherwise changed; the gearbox adds reflected rotor inertia and viscous
+/// friction at the joint (docs/ARCHITECTURE.md, "Servo model", justifies the numbers).
+struct ServoConfig {
+  double reflected_inertia_kgm2 = 5e-3;      ///< J_rotor·N²: 2e-6 kg·m² rotor, 50:1 gear
+  double viscous_friction_Nms_per_rad = 0.05;
+};
+
+struct PlantConfig {
+  double gravity_mps2 = kEarthGravity_mps2;
+  double step_s = 0.001;  ///< physics step; the walk loop runs `substeps` of it per control tick
+  Stepper stepper = Stepper::kWorldStep;
+  int quick_step_iterations = 50;
+  FootShape foot = FootShape::kHemisphere;
+  ContactConfig contact{};
+  JointStopConfig stops{};
+  ServoConfig servo{};
+  TerrainConfig terrain{};
+};
+
+}  // namespace boogie::plant

@@ -1,0 +1,537 @@
+#include "boogie/plant/plant.hpp"
+
+#include <ode/ode.h>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "boogie/common/kinematics.hpp"
+
+namespace boogie::plant {
+
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+using robot::Joint;
+using robot::kNumJoints;
+using robot::kNumLegs;
+
+constexpr double kPi = robot::kPi;
+
+/// What a geom is, for the contact callback.
+struct GeomTag {
+  enum class Kind : std::uint8_t { kGround, kTrunk, kSegment, kFoot } kind;
+  std::size_t leg = 0;
+};
+
+void init_ode_once() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    if (dInitODE2(0) == 0) throw std::runtime_error("ODE failed to initialise");
+  });
+}
+
+Vector3d to_eigen(const dReal* v) { return {v[0], v[1], v[2]}; }
+
+Matrix3d rotation_to_eigen(const dReal* r) {  // ODE: 3x4 row-major
+  Matrix3d m;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) m(i, j) = r[i * 4 + j];
+  return m;
+}
+
+void set_rotation(dBodyID body, const Matrix3d& m) {
+  dMatrix3 r;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) r[i * 4 + j] = m(i, j);
+    r[i * 4 + 3] = 0.0;
+  }
+  dBodySetRotation(body, r);
+}
+
+Vector3d vec(const kinematics::Vec3<double>& v) { return {v.x, v.y, v.z}; }
+
+/// Body-frame position of a leg-frame point.
+Vector3d body_point(std::size_t leg, const kinematics::Vec3<double>& p) { return vec(kinematics::leg_to_body(leg, p)); }
+
+/// Rough terrain: the sum of two seeded sinusoid products, peak ≈ amplitude.
+struct RoughTerrain {
+  double amplitude_m;
+  double k_per_m;
+  std::array<double, 4> phase{};
+  double height(double x, double y) const {
+    return 0.5 * amplitude_m *
+           (std::sin(k_per_m * x + phase[0]) * std::sin(k_per_m * y + phase[1]) +
+            std::sin(0.61 * k_per_m * x + phase[2]) * std::sin(0.73 * k_per_m * y + phase[3]));
+  }
+};
+
+}  // namespace
+
+bool parse_gravity(std::string_view text, double& gravity_mps2) {
+  if (text == "earth") gravity_mps2 = kEarthGravity_mps2;
+  else if (text == "mars") gravity_mps2 = kMarsGravity_mps2;
+  else if (text == "moon") gravity_mps2 = kMoonGravity_mps2;
+  else {
+    const std::string s(text);
+    char* end = nullptr;
+    const double g = std::strtod(s.c_str(), &end);
+    if (s.empty() || end != s.c_str() + s.size() || !(g > 0.0 && g <= 100.0)) return false;
+    gravity_mps2 = g;
+  }
+  return true;
+}
+
+bool parse_terrain(std::string_view text, TerrainConfig& terrain) {
+  if (text == "flat") {
+    terrain.kind = TerrainKind::kFlat;
+    return true;
+  }
+  if (text == "rough") {
+    terrain.kind = TerrainKind::kRough;
+    return true;
+  }
+  if (text.rfind("slope:", 0) == 0) {
+    const std::string s(text.substr(6));
+    char* end = nullptr;
+    const double deg = std::strtod(s.c_str(), &end);
+    if (s.empty() || end != s.c_str() + s.size() || !(std::abs(deg) <= 30.0)) return false;
+    terrain.kind = TerrainKind::kSlope;
+    terrain.slope_rad = deg * kPi / 180.0;
+    return true;
+  }
+  return false;
+}
+
+struct Plant::Impl {
+  PlantConfig config;
+  dWorldID world = nullptr;
+  dSpaceID space = nullptr;
+  dJointGroupID contacts = nullptr;
+  dGeomID ground = nullptr;
+  dHeightfieldDataID heightfield = nullptr;
+  RoughTerrain rough{};
+
+  dBodyID trunk = nullptr;
+  std::array<dBodyID, kNumJoints> segment{};  ///< coxa, femur, tibia of each leg (joint index order)
+  std::array<dJointID, kNumJoints> hinge{};
+  std::vector<dGeomID> geoms;
+  std::vector<GeomTag> tags;
+  std::vector<std::array<dReal, 3>> convex_points;
+  std::vector<dReal> convex_planes;
+  std::vector<unsigned> convex_polygons;
+
+  std::vector<dJointFeedback> feedback;  // reserved once: pointers into it must stay valid
+  struct FootContact {
+    std::size_t leg;
+    std::size_t feedback;
+    Vector3d normal;
+  };
+  std::vector<FootContact> foot_contacts;
+
+  double contact_erp = 0.0;
+  double contact_cfm = 0.0;
+  PlantState state;
+  Vector3d last_velocity = Vector3d::Zero();
+
+  explicit Impl(const PlantConfig& c) : config(c) {
+    init_ode_once();
+    world = dWorldCreate();
+    space = dSimpleSpaceCreate(nullptr);
+    contacts = dJointGroupCreate(0);
+    dWorldSetGravity(world, 0.0, 0.0, -config.gravity_mps2);
+    dWorldSetERP(world, 0.2);
+    dWorldSetCFM(world, 1e-9);
+    dWorldSetQuickStepNumIterations(world, config.quick_step_iterations);
+    // Spring-damper contact as ERP/CFM (ODE manual): ERP = hk/(hk + c), CFM = 1/(hk + c).
+    const double hk = config.step_s * config.contact.stiffness_N_per_m;
+    contact_erp = hk / (hk + config.contact.damping_Ns_per_m);
+    contact_cfm = 1.0 / (hk + config.contact.damping_Ns_per_m);
+    feedback.resize(512);
+    foot_contacts.reserve(512);
+    build_ground();
+    build_robot();
+  }
+
+  ~Impl() {
+    for (dGeomID g : geoms) dGeomDestroy(g);
+    if (ground) dGeomDestroy(ground);
+    if (heightfield) dGeomHeightfieldDataDestroy(heightfield);
+    dJointGroupDestroy(contacts);
+    dSpaceDestroy(space);
+    dWorldDestroy(world);
+  }
+
+  GeomTag& tag_of(dGeomID g) { return *static_cast<GeomTag*>(dGeomGetData(g)); }
+
+  void add_geom(dGeomID g, GeomTag tag) {
+    geoms.push_back(g);
+    tags.push_back(tag);
+  }
+
+  void finish_tags() {
+    for (std::size_t i = 0; i < geoms.size(); ++i) dGeomSetData(geoms[i], &tags[i]);
+  }
+
+  double ground_height(double x, double y) const {
+    switch (config.terrain.kind) {
+      case TerrainKind::kFlat: return 0.0;
+      case TerrainKind::kSlope: return x * std::tan(config.terrain.slope_rad);
+      case TerrainKind::kRough: return rough.height(x, y);
+    }
+    return 0.0;
+  }
+
+  void build_ground() {
+    static GeomTag ground_tag{GeomTag::Kind::kGround, 0};
+    const TerrainConfig& t = config.terrain;
+    if (t.kind == TerrainKind::kRough) {
+      std::mt19937_64 rng(t.seed);
+      rough.amplitude_m = t.amplitude_m;
+      rough.k_per_m = 2.0 * kPi / t.wavelength_m;
+      for (double& p : rough.phase) p = 2.0 * kPi * static_cast<double>(rng() >> 11) * 0x1.0p-53;
+      // A 20 m square, sampled 8 times per wavelength (at least every 2.5 cm).
+      const double size = 20.0;
+      const int n = std::clamp(static_cast<int>(size / std::min(t.wavelength_m / 8.0, 0.025)) + 1, 2, 1601);
+      heightfield = dGeomHeightfieldDataCreate();
+      static thread_local const RoughTerrain* current = nullptr;
+      current = &rough;
+      // ODE's heightfield is in its local XZ plane (Y up); x_local = world x, z_local = world −y
+      // after the +90° turn about x below. The callback samples at grid indices.
+      struct Sampler {
+        static dReal height(void* user, int xi, int zi) {
+          const auto* s = static_cast<const double*>(user);
+          const double step = s[0];
+          const double x = -0.5 * s[1] + xi * step;
+          const double zl = -0.5 * s[1] + zi * step;
+          return current->height(x, -zl);
+        }
+      };
+      static thread_local double grid[2];
+      grid[0] = size / (n - 1);
+      grid[1] = size;
+      dGeomHeightfieldDataBuildCallback(heightfield, grid, &Sampler::height, size, size, n, n, 1.0, 0.0, 0.1, 0);
+      dGeomHeightfieldDataSetBounds(heightfield, -2.0 * t.amplitude_m, 2.0 * t.amplitude_m);
+      ground = dCreateHeightfield(space, heightfield, 1);
+      dMatrix3 r;
+      dRFromAxisAndAngle(r, 1.0, 0.0, 0.0, 0.5 * kPi);
+      dGeomSetRotation(ground, r);
+    } else if (t.kind == TerrainKind::kSlope) {
+      const double a = t.slope_rad;
+      ground = dCreatePlane(space, -std::sin(a), 0.0, std::cos(a), 0.0);
+    } else {
+      ground = dCreatePlane(space, 0.0, 0.0, 1.0, 0.0);
+    }
+    dGeomSetData(ground, &ground_tag);
+  }
+
+  void build_trunk() {
+    trunk = dBodyCreate(world);
+    const double r = robot::kTrunkOuterRadius_m;
+    const double h = robot::kTrunkHeight_m;
+    const double area = 1.5 * std::sqrt(3.0) * r * r;
+    const double mass = robot::kAluminiumDensity_kg_m3 * area * h;
+    // Regular hexagonal prism: polar moment per area (5/12)R²; about a diameter (5/24)R² + h²/12.
+    dMass m;
+    dMassSetZero(&m);
+    const double ixx = mass * (5.0 / 24.0 * r * r + h * h / 12.0);
+    dMassSetParameters(&m, mass, 0, 0, 0, ixx, ixx, mass * 5.0 / 12.0 * r * r, 0, 0, 0);
+    dBodySetMass(trunk, &m);
+    // Collision: the same prism as a convex hull; vertices at the leg mount angles.
+    for (int k = 0; k < 6; ++k) {
+      const double a = robot::mount_angle_rad(static_cast<std::size_t>(k));
+      convex_points.push_back({r * std::cos(a), r * std::sin(a), 0.5 * h});
+    }
+    for (int k = 0; k < 6; ++k) {
+      const double a = robot::mount_angle_rad(static_cast<std::size_t>(k));
+      convex_points.push_back({r * std::cos(a), r * std::sin(a), -0.5 * h});
+    }
+    const double apothem = r * std::cos(kPi / 6.0);
+    for (int k = 0; k < 6; ++k) {
+      const double a = robot::mount_angle_rad(static_cast<std::size_t>(k)) + kPi / 6.0;
+      convex_planes.insert(convex_planes.end(), {std::cos(a), std::sin(a), 0.0, apothem});
+    }
+    convex_planes.insert(convex_planes.end(), {0.0, 0.0, 1.0, 0.5 * h, 0.0, 0.0, -1.0, 0.5 * h});
+    for (unsigned k = 0; k < 6; ++k) {  // side k: top k, top k+1, bottom k+1, bottom k (outside view)
+      const unsigned n = (k + 1) % 6;
+      convex_polygons.insert(convex_polygons.end(), {4u, n, k, 6 + k, 6 + n});
+    }
+    convex_polygons.insert(convex_polygons.end(), {6u, 0, 1, 2, 3, 4, 5});
+    convex_polygons.insert(convex_polygons.end(), {6u, 11, 10, 9, 8, 7, 6});
+    dGeomID g = dCreateConvex(space, convex_planes.data(), 8, &convex_points[0][0], 12, convex_polygons.data());
+    dGeomSetBody(g, trunk);
+    add_geom(g, {GeomTag::Kind::kTrunk, 0});
+  }
+
+  /// Rotation of a segment body: local z along the segment, local y along the leg's knee axis.
+  static Matrix3d segment_rotation(const Vector3d& along, const Vector3d& knee_axis) {
+    const Vector3d e3 = along.normalized();
+    const Vector3d e2 = (knee_axis - knee_axis.dot(e3) * e3).normalized();
+    Matrix3d m;
+    m.col(0) = e2.cross(e3);
+    m.col(1) = e2;
+    m.col(2) = e3;
+    return m;
+  }
+
+  void build_robot() {
+    build_trunk();
+    const double rho = robot::kAluminiumDensity_kg_m3;
+    const double rs = robot::kSegmentRadius_m;
+    const std::array<double, 3> length{robot::kCoxaLength_m, robot::kFemurLength_m, robot::kTibiaLength_m};
+    for (std::size_t leg = 0; leg < kNumLegs; ++leg) {
+      for (std::size_t j = 0; j < 3; ++j) {
+        const std::size_t i = leg * 3 + j;
+        segment[i] = dBodyCreate(world);
+        dMass m;
+        dMassSetCylinderTotal(&m, rho * kPi * rs * rs * length[j], 3, rs, length[j]);
+        // Reflected rotor inertia of the joint's servo, on the body it drives (docs: servo model).
+        // The joint axis is local y for knee and ankle; for the hip it is set in place_leg().
+        const double jr = config.servo.reflected_inertia_kgm2;
+        if (j != 0) {
+          m.I[0 * 4 + 0] += 0.5 * jr;
+          m.I[1 * 4 + 1] += jr;
+          m.I[2 * 4 + 2] += 0.5 * jr;
+        }
+        dBodySetMass(segment[i], &m);
+        dGeomID g = dCreateCylinder(space, rs, length[j]);
+        dGeomSetBody(g, segment[i]);
+        add_geom(g, {GeomTag::Kind::kSegment, leg});
+      }
+      // Feet on the tibia's far end (local +z).
+      const dBodyID tibia = segment[leg * 3 + 2];
+      const double half = 0.5 * robot::kTibiaLength_m;
+      if (config.foot == FootShape::kHemisphere) {
+        dGeomID f = dCreateSphere(space, robot::kFootRadius_m);
+        dGeomSetBody(f, tibia);
+        dGeomSetOffsetPosition(f, 0, 0, half);
+        add_geom(f, {GeomTag::Kind::kFoot, leg});
+      } else {
+        const double rc = 0.002;
+        const double off = robot::kFootRadius_m - rc;  // the cross spans the single foot's width
+        const std::array<std::array<double, 2>, 5> at{{{0, 0}, {off, 0}, {-off, 0}, {0, off}, {0, -off}}};
+        for (const auto& p : at) {
+          dGeomID f = dCreateSphere(space, rc);
+          dGeomSetBody(f, tibia);
+          dGeomSetOffsetPosition(f, p[0], p[1], half + robot::kFootRadius_m - rc);
+          add_geom(f, {GeomTag::Kind::kFoot, leg});
+        }
+      }
+    }
+    finish_tags();
+
+    // Hinges, created in the zero pose (all joint angles 0) so that ODE's zero is ours.
+    place(JointArray{}, Vector3d(0, 0, 1.0));
+    for (std::size_t leg = 0; leg < kNumLegs; ++leg) {
+      const auto pts = kinematics::leg_points<double>(leg, 0.0, 0.0, 0.0);
+      const Matrix3d mount = Eigen::AngleAxisd(robot::mount_angle_rad(leg), Vector3d::UnitZ()).toRotationMatrix();
+      const Vector3d hip_axis = Vector3d(0, 0, kinematics::hip_axis_sign(leg));
+      const Vector3d knee_axis = mount * Vector3d(0, -1, 0);  // −y_leg: knee > 0 raises the femur
+      const Vector3d base(0, 0, 1.0);
+      const std::array<Vector3d, 3> anchor{base + body_point(leg, {0, 0, 0}), base + body_point(leg, pts.knee),
+                                           base + body_point(leg, pts.ankle)};
+      const std::array<Vector3d, 3> axis{hip_axis, knee_axis, knee_axis};
+      for (std::size_t j = 0; j < 3; ++j) {
+        const std::size_t i = leg * 3 + j;
+        const dBodyID parent = j == 0 ? trunk : segment[i - 1];
+        hinge[i] = dJointCreateHinge(world, nullptr);
+        dJointAttach(hinge[i], parent, segment[i]);
+        dJointSetHingeAnchor(hinge[i], anchor[j].x(), anchor[j].y(), anchor[j].z());
+        // ODE measures a hinge's angle, and applies dJointAddHingeTorque, as body 1 (the parent)
+        // turning about the axis relative to body 2; our angles are the child's turn about
+        // our axis, so ODE is given the opposite axis.
+        dJointSetHingeAxis(hinge[i], -axis[j].x(), -axis[j].y(), -axis[j].z());
+        const robot::JointRange range = robot::joint_range(static_cast<Joint>(j));
+        dJointSetHingeParam(hinge[i], dParamLoStop, range.min_rad);
+        dJointSetHingeParam(hinge[i], dParamHiStop, range.max_rad);
+        const double hk = config.step_s * config.stops.stiffness_Nm_per_rad;
+        dJointSetHingeParam(hinge[i], dParamStopERP, hk / (hk + config.stops.damping_Nms_per_rad));
+        dJointSetHingeParam(hinge[i], dParamStopCFM, 1.0 / (hk + config.stops.damping_Nms_per_rad));
+        dJointSetHingeParam(hinge[i], dParamBounce, 0.0);
+      }
+      // The hip's reflected inertia about the vertical axis, in the coxa's local frame.
+      dBodyID coxa = segment[leg * 3];
+      dMass m;
+      dBodyGetMass(coxa, &m);
+      const Matrix3d r = rotation_to_eigen(dBodyGetRotation(coxa));
+      const Vector3d a = r.transpose() * hip_axis;
+      const Matrix3d add = 0.5 * config.servo.reflected_inertia_kgm2 * (Matrix3d::Identity() + a * a.transpose());
+      for (int p = 0; p < 3; ++p)
+        for (int q = 0; q < 3; ++q) m.I[p * 4 + q] += add(p, q);
+      dBodySetMass(coxa, &m);
+    }
+  }
+
+  /// Puts every body where the joint angles say, trunk level with its CG at `base`.
+  void place(const JointArray& q, const Vector3d& base) {
+    dBodySetPosition(trunk, base.x(), base.y(), base.z());
+    set_rotation(trunk, Matrix3d::Identity());
+    dBodySetLinearVel(trunk, 0, 0, 0);
+    dBodySetAngularVel(trunk, 0, 0, 0);
+    for (std::size_t leg = 0; leg < kNumLegs; ++leg) {
+      const std::size_t i0 = leg * 3;
+      const auto pts = kinematics::leg_points<double>(leg, q[i0], q[i0 + 1], q[i0 + 2]);
+      const Matrix3d mount = Eigen::AngleAxisd(robot::mount_angle_rad(leg), Vector3d::UnitZ()).toRotationMatrix();
+      const double yaw = kinematics::hip_axis_sign(leg) * q[i0];
+      const Vector3d knee_axis = mount * Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Vector3d(0, -1, 0);
+      const std::array<Vector3d, 4> p{base + body_point(leg, {0, 0, 0}), base + body_point(leg, pts.knee),
+                                      base + body_point(leg, pts.ankle), base + body_point(leg, pts.foot)};
+      for (std::size_t j = 0; j < 3; ++j) {
+        const Vector3d mid = 0.5 * (p[j] + p[j + 1]);
+        dBodySetPosition(segment[i0 + j], mid.x(), mid.y(), mid.z());
+        set_rotation(segment[i0 + j], segment_rotation(p[j + 1] - p[j], knee_axis));
+        dBodySetLinearVel(segment[i0 + j], 0, 0, 0);
+        dBodySetAngularVel(segment[i0 + j], 0, 0, 0);
+      }
+    }
+  }
+
+  /// Lowest point of the feet relative to the ground, for the trunk CG at `base`.
+  double lowest_foot_clearance(const JointArray& q, const Vector3d& base) const {
+    double clearance = 1e9;
+    for (std::size_t leg = 0; leg < kNumLegs; ++leg) {
+      const std::size_t i0 = leg * 3;
+      const auto pts = kinematics::leg_points<double>(leg, q[i0], q[i0 + 1], q[i0 + 2]);
+      const Vector3d foot = base + body_point(leg, pts.foot);
+      clearance = std::min(clearance, foot.z() - robot::kFootRadius_m - ground_height(foot.x(), foot.y()));
+    }
+    return clearance;
+  }
+
+  void reset(const JointArray& q) {
+    // Start high, then lower to touch: one exact shift on flat ground, a few on terrain.
+    Vector3d base(0, 0, 0.5 + ground_height(0, 0));
+    for (int k = 0; k < 8; ++k) base.z() -= lowest_foot_clearance(q, base);
+    place(q, base);
+    state = PlantState{};
+    last_velocity = Vector3d::Zero();
+    read_state(JointArray{});
+    state.t_s = 0.0;
+  }
+
+  static void near_callback(void* data, dGeomID a, dGeomID b) {
+    static_cast<Impl*>(data)->collide(a, b);
+  }
+
+  void collide(dGeomID a, dGeomID b) {
+    GeomTag* ta = static_cast<GeomTag*>(dGeomGetData(a));
+    GeomTag* tb = static_cast<GeomTag*>(dGeomGetData(b));
+    // Only robot-ground pairs; self-collision is not modelled (as in the thesis).
+    if ((ta->kind == GeomTag::Kind::kGround) == (tb->kind == GeomTag::Kind::kGround)) return;
+    if (ta->kind == GeomTag::Kind::kGround) {
+      std::swap(a, b);
+      std::swap(ta, tb);
+    }
+    constexpr int kMax = 8;
+    dContact contact[kMax];
+    const int n = dCollide(a, b, kMax, &contact[0].geom, sizeof(dContact));
+    if (n <= 0) return;
+    if (ta->kind != GeomTag::Kind::kFoot) state.non_foot_contact = true;
+    for (int k = 0; k < n; ++k) {
+      dContact& c = contact[k];
+      c.surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1;
+      c.surface.mu = config.contact.friction;
+      c.surface.soft_erp = contact_erp;
+      c.surface.soft_cfm = contact_cfm;
+      state.max_penetration_m = std::max(state.max_penetration_m, static_cast<double>(c.geom.depth));
+      dJointID j = dJointCreateContact(world, contacts, &c);
+      dJointAttach(j, dGeomGetBody(a), nullptr);
+      if (ta->kind == GeomTag::Kind::kFoot && foot_contacts.size() < feedback.size()) {
+        const std::size_t f = foot_contacts.size();
+        dJointSetFeedback(j, &feedback[f]);
+        foot_contacts.push_back({ta->leg, f, to_eigen(c.geom.normal)});
+      }
+    }
+  }
+
+  void step(const JointArray& tau_cmd) {
+    state.non_foot_contact = false;
+    state.max_penetration_m = 0.0;
+    foot_contacts.clear();
+    dSpaceCollide(space, this, &near_callback);
+    const double limit = robot::kServoTorqueLimit_Nm;
+    for (std::size_t i = 0; i < kNumJoints; ++i) {
+      const double cmd = std::isfinite(tau_cmd[i]) ? std::clamp(tau_cmd[i], -limit, limit) : 0.0;
+      state.tau_Nm[i] = cmd;
+      const double friction = config.servo.viscous_friction_Nms_per_rad * dJointGetHingeAngleRate(hinge[i]);
+      dJointAddHingeTorque(hinge[i], cmd - friction);
+    }
+    if (config.stepper == Stepper::kQuickStep) {
+      dWorldQuickStep(world, config.step_s);
+    } else {
+      dWorldStep(world, config.step_s);
+    }
+    read_state(state.tau_Nm);
+    dJointGroupEmpty(contacts);
+    state.t_s += config.step_s;
+  }
+
+  void read_state(const JointArray& tau) {
+    const Vector3d p = to_eigen(dBodyGetPosition(trunk));
+    const dReal* q = dBodyGetQuaternion(trunk);  // w, x, y, z
+    const Eigen::Quaterniond att(q[0], q[1], q[2], q[3]);
+    const Vector3d v = to_eigen(dBodyGetLinearVel(trunk));
+    const Vector3d w_world = to_eigen(dBodyGetAngularVel(trunk));
+    const Matrix3d r = att.toRotationMatrix();
+    state.position_m = p;
+    state.attitude = att;
+    state.rpy_rad = {std::atan2(r(2, 1), r(2, 2)), std::asin(std::clamp(-r(2, 0), -1.0, 1.0)), std::atan2(r(1, 0), r(0, 0))};
+    state.velocity_mps = v;
+    state.angular_rate_rad_s = r.transpose() * w_world;
+    const Vector3d accel = (v - last_velocity) / config.step_s;
+    state.specific_force_mps2 = r.transpose() * (accel - Vector3d(0, 0, -config.gravity_mps2));
+    last_velocity = v;
+    for (std::size_t i = 0; i < kNumJoints; ++i) {
+      state.q_rad[i] = dJointGetHingeAngle(hinge[i]);
+      state.qd_rad_s[i] = dJointGetHingeAngleRate(hinge[i]);
+    }
+    state.tau_Nm = tau;
+    state.foot_force_N = {};
+    for (const FootContact& c : foot_contacts) {
+      const dJointFeedback& fb = feedback[c.feedback];
+      state.foot_force_N[c.leg] += std::abs(to_eigen(fb.f1).dot(c.normal));
+    }
+    for (std::size_t leg = 0; leg < kNumLegs; ++leg) state.foot_contact[leg] = state.foot_force_N[leg] > 0.05;
+  }
+};
+
+Plant::Plant(const PlantConfig& config) : impl_(std::make_unique<Impl>(config)) {}
+Plant::~Plant() = default;
+void Plant::reset(const JointArray& q_rad) { impl_->reset(q_rad); }
+void Plant::step(const JointArray& tau_cmd_Nm) { impl_->step(tau_cmd_Nm); }
+const PlantState& Plant::state() const { return impl_->state; }
+const PlantConfig& Plant::config() const { return impl_->config; }
+double Plant::ground_height_m(double x_m, double y_m) const { return impl_->ground_height(x_m, y_m); }
+
+double Plant::total_mass_kg() const {
+  dMass m;
+  dBodyGetMass(impl_->trunk, &m);
+  double total = m.mass;
+  for (dBodyID b : impl_->segment) {
+    dBodyGetMass(b, &m);
+    total += m.mass;
+  }
+  return total;
+}
+
+double Plant::trunk_mass_kg() const {
+  dMass m;
+  dBodyGetMass(impl_->trunk, &m);
+  return m.mass;
+}
+
+Eigen::Matrix3d Plant::trunk_inertia_kgm2() const {
+  dMass m;
+  dBodyGetMass(impl_->trunk, &m);
+  Matrix3d i;
+  for (int p = 0; p < 3; ++p)
+    for (int q = 0; q < 3; ++q) i(p, q) = m.I[p * 4 + q];
+  return i;
+}
+
+}  // namespace boogie::plant

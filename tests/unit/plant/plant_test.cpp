@@ -1,0 +1,153 @@
+// The ODE plant: geometry, kinematics, standing, joint stops.
+#include <cmath>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "boogie/common/kinematics.hpp"
+#include "boogie/core/pd.hpp"
+#include "boogie/plant/plant.hpp"
+
+namespace boogie::plant {
+namespace {
+
+constexpr double kPi = robot::kPi;
+
+/// A standing pose: hips 0, knees 10°, ankles −90°.
+JointArray standing_pose() {
+  JointArray q{};
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    q[leg * 3 + 0] = 0.0;
+    q[leg * 3 + 1] = 10.0 * robot::kDegToRad;
+    q[leg * 3 + 2] = -90.0 * robot::kDegToRad;
+  }
+  return q;
+}
+
+/// Thesis PD gains (table 5.2) holding a pose, as the firmware would.
+JointArray hold(const PlantState& s, const JointArray& q_ref) {
+  JointArray tau{};
+  for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
+    const auto g = core::kThesisPdGains[i % 3];
+    bool fault = false;
+    tau[i] = core::pd_torque_Nm(g.kp_Nm_per_rad, g.kd_Nms_per_rad, q_ref[i], s.q_rad[i], 0.0, s.qd_rad_s[i], &fault);
+  }
+  return tau;
+}
+
+TEST(Plant, MassAndInertiaMatchTheGeometry) {
+  Plant plant(PlantConfig{});
+  const double r = robot::kTrunkOuterRadius_m;
+  const double h = robot::kTrunkHeight_m;
+  const double trunk = 2700.0 * 1.5 * std::sqrt(3.0) * r * r * h;
+  const double legs = 6.0 * 2700.0 * kPi * 0.01 * 0.01 * (0.03 + 0.12 + 0.09);
+  EXPECT_NEAR(plant.trunk_mass_kg(), trunk, 1e-9);
+  EXPECT_NEAR(plant.total_mass_kg(), trunk + legs, 1e-9);
+  const Eigen::Matrix3d i = plant.trunk_inertia_kgm2();
+  EXPECT_NEAR(i(2, 2), trunk * 5.0 / 12.0 * r * r, 1e-12);
+  EXPECT_NEAR(i(0, 0), trunk * (5.0 / 24.0 * r * r + h * h / 12.0), 1e-12);
+  EXPECT_NEAR(i(0, 1), 0.0, 1e-15);
+  std::printf("[figure] mass: trunk %.4f kg, total %.4f kg\n", plant.trunk_mass_kg(), plant.total_mass_kg());
+}
+
+TEST(Plant, EncodersReadTheAnglesOfTheInitialPose) {
+  Plant plant(PlantConfig{});
+  JointArray q = standing_pose();
+  q[0] = 0.3;    // leg 1 hip forward
+  q[1] = 0.2;    // knee up
+  q[2] = -1.8;
+  q[15] = -0.4;  // leg 6 hip back
+  plant.reset(q);
+  for (std::size_t i = 0; i < robot::kNumJoints; ++i) EXPECT_NEAR(plant.state().q_rad[i], q[i], 1e-9) << i;
+}
+
+TEST(Plant, HipPositiveMovesTheFootForwardOnBothSides) {
+  for (std::size_t leg : {std::size_t{1}, std::size_t{4}}) {  // left middle, right middle
+    const auto back = kinematics::leg_to_body(leg, kinematics::leg_points<double>(leg, -0.3, 0.0, -1.5).foot);
+    const auto front = kinematics::leg_to_body(leg, kinematics::leg_points<double>(leg, 0.3, 0.0, -1.5).foot);
+    EXPECT_GT(front.x, back.x + 0.05) << "leg " << leg + 1;
+  }
+}
+
+TEST(Plant, InitialPoseTouchesTheGroundWithoutPenetration) {
+  Plant plant(PlantConfig{});
+  plant.reset(standing_pose());
+  const auto pts = kinematics::leg_points<double>(0, 0.0, 10.0 * robot::kDegToRad, -kPi / 2);
+  EXPECT_NEAR(plant.state().position_m.z(), -pts.foot.z + robot::kFootRadius_m, 1e-9);
+  EXPECT_FALSE(plant.state().non_foot_contact);
+  for (int n = 0; n < 20; ++n) plant.step(hold(plant.state(), standing_pose()));
+  EXPECT_LT(plant.state().max_penetration_m, 1e-4);
+  for (bool c : plant.state().foot_contact) EXPECT_TRUE(c);
+}
+
+class StandsStill : public ::testing::TestWithParam<double> {};
+
+TEST_P(StandsStill, ForTenSecondsWithinAMillimetre) {
+  PlantConfig config;
+  config.gravity_mps2 = GetParam();
+  Plant plant(config);
+  const JointArray q = standing_pose();
+  plant.reset(q);
+  // Let it settle onto its feet: the thesis' PD (Kp 5, Kd 3) sags under the weight with a time
+  // constant Kd/Kp = 0.6 s, so 3 s; then watch for 10 s.
+  for (int n = 0; n < 3000; ++n) plant.step(hold(plant.state(), q));
+  const Eigen::Vector3d start = plant.state().position_m;
+  double penetration = 0.0;
+  double drift = 0.0;
+  Eigen::Vector3d drift_vec = Eigen::Vector3d::Zero();
+  double range_excess = 0.0;
+  double rms_qd = 0.0;
+  for (int n = 0; n < 10000; ++n) {
+    plant.step(hold(plant.state(), q));
+    const PlantState& s = plant.state();
+    penetration = std::max(penetration, s.max_penetration_m);
+    if ((s.position_m - start).norm() > drift) {
+      drift = (s.position_m - start).norm();
+      drift_vec = s.position_m - start;
+    }
+    for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
+      const auto range = robot::joint_range(static_cast<robot::Joint>(i % 3));
+      range_excess = std::max({range_excess, range.min_rad - s.q_rad[i], s.q_rad[i] - range.max_rad});
+      rms_qd += s.qd_rad_s[i] * s.qd_rad_s[i];
+    }
+    ASSERT_FALSE(s.non_foot_contact);
+  }
+  rms_qd = std::sqrt(rms_qd / (10000.0 * robot::kNumJoints));
+  EXPECT_LT(drift, 1e-3);
+  EXPECT_LT(penetration, 0.5e-3);
+  EXPECT_LT(range_excess, config.stops.transition_width_rad);
+  std::printf("[figure] standing 10 s at g = %.3f: CG drift %.3g m (%.2g, %.2g, %.2g), penetration %.3g m, joint excess %.3g rad, "
+              "CG height %.4f m, joint-rate RMS %.3g rad/s\n",
+              GetParam(), drift, drift_vec.x(), drift_vec.y(), drift_vec.z(), penetration, range_excess, plant.state().position_m.z(), rms_qd);
+}
+
+INSTANTIATE_TEST_SUITE_P(Plant, StandsStill, ::testing::Values(kEarthGravity_mps2, kMarsGravity_mps2, kMoonGravity_mps2));
+
+TEST(Plant, JointStopsHoldAgainstTenNewtonMetres) {
+  PlantConfig config;
+  config.gravity_mps2 = 0.0;  // the stop alone against the servo
+  for (std::size_t j = 0; j < 3; ++j) {
+    for (double sign : {-1.0, 1.0}) {
+      Plant plant(config);
+      plant.reset(standing_pose());
+      JointArray tau{};
+      for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) tau[leg * 3 + j] = sign * robot::kServoTorqueLimit_Nm;
+      double worst = 0.0;
+      for (int n = 0; n < 3000; ++n) {
+        plant.step(tau);
+        const auto range = robot::joint_range(static_cast<robot::Joint>(j));
+        for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+          const double q = plant.state().q_rad[leg * 3 + j];
+          worst = std::max({worst, range.min_rad - q, q - range.max_rad});
+          ASSERT_TRUE(std::isfinite(q));
+        }
+      }
+      EXPECT_LT(worst, config.stops.transition_width_rad) << "joint " << j << " sign " << sign;
+      std::printf("[figure] joint %zu pushed %+g N m into its stop for 3 s: worst excess %.4f deg\n", j,
+                  sign * robot::kServoTorqueLimit_Nm, worst / robot::kDegToRad);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace boogie::plant
