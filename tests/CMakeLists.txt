@@ -29,6 +29,9 @@ boogie_unit_test(core_test
 boogie_unit_test(plant_test unit/plant/plant_test.cpp)
 target_link_libraries(plant_test PRIVATE boogie_plant)
 
+boogie_unit_test(walk_test unit/walk/walk_test.cpp)
+target_link_libraries(walk_test PRIVATE boogie_walk)
+
 # Counts heap use by replacing operator new and malloc in its own binary. Sanitizers replace the
 # allocator themselves, so this test runs in the unsanitized builds only.
 if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")

@@ -4,5 +4,8 @@ add_executable(boogie
   main.cpp
   cpg_command.cpp
   cpg_trace.cpp
-  gnuplot.cpp)
-target_link_libraries(boogie PRIVATE boogie_core boogie_analysis boogie_io CLI11::CLI11 boogie_warnings)
+  gnuplot.cpp
+  options.cpp
+  walk_command.cpp
+  walk_output.cpp)
+target_link_libraries(boogie PRIVATE boogie_core boogie_walk boogie_analysis boogie_io CLI11::CLI11 boogie_warnings)

@@ -10,6 +10,7 @@
 #include "boogie/io/atomic_file.hpp"
 #include "cpg_trace.hpp"
 #include "gnuplot.hpp"
+#include "options.hpp"
 
 namespace boogie::cli {
 
@@ -69,23 +70,16 @@ std::string plot_script(const std::string& csv, const std::string& png, const Cp
 void run(const CpgOptions& o) {
   // Validate everything before any work, so a bad option never leaves a half-written output.
   CpgRunSpec spec;
-  if (!core::parse_gait(o.gait, spec.gait)) throw std::runtime_error("unknown gait '" + o.gait + "' (tripod, ripple or wave)");
-  if (o.preset == "thesis") spec.config = core::ControllerConfig::thesis();
-  else if (o.preset != "default") throw std::runtime_error("unknown preset '" + o.preset + "' (thesis or default)");
+  spec.gait = require_gait(o.gait);
+  spec.config = require_preset(o.preset);
   if (o.coupling == "thesis") spec.config.cpg = core::CpgConfig::thesis();
   else if (o.coupling == "default") spec.config.cpg = core::CpgConfig{};
   else throw std::runtime_error("unknown coupling '" + o.coupling + "' (thesis or default)");
-  if (!(o.duration_s > 0.0 && o.duration_s <= 3600.0)) {
-    throw std::runtime_error("duration must be in (0, 3600] s, got " + std::to_string(o.duration_s));
-  }
-  if (!(o.mu >= 0.0 && o.mu <= spec.config.mu_max)) {
-    throw std::runtime_error("mu must be in [0, " + std::to_string(spec.config.mu_max) + "], got " + std::to_string(o.mu));
-  }
+  require_duration(o.duration_s);
+  require_mu(o.mu, spec.config);
   if (o.number == "fixed") spec.number = NumberType::kFixed;
   else if (o.number != "float") throw std::runtime_error("unknown number type '" + o.number + "' (float or fixed)");
-  if (const auto err = core::validate(spec.config); err != core::ConfigError::kOk) {
-    throw std::runtime_error(std::string("invalid configuration: ") + core::config_error_field(err));
-  }
+  require_valid(spec.config);
   spec.duration_s = o.duration_s;
   spec.seed = o.seed;
   spec.mu = o.mu;

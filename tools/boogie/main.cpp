@@ -6,11 +6,13 @@
 #include <CLI/CLI.hpp>
 
 #include "cpg_command.hpp"
+#include "walk_command.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app("boogie: firmware, simulator and tools for the Boogie hexapod (see README.md)", "boogie");
   app.require_subcommand(1);
   boogie::cli::add_cpg_command(app);
+  boogie::cli::add_walk_command(app);
   std::string known;
   bool is_known = false;
   for (const CLI::App* sub : app.get_subcommands({})) {

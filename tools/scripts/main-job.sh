@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Boogie's main job, for now: build, then integrate the CPG of a tripod gait and plot it
-# (out/tripod.csv, out/tripod.png). Later issues turn this into the walking simulation.
+# Boogie's main job: build, then walk the simulated robot for 10 s in a tripod gait (the firmware
+# core driving the ODE plant) and write the results to out/walk/.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cmake --preset release >/dev/null
 cmake --build --preset release --target boogie
-mkdir -p out
-build/release/tools/boogie/boogie cpg --gait tripod --duration 10 --csv out/tripod.csv --plot out/tripod.png
+build/release/tools/boogie/boogie walk --gait tripod --duration 10 --out out/walk
+echo "Outputs: out/walk/summary.json (metrics), out/walk/trace.csv (every tick),"
+echo "         out/walk/cg.png, out/walk/footfall.png, out/walk/tracking.png (plots)"

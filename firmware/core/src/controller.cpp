@@ -128,13 +128,8 @@ const TickOutput<T>& Controller<T>::tick(const JointSensors<T>& sensors, const C
   accept_input(input);
   cpg_.step(input_);
   map_targets(true);
-  for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
-    const std::size_t j = i % robot::kJointsPerLeg;
-    bool fault = false;
-    out_.tau_Nm[i] = pd_torque_Nm(kp_[j], kd_[j], out_.q_ref_rad[i], sensors.q_rad[i], out_.qd_ref_rad_s[i],
-                                  sensors.qd_rad_s[i], &fault);
-    if (fault) ++counters_.non_finite_sensor;
-  }
+  counters_.non_finite_sensor +=
+      pd_all_joints(kp_, kd_, out_.q_ref_rad, out_.qd_ref_rad_s, sensors.q_rad, sensors.qd_rad_s, out_.tau_Nm);
   return out_;
 }
 

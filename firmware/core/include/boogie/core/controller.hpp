@@ -20,9 +20,9 @@ struct ControllerConfig {
   JointMapping mapping = JointMapping::kDefault;
   std::array<PdGains, robot::kJointsPerLeg> pd = kThesisPdGains;
   /// Largest change of a joint target per second [rad/s]; per tick it is this / rate_hz.
-  /// Never reached in steady walking (the fastest default target moves at ≈25 rad/s in wave);
+  /// Never reached in steady walking (the fastest default target, the wave knee, moves at ≈31 rad/s);
   /// it bounds what a gait change, a μ step or a fault can do to the targets.
-  double max_target_rate_rad_s = 30.0;
+  double max_target_rate_rad_s = 50.0;
   double mu_max = robot::kPi;  ///< amplitude inputs are clamped to [0, mu_max]; mu_max <= 3.5
 
   static constexpr ControllerConfig thesis() {

@@ -25,12 +25,20 @@ enum class JointMapping : std::uint8_t {
   /// Thesis: x is the angle in rad (offset 0, gain 1), still clamped to the range. With μ = 1
   /// the hip overshoots its ±45° and the ankle sits on its −60° stop; kept for comparison.
   kIdentity,
-  /// Default: the limit cycle of amplitude 1 fills each joint's range so feet lift in swing and
-  /// push in stance. Hip: ±34° stride. Knee: lifts from its 0° stop only while its oscillator
-  /// is in the top (1 − β) of its cycle, so the foot is up for as long as the swing lasts.
-  /// Ankle: folds to −120° at the top of the lift, opens towards −60° in mid-stance.
+  /// Default: feet lift in swing and push in stance. Hip: ±34° stride at μ = 1. Knee: lifts from
+  /// its 0° stop to 30° only while its oscillator is in the top (1 − β) of its cycle, so the foot
+  /// is up for as long as the swing lasts; the tibia turns with the femur and the foot rises 7 cm.
+  /// Ankle: holds −90° (gain 0). Under the thesis' π knee–ankle coupling the tibia oscillator
+  /// reaches its extreme during the lift only at β = 1/2; for ripple and wave it would fold the
+  /// ankle in mid-stance. Measured on the plant: an ankle sweeping ±30° slid the feet 9 cm
+  /// radially in every stance and bounced the trunk 3 cm; a held ankle does neither.
   kDefault,
 };
+
+/// Under kDefault the knee lifts for this fraction of the swing, centred in it. Measured on the plant
+/// (tripod, earth, 10 s): with 1.0 the robot veered 50° and left the 1 m lateral bound after
+/// 8.5 s; with 0.8 it walks straight (+5°) at 0.30 m/s. See docs/ARCHITECTURE.md.
+inline constexpr double kKneeLiftFractionOfSwing = 0.8;
 
 /// The table for a mapping at duty factor β in (0, 1) (only kDefault depends on β).
 /// Cost: one sin_cos and one division.
@@ -40,19 +48,25 @@ constexpr JointMapTable<T> joint_map_table(JointMapping mapping, T duty_factor) 
     return {{{T{}, lit<T>(1.0)}, {T{}, lit<T>(1.0)}, {T{}, lit<T>(1.0)}}};
   }
   // The oscillator spends the fraction δ/π of its period above x = cos δ (δ/ω_sw before the
-  // peak, δ/ω_st after), so δ = π(1 − β) lifts the knee for exactly the swing time.
-  const T threshold = math::sin_cos(lit<T>(math::kPi) * (lit<T>(1.0) - duty_factor)).cos;
+  // peak, δ/ω_st after), so δ = π(1 − β)λ lifts the knee for the fraction λ of the swing time.
+  constexpr T kLambdaPi = lit<T>(math::kPi * kKneeLiftFractionOfSwing);
+  const T threshold = math::sin_cos(kLambdaPi * (lit<T>(1.0) - duty_factor)).cos;
   const T knee_gain = lit<T>(robot::kKneeRange.span_rad()) / (lit<T>(1.0) - threshold);
   return {{{T{}, lit<T>(0.75 * robot::kHipRange.max_rad)},
            {lit<T>(robot::kKneeRange.min_rad) - knee_gain * threshold, knee_gain},
-           {lit<T>(robot::kAnkleRange.mid_rad()), lit<T>(0.5 * robot::kAnkleRange.span_rad())}}};
+           {lit<T>(robot::kAnkleRange.mid_rad()), T{}}}};
 }
 
-/// Hip→knee lag θ_h^k [rad, in (0, 2π)] that puts the knee's lift (kDefault) exactly over the
-/// hip's swing at duty factor β: 3π/2 for the tripod. Under kDefault the knee's lift starts at
-/// its time phase β(2 − β) and the hip's swing at β, so the knee lags by −β(1 − β) of a period.
+/// Hip→knee lag θ_h^k [rad, in (0, 2π)] that centres the knee's lift (kDefault) in the hip's swing
+/// at duty factor β: 3π/2 for the tripod. With λ the lift fraction, the knee's lift starts at its
+/// time phase 1 − λ(1 − β)², and should start at the hip's β + (1 − β)(1 − λ)/2.
 constexpr double aligned_theta_hk_rad(double duty_factor) {
-  return math::kTwoPi * (1.0 - duty_factor * (1.0 - duty_factor));
+  const double b = duty_factor;
+  const double l = kKneeLiftFractionOfSwing;
+  double lag = b + (1.0 - b) * (1.0 - l) / 2.0 - (1.0 - l * (1.0 - b) * (1.0 - b));
+  lag -= static_cast<double>(static_cast<int>(lag));  // into (−1, 1), then [0, 1)
+  if (lag < 0.0) lag += 1.0;
+  return math::kTwoPi * lag;
 }
 
 }  // namespace boogie::core

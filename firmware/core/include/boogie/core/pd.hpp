@@ -7,6 +7,8 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
+#include <cstdint>
 
 #include "boogie/common/robot.hpp"
 #include "boogie/common/scalar.hpp"
@@ -43,6 +45,24 @@ constexpr T pd_torque_Nm(T kp, T kd, T q_ref_rad, T q_rad, T qd_ref_rad_s, T qd_
   const T clamped = clamp(tau_16, -kLimit16, kLimit16);
   // ×16 is exact; at the limit it gives exactly ±kLimit.
   return clamped == kLimit16 ? kLimit : (clamped == -kLimit16 ? -kLimit : clamped * from_int<T>(16));
+}
+
+/// PD on all 18 joints with per-joint-type gains (hip, knee, ankle). Returns how many joints got the
+/// safe output because an input was not finite.
+template <Scalar T>
+constexpr std::uint32_t pd_all_joints(const std::array<T, robot::kJointsPerLeg>& kp, const std::array<T, robot::kJointsPerLeg>& kd,
+                                      const std::array<T, robot::kNumJoints>& q_ref_rad,
+                                      const std::array<T, robot::kNumJoints>& qd_ref_rad_s,
+                                      const std::array<T, robot::kNumJoints>& q_rad, const std::array<T, robot::kNumJoints>& qd_rad_s,
+                                      std::array<T, robot::kNumJoints>& tau_Nm) {
+  std::uint32_t faults = 0;
+  for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
+    const std::size_t j = i % robot::kJointsPerLeg;
+    bool fault = false;
+    tau_Nm[i] = pd_torque_Nm(kp[j], kd[j], q_ref_rad[i], q_rad[i], qd_ref_rad_s[i], qd_rad_s[i], &fault);
+    faults += fault ? 1U : 0U;
+  }
+  return faults;
 }
 
 }  // namespace boogie::core

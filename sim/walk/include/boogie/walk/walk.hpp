@@ -1,0 +1,92 @@
+// Walking in simulation: the firmware core drives the ODE plant in one process, lock-stepped at
+// the control rate (thesis 5-6). The in-process path for `boogie walk`, tests and training.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "boogie/core/controller.hpp"
+#include "boogie/plant/plant.hpp"
+
+namespace boogie::walk {
+
+enum class ControllerKind : std::uint8_t {
+  kCpg,         ///< the two-layer CPG with fixed μ and θ_h^k (no policy yet)
+  kValidation,  ///< the thesis' scripted tripod (section 5.3)
+};
+
+/// Episode stopping criteria (thesis 4.6); thresholds are configuration.
+struct DoneCriteria {
+  double max_lateral_m = 1.0;
+  double min_cg_height_m = 0.02;   ///< below: fallen (the trunk's underside is 5 mm above its CG)
+  double max_cg_height_m = 0.30;   ///< above: jumped
+  double max_abs_roll_rad = 0.7854;
+  double max_abs_pitch_rad = 0.7854;
+  double max_abs_yaw_rad = 1.5708;
+  bool non_foot_contact = true;    ///< any trunk or segment contact with the ground
+};
+
+/// The criterion that fired, or nullopt. Heights are above the ground under the CG.
+std::optional<std::string> check_done(const DoneCriteria& criteria, const plant::PlantState& s, double ground_height_m);
+
+struct WalkSpec {
+  ControllerKind controller = ControllerKind::kCpg;
+  core::ControllerConfig control{};
+  core::Gait gait = core::Gait::kTripod;
+  double mu = 1.0;
+  std::optional<double> theta_hk_rad;  ///< default: aligned with the gait (core::aligned_theta_hk_rad)
+  double duration_s = 10.0;
+  int substeps = 1;                    ///< physics steps per control tick
+  plant::PlantConfig plant{};
+  DoneCriteria done{};
+  double settle_s = 1.0;               ///< metrics that judge the gait ignore this first stretch
+};
+
+/// One control tick of the record.
+struct WalkSample {
+  double t_s;
+  std::array<double, 3> position_m;
+  std::array<double, 3> rpy_rad;
+  plant::JointArray q_rad;
+  plant::JointArray q_ref_rad;
+  plant::JointArray tau_Nm;
+  std::array<bool, robot::kNumLegs> contact;
+};
+
+struct WalkSummary {
+  double distance_m = 0.0;                 ///< planar displacement of the CG, start to end
+  double mean_forward_velocity_mps = 0.0;  ///< Δx / time
+  double lateral_drift_m = 0.0;            ///< Δy
+  double heading_change_rad = 0.0;         ///< Δyaw, unwrapped
+  double cg_height_min_m = 0.0;            ///< above the ground under the CG, after settle_s
+  double cg_height_max_m = 0.0;
+  double max_abs_roll_rad = 0.0;
+  double max_abs_pitch_rad = 0.0;
+  std::array<double, robot::kNumLegs> duty_factor{};  ///< fraction of time each foot is loaded, after settle_s
+  int stance_legs_min = 0;                 ///< fewest feet on the ground at any tick after settle_s
+  double max_abs_torque_Nm = 0.0;
+  bool fell = false;
+  std::optional<std::string> done_reason;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  double real_time_factor = 0.0;
+  double joint_rate_rms_rad_s = 0.0;       ///< over all joints and ticks after settle_s
+  double max_penetration_m = 0.0;
+};
+
+struct WalkResult {
+  WalkSummary summary;
+  std::vector<WalkSample> trace;
+};
+
+/// Runs one walk. `progress(fraction)` is called about every simulated second, if given.
+WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& progress = {});
+
+/// The joint angles the controller starts from (the plant's initial pose).
+plant::JointArray initial_targets(const WalkSpec& spec);
+
+}  // namespace boogie::walk

@@ -1,0 +1,162 @@
+#include "boogie/walk/walk.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "boogie/core/validation_gait.hpp"
+
+namespace boogie::walk {
+
+namespace {
+
+constexpr double kPi = robot::kPi;
+
+/// Drives either controller through one interface.
+class Driver {
+ public:
+  explicit Driver(const WalkSpec& spec) {
+    if (spec.controller == ControllerKind::kValidation) {
+      validation_.emplace(spec.control, validation_hip_height_m());
+    } else {
+      cpg_.emplace(spec.control, spec.gait);
+      core::CpgInput<double> input{spec.mu, {}};
+      const double theta = spec.theta_hk_rad.value_or(core::aligned_theta_hk_rad(core::gait_pattern(spec.gait).duty_factor));
+      for (double& t : input.theta_hk_rad) t = theta;
+      input_ = input;
+      cpg_->reset(input_);
+    }
+  }
+
+  /// The hip height the validation gait's IK holds: that of a leg with knee 0 and ankle −90°,
+  /// foot on the ground.
+  static double validation_hip_height_m() {
+    const auto pts = kinematics::leg_points<double>(0, 0.0, 0.0, -0.5 * kPi);
+    return -pts.foot.z + robot::kFootRadius_m;
+  }
+
+  const core::TickOutput<double>& output() const { return validation_ ? validation_->output() : cpg_->output(); }
+
+  const core::TickOutput<double>& tick(const core::JointSensors<double>& s) {
+    return validation_ ? validation_->tick(s) : cpg_->tick(s, input_);
+  }
+
+ private:
+  std::optional<core::Controller<double>> cpg_;
+  std::optional<core::ValidationGait<double>> validation_;
+  core::CpgInput<double> input_{};
+};
+
+}  // namespace
+
+std::optional<std::string> check_done(const DoneCriteria& c, const plant::PlantState& s, double ground_height_m) {
+  const double h = s.position_m.z() - ground_height_m;
+  if (c.non_foot_contact && s.non_foot_contact) return std::string("non_foot_contact");
+  if (h < c.min_cg_height_m) return std::string("cg_below_min");
+  if (h > c.max_cg_height_m) return std::string("cg_above_max");
+  if (std::abs(s.rpy_rad.x()) > c.max_abs_roll_rad) return std::string("roll");
+  if (std::abs(s.rpy_rad.y()) > c.max_abs_pitch_rad) return std::string("pitch");
+  if (std::abs(s.rpy_rad.z()) > c.max_abs_yaw_rad) return std::string("yaw");
+  if (std::abs(s.position_m.y()) > c.max_lateral_m) return std::string("lateral");
+  return std::nullopt;
+}
+
+plant::JointArray initial_targets(const WalkSpec& spec) {
+  const Driver d(spec);
+  plant::JointArray q{};
+  for (std::size_t i = 0; i < robot::kNumJoints; ++i) q[i] = d.output().q_ref_rad[i];
+  return q;
+}
+
+WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& progress) {
+  plant::PlantConfig plant_config = spec.plant;
+  plant_config.step_s = 1.0 / (spec.control.rate_hz * spec.substeps);
+  plant::Plant plant(plant_config);
+  Driver driver(spec);
+  plant::JointArray q0{};
+  for (std::size_t i = 0; i < robot::kNumJoints; ++i) q0[i] = driver.output().q_ref_rad[i];
+  plant.reset(q0);
+
+  WalkResult result;
+  WalkSummary& sum = result.summary;
+  const auto ticks = static_cast<long>(std::llround(spec.duration_s * spec.control.rate_hz));
+  result.trace.reserve(static_cast<std::size_t>(ticks));
+  const auto wall_start = std::chrono::steady_clock::now();
+
+  const plant::PlantState& s = plant.state();
+  const Eigen::Vector3d start = s.position_m;
+  double yaw_prev = s.rpy_rad.z();
+  double yaw_unwrapped = 0.0;
+  std::array<long, robot::kNumLegs> contact_ticks{};
+  long judged_ticks = 0;
+  double rate_sq = 0.0;
+  sum.cg_height_min_m = 1e9;
+  sum.cg_height_max_m = -1e9;
+  sum.stance_legs_min = static_cast<int>(robot::kNumLegs);
+  const long settle_ticks = std::lround(spec.settle_s * spec.control.rate_hz);
+  const long progress_every = std::max(1L, std::lround(spec.control.rate_hz));
+
+  core::JointSensors<double> sensors;
+  long n = 0;
+  for (; n < ticks; ++n) {
+    sensors.q_rad = s.q_rad;
+    sensors.qd_rad_s = s.qd_rad_s;
+    const auto& out = driver.tick(sensors);
+    for (int k = 0; k < spec.substeps; ++k) plant.step(out.tau_Nm);
+
+    const double t = static_cast<double>(n + 1) / spec.control.rate_hz;
+    WalkSample sample{t, {s.position_m.x(), s.position_m.y(), s.position_m.z()}, {s.rpy_rad.x(), s.rpy_rad.y(), s.rpy_rad.z()},
+                      s.q_rad, out.q_ref_rad, s.tau_Nm, s.foot_contact};
+    result.trace.push_back(sample);
+
+    const double dyaw = std::remainder(s.rpy_rad.z() - yaw_prev, 2.0 * kPi);
+    yaw_unwrapped += dyaw;
+    yaw_prev = s.rpy_rad.z();
+    for (double tau : s.tau_Nm) sum.max_abs_torque_Nm = std::max(sum.max_abs_torque_Nm, std::abs(tau));
+    sum.max_abs_roll_rad = std::max(sum.max_abs_roll_rad, std::abs(s.rpy_rad.x()));
+    sum.max_abs_pitch_rad = std::max(sum.max_abs_pitch_rad, std::abs(s.rpy_rad.y()));
+    sum.max_penetration_m = std::max(sum.max_penetration_m, s.max_penetration_m);
+    if (n >= settle_ticks) {
+      ++judged_ticks;
+      const double h = s.position_m.z() - plant.ground_height_m(s.position_m.x(), s.position_m.y());
+      sum.cg_height_min_m = std::min(sum.cg_height_min_m, h);
+      sum.cg_height_max_m = std::max(sum.cg_height_max_m, h);
+      int stance = 0;
+      for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+        stance += s.foot_contact[leg] ? 1 : 0;
+        contact_ticks[leg] += s.foot_contact[leg] ? 1 : 0;
+      }
+      sum.stance_legs_min = std::min(sum.stance_legs_min, stance);
+      for (double qd : s.qd_rad_s) rate_sq += qd * qd;
+    }
+    const auto done = check_done(spec.done, s, plant.ground_height_m(s.position_m.x(), s.position_m.y()));
+    if (done) {
+      sum.done_reason = done;
+      sum.fell = *done == "non_foot_contact" || *done == "cg_below_min" || *done == "roll" || *done == "pitch";
+      ++n;
+      break;
+    }
+    if (progress && (n + 1) % progress_every == 0) progress(static_cast<double>(n + 1) / static_cast<double>(ticks));
+  }
+
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  sum.sim_time_s = static_cast<double>(n) / spec.control.rate_hz;
+  sum.wall_time_s = wall;
+  sum.real_time_factor = wall > 0.0 ? sum.sim_time_s / wall : 0.0;
+  const Eigen::Vector3d d = s.position_m - start;
+  sum.distance_m = std::hypot(d.x(), d.y());
+  sum.mean_forward_velocity_mps = sum.sim_time_s > 0.0 ? d.x() / sum.sim_time_s : 0.0;
+  sum.lateral_drift_m = d.y();
+  sum.heading_change_rad = yaw_unwrapped;
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    sum.duty_factor[leg] = judged_ticks > 0 ? static_cast<double>(contact_ticks[leg]) / static_cast<double>(judged_ticks) : 0.0;
+  }
+  if (judged_ticks == 0) {
+    sum.cg_height_min_m = sum.cg_height_max_m = s.position_m.z();
+    sum.stance_legs_min = 0;
+  }
+  sum.joint_rate_rms_rad_s =
+      judged_ticks > 0 ? std::sqrt(rate_sq / (static_cast<double>(judged_ticks) * robot::kNumJoints)) : 0.0;
+  return result;
+}
+
+}  // namespace boogie::walk

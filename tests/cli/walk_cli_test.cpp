@@ -1,0 +1,88 @@
+// `boogie walk` as a user runs it.
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "cli_runner.hpp"
+
+namespace boogie::test {
+namespace {
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+TEST(WalkCli, WritesSummaryTraceAndPlotsAndRepeatsByteForByte) {
+  const auto dir = fresh_dir("walk");
+  const auto a = dir / "a";
+  const auto b = dir / "b";
+  const auto r = run_boogie("walk --gait tripod --duration 2 --out " + a.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(run_boogie("walk --gait tripod --duration 2 --out " + b.string()).exit_code, 0);
+  const std::string summary = slurp(a / "summary.json");
+  for (const char* field : {"\"distance_m\"", "\"mean_forward_velocity_mps\"", "\"lateral_drift_m\"", "\"heading_change_rad\"",
+                            "\"cg_height_min_m\"", "\"cg_height_max_m\"", "\"max_abs_roll_rad\"", "\"max_abs_pitch_rad\"",
+                            "\"duty_factor\"", "\"stance_legs_min\"", "\"max_abs_torque_Nm\"", "\"fell\": false",
+                            "\"done_reason\": null", "\"sim_time_s\": 2", "\"wall_time_s\"", "\"real_time_factor\""}) {
+    EXPECT_NE(summary.find(field), std::string::npos) << field;
+  }
+  EXPECT_EQ(summary, slurp(b / "summary.json"));
+  EXPECT_EQ(slurp(a / "trace.csv"), slurp(b / "trace.csv"));
+  std::ifstream csv(a / "trace.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("t_s,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad,q_L1_hip_rad", 0), 0U);
+  for (const char* png : {"cg.png", "footfall.png", "tracking.png"}) {
+    EXPECT_GT(std::filesystem::file_size(a / png), 10000U) << png;
+  }
+  EXPECT_NE(r.out.find("no fall"), std::string::npos) << r.out;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(WalkCli, JsonPrintsTheSummary) {
+  const auto dir = fresh_dir("walkjson");
+  const auto r = run_boogie("walk --controller validation --duration 1 --no-plots --json --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("{", 0), 0U);
+  EXPECT_NE(r.out.find("\"real_time_factor\": "), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+struct BadWalk {
+  const char* args;
+  const char* names;
+};
+
+class WalkCliRejects : public ::testing::TestWithParam<BadWalk> {};
+
+TEST_P(WalkCliRejects, WithOneLineAndLeavesNothingHalfWritten) {
+  const auto dir = fresh_dir("walkbad");
+  { std::ofstream(dir / "summary.json") << "previous run\n"; }
+  std::string args = GetParam().args;
+  const auto at = args.find("DIR");
+  if (at != std::string::npos) args.replace(at, 3, dir.string());
+  const auto r = run_boogie(args);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(GetParam().names), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(dir / "summary.json"), "previous run\n");
+  int files = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++files;
+  EXPECT_EQ(files, 1);
+  std::filesystem::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    WalkCli, WalkCliRejects,
+    ::testing::Values(BadWalk{"walk --gait gallop --out DIR", "gallop"}, BadWalk{"walk --terrain lava --out DIR", "lava"},
+                      BadWalk{"walk --gravity jupiterish --out DIR", "jupiterish"},
+                      BadWalk{"walk --duration -3 --out DIR", "duration"},
+                      BadWalk{"walk --controller magic --out DIR", "magic"},
+                      BadWalk{"walk --duration 1 --out DIR/summary.json", "not a directory"},
+                      BadWalk{"walk --duration 1 --out /proc/boogie-cannot-be-here", "/proc/boogie-cannot-be-here"}));
+
+}  // namespace
+}  // namespace boogie::test

@@ -1,0 +1,119 @@
+// Walking in simulation: the core drives the plant lock-stepped.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "boogie/walk/walk.hpp"
+
+namespace boogie::walk {
+namespace {
+
+struct GaitGravity {
+  core::Gait gait;
+  double gravity_mps2;
+  const char* name;
+};
+
+class CpgWalks : public ::testing::TestWithParam<GaitGravity> {};
+
+// Without a policy, μ = 1 and the aligned θ_h^k: no fall and forward progress in 10 s.
+TEST_P(CpgWalks, ForwardForTenSecondsWithoutFalling) {
+  WalkSpec spec;
+  spec.gait = GetParam().gait;
+  spec.plant.gravity_mps2 = GetParam().gravity_mps2;
+  const WalkResult r = run_walk(spec);
+  const WalkSummary& s = r.summary;
+  EXPECT_FALSE(s.fell) << s.done_reason.value_or("");
+  if (GetParam().gravity_mps2 == plant::kEarthGravity_mps2) {
+    // On earth no isdone criterion fires at all; in low gravity the hops may turn the robot past
+    // the yaw bound (reported, not a fall).
+    EXPECT_FALSE(s.done_reason.has_value()) << *s.done_reason;
+    EXPECT_NEAR(s.sim_time_s, 10.0, 1e-9);
+  }
+  EXPECT_GT(s.mean_forward_velocity_mps, 0.0);
+  EXPECT_LE(s.max_abs_torque_Nm, robot::kServoTorqueLimit_Nm);
+  const double beta = core::gait_pattern(spec.gait).duty_factor;
+  double worst_duty = 0.0;
+  for (double d : s.duty_factor) worst_duty = std::max(worst_duty, std::abs(d - beta));
+  std::printf("[figure] %s %s: forward %.3f m/s (%.2f m in 10 s), lateral %+.3f m, heading %+.1f deg, "
+              "CG %.4f..%.4f m, duty factors off beta by up to %.2f, fewest feet down %d, stopped: %s\n",
+              std::string(core::gait_name(spec.gait)).c_str(), GetParam().name, s.mean_forward_velocity_mps, s.distance_m,
+              s.lateral_drift_m, s.heading_change_rad * 180.0 / robot::kPi, s.cg_height_min_m, s.cg_height_max_m,
+              worst_duty, s.stance_legs_min, s.done_reason.value_or("no").c_str());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Walk, CpgWalks,
+    ::testing::Values(GaitGravity{core::Gait::kTripod, plant::kEarthGravity_mps2, "earth"},
+                      GaitGravity{core::Gait::kRipple, plant::kEarthGravity_mps2, "earth"},
+                      GaitGravity{core::Gait::kWave, plant::kEarthGravity_mps2, "earth"},
+                      GaitGravity{core::Gait::kTripod, plant::kMarsGravity_mps2, "mars"},
+                      GaitGravity{core::Gait::kRipple, plant::kMarsGravity_mps2, "mars"},
+                      GaitGravity{core::Gait::kWave, plant::kMarsGravity_mps2, "mars"},
+                      GaitGravity{core::Gait::kTripod, plant::kMoonGravity_mps2, "moon"},
+                      GaitGravity{core::Gait::kRipple, plant::kMoonGravity_mps2, "moon"},
+                      GaitGravity{core::Gait::kWave, plant::kMoonGravity_mps2, "moon"}),
+    [](const ::testing::TestParamInfo<GaitGravity>& p) {
+      return std::string(core::gait_name(p.param.gait)) + "_" + p.param.name;
+    });
+
+TEST(Walk, ValidationGaitMovesForwardAlongX) {
+  WalkSpec spec;
+  spec.controller = ControllerKind::kValidation;
+  const WalkResult r = run_walk(spec);
+  const WalkSummary& s = r.summary;
+  EXPECT_FALSE(s.fell);
+  EXPECT_GT(s.mean_forward_velocity_mps, 0.01);
+  EXPECT_LT(std::abs(s.lateral_drift_m), 0.5 * s.distance_m);
+  const double h0 = r.trace.front().position_m[2];
+  std::printf("[figure] validation gait (thesis 5.3): %.3f m in 10 s along x (lateral %+.3f m); CG height after 1 s "
+              "%.4f..%.4f m against %.4f m at the start\n",
+              s.distance_m, s.lateral_drift_m, s.cg_height_min_m, s.cg_height_max_m, h0);
+}
+
+// Standstill: μ = 0 lets the CPG decay to its centre; the thesis PD (Kp 5, Kd 3 on the hip) must
+// hold the robot without oscillating. Bound: 0.01 rad/s RMS, the rate of a ±0.1° wobble at 2 Hz,
+// far below the 0.5 rad/s a joint moves at in walking.
+TEST(Walk, ServoLoopWithTheThesisGainsDoesNotOscillateAtStandstill) {
+  WalkSpec spec;
+  spec.mu = 0.0;
+  spec.settle_s = 3.0;
+  spec.duration_s = 8.0;
+  const WalkResult r = run_walk(spec);
+  EXPECT_FALSE(r.summary.fell);
+  EXPECT_LT(r.summary.joint_rate_rms_rad_s, 0.01);
+  std::printf("[figure] standstill with the thesis PD gains: joint-rate RMS %.2g rad/s over 5 s (bound 0.01)\n",
+              r.summary.joint_rate_rms_rad_s);
+}
+
+TEST(Walk, TheSameSpecGivesTheSameTraceBitForBit) {
+  WalkSpec spec;
+  spec.duration_s = 2.0;
+  spec.gait = core::Gait::kRipple;
+  const WalkResult a = run_walk(spec);
+  const WalkResult b = run_walk(spec);
+  ASSERT_EQ(a.trace.size(), b.trace.size());
+  for (std::size_t k = 0; k < a.trace.size(); ++k) {
+    ASSERT_EQ(std::memcmp(&a.trace[k].q_rad, &b.trace[k].q_rad, sizeof a.trace[k].q_rad), 0) << k;
+    ASSERT_EQ(std::memcmp(&a.trace[k].position_m, &b.trace[k].position_m, sizeof a.trace[k].position_m), 0) << k;
+  }
+}
+
+TEST(Walk, DoneCriteriaFireOnAFall) {
+  plant::PlantState s;
+  s.position_m = {0.0, 0.0, 0.01};
+  EXPECT_EQ(check_done(DoneCriteria{}, s, 0.0).value_or(""), "cg_below_min");
+  s.position_m = {0.0, 0.0, 0.08};
+  s.rpy_rad = {1.0, 0.0, 0.0};
+  EXPECT_EQ(check_done(DoneCriteria{}, s, 0.0).value_or(""), "roll");
+  s.rpy_rad = {0.0, 0.0, 0.0};
+  s.non_foot_contact = true;
+  EXPECT_EQ(check_done(DoneCriteria{}, s, 0.0).value_or(""), "non_foot_contact");
+  s.non_foot_contact = false;
+  EXPECT_FALSE(check_done(DoneCriteria{}, s, 0.0).has_value());
+}
+
+}  // namespace
+}  // namespace boogie::walk

@@ -1,0 +1,162 @@
+#include "walk_command.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "boogie/io/atomic_file.hpp"
+#include "boogie/walk/walk.hpp"
+#include "gnuplot.hpp"
+#include "options.hpp"
+#include "walk_output.hpp"
+
+namespace boogie::cli {
+
+namespace {
+
+struct WalkOptions {
+  std::string controller = "cpg";
+  std::string gait = "tripod";
+  std::string preset = "default";
+  double mu = 1.0;
+  double theta_hk_rad = -1.0;
+  double duration_s = 10.0;
+  std::string gravity = "earth";
+  std::string terrain = "flat";
+  std::string foot = "hemisphere";
+  std::string stepper = "world";
+  int substeps = 1;
+  std::uint64_t seed = 1;
+  std::string out = "out/walk";
+  bool json = false;
+  bool timing = false;
+  bool no_plots = false;
+};
+
+walk::WalkSpec to_spec(const WalkOptions& o) {
+  walk::WalkSpec spec;
+  if (o.controller == "validation") spec.controller = walk::ControllerKind::kValidation;
+  else if (o.controller != "cpg") throw std::runtime_error("unknown controller '" + o.controller + "' (cpg or validation)");
+  spec.gait = require_gait(o.gait);
+  spec.control = require_preset(o.preset);
+  if (!plant::parse_gravity(o.gravity, spec.plant.gravity_mps2)) {
+    throw std::runtime_error("unknown gravity '" + o.gravity + "' (earth, mars, moon, or m/s^2 in (0, 100])");
+  }
+  spec.plant.terrain.seed = o.seed;
+  if (!plant::parse_terrain(o.terrain, spec.plant.terrain)) {
+    throw std::runtime_error("unknown terrain '" + o.terrain + "' (flat, rough or slope:DEG with |DEG| <= 30)");
+  }
+  if (o.foot == "cross") spec.plant.foot = plant::FootShape::kCross;
+  else if (o.foot != "hemisphere") throw std::runtime_error("unknown foot '" + o.foot + "' (hemisphere or cross)");
+  if (o.stepper == "quick") spec.plant.stepper = plant::Stepper::kQuickStep;
+  else if (o.stepper != "world") throw std::runtime_error("unknown stepper '" + o.stepper + "' (world or quick)");
+  require_duration(o.duration_s);
+  require_mu(o.mu, spec.control);
+  if (o.substeps < 1 || o.substeps > 20) throw std::runtime_error("substeps must be in 1..20, got " + std::to_string(o.substeps));
+  require_valid(spec.control);
+  spec.mu = o.mu;
+  if (o.theta_hk_rad >= 0.0) spec.theta_hk_rad = o.theta_hk_rad;
+  spec.duration_s = o.duration_s;
+  spec.substeps = o.substeps;
+  return spec;
+}
+
+/// The output directory, created if missing; a clear error if it cannot be.
+std::filesystem::path prepare_out(const std::string& out) {
+  if (out.empty()) throw std::runtime_error("--out must name a directory");
+  const std::filesystem::path dir(out);
+  std::error_code ec;
+  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec)) {
+    throw std::runtime_error("--out '" + out + "' exists and is not a directory");
+  }
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create --out '" + out + "': " + ec.message());
+  return dir;
+}
+
+void run(const WalkOptions& o) {
+  const walk::WalkSpec spec = to_spec(o);  // every option checked before anything is written
+  const std::filesystem::path dir = prepare_out(o.out);
+  // Open every output first: an unwritable directory fails here, before the simulation.
+  io::AtomicFile summary(dir / "summary.json");
+  io::AtomicFile timing(dir / "timing.json");
+  io::AtomicFile csv(dir / "trace.csv");
+  std::unique_ptr<io::AtomicFile> cg, footfall, tracking;
+  if (!o.no_plots) {
+    cg = std::make_unique<io::AtomicFile>(dir / "cg.png");
+    footfall = std::make_unique<io::AtomicFile>(dir / "footfall.png");
+    tracking = std::make_unique<io::AtomicFile>(dir / "tracking.png");
+  }
+
+  const bool tty = !o.json && ::isatty(::fileno(stderr));
+  const auto progress = [&](double f) {
+    if (tty) std::fprintf(stderr, "\r  simulating... %3.0f%%", 100.0 * f);
+  };
+  const walk::WalkResult result = walk::run_walk(spec, progress);
+  if (tty) std::fprintf(stderr, "\r%30s\r", "");
+
+  csv.write(trace_csv(result));
+  csv.commit();
+  summary.write(summary_json(result.summary, o.timing));
+  summary.commit();
+  char t[160];
+  std::snprintf(t, sizeof t, "{\n  \"sim_time_s\": %.9g,\n  \"wall_time_s\": %.9g,\n  \"real_time_factor\": %.9g\n}\n",
+                result.summary.sim_time_s, result.summary.wall_time_s, result.summary.real_time_factor);
+  timing.write(t);
+  timing.commit();
+  if (!o.no_plots) {
+    for (auto* f : {cg.get(), footfall.get(), tracking.get()}) f->release_handle();
+    const std::string title = o.controller == "validation" ? std::string("validation gait") : o.gait + " gait";
+    run_gnuplot(walk_plot_script((dir / "trace.csv").string(), cg->temp_path().string(), footfall->temp_path().string(),
+                                 tracking->temp_path().string(), title + ", g = " + o.gravity + ", " + o.terrain));
+    for (auto* f : {cg.get(), footfall.get(), tracking.get()}) f->commit();
+  }
+
+  if (o.json) {
+    std::fputs(summary_json(result.summary, true).c_str(), stdout);
+    return;
+  }
+  std::printf("%s, %s gravity, %s terrain, %.1f s at %.0f Hz\n",
+              o.controller == "validation" ? "validation gait" : (o.gait + " gait (CPG)").c_str(), o.gravity.c_str(),
+              o.terrain.c_str(), o.duration_s, spec.control.rate_hz);
+  std::fputs(summary_text(result.summary).c_str(), stdout);
+  std::printf("  wrote %s/{summary.json, timing.json, trace.csv%s}\n", dir.string().c_str(),
+              o.no_plots ? "" : ", cg.png, footfall.png, tracking.png");
+}
+
+}  // namespace
+
+void add_walk_command(CLI::App& app) {
+  auto o = std::make_shared<WalkOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "walk",
+      "Walk the simulated robot: the firmware core drives the ODE plant in one process,\n"
+      "lock-stepped at the control rate (1 kHz). Writes DIR/summary.json, DIR/trace.csv and\n"
+      "plots of the CG path, the footfall pattern and leg 1's joint tracking.");
+  cmd->add_option("--controller", o->controller, "cpg (the two-layer CPG) or validation (the thesis' scripted tripod, 5.3)")
+      ->capture_default_str();
+  cmd->add_option("--gait", o->gait, "tripod, ripple or wave (cpg controller)")->capture_default_str();
+  cmd->add_option("--preset", o->preset, "controller preset: default or thesis")->capture_default_str();
+  cmd->add_option("--mu", o->mu, "CPG amplitude mu [-]")->capture_default_str();
+  cmd->add_option("--theta-hk", o->theta_hk_rad, "hip-to-knee lag of every leg [rad]; default: knee lift centred in the swing");
+  cmd->add_option("--duration", o->duration_s, "simulated time [s], in (0, 3600]")->capture_default_str();
+  cmd->add_option("--gravity", o->gravity, "earth (9.80665), mars (3.721), moon (1.62) or a value in m/s^2")
+      ->capture_default_str();
+  cmd->add_option("--terrain", o->terrain, "flat, rough (seeded bumps) or slope:DEG (uphill along +x)")->capture_default_str();
+  cmd->add_option("--foot", o->foot, "hemisphere (one 8 mm sphere) or cross (five 2 mm spheres)")->capture_default_str();
+  cmd->add_option("--stepper", o->stepper, "world (dWorldStep, the reference) or quick (dWorldQuickStep)")
+      ->capture_default_str();
+  cmd->add_option("--substeps", o->substeps, "physics steps per control tick, 1..20")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "seed of everything random (terrain)")->capture_default_str();
+  cmd->add_option("--out", o->out, "output directory DIR (created if missing)")->capture_default_str();
+  cmd->add_flag("--json", o->json, "print the summary as JSON (with timing) instead of text");
+  cmd->add_flag("--timing", o->timing, "also put wall time and real-time factor in summary.json (then not byte-reproducible)");
+  cmd->add_flag("--no-plots", o->no_plots, "skip the PNGs");
+  cmd->callback([o] { run(*o); });
+}
+
+}  // namespace boogie::cli

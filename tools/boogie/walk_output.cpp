@@ -1,0 +1,142 @@
+#include "walk_output.hpp"
+
+#include <cstdio>
+
+#include "cpg_trace.hpp"
+#include "gnuplot.hpp"
+
+namespace boogie::cli {
+
+namespace {
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+}  // namespace
+
+std::string summary_json(const walk::WalkSummary& s, bool with_timing) {
+  std::string j = "{\n";
+  const auto field = [&](const char* name, const std::string& value, bool last = false) {
+    j += "  \"";
+    j += name;
+    j += "\": ";
+    j += value;
+    j += last ? "\n" : ",\n";
+  };
+  field("distance_m", num(s.distance_m));
+  field("mean_forward_velocity_mps", num(s.mean_forward_velocity_mps));
+  field("lateral_drift_m", num(s.lateral_drift_m));
+  field("heading_change_rad", num(s.heading_change_rad));
+  field("cg_height_min_m", num(s.cg_height_min_m));
+  field("cg_height_max_m", num(s.cg_height_max_m));
+  field("max_abs_roll_rad", num(s.max_abs_roll_rad));
+  field("max_abs_pitch_rad", num(s.max_abs_pitch_rad));
+  std::string duty = "[";
+  for (std::size_t leg = 0; leg < s.duty_factor.size(); ++leg) duty += (leg ? ", " : "") + num(s.duty_factor[leg]);
+  field("duty_factor", duty + "]");
+  field("stance_legs_min", std::to_string(s.stance_legs_min));
+  field("max_abs_torque_Nm", num(s.max_abs_torque_Nm));
+  field("fell", s.fell ? "true" : "false");
+  field("done_reason", s.done_reason ? "\"" + *s.done_reason + "\"" : "null");
+  field("joint_rate_rms_rad_s", num(s.joint_rate_rms_rad_s));
+  field("max_penetration_m", num(s.max_penetration_m));
+  field("sim_time_s", num(s.sim_time_s));
+  field("wall_time_s", with_timing ? num(s.wall_time_s) : "null");
+  field("real_time_factor", with_timing ? num(s.real_time_factor) : "null", true);
+  return j + "}\n";
+}
+
+std::string summary_text(const walk::WalkSummary& s) {
+  char buf[1024];
+  std::string duty;
+  for (double d : s.duty_factor) {
+    char b[16];
+    std::snprintf(b, sizeof b, " %.2f", d);
+    duty += b;
+  }
+  std::snprintf(buf, sizeof buf,
+                "  walked %.3f m in %.2f s: forward %.3f m/s, lateral drift %+.3f m, heading change %+.1f deg\n"
+                "  CG height %.4f .. %.4f m; max |roll| %.1f deg, max |pitch| %.1f deg\n"
+                "  duty factor per leg (from foot contacts):%s; fewest feet down %d\n"
+                "  largest torque %.2f N m; %s%s\n"
+                "  %.1fx real time (%.2f s wall)\n",
+                s.distance_m, s.sim_time_s, s.mean_forward_velocity_mps, s.lateral_drift_m, s.heading_change_rad * 57.2957795,
+                s.cg_height_min_m, s.cg_height_max_m, s.max_abs_roll_rad * 57.2957795, s.max_abs_pitch_rad * 57.2957795,
+                duty.c_str(), s.stance_legs_min, s.max_abs_torque_Nm, s.fell ? "FELL" : "no fall",
+                s.done_reason ? (" (stopped: " + *s.done_reason + ")").c_str() : "", s.real_time_factor, s.wall_time_s);
+  return buf;
+}
+
+std::string trace_csv(const walk::WalkResult& r) {
+  std::string out = "t_s,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad";
+  for (std::size_t i = 0; i < robot::kNumJoints; ++i) out += ",q_" + joint_name(i) + "_rad";
+  for (std::size_t i = 0; i < robot::kNumJoints; ++i) out += ",q_ref_" + joint_name(i) + "_rad";
+  for (std::size_t i = 0; i < robot::kNumJoints; ++i) out += ",tau_" + joint_name(i) + "_Nm";
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) out += ",contact_L" + std::to_string(leg + 1);
+  out += '\n';
+  char buf[40];
+  for (const walk::WalkSample& s : r.trace) {
+    std::snprintf(buf, sizeof buf, "%.4f", s.t_s);
+    out += buf;
+    for (double v : s.position_m) {
+      std::snprintf(buf, sizeof buf, ",%.6f", v);
+      out += buf;
+    }
+    for (double v : s.rpy_rad) {
+      std::snprintf(buf, sizeof buf, ",%.6f", v);
+      out += buf;
+    }
+    for (const auto* a : {&s.q_rad, &s.q_ref_rad, &s.tau_Nm}) {
+      for (double v : *a) {
+        std::snprintf(buf, sizeof buf, ",%.6g", v);
+        out += buf;
+      }
+    }
+    for (bool c : s.contact) out += c ? ",1" : ",0";
+    out += '\n';
+  }
+  return out;
+}
+
+std::string walk_plot_script(const std::string& csv, const std::string& cg_png, const std::string& footfall_png,
+                             const std::string& tracking_png, const std::string& title) {
+  const std::string d = gnuplot_quote(csv) + " every ::1 using ";
+  // Columns (1-based): 1 t, 2-4 x y z, 5-7 rpy, 8.. q (18), then q_ref (18), tau (18), contacts (6).
+  const auto q_col = [](std::size_t i) { return std::to_string(8 + i); };
+  const auto ref_col = [](std::size_t i) { return std::to_string(8 + 18 + i); };
+  const auto contact_col = [](std::size_t leg) { return std::to_string(8 + 54 + leg); };
+  std::string s = "set datafile separator ','\nset grid\nset key outside right\n";
+  s += "set terminal pngcairo size 1200,800 font 'DejaVu Sans,10'\nset output " + gnuplot_quote(cg_png) + "\n";
+  s += "set multiplot layout 2,1 title '" + title + ": trunk CG (cf. thesis fig. 6.2)'\n";
+  s += "set xlabel 't [s]'\nset ylabel 'position [m]'\n";
+  s += "plot " + d + "1:2 with lines lw 2 title 'x', " + d + "1:3 with lines lw 2 title 'y', " + d +
+       "1:4 with lines lw 2 title 'z'\n";
+  s += "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\n";
+  s += "plot " + d + "2:3 with lines lw 2 title 'CG path (top view)'\nset size noratio\nunset multiplot\n";
+
+  s += "set terminal pngcairo size 1200,500 font 'DejaVu Sans,10'\nset output " + gnuplot_quote(footfall_png) + "\n";
+  s += "set title '" + title + ": footfall diagram (bars: foot on the ground)'\n";
+  s += "set xlabel 't [s]'\nset ylabel ''\nset yrange [0.5:6.5]\nset ytics ('leg 1' 6, 'leg 2' 5, 'leg 3' 4, 'leg 4' 3, 'leg 5' 2, 'leg 6' 1)\n";
+  s += "unset key\nplot ";
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    s += (leg ? ", " : "") + d + "1:($" + contact_col(leg) + " > 0 ? " + std::to_string(6 - leg) +
+         " : 1/0) with points pt 5 ps 0.6 lc rgb '#1f4e79'";
+  }
+  s += "\nset key outside right\nset yrange [*:*]\nset ytics auto\nunset title\n";
+
+  s += "set terminal pngcairo size 1200,900 font 'DejaVu Sans,10'\nset output " + gnuplot_quote(tracking_png) + "\n";
+  s += "set multiplot layout 3,1 title '" + title + ": joint tracking of leg 1 (cf. thesis fig. 5.6)'\n";
+  const char* names[] = {"hip", "knee", "ankle"};
+  for (std::size_t j = 0; j < 3; ++j) {
+    s += "set xlabel 't [s]'\nset ylabel '" + std::string(names[j]) + " [deg]'\n";
+    s += "plot " + d + "1:($" + ref_col(j) + "*180/pi) with lines lw 2 title 'target', " + d + "1:($" + q_col(j) +
+         "*180/pi) with lines lw 1.5 title 'measured'\n";
+  }
+  s += "unset multiplot\n";
+  return s;
+}
+
+}  // namespace boogie::cli

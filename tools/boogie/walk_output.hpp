@@ -1,0 +1,22 @@
+// What `boogie walk` writes: summary.json, trace.csv and the plots.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "boogie/walk/walk.hpp"
+
+namespace boogie::cli {
+
+/// The summary as JSON. Wall-clock fields are written only with `with_timing`, so that the same
+/// command gives a byte-identical file (docs/ARCHITECTURE.md, "Determinism").
+std::string summary_json(const walk::WalkSummary& s, bool with_timing);
+/// A person's reading of the summary, several lines.
+std::string summary_text(const walk::WalkSummary& s);
+/// One row per control tick: t_s, trunk pose, joint angles, targets, torques, contacts.
+std::string trace_csv(const walk::WalkResult& r);
+/// gnuplot script for the three figures from `csv` into the given PNG paths.
+std::string walk_plot_script(const std::string& csv, const std::string& cg_png, const std::string& footfall_png,
+                             const std::string& tracking_png, const std::string& title);
+
+}  // namespace boogie::cli
