@@ -83,7 +83,7 @@ void run(const CpgOptions& o) {
   spec.duration_s = o.duration_s;
   spec.seed = o.seed;
   spec.mu = o.mu;
-  spec.theta_hk_rad = o.theta_hk_rad >= 0.0 ? o.theta_hk_rad : core::aligned_theta_hk_rad(core::gait_pattern(spec.gait).duty_factor);
+  spec.theta_hk_rad = o.theta_hk_rad >= 0.0 ? o.theta_hk_rad : core::aligned_theta_hk_rad(core::gait_pattern(spec.gait).duty_factor, spec.config.step.lift_fraction);
 
   io::AtomicFile csv(o.csv);  // fails now if the path is not writable
   std::unique_ptr<io::AtomicFile> png;

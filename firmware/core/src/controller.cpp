@@ -26,6 +26,10 @@ ConfigError validate(const ControllerConfig& c) {
   if (!(c.max_target_rate_rad_s > 0.0 && c.max_target_rate_rad_s <= 1000.0)) return ConfigError::kTargetRate;
   // The Q4.27 CPG state must hold r² = μ² with room to spare.
   if (!(c.mu_max > 0.0 && c.mu_max <= 3.5)) return ConfigError::kMuMax;
+  if (!(c.step.knee_lift_rad > robot::kKneeRange.min_rad && c.step.knee_lift_rad <= robot::kKneeRange.max_rad) ||
+      !(c.step.lift_fraction > 0.05 && c.step.lift_fraction <= 1.0)) {
+    return ConfigError::kStep;
+  }
   return ConfigError::kOk;
 }
 
@@ -41,6 +45,7 @@ const char* config_error_field(ConfigError error) {
     case ConfigError::kGains: return "pd gains (0..100)";
     case ConfigError::kTargetRate: return "max_target_rate_rad_s (0..1000]";
     case ConfigError::kMuMax: return "mu_max (0..3.5]";
+    case ConfigError::kStep: return "step (knee_lift_rad in (0, 30 deg], lift_fraction in (0.05, 1])";
   }
   return "?";
 }
@@ -52,6 +57,8 @@ Controller<T>::Controller(const ControllerConfig& config, Gait gait)
       sqrt_rate_(from_double<T>(boogie::sqrt(config.rate_hz))),
       max_step_rad_(from_double<T>(config.max_target_rate_rad_s / config.rate_hz)),
       mu_max_(from_double<T>(config.mu_max)),
+      knee_lift_rad_(from_double<T>(config.step.knee_lift_rad)),
+      lift_fraction_(from_double<T>(config.step.lift_fraction)),
       cpg_(config.cpg, 1.0 / config.rate_hz, gait) {
   for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
     kp_[j] = from_double<T>(config.pd[j].kp_Nm_per_rad);
@@ -61,7 +68,7 @@ Controller<T>::Controller(const ControllerConfig& config, Gait gait)
     q_max_rad_[j] = from_double<T>(range.max_rad);
   }
   CpgInput<T> input{};
-  const T theta = from_double<T>(aligned_theta_hk_rad(gait_pattern(gait).duty_factor));
+  const T theta = from_double<T>(aligned_theta_hk_rad(gait_pattern(gait).duty_factor, config.step.lift_fraction));
   for (T& t : input.theta_hk_rad) t = theta;
   reset(input);
 }
@@ -98,7 +105,7 @@ void Controller<T>::map_targets(bool rate_limit) {
   const T beta = scalar_cast<T>(cpg_.duty_factor());
   if (!(map_beta_ == beta)) {  // only while a gait change glides
     map_beta_ = beta;
-    map_ = joint_map_table(config_.mapping, map_beta_);
+    map_ = joint_map_table(config_.mapping, map_beta_, knee_lift_rad_, lift_fraction_);
   }
   for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
     const std::size_t j = i % robot::kJointsPerLeg;

@@ -20,7 +20,7 @@ class Driver {
     } else {
       cpg_.emplace(spec.control, spec.gait);
       core::CpgInput<double> input{spec.mu, {}};
-      const double theta = spec.theta_hk_rad.value_or(core::aligned_theta_hk_rad(core::gait_pattern(spec.gait).duty_factor));
+      const double theta = spec.theta_hk_rad.value_or(core::aligned_theta_hk_rad(core::gait_pattern(spec.gait).duty_factor, spec.control.step.lift_fraction));
       for (double& t : input.theta_hk_rad) t = theta;
       input_ = input;
       cpg_->reset(input_);

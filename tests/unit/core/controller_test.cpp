@@ -149,10 +149,11 @@ TEST(Controller, RateIsConfigurable) {
   ASSERT_EQ(validate(config), ConfigError::kOk);
   Controller<float> c(config, Gait::kTripod);
   EXPECT_FLOAT_EQ(c.dt_s(), 0.002f);
-  // One tripod period (0.5 s) is 250 ticks at 500 Hz: the hip returns to where it started.
+  // One tripod period (2π/ω_sw) at 500 Hz: the hip returns to where it started.
+  const int period_ticks = static_cast<int>(std::lround(2.0 * robot::kPi / config.cpg.omega_swing_rad_s * 500.0));
   const float x0 = c.cpg().states()[0].x;
   const CpgInput<float> in{};
-  for (int n = 0; n < 250; ++n) c.tick(JointSensors<float>{}, in);
+  for (int n = 0; n < period_ticks; ++n) c.tick(JointSensors<float>{}, in);
   EXPECT_NEAR(c.cpg().states()[0].x, x0, 0.02f);
 }
 

@@ -22,7 +22,7 @@ TEST(GaitSwitch, TargetsStayWithinThePerTickLimitAndTheNewPatternLocksWithinSixS
   // tripod -> ripple -> wave -> tripod -> wave -> ripple -> tripod: every change in both directions.
   const std::array<Gait, 7> sequence{Gait::kTripod, Gait::kRipple, Gait::kWave, Gait::kTripod,
                                      Gait::kWave, Gait::kRipple, Gait::kTripod};
-  const double segment_s = 9.0;
+  const double segment_s = 6.0 + 3.0 * 3.0;  // 6 s to lock, then three of the slowest (wave, 3 s) periods
   Controller<float> controller(config, sequence[0]);
   JointSensors<float> sensors{};
   double worst_step_rad = 0.0;

@@ -78,6 +78,7 @@ TEST(Walk, ValidationGaitMovesForwardAlongX) {
 // far below the 0.5 rad/s a joint moves at in walking.
 TEST(Walk, ServoLoopWithTheThesisGainsDoesNotOscillateAtStandstill) {
   WalkSpec spec;
+  spec.control.pd = core::kThesisPdGains;
   spec.mu = 0.0;
   spec.settle_s = 3.0;
   spec.duration_s = 8.0;

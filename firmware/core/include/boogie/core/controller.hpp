@@ -18,7 +18,8 @@ struct ControllerConfig {
   double rate_hz = 1000.0;  ///< tick rate, in [100, 10000]
   CpgConfig cpg{};
   JointMapping mapping = JointMapping::kDefault;
-  std::array<PdGains, robot::kJointsPerLeg> pd = kThesisPdGains;
+  StepShape step{};  ///< only for JointMapping::kDefault
+  std::array<PdGains, robot::kJointsPerLeg> pd = kDefaultPdGains;
   /// Largest change of a joint target per second [rad/s]; per tick it is this / rate_hz.
   /// Never reached in steady walking (the fastest default target, the wave knee, moves at ≈31 rad/s);
   /// it bounds what a gait change, a μ step or a fault can do to the targets.
@@ -29,6 +30,7 @@ struct ControllerConfig {
     ControllerConfig c;
     c.cpg = CpgConfig::thesis();
     c.mapping = JointMapping::kIdentity;
+    c.pd = kThesisPdGains;
     return c;
   }
 };
@@ -44,6 +46,7 @@ enum class ConfigError : std::uint8_t {
   kGains,
   kTargetRate,
   kMuMax,
+  kStep,
 };
 
 /// Checks every field against its range; the first bad one is returned.
@@ -106,6 +109,8 @@ class Controller {
   T sqrt_rate_;  ///< √rate_hz
   T max_step_rad_;
   T mu_max_;
+  T knee_lift_rad_;
+  T lift_fraction_;
   std::array<T, robot::kJointsPerLeg> kp_{};
   std::array<T, robot::kJointsPerLeg> kd_{};
   std::array<T, robot::kJointsPerLeg> q_min_rad_{};  ///< joint ranges, converted once

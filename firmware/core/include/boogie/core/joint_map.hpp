@@ -35,23 +35,27 @@ enum class JointMapping : std::uint8_t {
   kDefault,
 };
 
-/// Under kDefault the knee lifts for this fraction of the swing, centred in it. Measured on the plant
-/// (tripod, earth, 10 s): with 1.0 the robot veered 50° and left the 1 m lateral bound after
-/// 8.5 s; with 0.8 it walks straight (+5°) at 0.30 m/s. See docs/ARCHITECTURE.md.
-inline constexpr double kKneeLiftFractionOfSwing = 0.8;
+/// The step of the kDefault map (ControllerConfig::step).
+struct StepShape {
+  /// Knee angle at the top of the lift [rad], in (0, 30°]. The foot rises ≈ L_f·sin of it.
+  double knee_lift_rad = robot::kKneeRange.max_rad;
+  /// The knee is up for this fraction of the swing, centred in it, in (0, 1]. 0.8 came out best
+  /// of 0.7-1.0 on the plant (docs/ARCHITECTURE.md, "Walking"): with 1.0 the tripods never
+  /// overlap on the ground.
+  double lift_fraction = 0.8;
+};
 
 /// The table for a mapping at duty factor β in (0, 1) (only kDefault depends on β).
-/// Cost: one sin_cos and one division.
+/// `knee_lift_rad` and `lift_fraction` as in StepShape. Cost: one sin_cos and one division.
 template <Scalar T>
-constexpr JointMapTable<T> joint_map_table(JointMapping mapping, T duty_factor) {
+constexpr JointMapTable<T> joint_map_table(JointMapping mapping, T duty_factor, T knee_lift_rad, T lift_fraction) {
   if (mapping == JointMapping::kIdentity) {
     return {{{T{}, lit<T>(1.0)}, {T{}, lit<T>(1.0)}, {T{}, lit<T>(1.0)}}};
   }
   // The oscillator spends the fraction δ/π of its period above x = cos δ (δ/ω_sw before the
   // peak, δ/ω_st after), so δ = π(1 − β)λ lifts the knee for the fraction λ of the swing time.
-  constexpr T kLambdaPi = lit<T>(math::kPi * kKneeLiftFractionOfSwing);
-  const T threshold = math::sin_cos(kLambdaPi * (lit<T>(1.0) - duty_factor)).cos;
-  const T knee_gain = lit<T>(robot::kKneeRange.span_rad()) / (lit<T>(1.0) - threshold);
+  const T threshold = math::sin_cos(lit<T>(math::kPi) * lift_fraction * (lit<T>(1.0) - duty_factor)).cos;
+  const T knee_gain = (knee_lift_rad - lit<T>(robot::kKneeRange.min_rad)) / (lit<T>(1.0) - threshold);
   return {{{T{}, lit<T>(0.75 * robot::kHipRange.max_rad)},
            {lit<T>(robot::kKneeRange.min_rad) - knee_gain * threshold, knee_gain},
            {lit<T>(robot::kAnkleRange.mid_rad()), T{}}}};
@@ -60,9 +64,9 @@ constexpr JointMapTable<T> joint_map_table(JointMapping mapping, T duty_factor) 
 /// Hip→knee lag θ_h^k [rad, in (0, 2π)] that centres the knee's lift (kDefault) in the hip's swing
 /// at duty factor β: 3π/2 for the tripod. With λ the lift fraction, the knee's lift starts at its
 /// time phase 1 − λ(1 − β)², and should start at the hip's β + (1 − β)(1 − λ)/2.
-constexpr double aligned_theta_hk_rad(double duty_factor) {
+constexpr double aligned_theta_hk_rad(double duty_factor, double lift_fraction = StepShape{}.lift_fraction) {
   const double b = duty_factor;
-  const double l = kKneeLiftFractionOfSwing;
+  const double l = lift_fraction;
   double lag = b + (1.0 - b) * (1.0 - l) / 2.0 - (1.0 - l * (1.0 - b) * (1.0 - b));
   lag -= static_cast<double>(static_cast<int>(lag));  // into (−1, 1), then [0, 1)
   if (lag < 0.0) lag += 1.0;

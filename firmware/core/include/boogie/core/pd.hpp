@@ -23,6 +23,12 @@ struct PdGains {
 /// Table 5.2 with the sign converted: hip, knee, ankle.
 inline constexpr std::array<PdGains, robot::kJointsPerLeg> kThesisPdGains{{{5.0, 3.0}, {5.0, 4.0}, {4.0, 2.0}}};
 
+/// The project's default gains. Measured on the plant (docs/ARCHITECTURE.md, "Walking"): with the
+/// thesis' Kp = 4-5 N·m/rad a stance leg sags 8 mm under a third of the robot and the contact
+/// duty factors miss β by up to 0.4; with Kp = 20 the tripod's are within 0.02 of β. Kd = 1 keeps
+/// Kd·h/I = 0.2 with the servo's reflected inertia.
+inline constexpr std::array<PdGains, robot::kJointsPerLeg> kDefaultPdGains{{{20.0, 1.0}, {20.0, 1.0}, {20.0, 1.0}}};
+
 /// The safe output: a joint whose inputs are not all finite gets 0 N·m (the servo goes limp rather
 /// than being driven by garbage) and `*fault` is set. Finite inputs of any size give a command
 /// in [−10, 10] N·m; in Fixed, out-of-range products saturate and the clamp still holds.
