@@ -26,7 +26,7 @@ boogie_unit_test(core_test
   unit/core/pd_test.cpp
   unit/core/controller_test.cpp)
 
-boogie_unit_test(plant_test unit/plant/plant_test.cpp)
+boogie_unit_test(plant_test unit/plant/plant_test.cpp unit/plant/sensors_test.cpp)
 target_link_libraries(plant_test PRIVATE boogie_plant)
 
 boogie_unit_test(walk_test unit/walk/walk_test.cpp)

@@ -33,6 +33,7 @@ struct WalkOptions {
   std::uint64_t seed = 1;
   std::string out = "out/walk";
   bool json = false;
+  bool sensor_noise = false;
   bool timing = false;
   bool no_plots = false;
 };
@@ -58,6 +59,7 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   require_mu(o.mu, spec.control);
   if (o.substeps < 1 || o.substeps > 20) throw std::runtime_error("substeps must be in 1..20, got " + std::to_string(o.substeps));
   require_valid(spec.control);
+  if (o.sensor_noise) spec.sensors = plant::SensorConfig::realistic(o.seed);
   spec.mu = o.mu;
   if (o.theta_hk_rad >= 0.0) spec.theta_hk_rad = o.theta_hk_rad;
   spec.duration_s = o.duration_s;
@@ -151,7 +153,9 @@ void add_walk_command(CLI::App& app) {
   cmd->add_option("--stepper", o->stepper, "world (dWorldStep, the reference) or quick (dWorldQuickStep)")
       ->capture_default_str();
   cmd->add_option("--substeps", o->substeps, "physics steps per control tick, 1..20")->capture_default_str();
-  cmd->add_option("--seed", o->seed, "seed of everything random (terrain)")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "seed of everything random (terrain, sensor noise)")->capture_default_str();
+  cmd->add_flag("--sensor-noise", o->sensor_noise,
+                "read the robot through realistic sensors: IMU noise, 12-bit encoders, torque and force noise");
   cmd->add_option("--out", o->out, "output directory DIR (created if missing)")->capture_default_str();
   cmd->add_flag("--json", o->json, "print the summary as JSON (with timing) instead of text");
   cmd->add_flag("--timing", o->timing, "also put wall time and real-time factor in summary.json (then not byte-reproducible)");

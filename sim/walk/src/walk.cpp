@@ -95,11 +95,13 @@ WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& pro
   const long settle_ticks = std::lround(spec.settle_s * spec.control.rate_hz);
   const long progress_every = std::max(1L, std::lround(spec.control.rate_hz));
 
+  plant::Sensors sensor_model(spec.sensors);
   core::JointSensors<double> sensors;
   long n = 0;
   for (; n < ticks; ++n) {
-    sensors.q_rad = s.q_rad;
-    sensors.qd_rad_s = s.qd_rad_s;
+    const plant::SensorReadings reading = sensor_model.read(s);
+    sensors.q_rad = reading.q_rad;
+    sensors.qd_rad_s = reading.qd_rad_s;
     const auto& out = driver.tick(sensors);
     for (int k = 0; k < spec.substeps; ++k) plant.step(out.tau_Nm);
 

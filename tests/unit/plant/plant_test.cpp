@@ -151,3 +151,89 @@ TEST(Plant, JointStopsHoldAgainstTenNewtonMetres) {
 
 }  // namespace
 }  // namespace boogie::plant
+
+namespace boogie::plant {
+namespace {
+
+/// Stands 3 s on the given ground; returns the worst penetration after the first 0.5 s (the
+/// settling onto the feet), whether anything but the feet touched, the tilt and the feet down.
+struct StandResult {
+  double penetration_m = 0.0;
+  bool non_foot_contact = false;
+  double tilt_rad = 0.0;
+  int feet_down = 0;
+};
+
+StandResult stand(const PlantConfig& config) {
+  Plant plant(config);
+  const JointArray q = standing_pose();
+  plant.reset(q);
+  StandResult r;
+  for (int n = 0; n < 3000; ++n) {
+    plant.step(hold(plant.state(), q));
+    if (n >= 500) r.penetration_m = std::max(r.penetration_m, plant.state().max_penetration_m);  // after touchdown
+    r.non_foot_contact = r.non_foot_contact || plant.state().non_foot_contact;
+  }
+  r.tilt_rad = std::max(std::abs(plant.state().rpy_rad.x()), std::abs(plant.state().rpy_rad.y()));
+  for (bool c : plant.state().foot_contact) r.feet_down += c ? 1 : 0;
+  return r;
+}
+
+TEST(Plant, StandsOnRoughGround) {
+  PlantConfig config;
+  config.terrain.kind = TerrainKind::kRough;
+  config.terrain.amplitude_m = 0.01;
+  config.terrain.seed = 3;
+  Plant probe(config);
+  // The heightfield really is rough: heights differ by centimetres across a metre.
+  double lo = 1.0;
+  double hi = -1.0;
+  for (double x = -0.5; x <= 0.5; x += 0.05) {
+    lo = std::min(lo, probe.ground_height_m(x, 0.1));
+    hi = std::max(hi, probe.ground_height_m(x, 0.1));
+  }
+  EXPECT_GT(hi - lo, 0.005);
+  const StandResult r = stand(config);
+  EXPECT_FALSE(r.non_foot_contact);
+  EXPECT_LT(r.penetration_m, 1e-3);
+  EXPECT_GE(r.feet_down, 3);
+  std::printf("[figure] standing on rough ground (1 cm, seed 3): %d feet down, tilt %.2f deg, penetration %.3g m\n", r.feet_down,
+              r.tilt_rad / robot::kDegToRad, r.penetration_m);
+}
+
+TEST(Plant, StandsOnAFiveDegreeSlope) {
+  PlantConfig config;
+  ASSERT_TRUE(parse_terrain("slope:5", config.terrain));
+  const StandResult r = stand(config);
+  EXPECT_FALSE(r.non_foot_contact);
+  EXPECT_LT(r.penetration_m, 1e-3);
+  EXPECT_EQ(r.feet_down, 6);
+  EXPECT_NEAR(r.tilt_rad, 5.0 * robot::kDegToRad, 2.0 * robot::kDegToRad);  // it lies on the slope
+}
+
+TEST(Plant, StandsOnCrossFeet) {
+  PlantConfig config;
+  config.foot = FootShape::kCross;
+  const StandResult r = stand(config);
+  EXPECT_FALSE(r.non_foot_contact);
+  EXPECT_LT(r.penetration_m, 0.5e-3);
+  EXPECT_EQ(r.feet_down, 6);
+}
+
+TEST(Plant, ParsesGravityAndTerrainOrRefuses) {
+  double g = 0.0;
+  EXPECT_TRUE(parse_gravity("mars", g));
+  EXPECT_DOUBLE_EQ(g, kMarsGravity_mps2);
+  EXPECT_TRUE(parse_gravity("4.5", g));
+  EXPECT_DOUBLE_EQ(g, 4.5);
+  EXPECT_FALSE(parse_gravity("-1", g));
+  EXPECT_FALSE(parse_gravity("jupiter", g));
+  TerrainConfig t;
+  EXPECT_TRUE(parse_terrain("slope:-10", t));
+  EXPECT_NEAR(t.slope_rad, -10.0 * robot::kDegToRad, 1e-12);
+  EXPECT_FALSE(parse_terrain("slope:45", t));
+  EXPECT_FALSE(parse_terrain("lava", t));
+}
+
+}  // namespace
+}  // namespace boogie::plant

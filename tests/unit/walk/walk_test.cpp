@@ -118,3 +118,33 @@ TEST(Walk, DoneCriteriaFireOnAFall) {
 
 }  // namespace
 }  // namespace boogie::walk
+
+namespace boogie::walk {
+namespace {
+
+// The controller sees the world through realistic sensor noise and 12-bit encoders.
+TEST(Walk, TripodWalksThroughRealisticSensorNoise) {
+  WalkSpec spec;
+  spec.sensors = plant::SensorConfig::realistic(7);
+  const WalkResult r = run_walk(spec);
+  EXPECT_FALSE(r.summary.fell);
+  EXPECT_GT(r.summary.mean_forward_velocity_mps, 0.0);
+  std::printf("[figure] tripod with realistic sensor noise: %.3f m/s, heading %+.1f deg\n", r.summary.mean_forward_velocity_mps,
+              r.summary.heading_change_rad / robot::kDegToRad);
+}
+
+TEST(Walk, TripodWalksOnRoughGroundAndUpASlope) {
+  for (const char* terrain : {"rough", "slope:5"}) {
+    WalkSpec spec;
+    ASSERT_TRUE(plant::parse_terrain(terrain, spec.plant.terrain));
+    const WalkResult r = run_walk(spec);
+    EXPECT_FALSE(r.summary.fell) << terrain << ": " << r.summary.done_reason.value_or("");
+    EXPECT_GT(r.summary.mean_forward_velocity_mps, 0.0) << terrain;
+    std::printf("[figure] tripod on %s: %.3f m/s forward, heading %+.1f deg, stopped: %s\n", terrain,
+                r.summary.mean_forward_velocity_mps, r.summary.heading_change_rad / robot::kDegToRad,
+                r.summary.done_reason.value_or("no").c_str());
+  }
+}
+
+}  // namespace
+}  // namespace boogie::walk

@@ -11,6 +11,7 @@
 
 #include "boogie/core/controller.hpp"
 #include "boogie/plant/plant.hpp"
+#include "boogie/plant/sensors.hpp"
 
 namespace boogie::walk {
 
@@ -42,6 +43,7 @@ struct WalkSpec {
   double duration_s = 10.0;
   int substeps = 1;                    ///< physics steps per control tick
   plant::PlantConfig plant{};
+  plant::SensorConfig sensors{};       ///< ideal by default; the controller reads the encoders through it
   DoneCriteria done{};
   double settle_s = 1.0;               ///< metrics that judge the gait ignore this first stretch
 };
