@@ -11,10 +11,8 @@
 namespace boogie::io {
 namespace {
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream f(p);
-  return std::string(std::istreambuf_iterator<char>(f), {});
-}
+using test::count_entries;
+using test::slurp;
 
 TEST(AtomicFile, TheOldContentSurvivesUntilCommit) {
   const auto dir = test::fresh_dir("atomic");
@@ -32,9 +30,7 @@ TEST(AtomicFile, TheOldContentSurvivesUntilCommit) {
     f.write("abandoned");
   }  // destroyed without commit: as if the writer had failed
   EXPECT_EQ(slurp(path), "new");
-  int files = 0;
-  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++files;
-  EXPECT_EQ(files, 1);
+  EXPECT_EQ(count_entries(dir), 1);
   std::filesystem::remove_all(dir);
 }
 

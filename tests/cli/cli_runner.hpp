@@ -44,6 +44,19 @@ inline int count_lines(const std::string& s) {
   return n;
 }
 
+/// Entries of a directory (to show no temporary was left behind).
+inline int count_entries(const std::filesystem::path& dir) {
+  int n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++n;
+  return n;
+}
+
+/// The whole content of a file.
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
 /// A fresh empty directory under the system temp dir.
 inline std::filesystem::path fresh_dir(const std::string& name) {
   const auto d = std::filesystem::temp_directory_path() / ("boogie-test-" + name + "-" + std::to_string(::getpid()));

@@ -42,10 +42,6 @@ TEST(CpgCli, SameSeedSameTrace) {
   ASSERT_EQ(run_boogie("cpg --gait ripple --duration 1 --seed 7 --quiet --csv " + (dir / "a.csv").string()).exit_code, 0);
   ASSERT_EQ(run_boogie("cpg --gait ripple --duration 1 --seed 7 --quiet --csv " + (dir / "b.csv").string()).exit_code, 0);
   ASSERT_EQ(run_boogie("cpg --gait ripple --duration 1 --seed 8 --quiet --csv " + (dir / "c.csv").string()).exit_code, 0);
-  const auto slurp = [](const std::filesystem::path& p) {
-    std::ifstream f(p);
-    return std::string(std::istreambuf_iterator<char>(f), {});
-  };
   EXPECT_EQ(slurp(dir / "a.csv"), slurp(dir / "b.csv"));
   EXPECT_NE(slurp(dir / "a.csv"), slurp(dir / "c.csv"));
   std::filesystem::remove_all(dir);
@@ -74,9 +70,7 @@ TEST_P(CpgCliRejects, WithOneLineNamingTheProblemAndKeepsExistingFiles) {
   std::getline(f, content);
   EXPECT_EQ(content, "precious");
   // No temporary left behind.
-  int files = 0;
-  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++files;
-  EXPECT_EQ(files, 1);
+  EXPECT_EQ(count_entries(dir), 1);
   std::filesystem::remove_all(dir);
 }
 

@@ -10,11 +10,6 @@
 namespace boogie::test {
 namespace {
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(f), {});
-}
-
 TEST(WalkCli, WritesSummaryTraceAndPlotsAndRepeatsByteForByte) {
   const auto dir = fresh_dir("walk");
   const auto a = dir / "a";
@@ -69,9 +64,7 @@ TEST_P(WalkCliRejects, WithOneLineAndLeavesNothingHalfWritten) {
   EXPECT_EQ(count_lines(r.err), 1) << r.err;
   EXPECT_NE(r.err.find(GetParam().names), std::string::npos) << r.err;
   EXPECT_EQ(slurp(dir / "summary.json"), "previous run\n");
-  int files = 0;
-  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++files;
-  EXPECT_EQ(files, 1);
+  EXPECT_EQ(count_entries(dir), 1);
   std::filesystem::remove_all(dir);
 }
 

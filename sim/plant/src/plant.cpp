@@ -116,6 +116,8 @@ struct Plant::Impl {
   dGeomID ground = nullptr;
   dHeightfieldDataID heightfield = nullptr;
   RoughTerrain rough{};
+  double grid_size_m = 0.0;  ///< rough: side of the square heightfield
+  double grid_step_m = 0.0;  ///< rough: spacing of its samples
 
   dBodyID trunk = nullptr;
   std::array<dBodyID, kNumJoints> segment{};  ///< coxa, femur, tibia of each leg (joint index order)
@@ -199,23 +201,20 @@ struct Plant::Impl {
       const double size = 20.0;
       const int n = std::clamp(static_cast<int>(size / std::min(t.wavelength_m / 8.0, 0.025)) + 1, 2, 1601);
       heightfield = dGeomHeightfieldDataCreate();
-      static thread_local const RoughTerrain* current = nullptr;
-      current = &rough;
-      // ODE's heightfield is in its local XZ plane (Y up); x_local = world x, z_local = world −y
-      // after the +90° turn about x below. The callback samples at grid indices.
+      grid_size_m = size;
+      grid_step_m = size / (n - 1);
+      // ODE samples the heights lazily, during collision, through this callback; `this` is its
+      // user data. The heightfield lies in its local XZ plane (Y up): local x = world x, and
+      // local z = world −y after the +90° turn about x below.
       struct Sampler {
         static dReal height(void* user, int xi, int zi) {
-          const auto* s = static_cast<const double*>(user);
-          const double step = s[0];
-          const double x = -0.5 * s[1] + xi * step;
-          const double zl = -0.5 * s[1] + zi * step;
-          return current->height(x, -zl);
+          const auto* self = static_cast<const Impl*>(user);
+          const double x = -0.5 * self->grid_size_m + xi * self->grid_step_m;
+          const double z_local = -0.5 * self->grid_size_m + zi * self->grid_step_m;
+          return self->rough.height(x, -z_local);
         }
       };
-      static thread_local double grid[2];
-      grid[0] = size / (n - 1);
-      grid[1] = size;
-      dGeomHeightfieldDataBuildCallback(heightfield, grid, &Sampler::height, size, size, n, n, 1.0, 0.0, 0.1, 0);
+      dGeomHeightfieldDataBuildCallback(heightfield, this, &Sampler::height, size, size, n, n, 1.0, 0.0, 0.1, 0);
       dGeomHeightfieldDataSetBounds(heightfield, -2.0 * t.amplitude_m, 2.0 * t.amplitude_m);
       ground = dCreateHeightfield(space, heightfield, 1);
       dMatrix3 r;
@@ -409,6 +408,7 @@ struct Plant::Impl {
     for (int k = 0; k < 8; ++k) base.z() -= lowest_foot_clearance(q, base);
     place(q, base);
     state = PlantState{};
+    foot_contacts.clear();  // no contact joints exist until the next step
     last_velocity = Vector3d::Zero();
     read_state(JointArray{});
     state.t_s = 0.0;
