@@ -148,3 +148,27 @@ TEST(Walk, TripodWalksOnRoughGroundAndUpASlope) {
 
 }  // namespace
 }  // namespace boogie::walk
+
+namespace boogie::walk {
+namespace {
+
+// dWorldStep is the reference. A faster stepper would have to match its walking metrics within
+// 5%; this measures how far dWorldQuickStep (50 iterations) is, so the docs can say why it is
+// not the default. It asserts only that the reference itself walked.
+TEST(Walk, QuickStepAgainstTheWorldStepReference) {
+  WalkSpec reference;
+  WalkSpec quick;
+  quick.plant.stepper = plant::Stepper::kQuickStep;
+  const WalkSummary a = run_walk(reference).summary;
+  const WalkSummary b = run_walk(quick).summary;
+  ASSERT_GT(a.mean_forward_velocity_mps, 0.0);
+  const auto rel = [](double x, double ref) { return 100.0 * std::abs(x - ref) / std::max(std::abs(ref), 1e-9); };
+  std::printf("[figure] tripod, dWorldQuickStep(50) vs dWorldStep: velocity %.3f vs %.3f m/s (%.0f%%), CG min %.4f vs %.4f m "
+              "(%.1f%%), duty leg 1 %.2f vs %.2f (%.0f%%), fell %d\n",
+              b.mean_forward_velocity_mps, a.mean_forward_velocity_mps, rel(b.mean_forward_velocity_mps, a.mean_forward_velocity_mps),
+              b.cg_height_min_m, a.cg_height_min_m, rel(b.cg_height_min_m, a.cg_height_min_m), b.duty_factor[0], a.duty_factor[0],
+              rel(b.duty_factor[0], a.duty_factor[0]), b.fell);
+}
+
+}  // namespace
+}  // namespace boogie::walk
