@@ -60,13 +60,6 @@ std::optional<std::string> check_done(const DoneCriteria& c, const plant::PlantS
   return std::nullopt;
 }
 
-plant::JointArray initial_targets(const WalkSpec& spec) {
-  const Driver d(spec);
-  plant::JointArray q{};
-  for (std::size_t i = 0; i < robot::kNumJoints; ++i) q[i] = d.output().q_ref_rad[i];
-  return q;
-}
-
 WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& progress) {
   plant::PlantConfig plant_config = spec.plant;
   plant_config.step_s = 1.0 / (spec.control.rate_hz * spec.substeps);

@@ -88,7 +88,4 @@ struct WalkResult {
 /// Runs one walk. `progress(fraction)` is called about every simulated second, if given.
 WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& progress = {});
 
-/// The joint angles the controller starts from (the plant's initial pose).
-plant::JointArray initial_targets(const WalkSpec& spec);
-
 }  // namespace boogie::walk
