@@ -72,7 +72,9 @@ WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& pro
   WalkResult result;
   WalkSummary& sum = result.summary;
   const auto ticks = static_cast<long>(std::llround(spec.duration_s * spec.control.rate_hz));
-  result.trace.reserve(static_cast<std::size_t>(ticks));
+  const long trace_every =
+      std::max(1L, static_cast<long>((static_cast<std::size_t>(ticks) + spec.max_trace_samples - 1) / std::max<std::size_t>(1, spec.max_trace_samples)));
+  result.trace.reserve(static_cast<std::size_t>(ticks / trace_every + 1));
   const auto wall_start = std::chrono::steady_clock::now();
 
   const plant::PlantState& s = plant.state();
@@ -98,10 +100,11 @@ WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& pro
     const auto& out = driver.tick(sensors);
     for (int k = 0; k < spec.substeps; ++k) plant.step(out.tau_Nm);
 
-    const double t = static_cast<double>(n + 1) / spec.control.rate_hz;
-    WalkSample sample{t, {s.position_m.x(), s.position_m.y(), s.position_m.z()}, {s.rpy_rad.x(), s.rpy_rad.y(), s.rpy_rad.z()},
-                      s.q_rad, out.q_ref_rad, s.tau_Nm, s.foot_contact};
-    result.trace.push_back(sample);
+    if ((n + 1) % trace_every == 0) {
+      const double t = static_cast<double>(n + 1) / spec.control.rate_hz;
+      result.trace.push_back({t, {s.position_m.x(), s.position_m.y(), s.position_m.z()}, {s.rpy_rad.x(), s.rpy_rad.y(), s.rpy_rad.z()},
+                              s.q_rad, out.q_ref_rad, s.tau_Nm, s.foot_contact});
+    }
 
     const double dyaw = std::remainder(s.rpy_rad.z() - yaw_prev, 2.0 * kPi);
     yaw_unwrapped += dyaw;

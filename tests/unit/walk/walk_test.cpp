@@ -172,3 +172,19 @@ TEST(Walk, QuickStepAgainstTheWorldStepReference) {
 
 }  // namespace
 }  // namespace boogie::walk
+
+namespace boogie::walk {
+namespace {
+
+TEST(Walk, LongRunsKeepABoundedTrace) {
+  WalkSpec spec;
+  spec.duration_s = 3.0;
+  spec.max_trace_samples = 1000;
+  const WalkResult r = run_walk(spec);
+  EXPECT_EQ(r.trace.size(), 1000U);  // every 3rd of 3,000 ticks
+  EXPECT_NEAR(r.trace.back().t_s, 3.0, 1e-9);
+  EXPECT_NEAR(r.summary.sim_time_s, 3.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace boogie::walk

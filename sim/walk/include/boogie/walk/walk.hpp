@@ -46,6 +46,9 @@ struct WalkSpec {
   plant::SensorConfig sensors{};       ///< ideal by default; the controller reads the encoders through it
   DoneCriteria done{};
   double settle_s = 1.0;               ///< metrics that judge the gait ignore this first stretch
+  /// The trace keeps every tick up to this many samples, then every k-th tick so that it stays
+  /// within it (a 10 s walk keeps all 10,000; an hour keeps every 18th). Metrics use every tick.
+  std::size_t max_trace_samples = 200000;
 };
 
 /// One control tick of the record.
