@@ -37,6 +37,11 @@ TEST_P(CpgWalks, ForwardForTenSecondsWithoutFalling) {
   const double beta = core::gait_pattern(spec.gait).duty_factor;
   double worst_duty = 0.0;
   for (double d : s.duty_factor) worst_duty = std::max(worst_duty, std::abs(d - beta));
+  if (GetParam().gravity_mps2 == plant::kEarthGravity_mps2) {
+    // Measured from the foot contacts, every leg within 0.1 of β (in low gravity the robot hops
+    // and this is reported only).
+    EXPECT_LT(worst_duty, 0.1);
+  }
   std::printf("[figure] %s %s: forward %.3f m/s (%.2f m in 10 s), lateral %+.3f m, heading %+.1f deg, "
               "CG %.4f..%.4f m, duty factors off beta by up to %.2f, fewest feet down %d, stopped: %s\n",
               std::string(core::gait_name(spec.gait)).c_str(), GetParam().name, s.mean_forward_velocity_mps, s.distance_m,
@@ -67,7 +72,10 @@ TEST(Walk, ValidationGaitMovesForwardAlongX) {
   EXPECT_FALSE(s.fell);
   EXPECT_GT(s.mean_forward_velocity_mps, 0.01);
   EXPECT_LT(std::abs(s.lateral_drift_m), 0.5 * s.distance_m);
+  // After the first second the CG stays within ±5 mm of where it started (thesis fig. 5.9).
   const double h0 = r.trace.front().position_m[2];
+  EXPECT_LT(std::abs(s.cg_height_min_m - h0), 0.005);
+  EXPECT_LT(std::abs(s.cg_height_max_m - h0), 0.005);
   std::printf("[figure] validation gait (thesis 5.3): %.3f m in 10 s along x (lateral %+.3f m); CG height after 1 s "
               "%.4f..%.4f m against %.4f m at the start\n",
               s.distance_m, s.lateral_drift_m, s.cg_height_min_m, s.cg_height_max_m, h0);

@@ -24,10 +24,11 @@ struct PdGains {
 inline constexpr std::array<PdGains, robot::kJointsPerLeg> kThesisPdGains{{{5.0, 3.0}, {5.0, 4.0}, {4.0, 2.0}}};
 
 /// The project's default gains. Measured on the plant (docs/ARCHITECTURE.md, "Walking"): with the
-/// thesis' Kp = 4-5 N·m/rad a stance leg sags 8 mm under a third of the robot and the contact
-/// duty factors miss β by up to 0.4; with Kp = 20 the tripod's are within 0.02 of β. Kd = 1 keeps
-/// Kd·h/I = 0.2 with the servo's reflected inertia.
-inline constexpr std::array<PdGains, robot::kJointsPerLeg> kDefaultPdGains{{{20.0, 1.0}, {20.0, 1.0}, {20.0, 1.0}}};
+/// thesis' Kp = 4-5 N·m/rad a stance leg sags 8 mm under a third of the robot, the contact duty
+/// factors miss β by up to 0.4 and the validation gait's CG drops 11 mm; with Kp = 80, Kd = 2.5
+/// every gait's duty factors are within 0.08 of β and the CG stays within 4 mm. Kd·h/I = 0.48
+/// with the servo's reflected inertia (< 1: no sign flip per tick).
+inline constexpr std::array<PdGains, robot::kJointsPerLeg> kDefaultPdGains{{{80.0, 2.5}, {80.0, 2.5}, {80.0, 2.5}}};
 
 /// The safe output: a joint whose inputs are not all finite gets 0 N·m (the servo goes limp rather
 /// than being driven by garbage) and `*fault` is set. Finite inputs of any size give a command
