@@ -26,7 +26,8 @@ ConfigError validate(const ControllerConfig& c) {
   if (!(c.max_target_rate_rad_s > 0.0 && c.max_target_rate_rad_s <= 1000.0)) return ConfigError::kTargetRate;
   // The Q4.27 CPG state must hold r² = μ² with room to spare.
   if (!(c.mu_max > 0.0 && c.mu_max <= 3.5)) return ConfigError::kMuMax;
-  if (!(c.step.knee_lift_rad > robot::kKneeRange.min_rad && c.step.knee_lift_rad <= robot::kKneeRange.max_rad) ||
+  if (!(c.step.hip_amplitude_rad > 0.0 && c.step.hip_amplitude_rad <= robot::kHipRange.max_rad) ||
+      !(c.step.knee_lift_rad > robot::kKneeRange.min_rad && c.step.knee_lift_rad <= robot::kKneeRange.max_rad) ||
       !(c.step.lift_fraction > 0.05 && c.step.lift_fraction <= 1.0)) {
     return ConfigError::kStep;
   }
@@ -45,7 +46,8 @@ const char* config_error_field(ConfigError error) {
     case ConfigError::kGains: return "pd gains (0..100)";
     case ConfigError::kTargetRate: return "max_target_rate_rad_s (0..1000]";
     case ConfigError::kMuMax: return "mu_max (0..3.5]";
-    case ConfigError::kStep: return "step (knee_lift_rad in (0, 30 deg], lift_fraction in (0.05, 1])";
+    case ConfigError::kStep:
+      return "step (hip_amplitude_rad in (0, 45 deg], knee_lift_rad in (0, 30 deg], lift_fraction in (0.05, 1])";
   }
   return "?";
 }
@@ -57,6 +59,7 @@ Controller<T>::Controller(const ControllerConfig& config, Gait gait)
       sqrt_rate_(from_double<T>(boogie::sqrt(config.rate_hz))),
       max_step_rad_(from_double<T>(config.max_target_rate_rad_s / config.rate_hz)),
       mu_max_(from_double<T>(config.mu_max)),
+      hip_amplitude_rad_(from_double<T>(config.step.hip_amplitude_rad)),
       knee_lift_rad_(from_double<T>(config.step.knee_lift_rad)),
       lift_fraction_(from_double<T>(config.step.lift_fraction)),
       cpg_(config.cpg, 1.0 / config.rate_hz, gait) {
@@ -105,7 +108,7 @@ void Controller<T>::map_targets(bool rate_limit) {
   const T beta = scalar_cast<T>(cpg_.duty_factor());
   if (!(map_beta_ == beta)) {  // only while a gait change glides
     map_beta_ = beta;
-    map_ = joint_map_table(config_.mapping, map_beta_, knee_lift_rad_, lift_fraction_);
+    map_ = joint_map_table(config_.mapping, map_beta_, hip_amplitude_rad_, knee_lift_rad_, lift_fraction_);
   }
   for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
     const std::size_t j = i % robot::kJointsPerLeg;

@@ -109,6 +109,7 @@ class Controller {
   T sqrt_rate_;  ///< √rate_hz
   T max_step_rad_;
   T mu_max_;
+  T hip_amplitude_rad_;
   T knee_lift_rad_;
   T lift_fraction_;
   std::array<T, robot::kJointsPerLeg> kp_{};

@@ -37,6 +37,8 @@ enum class JointMapping : std::uint8_t {
 
 /// The step of the kDefault map (ControllerConfig::step).
 struct StepShape {
+  /// Hip swing at μ = 1 [rad], either side of 0, in (0, 45°]: the stride.
+  double hip_amplitude_rad = 0.75 * robot::kHipRange.max_rad;
   /// Knee angle at the top of the lift [rad], in (0, 30°]. The foot rises ≈ L_f·sin of it.
   double knee_lift_rad = robot::kKneeRange.max_rad;
   /// The knee is up for this fraction of the swing, centred in it, in (0, 1]. 0.8 came out best
@@ -46,9 +48,10 @@ struct StepShape {
 };
 
 /// The table for a mapping at duty factor β in (0, 1) (only kDefault depends on β).
-/// `knee_lift_rad` and `lift_fraction` as in StepShape. Cost: one sin_cos and one division.
+/// `hip_amplitude_rad`, `knee_lift_rad` and `lift_fraction` as in StepShape. Cost: one sin_cos and one division.
 template <Scalar T>
-constexpr JointMapTable<T> joint_map_table(JointMapping mapping, T duty_factor, T knee_lift_rad, T lift_fraction) {
+constexpr JointMapTable<T> joint_map_table(JointMapping mapping, T duty_factor, T hip_amplitude_rad, T knee_lift_rad,
+                                           T lift_fraction) {
   if (mapping == JointMapping::kIdentity) {
     return {{{T{}, lit<T>(1.0)}, {T{}, lit<T>(1.0)}, {T{}, lit<T>(1.0)}}};
   }
@@ -56,7 +59,7 @@ constexpr JointMapTable<T> joint_map_table(JointMapping mapping, T duty_factor, 
   // peak, δ/ω_st after), so δ = π(1 − β)λ lifts the knee for the fraction λ of the swing time.
   const T threshold = math::sin_cos(lit<T>(math::kPi) * lift_fraction * (lit<T>(1.0) - duty_factor)).cos;
   const T knee_gain = (knee_lift_rad - lit<T>(robot::kKneeRange.min_rad)) / (lit<T>(1.0) - threshold);
-  return {{{T{}, lit<T>(0.75 * robot::kHipRange.max_rad)},
+  return {{{T{}, hip_amplitude_rad},
            {lit<T>(robot::kKneeRange.min_rad) - knee_gain * threshold, knee_gain},
            {lit<T>(robot::kAnkleRange.mid_rad()), T{}}}};
 }
