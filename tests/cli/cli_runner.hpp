@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+
+#include <gtest/gtest.h>
 #include <sstream>
 #include <string>
 #include <unistd.h>
@@ -63,6 +65,23 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
+}
+
+/// Runs `boogie ARGS` with `placeholder` in ARGS replaced by `path`, in a directory holding one
+/// file `kept`, and checks the bad-input contract: a non-zero exit, one line on stderr that
+/// contains `names`, `kept` unchanged and nothing else left in the directory.
+inline void expect_rejected(std::string args, const std::string& placeholder, const std::filesystem::path& path,
+                            const std::filesystem::path& dir, const std::filesystem::path& kept, const std::string& names) {
+  const std::string content = "kept from before\n";
+  { std::ofstream(kept) << content; }
+  const auto at = args.find(placeholder);
+  if (at != std::string::npos) args.replace(at, placeholder.size(), path.string());
+  const CliResult r = run_boogie(args);
+  EXPECT_NE(r.exit_code, 0) << args;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(names), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(kept), content);
+  EXPECT_EQ(count_entries(dir), 1);  // no temporary left behind
 }
 
 }  // namespace boogie::test

@@ -56,21 +56,7 @@ class CpgCliRejects : public ::testing::TestWithParam<BadInput> {};
 
 TEST_P(CpgCliRejects, WithOneLineNamingTheProblemAndKeepsExistingFiles) {
   const auto dir = fresh_dir("bad");
-  const auto csv = dir / "keep.csv";
-  { std::ofstream(csv) << "precious\n"; }
-  std::string args = GetParam().args;
-  const auto at = args.find("CSV");
-  if (at != std::string::npos) args.replace(at, 3, csv.string());
-  const auto r = run_boogie(args);
-  EXPECT_NE(r.exit_code, 0);
-  EXPECT_EQ(count_lines(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find(GetParam().names), std::string::npos) << r.err;
-  std::ifstream f(csv);
-  std::string content;
-  std::getline(f, content);
-  EXPECT_EQ(content, "precious");
-  // No temporary left behind.
-  EXPECT_EQ(count_entries(dir), 1);
+  expect_rejected(GetParam().args, "CSV", dir / "keep.csv", dir, dir / "keep.csv", GetParam().names);
   std::filesystem::remove_all(dir);
 }
 

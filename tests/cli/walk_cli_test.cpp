@@ -55,16 +55,7 @@ class WalkCliRejects : public ::testing::TestWithParam<BadWalk> {};
 
 TEST_P(WalkCliRejects, WithOneLineAndLeavesNothingHalfWritten) {
   const auto dir = fresh_dir("walkbad");
-  { std::ofstream(dir / "summary.json") << "previous run\n"; }
-  std::string args = GetParam().args;
-  const auto at = args.find("DIR");
-  if (at != std::string::npos) args.replace(at, 3, dir.string());
-  const auto r = run_boogie(args);
-  EXPECT_NE(r.exit_code, 0);
-  EXPECT_EQ(count_lines(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find(GetParam().names), std::string::npos) << r.err;
-  EXPECT_EQ(slurp(dir / "summary.json"), "previous run\n");
-  EXPECT_EQ(count_entries(dir), 1);
+  expect_rejected(GetParam().args, "DIR", dir, dir, dir / "summary.json", GetParam().names);
   std::filesystem::remove_all(dir);
 }
 
