@@ -39,8 +39,10 @@ enum class JointMapping : std::uint8_t {
 struct StepShape {
   /// Hip swing at μ = 1 [rad], either side of 0, in (0, 45°]: the stride.
   double hip_amplitude_rad = 0.75 * robot::kHipRange.max_rad;
-  /// Knee angle at the top of the lift [rad], in (0, 30°]. The foot rises ≈ L_f·sin of it.
-  double knee_lift_rad = robot::kKneeRange.max_rad;
+  /// Knee angle at the top of the lift [rad], in (0, 30°]. The foot rises ≈ L_f·sin of it (4 cm at
+  /// 20°). 20° rather than the full 30°: the contact duty factors came closer to β on the plant
+  /// (within 0.05 against 0.08 for every gait, docs/ARCHITECTURE.md).
+  double knee_lift_rad = 20.0 * robot::kDegToRad;
   /// The knee is up for this fraction of the swing, centred in it, in (0, 1]. 0.8 came out best
   /// of 0.7-1.0 on the plant (docs/ARCHITECTURE.md, "Walking"): with 1.0 the tripods never
   /// overlap on the ground.

@@ -26,7 +26,7 @@ inline constexpr std::array<PdGains, robot::kJointsPerLeg> kThesisPdGains{{{5.0,
 /// The project's default gains. Measured on the plant (docs/ARCHITECTURE.md, "Walking"): with the
 /// thesis' Kp = 4-5 N·m/rad a stance leg sags 8 mm under a third of the robot, the contact duty
 /// factors miss β by up to 0.4 and the validation gait's CG drops 11 mm; with Kp = 80, Kd = 2.5
-/// every gait's duty factors are within 0.08 of β and the CG stays within 4 mm. Kd·h/I = 0.48
+/// every gait's duty factors are within 0.05 of β (with the default step) and the CG stays within 4 mm. Kd·h/I = 0.48
 /// with the servo's reflected inertia (< 1: no sign flip per tick).
 inline constexpr std::array<PdGains, robot::kJointsPerLeg> kDefaultPdGains{{{80.0, 2.5}, {80.0, 2.5}, {80.0, 2.5}}};
 
