@@ -27,6 +27,7 @@ ConfigError validate(const ControllerConfig& c) {
   // The Q4.27 CPG state must hold r² = μ² with room to spare.
   if (!(c.mu_max > 0.0 && c.mu_max <= 3.5)) return ConfigError::kMuMax;
   if (!(c.step.hip_amplitude_rad > 0.0 && c.step.hip_amplitude_rad <= robot::kHipRange.max_rad) ||
+      !(c.step.splay_rad >= 0.0 && c.step.hip_amplitude_rad + c.step.splay_rad <= robot::kHipRange.max_rad + 1e-12) ||
       !(c.step.knee_lift_rad > robot::kKneeRange.min_rad && c.step.knee_lift_rad <= robot::kKneeRange.max_rad) ||
       !(c.step.lift_fraction > 0.05 && c.step.lift_fraction <= 1.0)) {
     return ConfigError::kStep;
@@ -47,7 +48,8 @@ const char* config_error_field(ConfigError error) {
     case ConfigError::kTargetRate: return "max_target_rate_rad_s (0..1000]";
     case ConfigError::kMuMax: return "mu_max (0..3.5]";
     case ConfigError::kStep:
-      return "step (hip_amplitude_rad in (0, 45 deg], knee_lift_rad in (0, 30 deg], lift_fraction in (0.05, 1])";
+      return "step (hip_amplitude_rad in (0, 45 deg], splay_rad >= 0 with amplitude + splay <= 45 deg, "
+             "knee_lift_rad in (0, 30 deg], lift_fraction in (0.05, 1])";
   }
   return "?";
 }
@@ -69,6 +71,10 @@ Controller<T>::Controller(const ControllerConfig& config, Gait gait)
     const robot::JointRange range = robot::joint_range(static_cast<robot::Joint>(j));
     q_min_rad_[j] = from_double<T>(range.min_rad);
     q_max_rad_[j] = from_double<T>(range.max_rad);
+  }
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    const double splay = config.mapping == JointMapping::kDefault ? splay_offset_rad(leg, config.step.splay_rad) : 0.0;
+    hip_splay_rad_[leg] = from_double<T>(splay);
   }
   CpgInput<T> input{};
   const T theta = from_double<T>(aligned_theta_hk_rad(gait_pattern(gait).duty_factor, config.step.lift_fraction));
@@ -113,7 +119,8 @@ void Controller<T>::map_targets(bool rate_limit) {
   for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
     const std::size_t j = i % robot::kJointsPerLeg;
     const T x = scalar_cast<T>(cpg_.states()[i].x);
-    const T raw = map_[j].offset_rad + map_[j].gain_rad * x;
+    const T offset = j == 0 ? map_[j].offset_rad + hip_splay_rad_[i / robot::kJointsPerLeg] : map_[j].offset_rad;
+    const T raw = offset + map_[j].gain_rad * x;
     const T lo = q_min_rad_[j];
     const T hi = q_max_rad_[j];
     T q_ref = clamp(raw, lo, hi);

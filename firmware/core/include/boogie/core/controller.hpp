@@ -116,6 +116,7 @@ class Controller {
   std::array<T, robot::kJointsPerLeg> kd_{};
   std::array<T, robot::kJointsPerLeg> q_min_rad_{};  ///< joint ranges, converted once
   std::array<T, robot::kJointsPerLeg> q_max_rad_{};
+  std::array<T, robot::kNumLegs> hip_splay_rad_{};  ///< per-leg hip offset of the default map
   Cpg<CpgT> cpg_;
   CpgInput<CpgT> input_{};
   JointMapTable<T> map_{};

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 #include "boogie/common/math.hpp"
@@ -47,7 +48,19 @@ struct StepShape {
   /// of 0.7-1.0 on the plant (docs/ARCHITECTURE.md, "Walking"): with 1.0 the tripods never
   /// overlap on the ground.
   double lift_fraction = 0.8;
+  /// Front legs (1, 6) turn back and rear legs (3, 4) forward by this much at the centre of their
+  /// stride [rad], in [0, 45°) and with hip_amplitude_rad + splay ≤ 45°: their feet then sweep
+  /// closer to body x instead of mostly sideways (a front foot's arc at hip 0 runs at 120° to x).
+  double splay_rad = 0.0;
 };
+
+/// The hip offset that StepShape::splay_rad gives a leg: −splay for the front legs, +splay for the
+/// rear legs, 0 for the middle legs.
+constexpr double splay_offset_rad(std::size_t leg, double splay_rad) {
+  const bool front = leg == 0 || leg == robot::kNumLegs - 1;
+  const bool rear = leg == 2 || leg == 3;
+  return front ? -splay_rad : (rear ? splay_rad : 0.0);
+}
 
 /// The table for a mapping at duty factor β in (0, 1) (only kDefault depends on β).
 /// `hip_amplitude_rad`, `knee_lift_rad` and `lift_fraction` as in StepShape. Cost: one sin_cos and one division.
