@@ -46,6 +46,15 @@ TEST(WalkCli, JsonPrintsTheSummary) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(WalkCli, HelpExplainsEveryOption) {
+  const auto r = run_boogie("walk --help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* option : {"--gait", "--duration", "--gravity", "--terrain", "--seed", "--out", "--json", "--controller",
+                             "--sensor-noise", "--timing"}) {
+    EXPECT_NE(r.out.find(option), std::string::npos) << option;
+  }
+}
+
 struct BadWalk {
   const char* args;
   const char* names;
