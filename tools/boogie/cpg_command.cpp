@@ -2,7 +2,6 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <stdexcept>
 #include <string>
 
@@ -17,14 +16,9 @@ namespace boogie::cli {
 namespace {
 
 struct CpgOptions {
-  std::string gait = "tripod";
+  GaitOptions gait;
   std::string coupling = "default";
-  std::string preset = "default";
   std::string number = "float";
-  double duration_s = 10.0;
-  std::uint64_t seed = 1;
-  double mu = 1.0;
-  double theta_hk_rad = -1.0;  // < 0: aligned with the gait
   std::string csv;
   std::string plot;
   bool quiet = false;
@@ -69,21 +63,20 @@ std::string plot_script(const std::string& csv, const std::string& png, const Cp
 
 void run(const CpgOptions& o) {
   // Validate everything before any work, so a bad option never leaves a half-written output.
+  const GaitChoice choice = resolve(o.gait);
   CpgRunSpec spec;
-  spec.gait = require_gait(o.gait);
-  spec.config = require_preset(o.preset);
+  spec.gait = choice.gait;
+  spec.config = choice.config;
   if (o.coupling == "thesis") spec.config.cpg = core::CpgConfig::thesis();
   else if (o.coupling == "default") spec.config.cpg = core::CpgConfig{};
   else throw std::runtime_error("unknown coupling '" + o.coupling + "' (thesis or default)");
-  require_duration(o.duration_s);
-  require_mu(o.mu, spec.config);
   if (o.number == "fixed") spec.number = NumberType::kFixed;
   else if (o.number != "float") throw std::runtime_error("unknown number type '" + o.number + "' (float or fixed)");
   require_valid(spec.config);
-  spec.duration_s = o.duration_s;
-  spec.seed = o.seed;
-  spec.mu = o.mu;
-  spec.theta_hk_rad = o.theta_hk_rad >= 0.0 ? o.theta_hk_rad : core::aligned_theta_hk_rad(core::gait_pattern(spec.gait).duty_factor, spec.config.step.lift_fraction);
+  spec.duration_s = choice.duration_s;
+  spec.seed = o.gait.seed;
+  spec.mu = choice.mu;
+  spec.theta_hk_rad = choice.theta_hk_rad;
 
   io::AtomicFile csv(o.csv);  // fails now if the path is not writable
   std::unique_ptr<io::AtomicFile> png;
@@ -101,8 +94,8 @@ void run(const CpgOptions& o) {
   if (!o.quiet) {
     const CpgSummary sum = summarise(trace, spec.gait);
     const auto pattern = core::gait_pattern(spec.gait);
-    std::printf("%s gait, %s coupling, %s, %.1f s at %.0f Hz, seed %llu\n", o.gait.c_str(), o.coupling.c_str(),
-                o.number.c_str(), o.duration_s, spec.config.rate_hz, static_cast<unsigned long long>(o.seed));
+    std::printf("%s gait, %s coupling, %s, %.1f s at %.0f Hz, seed %llu\n", o.gait.gait.c_str(), o.coupling.c_str(),
+                o.number.c_str(), spec.duration_s, spec.config.rate_hz, static_cast<unsigned long long>(spec.seed));
     std::printf("  leg:                 ");
     for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) std::printf("%8zu", leg + 1);
     std::printf("\n  touchdown lag [deg]: ");
@@ -131,17 +124,11 @@ void add_cpg_command(CLI::App& app) {
       "Integrate the two-layer CPG network alone (no plant) and write its trace.\n"
       "Every oscillator starts at x = 0, y uniform in [-1, 1] from the seed (thesis 3.2.4);\n"
       "joints follow their targets ideally. Prints the measured lags and duty factors.");
-  cmd->add_option("--gait", opts->gait, "tripod, ripple or wave")->capture_default_str();
+  add_gait_options(*cmd, opts->gait, "seed of the random initial state");
   cmd->add_option("--coupling", opts->coupling,
                   "default: diffusive coupling in time phase (locks all gaits);\n"
                   "thesis: eq. 3.9 as printed with a = 5, k = 0.5 and table 3.1 as printed")
       ->capture_default_str();
-  cmd->add_option("--preset", opts->preset, "controller preset: default, or thesis (identity joint map)")->capture_default_str();
-  cmd->add_option("--duration", opts->duration_s, "simulated time [s], in (0, 3600]")->capture_default_str();
-  cmd->add_option("--seed", opts->seed, "seed of the random initial state")->capture_default_str();
-  cmd->add_option("--mu", opts->mu, "oscillator amplitude mu [-]")->capture_default_str();
-  cmd->add_option("--theta-hk", opts->theta_hk_rad,
-                  "hip-to-knee lag of every leg [rad]; default: the lag that puts the knee's lift over the swing");
   cmd->add_option("--number", opts->number, "controller number type: float or fixed (Q7.24 control, Q4.27 CPG)")
       ->capture_default_str();
   cmd->add_option("--csv", opts->csv, "output CSV: t_s, x_ and y_ of the 18 oscillators, the 18 joint targets [rad]")

@@ -19,18 +19,13 @@ namespace boogie::cli {
 namespace {
 
 struct WalkOptions {
+  GaitOptions gait;
   std::string controller = "cpg";
-  std::string gait = "tripod";
-  std::string preset = "default";
-  double mu = 1.0;
-  double theta_hk_rad = -1.0;
-  double duration_s = 10.0;
   std::string gravity = "earth";
   std::string terrain = "flat";
   std::string foot = "hemisphere";
   std::string stepper = "world";
   int substeps = 1;
-  std::uint64_t seed = 1;
   std::string out = "out/walk";
   bool json = false;
   bool sensor_noise = false;
@@ -39,15 +34,16 @@ struct WalkOptions {
 };
 
 walk::WalkSpec to_spec(const WalkOptions& o) {
+  const GaitChoice choice = resolve(o.gait);
   walk::WalkSpec spec;
+  spec.gait = choice.gait;
+  spec.control = choice.config;
   if (o.controller == "validation") spec.controller = walk::ControllerKind::kValidation;
   else if (o.controller != "cpg") throw std::runtime_error("unknown controller '" + o.controller + "' (cpg or validation)");
-  spec.gait = require_gait(o.gait);
-  spec.control = require_preset(o.preset);
   if (!plant::parse_gravity(o.gravity, spec.plant.gravity_mps2)) {
     throw std::runtime_error("unknown gravity '" + o.gravity + "' (earth, mars, moon, or m/s^2 in (0, 100])");
   }
-  spec.plant.terrain.seed = o.seed;
+  spec.plant.terrain.seed = o.gait.seed;
   if (!plant::parse_terrain(o.terrain, spec.plant.terrain)) {
     throw std::runtime_error("unknown terrain '" + o.terrain + "' (flat, rough or slope:DEG with |DEG| <= 30)");
   }
@@ -55,14 +51,12 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   else if (o.foot != "hemisphere") throw std::runtime_error("unknown foot '" + o.foot + "' (hemisphere or cross)");
   if (o.stepper == "quick") spec.plant.stepper = plant::Stepper::kQuickStep;
   else if (o.stepper != "world") throw std::runtime_error("unknown stepper '" + o.stepper + "' (world or quick)");
-  require_duration(o.duration_s);
-  require_mu(o.mu, spec.control);
   if (o.substeps < 1 || o.substeps > 20) throw std::runtime_error("substeps must be in 1..20, got " + std::to_string(o.substeps));
   require_valid(spec.control);
-  if (o.sensor_noise) spec.sensors = plant::SensorConfig::realistic(o.seed);
-  spec.mu = o.mu;
-  if (o.theta_hk_rad >= 0.0) spec.theta_hk_rad = o.theta_hk_rad;
-  spec.duration_s = o.duration_s;
+  if (o.sensor_noise) spec.sensors = plant::SensorConfig::realistic(o.gait.seed);
+  spec.mu = choice.mu;
+  spec.theta_hk_rad = choice.theta_hk_rad;
+  spec.duration_s = choice.duration_s;
   spec.substeps = o.substeps;
   return spec;
 }
@@ -112,7 +106,7 @@ void run(const WalkOptions& o) {
   timing.commit();
   if (!o.no_plots) {
     for (auto* f : {cg.get(), footfall.get(), tracking.get()}) f->release_handle();
-    const std::string title = o.controller == "validation" ? std::string("validation gait") : o.gait + " gait";
+    const std::string title = o.controller == "validation" ? std::string("validation gait") : o.gait.gait + " gait";
     run_gnuplot(walk_plot_script((dir / "trace.csv").string(), cg->temp_path().string(), footfall->temp_path().string(),
                                  tracking->temp_path().string(), title + ", g = " + o.gravity + ", " + o.terrain));
     for (auto* f : {cg.get(), footfall.get(), tracking.get()}) f->commit();
@@ -123,8 +117,8 @@ void run(const WalkOptions& o) {
     return;
   }
   std::printf("%s, %s gravity, %s terrain, %.1f s at %.0f Hz\n",
-              o.controller == "validation" ? "validation gait" : (o.gait + " gait (CPG)").c_str(), o.gravity.c_str(),
-              o.terrain.c_str(), o.duration_s, spec.control.rate_hz);
+              o.controller == "validation" ? "validation gait" : (o.gait.gait + " gait (CPG)").c_str(), o.gravity.c_str(),
+              o.terrain.c_str(), spec.duration_s, spec.control.rate_hz);
   std::fputs(summary_text(result.summary).c_str(), stdout);
   std::printf("  wrote %s/{summary.json, timing.json, trace.csv%s}\n", dir.string().c_str(),
               o.no_plots ? "" : ", cg.png, footfall.png, tracking.png");
@@ -141,11 +135,7 @@ void add_walk_command(CLI::App& app) {
       "plots of the CG path, the footfall pattern and leg 1's joint tracking.");
   cmd->add_option("--controller", o->controller, "cpg (the two-layer CPG) or validation (the thesis' scripted tripod, 5.3)")
       ->capture_default_str();
-  cmd->add_option("--gait", o->gait, "tripod, ripple or wave (cpg controller)")->capture_default_str();
-  cmd->add_option("--preset", o->preset, "controller preset: default or thesis")->capture_default_str();
-  cmd->add_option("--mu", o->mu, "CPG amplitude mu [-]")->capture_default_str();
-  cmd->add_option("--theta-hk", o->theta_hk_rad, "hip-to-knee lag of every leg [rad]; default: knee lift centred in the swing");
-  cmd->add_option("--duration", o->duration_s, "simulated time [s], in (0, 3600]")->capture_default_str();
+  add_gait_options(*cmd, o->gait, "seed of everything random (terrain, sensor noise)");
   cmd->add_option("--gravity", o->gravity, "earth (9.80665), mars (3.721), moon (1.62) or a value in m/s^2")
       ->capture_default_str();
   cmd->add_option("--terrain", o->terrain, "flat, rough (seeded bumps) or slope:DEG (uphill along +x)")->capture_default_str();
@@ -153,7 +143,6 @@ void add_walk_command(CLI::App& app) {
   cmd->add_option("--stepper", o->stepper, "world (dWorldStep, the reference) or quick (dWorldQuickStep)")
       ->capture_default_str();
   cmd->add_option("--substeps", o->substeps, "physics steps per control tick, 1..20")->capture_default_str();
-  cmd->add_option("--seed", o->seed, "seed of everything random (terrain, sensor noise)")->capture_default_str();
   cmd->add_flag("--sensor-noise", o->sensor_noise,
                 "read the robot through realistic sensors: IMU noise, 12-bit encoders, torque and force noise");
   cmd->add_option("--out", o->out, "output directory DIR (created if missing)")->capture_default_str();
