@@ -64,10 +64,9 @@ Controller<T>::Controller(const ControllerConfig& config, Gait gait)
       hip_amplitude_rad_(from_double<T>(config.step.hip_amplitude_rad)),
       knee_lift_rad_(from_double<T>(config.step.knee_lift_rad)),
       lift_fraction_(from_double<T>(config.step.lift_fraction)),
+      pd_(PdTable<T>::from(config.pd)),
       cpg_(config.cpg, 1.0 / config.rate_hz, gait) {
   for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
-    kp_[j] = from_double<T>(config.pd[j].kp_Nm_per_rad);
-    kd_[j] = from_double<T>(config.pd[j].kd_Nms_per_rad);
     const robot::JointRange range = robot::joint_range(static_cast<robot::Joint>(j));
     q_min_rad_[j] = from_double<T>(range.min_rad);
     q_max_rad_[j] = from_double<T>(range.max_rad);
@@ -146,7 +145,7 @@ const TickOutput<T>& Controller<T>::tick(const JointSensors<T>& sensors, const C
   cpg_.step(input_);
   map_targets(true);
   counters_.non_finite_sensor +=
-      pd_all_joints(kp_, kd_, out_.q_ref_rad, out_.qd_ref_rad_s, sensors.q_rad, sensors.qd_rad_s, out_.tau_Nm);
+      pd_all_joints(pd_, out_.q_ref_rad, out_.qd_ref_rad_s, sensors.q_rad, sensors.qd_rad_s, out_.tau_Nm);
   return out_;
 }
 

@@ -21,7 +21,7 @@ struct ControllerConfig {
   StepShape step{};  ///< only for JointMapping::kDefault
   std::array<PdGains, robot::kJointsPerLeg> pd = kDefaultPdGains;
   /// Largest change of a joint target per second [rad/s]; per tick it is this / rate_hz.
-  /// Never reached in steady walking (the fastest default target, the wave knee, moves at ≈31 rad/s);
+  /// Never reached in steady walking (test GaitSwitch.TheTargetLimitNeverBindsInSteadyWalking);
   /// it bounds what a gait change, a μ step or a fault can do to the targets.
   double max_target_rate_rad_s = 50.0;
   double mu_max = robot::kPi;  ///< amplitude inputs are clamped to [0, mu_max]; mu_max <= 3.5
@@ -112,8 +112,7 @@ class Controller {
   T hip_amplitude_rad_;
   T knee_lift_rad_;
   T lift_fraction_;
-  std::array<T, robot::kJointsPerLeg> kp_{};
-  std::array<T, robot::kJointsPerLeg> kd_{};
+  PdTable<T> pd_;
   std::array<T, robot::kJointsPerLeg> q_min_rad_{};  ///< joint ranges, converted once
   std::array<T, robot::kJointsPerLeg> q_max_rad_{};
   std::array<T, robot::kNumLegs> hip_splay_rad_{};  ///< per-leg hip offset of the default map

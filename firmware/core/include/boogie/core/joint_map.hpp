@@ -26,10 +26,9 @@ enum class JointMapping : std::uint8_t {
   /// Thesis: x is the angle in rad (offset 0, gain 1), still clamped to the range. With μ = 1
   /// the hip overshoots its ±45° and the ankle sits on its −60° stop; kept for comparison.
   kIdentity,
-  /// Default: feet lift in swing and push in stance. Hip: ±34° stride at μ = 1. Knee: lifts from
-  /// its 0° stop to 30° only while its oscillator is in the top (1 − β) of its cycle, so the foot
-  /// is up for as long as the swing lasts; the tibia turns with the femur and the foot rises 7 cm.
-  /// Ankle: holds −90° (gain 0). Under the thesis' π knee–ankle coupling the tibia oscillator
+  /// Default, shaped by StepShape: feet lift in swing and push in stance. Hip: ±34° stride at
+  /// μ = 1. Knee: lifts from its 0° stop (to 20°) only during the middle 80% of the swing; the
+  /// tibia turns with the femur, so the foot rises ≈ L_f·sin(lift). Ankle: holds −90° (gain 0). Under the thesis' π knee–ankle coupling the tibia oscillator
   /// reaches its extreme during the lift only at β = 1/2; for ripple and wave it would fold the
   /// ankle in mid-stance. Measured on the plant: an ankle sweeping ±30° slid the feet 9 cm
   /// radially in every stance and bounced the trunk 3 cm; a held ankle does neither.

@@ -54,11 +54,25 @@ constexpr T pd_torque_Nm(T kp, T kd, T q_ref_rad, T q_rad, T qd_ref_rad_s, T qd_
   return clamped == kLimit16 ? kLimit : (clamped == -kLimit16 ? -kLimit : clamped * from_int<T>(16));
 }
 
-/// PD on all 18 joints with per-joint-type gains (hip, knee, ankle). Returns how many joints got the
-/// safe output because an input was not finite.
+/// Gains per joint type (hip, knee, ankle) in the number type, converted once at set-up.
 template <Scalar T>
-constexpr std::uint32_t pd_all_joints(const std::array<T, robot::kJointsPerLeg>& kp, const std::array<T, robot::kJointsPerLeg>& kd,
-                                      const std::array<T, robot::kNumJoints>& q_ref_rad,
+struct PdTable {
+  std::array<T, robot::kJointsPerLeg> kp{};
+  std::array<T, robot::kJointsPerLeg> kd{};
+
+  static constexpr PdTable from(const std::array<PdGains, robot::kJointsPerLeg>& gains) {
+    PdTable t;
+    for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
+      t.kp[j] = from_double<T>(gains[j].kp_Nm_per_rad);
+      t.kd[j] = from_double<T>(gains[j].kd_Nms_per_rad);
+    }
+    return t;
+  }
+};
+
+/// PD on all 18 joints. Returns how many joints got the safe output because an input was not finite.
+template <Scalar T>
+constexpr std::uint32_t pd_all_joints(const PdTable<T>& gains, const std::array<T, robot::kNumJoints>& q_ref_rad,
                                       const std::array<T, robot::kNumJoints>& qd_ref_rad_s,
                                       const std::array<T, robot::kNumJoints>& q_rad, const std::array<T, robot::kNumJoints>& qd_rad_s,
                                       std::array<T, robot::kNumJoints>& tau_Nm) {
@@ -66,7 +80,7 @@ constexpr std::uint32_t pd_all_joints(const std::array<T, robot::kJointsPerLeg>&
   for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
     const std::size_t j = i % robot::kJointsPerLeg;
     bool fault = false;
-    tau_Nm[i] = pd_torque_Nm(kp[j], kd[j], q_ref_rad[i], q_rad[i], qd_ref_rad_s[i], qd_rad_s[i], &fault);
+    tau_Nm[i] = pd_torque_Nm(gains.kp[j], gains.kd[j], q_ref_rad[i], q_rad[i], qd_ref_rad_s[i], qd_rad_s[i], &fault);
     faults += fault ? 1U : 0U;
   }
   return faults;

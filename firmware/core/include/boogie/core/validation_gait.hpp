@@ -17,11 +17,9 @@ class ValidationGait {
  public:
   /// `hip_height_m`: the height of the hips above the ground that the ankle IK holds.
   ValidationGait(const ControllerConfig& config, double hip_height_m)
-      : dt_s_(from_double<T>(1.0 / config.rate_hz)), drop_m_(from_double<T>(hip_height_m)) {
-    for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
-      kp_[j] = from_double<T>(config.pd[j].kp_Nm_per_rad);
-      kd_[j] = from_double<T>(config.pd[j].kd_Nms_per_rad);
-    }
+      : dt_s_(from_double<T>(1.0 / config.rate_hz)),
+        drop_m_(from_double<T>(hip_height_m)),
+        pd_(PdTable<T>::from(config.pd)) {
     targets(T{}, out_.q_ref_rad);
   }
 
@@ -44,20 +42,21 @@ class ValidationGait {
     t_s_ = t_s_ + dt_s_;
     targets(t_s_, out_.q_ref_rad);
     for (std::size_t i = 0; i < robot::kNumJoints; ++i) out_.qd_ref_rad_s[i] = (out_.q_ref_rad[i] - previous[i]) / dt_s_;
-    non_finite_ += pd_all_joints(kp_, kd_, out_.q_ref_rad, out_.qd_ref_rad_s, sensors.q_rad, sensors.qd_rad_s, out_.tau_Nm);
+    non_finite_sensor_ += pd_all_joints(pd_, out_.q_ref_rad, out_.qd_ref_rad_s, sensors.q_rad, sensors.qd_rad_s, out_.tau_Nm);
     return out_;
   }
 
   const TickOutput<T>& output() const { return out_; }
+  /// Joint ticks commanded the safe 0 N·m for a non-finite input (as ControllerCounters).
+  std::uint32_t non_finite_sensor() const { return non_finite_sensor_; }
 
  private:
   T dt_s_;
   T drop_m_;
   T t_s_{};
-  std::array<T, robot::kJointsPerLeg> kp_{};
-  std::array<T, robot::kJointsPerLeg> kd_{};
+  PdTable<T> pd_;
   TickOutput<T> out_{};
-  std::uint32_t non_finite_ = 0;
+  std::uint32_t non_finite_sensor_ = 0;
 };
 
 }  // namespace boogie::core
