@@ -56,6 +56,17 @@ void set_rotation(dBodyID body, const Matrix3d& m) {
 
 Vector3d vec(const kinematics::Vec3<double>& v) { return {v.x, v.y, v.z}; }
 
+/// A spring k and damper c as an ODE soft constraint at step h (ODE manual):
+/// ERP = hk/(hk + c), CFM = 1/(hk + c).
+struct SoftConstraint {
+  double erp;
+  double cfm;
+};
+SoftConstraint spring_damper(double h_s, double k, double c) {
+  const double hk = h_s * k;
+  return {hk / (hk + c), 1.0 / (hk + c)};
+}
+
 /// Body-frame position of a leg-frame point.
 Vector3d body_point(std::size_t leg, const kinematics::Vec3<double>& p) { return vec(kinematics::leg_to_body(leg, p)); }
 
@@ -150,10 +161,9 @@ struct Plant::Impl {
     dWorldSetERP(world, 0.2);
     dWorldSetCFM(world, 1e-9);
     dWorldSetQuickStepNumIterations(world, config.quick_step_iterations);
-    // Spring-damper contact as ERP/CFM (ODE manual): ERP = hk/(hk + c), CFM = 1/(hk + c).
-    const double hk = config.step_s * config.contact.stiffness_N_per_m;
-    contact_erp = hk / (hk + config.contact.damping_Ns_per_m);
-    contact_cfm = 1.0 / (hk + config.contact.damping_Ns_per_m);
+    const SoftConstraint contact = spring_damper(config.step_s, config.contact.stiffness_N_per_m, config.contact.damping_Ns_per_m);
+    contact_erp = contact.erp;
+    contact_cfm = contact.cfm;
     feedback.resize(512);
     foot_contacts.reserve(512);
     build_ground();
@@ -289,14 +299,6 @@ struct Plant::Impl {
         segment[i] = dBodyCreate(world);
         dMass m;
         dMassSetCylinderTotal(&m, rho * kPi * rs * rs * length[j], 3, rs, length[j]);
-        // Reflected rotor inertia of the joint's servo, on the body it drives (docs: servo model).
-        // The joint axis is local y for knee and ankle; for the hip it is set in place_leg().
-        const double jr = config.servo.reflected_inertia_kgm2;
-        if (j != 0) {
-          m.I[0 * 4 + 0] += 0.5 * jr;
-          m.I[1 * 4 + 1] += jr;
-          m.I[2 * 4 + 2] += 0.5 * jr;
-        }
         dBodySetMass(segment[i], &m);
         dGeomID g = dCreateCylinder(space, rs, length[j]);
         dGeomSetBody(g, segment[i]);
@@ -348,22 +350,25 @@ struct Plant::Impl {
         const robot::JointRange range = robot::joint_range(static_cast<Joint>(j));
         dJointSetHingeParam(hinge[i], dParamLoStop, range.min_rad);
         dJointSetHingeParam(hinge[i], dParamHiStop, range.max_rad);
-        const double hk = config.step_s * config.stops.stiffness_Nm_per_rad;
-        dJointSetHingeParam(hinge[i], dParamStopERP, hk / (hk + config.stops.damping_Nms_per_rad));
-        dJointSetHingeParam(hinge[i], dParamStopCFM, 1.0 / (hk + config.stops.damping_Nms_per_rad));
+        const SoftConstraint stop = spring_damper(config.step_s, config.stops.stiffness_Nm_per_rad, config.stops.damping_Nms_per_rad);
+        dJointSetHingeParam(hinge[i], dParamStopERP, stop.erp);
+        dJointSetHingeParam(hinge[i], dParamStopCFM, stop.cfm);
         dJointSetHingeParam(hinge[i], dParamBounce, 0.0);
+        add_reflected_inertia(segment[i], axis[j]);
       }
-      // The hip's reflected inertia about the vertical axis, in the coxa's local frame.
-      dBodyID coxa = segment[leg * 3];
-      dMass m;
-      dBodyGetMass(coxa, &m);
-      const Matrix3d r = rotation_to_eigen(dBodyGetRotation(coxa));
-      const Vector3d a = r.transpose() * hip_axis;
-      const Matrix3d add = 0.5 * config.servo.reflected_inertia_kgm2 * (Matrix3d::Identity() + a * a.transpose());
-      for (int p = 0; p < 3; ++p)
-        for (int q = 0; q < 3; ++q) m.I[p * 4 + q] += add(p, q);
-      dBodySetMass(coxa, &m);
     }
+  }
+
+  /// The servo's reflected rotor inertia J on the body it drives, about the joint's world axis,
+  /// as a disc (J about the axis, J/2 across it) so the tensor stays physical (docs: servo model).
+  void add_reflected_inertia(dBodyID body, const Vector3d& axis_world) {
+    dMass m;
+    dBodyGetMass(body, &m);
+    const Vector3d a = rotation_to_eigen(dBodyGetRotation(body)).transpose() * axis_world;
+    const Matrix3d add = 0.5 * config.servo.reflected_inertia_kgm2 * (Matrix3d::Identity() + a * a.transpose());
+    for (int p = 0; p < 3; ++p)
+      for (int q = 0; q < 3; ++q) m.I[p * 4 + q] += add(p, q);
+    dBodySetMass(body, &m);
   }
 
   /// Puts every body where the joint angles say, trunk level with its CG at `base`.
