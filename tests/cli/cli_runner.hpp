@@ -67,6 +67,12 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
   return d;
 }
 
+/// One bad command line and a word its error message must contain.
+struct BadInput {
+  const char* args;
+  const char* names;
+};
+
 /// Runs `boogie ARGS` with `placeholder` in ARGS replaced by `path`, in a directory holding one
 /// file `kept`, and checks the bad-input contract: a non-zero exit, one line on stderr that
 /// contains `names`, `kept` unchanged and nothing else left in the directory.

@@ -47,11 +47,6 @@ TEST(CpgCli, SameSeedSameTrace) {
   std::filesystem::remove_all(dir);
 }
 
-struct BadInput {
-  const char* args;
-  const char* names;  ///< the message must contain this
-};
-
 class CpgCliRejects : public ::testing::TestWithParam<BadInput> {};
 
 TEST_P(CpgCliRejects, WithOneLineNamingTheProblemAndKeepsExistingFiles) {

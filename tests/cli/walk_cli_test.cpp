@@ -55,12 +55,7 @@ TEST(WalkCli, HelpExplainsEveryOption) {
   }
 }
 
-struct BadWalk {
-  const char* args;
-  const char* names;
-};
-
-class WalkCliRejects : public ::testing::TestWithParam<BadWalk> {};
+class WalkCliRejects : public ::testing::TestWithParam<BadInput> {};
 
 TEST_P(WalkCliRejects, WithOneLineAndLeavesNothingHalfWritten) {
   const auto dir = fresh_dir("walkbad");
@@ -70,12 +65,12 @@ TEST_P(WalkCliRejects, WithOneLineAndLeavesNothingHalfWritten) {
 
 INSTANTIATE_TEST_SUITE_P(
     WalkCli, WalkCliRejects,
-    ::testing::Values(BadWalk{"walk --gait gallop --out DIR", "gallop"}, BadWalk{"walk --terrain lava --out DIR", "lava"},
-                      BadWalk{"walk --gravity jupiterish --out DIR", "jupiterish"},
-                      BadWalk{"walk --duration -3 --out DIR", "duration"},
-                      BadWalk{"walk --controller magic --out DIR", "magic"},
-                      BadWalk{"walk --duration 1 --out DIR/summary.json", "not a directory"},
-                      BadWalk{"walk --duration 1 --out /proc/boogie-cannot-be-here", "/proc/boogie-cannot-be-here"}));
+    ::testing::Values(BadInput{"walk --gait gallop --out DIR", "gallop"}, BadInput{"walk --terrain lava --out DIR", "lava"},
+                      BadInput{"walk --gravity jupiterish --out DIR", "jupiterish"},
+                      BadInput{"walk --duration -3 --out DIR", "duration"},
+                      BadInput{"walk --controller magic --out DIR", "magic"},
+                      BadInput{"walk --duration 1 --out DIR/summary.json", "not a directory"},
+                      BadInput{"walk --duration 1 --out /proc/boogie-cannot-be-here", "/proc/boogie-cannot-be-here"}));
 
 }  // namespace
 }  // namespace boogie::test
