@@ -43,6 +43,9 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   if (!plant::parse_gravity(o.gravity, spec.plant.gravity_mps2)) {
     throw std::runtime_error("unknown gravity '" + o.gravity + "' (earth, mars, moon, or m/s^2 in (0, 100])");
   }
+  // The default preset is tuned on earth and scaled to the world it walks in; the thesis preset
+  // keeps the thesis' numbers everywhere.
+  if (o.gait.preset == "default") spec.control = core::for_gravity(spec.control, spec.plant.gravity_mps2);
   spec.plant.terrain.seed = o.gait.seed;
   if (!plant::parse_terrain(o.terrain, spec.plant.terrain)) {
     throw std::runtime_error("unknown terrain '" + o.terrain + "' (flat, rough or slope:DEG with |DEG| <= 30)");
@@ -136,7 +139,8 @@ void add_walk_command(CLI::App& app) {
   cmd->add_option("--controller", o->controller, "cpg (the two-layer CPG) or validation (the thesis' scripted tripod, 5.3)")
       ->capture_default_str();
   add_gait_options(*cmd, o->gait, "seed of everything random (terrain, sensor noise)");
-  cmd->add_option("--gravity", o->gravity, "earth (9.80665), mars (3.721), moon (1.62) or a value in m/s^2")
+  cmd->add_option("--gravity", o->gravity, "earth (9.80665), mars (3.721), moon (1.62) or a value in m/s^2; the default preset is scaled to it "
+                  "by dynamic similarity (rates x sqrt(g/9.80665), Kp x g/9.80665)")
       ->capture_default_str();
   cmd->add_option("--terrain", o->terrain, "flat, rough (seeded bumps) or slope:DEG (uphill along +x)")->capture_default_str();
   cmd->add_option("--foot", o->foot, "hemisphere (one 8 mm sphere) or cross (five 2 mm spheres)")->capture_default_str();

@@ -26,13 +26,32 @@ ConfigError validate(const ControllerConfig& c) {
   if (!(c.max_target_rate_rad_s > 0.0 && c.max_target_rate_rad_s <= 1000.0)) return ConfigError::kTargetRate;
   // The Q4.27 CPG state must hold r² = μ² with room to spare.
   if (!(c.mu_max > 0.0 && c.mu_max <= 3.5)) return ConfigError::kMuMax;
+  const double widest_stride = c.step.hip_amplitude_rad > c.step.tripod_hip_amplitude_rad ? c.step.hip_amplitude_rad
+                                                                                        : c.step.tripod_hip_amplitude_rad;
   if (!(c.step.hip_amplitude_rad > 0.0 && c.step.hip_amplitude_rad <= robot::kHipRange.max_rad) ||
-      !(c.step.splay_rad >= 0.0 && c.step.hip_amplitude_rad + c.step.splay_rad <= robot::kHipRange.max_rad + 1e-12) ||
+      !(c.step.tripod_hip_amplitude_rad > 0.0 && c.step.tripod_hip_amplitude_rad <= robot::kHipRange.max_rad) ||
+      !(c.step.splay_rad >= 0.0 && widest_stride + c.step.splay_rad <= robot::kHipRange.max_rad + 1e-12) ||
       !(c.step.knee_lift_rad > robot::kKneeRange.min_rad && c.step.knee_lift_rad <= robot::kKneeRange.max_rad) ||
       !(c.step.lift_fraction > 0.05 && c.step.lift_fraction <= 1.0)) {
     return ConfigError::kStep;
   }
   return ConfigError::kOk;
+}
+
+ControllerConfig for_gravity(const ControllerConfig& config, double gravity_mps2) {
+  const double s = boogie::sqrt(gravity_mps2 / robot::kEarthGravity_mps2);
+  ControllerConfig c = config;
+  c.cpg.omega_swing_rad_s *= s;
+  c.cpg.alpha_per_s *= s;
+  c.cpg.body_coupling_per_s *= s;
+  c.cpg.limb_coupling_per_s *= s;
+  c.cpg.gait_transition_s /= s;
+  c.max_target_rate_rad_s *= s;
+  for (PdGains& g : c.pd) {
+    g.kp_Nm_per_rad *= s * s;
+    g.kd_Nms_per_rad *= s;
+  }
+  return c;
 }
 
 const char* config_error_field(ConfigError error) {
@@ -48,7 +67,7 @@ const char* config_error_field(ConfigError error) {
     case ConfigError::kTargetRate: return "max_target_rate_rad_s (0..1000]";
     case ConfigError::kMuMax: return "mu_max (0..3.5]";
     case ConfigError::kStep:
-      return "step (hip_amplitude_rad in (0, 45 deg], splay_rad >= 0 with amplitude + splay <= 45 deg, "
+      return "step (hip amplitudes in (0, 45 deg], splay_rad >= 0 with amplitude + splay <= 45 deg, "
              "knee_lift_rad in (0, 30 deg], lift_fraction in (0.05, 1])";
   }
   return "?";
@@ -62,6 +81,7 @@ Controller<T>::Controller(const ControllerConfig& config, Gait gait)
       max_step_rad_(from_double<T>(config.max_target_rate_rad_s / config.rate_hz)),
       mu_max_(from_double<T>(config.mu_max)),
       hip_amplitude_rad_(from_double<T>(config.step.hip_amplitude_rad)),
+      tripod_hip_amplitude_rad_(from_double<T>(config.step.tripod_hip_amplitude_rad)),
       knee_lift_rad_(from_double<T>(config.step.knee_lift_rad)),
       lift_fraction_(from_double<T>(config.step.lift_fraction)),
       pd_(PdTable<T>::from(config.pd)),
@@ -113,7 +133,8 @@ void Controller<T>::map_targets(bool rate_limit) {
   const T beta = scalar_cast<T>(cpg_.duty_factor());
   if (!(map_beta_ == beta)) {  // only while a gait change glides
     map_beta_ = beta;
-    map_ = joint_map_table(config_.mapping, map_beta_, hip_amplitude_rad_, knee_lift_rad_, lift_fraction_);
+    const T stride = hip_amplitude_for(map_beta_, tripod_hip_amplitude_rad_, hip_amplitude_rad_);
+    map_ = joint_map_table(config_.mapping, map_beta_, stride, knee_lift_rad_, lift_fraction_);
   }
   for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
     const std::size_t j = i % robot::kJointsPerLeg;
@@ -124,6 +145,7 @@ void Controller<T>::map_targets(bool rate_limit) {
     const T hi = q_max_rad_[j];
     T q_ref = clamp(raw, lo, hi);
     T qd_ref = (raw < lo || hi < raw) ? T{} : map_[j].gain_rad * per_second(x - x_prev_[i]);
+    if (!map_[j].feeds_descent && qd_ref < T{}) qd_ref = T{};
     if (rate_limit) {
       const T prev = out_.q_ref_rad[i];
       const T step = q_ref - prev;

@@ -85,9 +85,9 @@ struct RoughTerrain {
 }  // namespace
 
 bool parse_gravity(std::string_view text, double& gravity_mps2) {
-  if (text == "earth") gravity_mps2 = kEarthGravity_mps2;
-  else if (text == "mars") gravity_mps2 = kMarsGravity_mps2;
-  else if (text == "moon") gravity_mps2 = kMoonGravity_mps2;
+  if (text == "earth") gravity_mps2 = robot::kEarthGravity_mps2;
+  else if (text == "mars") gravity_mps2 = robot::kMarsGravity_mps2;
+  else if (text == "moon") gravity_mps2 = robot::kMoonGravity_mps2;
   else {
     const std::string s(text);
     char* end = nullptr;

@@ -133,7 +133,9 @@ TEST(Controller, RejectsNonFiniteCpgInputsAndClampsTheAmplitude) {
 }
 
 TEST(Controller, SetUpOfEveryPresetFitsTheFixedFormats) {
-  for (const ControllerConfig& config : {ControllerConfig{}, ControllerConfig::thesis()}) {
+  for (const ControllerConfig& config :
+       {ControllerConfig{}, ControllerConfig::thesis(), for_gravity(ControllerConfig{}, robot::kMarsGravity_mps2),
+        for_gravity(ControllerConfig{}, robot::kMoonGravity_mps2)}) {
     for (Gait gait : kAllGaits) {
       FixedEvents::reset();
       Controller<Q7_24> c(config, gait);
@@ -167,8 +169,87 @@ TEST(Controller, ValidateNamesTheBadField) {
   c = ControllerConfig{};
   c.mu_max = 5.0;
   EXPECT_EQ(validate(c), ConfigError::kMuMax);
+  c = ControllerConfig{};
+  c.step.tripod_hip_amplitude_rad = 0.0;
+  EXPECT_EQ(validate(c), ConfigError::kStep);
+  c.step.tripod_hip_amplitude_rad = 0.8;  // past the 45° hip range
+  EXPECT_EQ(validate(c), ConfigError::kStep);
   EXPECT_EQ(validate(ControllerConfig{}), ConfigError::kOk);
   EXPECT_EQ(validate(ControllerConfig::thesis()), ConfigError::kOk);
+}
+
+/// The default map's joint targets over `ticks` ticks of `gait` from its pattern (no sensors).
+template <class F>
+void for_each_target(Gait gait, int ticks, F&& f) {
+  Controller<double> c(ControllerConfig{}, gait);
+  for (int n = 0; n < ticks; ++n) f(c.tick(JointSensors<double>{}, CpgInput<double>{}));
+}
+
+TEST(JointMap, DefaultKneeIsSetDownNotDrivenDown) {
+  // Two tripod periods: the knee's velocity target is never negative (it follows the oscillator up
+  // and is left to the PD on the way down), while its position target does come down; the hip's
+  // velocity target takes both signs.
+  int knee_lifting = 0;
+  int knee_falling = 0;
+  int hip_back = 0;
+  double previous_knee = 0.0;
+  for_each_target(Gait::kTripod, 2000, [&](const TickOutput<double>& out) {
+    const std::size_t knee = robot::joint_index(0, robot::Joint::kKnee);
+    EXPECT_GE(out.qd_ref_rad_s[knee], 0.0);
+    knee_lifting += out.qd_ref_rad_s[knee] > 0.0 ? 1 : 0;
+    knee_falling += out.q_ref_rad[knee] < previous_knee ? 1 : 0;
+    previous_knee = out.q_ref_rad[knee];
+    hip_back += out.qd_ref_rad_s[robot::joint_index(0, robot::Joint::kHip)] < 0.0 ? 1 : 0;
+  });
+  EXPECT_GT(knee_lifting, 150);
+  EXPECT_GT(knee_falling, 150);
+  EXPECT_GT(hip_back, 600);
+  // The thesis' identity map feeds every velocity through, down as well.
+  Controller<double> thesis(ControllerConfig::thesis(), Gait::kTripod);
+  double lowest = 0.0;
+  for (int n = 0; n < 2000; ++n) {
+    const auto& out = thesis.tick(JointSensors<double>{}, CpgInput<double>{});
+    lowest = std::min(lowest, out.qd_ref_rad_s[robot::joint_index(0, robot::Joint::kKnee)]);
+  }
+  EXPECT_LT(lowest, -0.1);
+}
+
+TEST(JointMap, TheTripodTakesTheShorterStride) {
+  const StepShape step{};
+  EXPECT_DOUBLE_EQ(hip_amplitude_for(0.5, step.tripod_hip_amplitude_rad, step.hip_amplitude_rad), 0.45);
+  EXPECT_DOUBLE_EQ(hip_amplitude_for(0.75, step.tripod_hip_amplitude_rad, step.hip_amplitude_rad), step.hip_amplitude_rad);
+  EXPECT_DOUBLE_EQ(hip_amplitude_for(5.0 / 6.0, step.tripod_hip_amplitude_rad, step.hip_amplitude_rad), step.hip_amplitude_rad);
+  EXPECT_NEAR(hip_amplitude_for(0.625, step.tripod_hip_amplitude_rad, step.hip_amplitude_rad),
+              0.5 * (step.tripod_hip_amplitude_rad + step.hip_amplitude_rad), 1e-12);
+  // On the running controller: leg 1's hip swings ±amplitude (μ = 1 puts the oscillator on x = ±1).
+  for (Gait gait : kAllGaits) {
+    double widest = 0.0;
+    for_each_target(gait, 3000, [&](const TickOutput<double>& out) {
+      widest = std::max(widest, std::abs(out.q_ref_rad[robot::joint_index(0, robot::Joint::kHip)]));
+    });
+    const double expected = gait == Gait::kTripod ? step.tripod_hip_amplitude_rad : step.hip_amplitude_rad;
+    EXPECT_NEAR(widest, expected, 0.01 * expected) << gait_name(gait);
+  }
+}
+
+TEST(ControllerConfig, ForGravityScalesEveryRateByTheFroudeFactor) {
+  const ControllerConfig earth{};
+  const ControllerConfig same = for_gravity(earth, robot::kEarthGravity_mps2);
+  EXPECT_DOUBLE_EQ(same.cpg.omega_swing_rad_s, earth.cpg.omega_swing_rad_s);
+  EXPECT_DOUBLE_EQ(same.pd[1].kp_Nm_per_rad, earth.pd[1].kp_Nm_per_rad);
+  const ControllerConfig moon = for_gravity(earth, robot::kMoonGravity_mps2);
+  const double s = std::sqrt(robot::kMoonGravity_mps2 / robot::kEarthGravity_mps2);
+  EXPECT_NEAR(moon.cpg.omega_swing_rad_s, earth.cpg.omega_swing_rad_s * s, 1e-12);
+  EXPECT_NEAR(moon.cpg.alpha_per_s, earth.cpg.alpha_per_s * s, 1e-9);
+  EXPECT_NEAR(moon.cpg.body_coupling_per_s, earth.cpg.body_coupling_per_s * s, 1e-12);
+  EXPECT_NEAR(moon.cpg.gait_transition_s, earth.cpg.gait_transition_s / s, 1e-12);
+  EXPECT_NEAR(moon.max_target_rate_rad_s, earth.max_target_rate_rad_s * s, 1e-12);
+  for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
+    EXPECT_NEAR(moon.pd[j].kp_Nm_per_rad, earth.pd[j].kp_Nm_per_rad * s * s, 1e-12);
+    EXPECT_NEAR(moon.pd[j].kd_Nms_per_rad, earth.pd[j].kd_Nms_per_rad * s, 1e-12);
+  }
+  EXPECT_EQ(validate(moon), ConfigError::kOk);
+  EXPECT_EQ(validate(for_gravity(earth, robot::kMarsGravity_mps2)), ConfigError::kOk);
 }
 
 }  // namespace

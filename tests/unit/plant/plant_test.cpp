@@ -121,7 +121,7 @@ TEST_P(StandsStill, ForTenSecondsWithinAMillimetre) {
               GetParam(), drift, drift_vec.x(), drift_vec.y(), drift_vec.z(), penetration, range_excess, plant.state().position_m.z(), rms_qd);
 }
 
-INSTANTIATE_TEST_SUITE_P(Plant, StandsStill, ::testing::Values(kEarthGravity_mps2, kMarsGravity_mps2, kMoonGravity_mps2));
+INSTANTIATE_TEST_SUITE_P(Plant, StandsStill, ::testing::Values(robot::kEarthGravity_mps2, robot::kMarsGravity_mps2, robot::kMoonGravity_mps2));
 
 TEST(Plant, JointStopsHoldAgainstTenNewtonMetres) {
   PlantConfig config;
@@ -223,7 +223,7 @@ TEST(Plant, StandsOnCrossFeet) {
 TEST(Plant, ParsesGravityAndTerrainOrRefuses) {
   double g = 0.0;
   EXPECT_TRUE(parse_gravity("mars", g));
-  EXPECT_DOUBLE_EQ(g, kMarsGravity_mps2);
+  EXPECT_DOUBLE_EQ(g, robot::kMarsGravity_mps2);
   EXPECT_TRUE(parse_gravity("4.5", g));
   EXPECT_DOUBLE_EQ(g, 4.5);
   EXPECT_FALSE(parse_gravity("-1", g));

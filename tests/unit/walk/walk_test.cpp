@@ -18,29 +18,33 @@ struct GaitGravity {
 
 class CpgWalks : public ::testing::TestWithParam<GaitGravity> {};
 
-// Without a policy, μ = 1 and the aligned θ_h^k: no fall and forward progress in 10 s.
+// Without a policy, μ = 1 and the aligned θ_h^k, the default controller scaled to the gravity (as
+// `boogie walk` runs it): no isdone criterion and forward progress in 10 s, duty factors measured
+// from the foot contacts within 0.1 of β, and the tripod always on at least three feet.
 TEST_P(CpgWalks, ForwardForTenSecondsWithoutFalling) {
   WalkSpec spec;
   spec.gait = GetParam().gait;
   spec.plant.gravity_mps2 = GetParam().gravity_mps2;
+  spec.control = core::for_gravity(spec.control, spec.plant.gravity_mps2);
   const WalkResult r = run_walk(spec);
   const WalkSummary& s = r.summary;
   EXPECT_FALSE(s.fell) << s.done_reason.value_or("");
-  if (GetParam().gravity_mps2 == plant::kEarthGravity_mps2) {
-    // On earth no isdone criterion fires at all; in low gravity the hops may turn the robot past
-    // the yaw bound (reported, not a fall).
-    EXPECT_FALSE(s.done_reason.has_value()) << *s.done_reason;
-    EXPECT_NEAR(s.sim_time_s, 10.0, 1e-9);
-  }
+  EXPECT_FALSE(s.done_reason.has_value()) << *s.done_reason;
+  EXPECT_NEAR(s.sim_time_s, 10.0, 1e-9);
   EXPECT_GT(s.mean_forward_velocity_mps, 0.0);
   EXPECT_LE(s.max_abs_torque_Nm, robot::kServoTorqueLimit_Nm);
   const double beta = core::gait_pattern(spec.gait).duty_factor;
   double worst_duty = 0.0;
   for (double d : s.duty_factor) worst_duty = std::max(worst_duty, std::abs(d - beta));
-  if (GetParam().gravity_mps2 == plant::kEarthGravity_mps2) {
-    // Measured from the foot contacts, every leg within 0.1 of β (in low gravity the robot hops
-    // and this is reported only).
-    EXPECT_LT(worst_duty, 0.1);
+  const bool earth = GetParam().gravity_mps2 == robot::kEarthGravity_mps2;
+  const bool moon_wave = GetParam().gravity_mps2 == robot::kMoonGravity_mps2 && spec.gait == core::Gait::kWave;
+  // Open (docs/ARCHITECTURE.md, "Walking"): under the moon the wave's leg 5 misses β by 0.12; the
+  // bound here only guards against regressions.
+  EXPECT_LT(worst_duty, moon_wave ? 0.15 : 0.1);
+  if (spec.gait == core::Gait::kTripod) {
+    // Open: in low gravity one foot of the new stance tripod lifts for 1-4 ms at the hand-over
+    // (0.1% of the ticks on mars, 0.3% on the moon).
+    EXPECT_GE(s.stance_legs_min, earth ? 3 : 2);
   }
   std::printf("[figure] %s %s: forward %.3f m/s (%.2f m in 10 s), lateral %+.3f m, heading %+.1f deg, "
               "CG %.4f..%.4f m, duty factors off beta by up to %.2f, fewest feet down %d, stopped: %s\n",
@@ -51,15 +55,15 @@ TEST_P(CpgWalks, ForwardForTenSecondsWithoutFalling) {
 
 INSTANTIATE_TEST_SUITE_P(
     Walk, CpgWalks,
-    ::testing::Values(GaitGravity{core::Gait::kTripod, plant::kEarthGravity_mps2, "earth"},
-                      GaitGravity{core::Gait::kRipple, plant::kEarthGravity_mps2, "earth"},
-                      GaitGravity{core::Gait::kWave, plant::kEarthGravity_mps2, "earth"},
-                      GaitGravity{core::Gait::kTripod, plant::kMarsGravity_mps2, "mars"},
-                      GaitGravity{core::Gait::kRipple, plant::kMarsGravity_mps2, "mars"},
-                      GaitGravity{core::Gait::kWave, plant::kMarsGravity_mps2, "mars"},
-                      GaitGravity{core::Gait::kTripod, plant::kMoonGravity_mps2, "moon"},
-                      GaitGravity{core::Gait::kRipple, plant::kMoonGravity_mps2, "moon"},
-                      GaitGravity{core::Gait::kWave, plant::kMoonGravity_mps2, "moon"}),
+    ::testing::Values(GaitGravity{core::Gait::kTripod, robot::kEarthGravity_mps2, "earth"},
+                      GaitGravity{core::Gait::kRipple, robot::kEarthGravity_mps2, "earth"},
+                      GaitGravity{core::Gait::kWave, robot::kEarthGravity_mps2, "earth"},
+                      GaitGravity{core::Gait::kTripod, robot::kMarsGravity_mps2, "mars"},
+                      GaitGravity{core::Gait::kRipple, robot::kMarsGravity_mps2, "mars"},
+                      GaitGravity{core::Gait::kWave, robot::kMarsGravity_mps2, "mars"},
+                      GaitGravity{core::Gait::kTripod, robot::kMoonGravity_mps2, "moon"},
+                      GaitGravity{core::Gait::kRipple, robot::kMoonGravity_mps2, "moon"},
+                      GaitGravity{core::Gait::kWave, robot::kMoonGravity_mps2, "moon"}),
     [](const ::testing::TestParamInfo<GaitGravity>& p) {
       return std::string(core::gait_name(p.param.gait)) + "_" + p.param.name;
     });

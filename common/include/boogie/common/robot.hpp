@@ -83,6 +83,12 @@ constexpr JointRange joint_range(Joint joint) {
   return kHipRange;
 }
 
+/// Gravity presets [m/s²]: the worlds the robot is meant for. The controller is tuned on earth and
+/// scaled to the others (ControllerConfig::for_gravity).
+inline constexpr double kEarthGravity_mps2 = 9.80665;
+inline constexpr double kMarsGravity_mps2 = 3.721;
+inline constexpr double kMoonGravity_mps2 = 1.62;
+
 /// Servo torque limit [N·m], symmetric: every command lies in [-kServoTorqueLimit_Nm, +...].
 inline constexpr double kServoTorqueLimit_Nm = 10.0;
 

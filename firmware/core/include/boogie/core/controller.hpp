@@ -49,6 +49,14 @@ enum class ConfigError : std::uint8_t {
   kStep,
 };
 
+/// The controller `config` (tuned under earth gravity) for gravity g [m/s²], by dynamic similarity
+/// (equal Froude number): with s = √(g/g_earth) every rate runs s times as fast (ω_sw, α, the
+/// coupling gains, the target slew limit; the gait transition takes 1/s as long) and the PD gains
+/// follow the weight they hold, Kp·s² and Kd·s. Measured on the plant (docs/ARCHITECTURE.md,
+/// "Walking"): with the earth tuning unscaled the robot hops under mars and moon gravity.
+/// g must be positive; the result still goes through validate().
+ControllerConfig for_gravity(const ControllerConfig& config, double gravity_mps2);
+
 /// Checks every field against its range; the first bad one is returned.
 ConfigError validate(const ControllerConfig& config);
 /// Name of the field a ConfigError is about, e.g. "rate_hz".
@@ -110,6 +118,7 @@ class Controller {
   T max_step_rad_;
   T mu_max_;
   T hip_amplitude_rad_;
+  T tripod_hip_amplitude_rad_;
   T knee_lift_rad_;
   T lift_fraction_;
   PdTable<T> pd_;

@@ -11,11 +11,17 @@
 
 namespace boogie::core {
 
-/// q_ref = clamp(offset + gain·x, joint range); q̇_ref = gain·ẋ inside the range, 0 when clamped.
+/// q_ref = clamp(offset + gain·x, joint range); q̇_ref = gain·ẋ inside the range, 0 when clamped,
+/// and 0 while the target falls if `feeds_descent` is false.
 template <Scalar T>
 struct JointMap {
   T offset_rad;
   T gain_rad;  ///< [rad per unit of oscillator output]
+  /// False for the default knee: its foot is set down, not driven down. The PD then lowers it
+  /// behind the target with its own time constant (Kd/Kp ≈ 31 ms) instead of at the oscillator's
+  /// speed; driven at that speed, a landing tripod hit the ground with its rotors' momentum and
+  /// threw the trunk up, so that every foot left the ground for 10-40 ms (docs/ARCHITECTURE.md).
+  bool feeds_descent = true;
 };
 
 /// Hip, knee, ankle; the same for every leg.
@@ -27,26 +33,33 @@ enum class JointMapping : std::uint8_t {
   /// the hip overshoots its ±45° and the ankle sits on its −60° stop; kept for comparison.
   kIdentity,
   /// Default, shaped by StepShape: feet lift in swing and push in stance. Hip: ±34° stride at
-  /// μ = 1. Knee: lifts from its 0° stop (to 20°) only during the middle 80% of the swing; the
-  /// tibia turns with the femur, so the foot rises ≈ L_f·sin(lift). Ankle: holds −90° (gain 0). Under the thesis' π knee–ankle coupling the tibia oscillator
-  /// reaches its extreme during the lift only at β = 1/2; for ripple and wave it would fold the
-  /// ankle in mid-stance. Measured on the plant: an ankle sweeping ±30° slid the feet 9 cm
+  /// μ = 1 (±26° for the tripod). Knee: lifts from its 0° stop (to 14°) only during the middle 85%
+  /// of the swing, and is set down rather than driven down; the tibia turns with the femur, so the
+  /// foot rises ≈ L_f·sin(lift). Ankle: holds −90° (gain 0). Under the thesis' π knee–ankle
+  /// coupling the tibia oscillator reaches its extreme during the lift only at β = 1/2; for ripple
+  /// and wave it would fold the ankle in mid-stance. Measured on the plant: an ankle sweeping ±30° slid the feet 9 cm
   /// radially in every stance and bounced the trunk 3 cm; a held ankle does neither.
   kDefault,
 };
 
 /// The step of the kDefault map (ControllerConfig::step).
 struct StepShape {
-  /// Hip swing at μ = 1 [rad], either side of 0, in (0, 45°]: the stride.
+  /// Hip swing at μ = 1 [rad], either side of 0, in (0, 45°]: the stride of ripple and wave
+  /// (β ≥ 3/4), which keep four or five feet down.
   double hip_amplitude_rad = 0.75 * robot::kHipRange.max_rad;
-  /// Knee angle at the top of the lift [rad], in (0, 30°]. The foot rises ≈ L_f·sin of it (4 cm at
-  /// 20°). 20° rather than the full 30°: the contact duty factors came closer to β on the plant
-  /// (within 0.05 against 0.08 for every gait, docs/ARCHITECTURE.md).
-  double knee_lift_rad = 20.0 * robot::kDegToRad;
-  /// The knee is up for this fraction of the swing, centred in it, in (0, 1]. 0.8 came out best
-  /// of 0.7-1.0 on the plant (docs/ARCHITECTURE.md, "Walking"): with 1.0 the tripods never
-  /// overlap on the ground.
-  double lift_fraction = 0.8;
+  /// The tripod's stride (β = 1/2) [rad], in (0, 45°]. A tripod stands on one foot per side pair
+  /// only, and its triangle leaves the CG once the hips swing past 30° (at the start and end of
+  /// every stance, the feet are ±amplitude off their mount angle; docs/ARCHITECTURE.md, "Walking").
+  /// 0.45 rad (25.8°) keeps the CG 2 cm inside. Between β = 1/2 and 3/4 the stride is interpolated
+  /// (a gait change glides β).
+  double tripod_hip_amplitude_rad = 0.45;
+  /// Knee angle at the top of the lift [rad], in (0, 30°]. The foot rises ≈ L_f·sin of it (2.9 cm
+  /// at 14°). Chosen with lift_fraction in the sweep of docs/ARCHITECTURE.md ("Walking"): higher
+  /// lifts land harder and the tripods' feet flicker off the ground at the hand-over.
+  double knee_lift_rad = 14.0 * robot::kDegToRad;
+  /// The knee is up for this fraction of the swing, centred in it, in (0, 1]: both tripods stand
+  /// for (1 − λ)/2 of a swing at each hand-over. 0.85 came out best of 0.7-0.85 (same sweep).
+  double lift_fraction = 0.85;
   /// Front legs (1, 6) turn back and rear legs (3, 4) forward by this much at the centre of their
   /// stride [rad], in [0, 45°) and with hip_amplitude_rad + splay ≤ 45°: their feet then sweep
   /// closer to body x instead of mostly sideways (a front foot's arc at hip 0 runs at 120° to x).
@@ -59,6 +72,14 @@ constexpr double splay_offset_rad(std::size_t leg, double splay_rad) {
   const bool front = leg == 0 || leg == robot::kNumLegs - 1;
   const bool rear = leg == 2 || leg == 3;
   return front ? -splay_rad : (rear ? splay_rad : 0.0);
+}
+
+/// StepShape's stride at duty factor β: the tripod's at β ≤ 1/2, the general one at β ≥ 3/4,
+/// linear in between.
+template <Scalar T>
+constexpr T hip_amplitude_for(T duty_factor, T tripod_amplitude_rad, T amplitude_rad) {
+  const T w = clamp((duty_factor - lit<T>(0.5)) * lit<T>(4.0), T{}, lit<T>(1.0));
+  return tripod_amplitude_rad + w * (amplitude_rad - tripod_amplitude_rad);
 }
 
 /// The table for a mapping at duty factor β in (0, 1) (only kDefault depends on β).
@@ -74,7 +95,7 @@ constexpr JointMapTable<T> joint_map_table(JointMapping mapping, T duty_factor, 
   const T threshold = math::sin_cos(lit<T>(math::kPi) * lift_fraction * (lit<T>(1.0) - duty_factor)).cos;
   const T knee_gain = (knee_lift_rad - lit<T>(robot::kKneeRange.min_rad)) / (lit<T>(1.0) - threshold);
   return {{{T{}, hip_amplitude_rad},
-           {lit<T>(robot::kKneeRange.min_rad) - knee_gain * threshold, knee_gain},
+           {lit<T>(robot::kKneeRange.min_rad) - knee_gain * threshold, knee_gain, false},
            {lit<T>(robot::kAnkleRange.mid_rad()), T{}}}};
 }
 

@@ -5,14 +5,11 @@
 #include <cstdint>
 #include <string_view>
 
+#include "boogie/common/robot.hpp"
+
 namespace boogie::plant {
 
-/// Gravity presets [m/s²].
-inline constexpr double kEarthGravity_mps2 = 9.80665;
-inline constexpr double kMarsGravity_mps2 = 3.721;
-inline constexpr double kMoonGravity_mps2 = 1.62;
-
-/// Parses "earth", "mars", "moon" or a positive number [m/s²]; false otherwise.
+/// Parses "earth", "mars", "moon" (robot::k*Gravity_mps2) or a positive number [m/s²]; false otherwise.
 bool parse_gravity(std::string_view text, double& gravity_mps2);
 
 enum class FootShape : std::uint8_t {
@@ -65,7 +62,7 @@ struct ServoConfig {
 };
 
 struct PlantConfig {
-  double gravity_mps2 = kEarthGravity_mps2;
+  double gravity_mps2 = robot::kEarthGravity_mps2;
   double step_s = 0.001;  ///< physics step; the walk loop runs `substeps` of it per control tick
   Stepper stepper = Stepper::kWorldStep;
   int quick_step_iterations = 50;
