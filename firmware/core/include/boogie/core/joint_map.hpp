@@ -47,10 +47,10 @@ struct StepShape {
   /// Hip swing at μ = 1 [rad], either side of 0, in (0, 45°]: the stride of ripple and wave
   /// (β ≥ 3/4), which keep four or five feet down.
   double hip_amplitude_rad = 0.75 * robot::kHipRange.max_rad;
-  /// The tripod's stride (β = 1/2) [rad], in (0, 45°]. A tripod stands on one foot per side pair
-  /// only, and its triangle leaves the CG once the hips swing past 30° (at the start and end of
-  /// every stance, the feet are ±amplitude off their mount angle; docs/ARCHITECTURE.md, "Walking").
-  /// 0.45 rad (25.8°) keeps the CG 2 cm inside. Between β = 1/2 and 3/4 the stride is interpolated
+  /// The tripod's stride (β = 1/2) [rad], in (0, 45°]. Measured on the plant: at ±34° the tripod
+  /// lost a foot at 12% of its hand-overs' ticks, at ±26° (0.45 rad) never on earth. The cause is
+  /// dynamic, not static: the CG stays 6.5 cm inside the support triangle even at ±34°
+  /// (docs/ARCHITECTURE.md, "Joint mapping"). Between β = 1/2 and 3/4 the stride is interpolated
   /// (a gait change glides β).
   double tripod_hip_amplitude_rad = 0.45;
   /// Knee angle at the top of the lift [rad], in (0, 30°]. The foot rises ≈ L_f·sin of it (2.9 cm
