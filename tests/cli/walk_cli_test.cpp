@@ -67,6 +67,7 @@ INSTANTIATE_TEST_SUITE_P(
     WalkCli, WalkCliRejects,
     ::testing::Values(BadInput{"walk --gait gallop --out DIR", "gallop"}, BadInput{"walk --terrain lava --out DIR", "lava"},
                       BadInput{"walk --gravity jupiterish --out DIR", "jupiterish"},
+                      BadInput{"walk --gravity 20 --out DIR", "gravity 20 m/s^2 scales the default controller"},
                       BadInput{"walk --duration -3 --out DIR", "duration"},
                       BadInput{"walk --controller magic --out DIR", "magic"},
                       BadInput{"walk --duration 1 --out DIR/summary.json", "not a directory"},

@@ -45,7 +45,13 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   }
   // The default preset is tuned on earth and scaled to the world it walks in; the thesis preset
   // keeps the thesis' numbers everywhere.
-  if (o.gait.preset == "default") spec.control = core::for_gravity(spec.control, spec.plant.gravity_mps2);
+  if (o.gait.preset == "default") {
+    spec.control = core::for_gravity(spec.control, spec.plant.gravity_mps2);
+    if (const auto err = core::validate(spec.control); err != core::ConfigError::kOk) {
+      throw std::runtime_error("gravity " + o.gravity + " m/s^2 scales the default controller out of range (" +
+                               core::config_error_field(err) + "); --preset thesis runs unscaled");
+    }
+  }
   spec.plant.terrain.seed = o.gait.seed;
   if (!plant::parse_terrain(o.terrain, spec.plant.terrain)) {
     throw std::runtime_error("unknown terrain '" + o.terrain + "' (flat, rough or slope:DEG with |DEG| <= 30)");
