@@ -84,7 +84,7 @@ constexpr JointRange joint_range(Joint joint) {
 }
 
 /// Gravity presets [m/s²]: the worlds the robot is meant for. The controller is tuned on earth and
-/// scaled to the others (ControllerConfig::for_gravity).
+/// scaled to the others (core::for_gravity).
 inline constexpr double kEarthGravity_mps2 = 9.80665;
 inline constexpr double kMarsGravity_mps2 = 3.721;
 inline constexpr double kMoonGravity_mps2 = 1.62;

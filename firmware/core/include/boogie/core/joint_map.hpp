@@ -37,8 +37,9 @@ enum class JointMapping : std::uint8_t {
   /// of the swing, and is set down rather than driven down; the tibia turns with the femur, so the
   /// foot rises ≈ L_f·sin(lift). Ankle: holds −90° (gain 0). Under the thesis' π knee–ankle
   /// coupling the tibia oscillator reaches its extreme during the lift only at β = 1/2; for ripple
-  /// and wave it would fold the ankle in mid-stance. Measured on the plant: an ankle sweeping ±30° slid the feet 9 cm
-  /// radially in every stance and bounced the trunk 3 cm; a held ankle does neither.
+  /// and wave it would fold the ankle in mid-stance. Measured on the plant: an ankle sweeping ±30°
+  /// slid the feet 9 cm radially in every stance and bounced the trunk 3 cm; a held ankle does
+  /// neither.
   kDefault,
 };
 
@@ -48,8 +49,8 @@ struct StepShape {
   /// (β ≥ 3/4), which keep four or five feet down.
   double hip_amplitude_rad = 0.75 * robot::kHipRange.max_rad;
   /// The tripod's stride (β = 1/2) [rad], in (0, 45°]. Measured on the plant: at ±34° the tripod
-  /// lost a foot at 12% of its hand-overs' ticks, at ±26° (0.45 rad) never on earth. The cause is
-  /// dynamic, not static: the CG stays 6.5 cm inside the support triangle even at ±34°
+  /// had fewer than three feet loaded at 12% of its ticks, at ±26° (0.45 rad) never on earth. The
+  /// cause is dynamic, not static: the CG stays 6.5 cm inside the support triangle even at ±34°
   /// (docs/ARCHITECTURE.md, "Joint mapping"). Between β = 1/2 and 3/4 the stride is interpolated
   /// (a gait change glides β).
   double tripod_hip_amplitude_rad = 0.45;
