@@ -150,7 +150,7 @@ void add_walk_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--terrain", o->terrain, "flat, rough (seeded bumps) or slope:DEG (uphill along +x)")->capture_default_str();
   cmd->add_option("--foot", o->foot, "hemisphere (one 8 mm sphere) or cross (five 2 mm spheres)")->capture_default_str();
-  cmd->add_option("--stepper", o->stepper, "world (dWorldStep, the reference) or quick (dWorldQuickStep)")
+  cmd->add_option("--stepper", o->stepper, "world (dWorldStep, the reference) or quick (dWorldQuickStep: 1.7x faster, measured wrong for this robot)")
       ->capture_default_str();
   cmd->add_option("--substeps", o->substeps, "physics steps per control tick, 1..20")->capture_default_str();
   cmd->add_flag("--sensor-noise", o->sensor_noise,

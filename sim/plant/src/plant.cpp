@@ -38,13 +38,6 @@ void init_ode_once() {
 
 Vector3d to_eigen(const dReal* v) { return {v[0], v[1], v[2]}; }
 
-Matrix3d rotation_to_eigen(const dReal* r) {  // ODE: 3x4 row-major
-  Matrix3d m;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) m(i, j) = r[i * 4 + j];
-  return m;
-}
-
 void set_rotation(dBodyID body, const Matrix3d& m) {
   dMatrix3 r;
   for (int i = 0; i < 3; ++i) {
@@ -133,6 +126,7 @@ struct Plant::Impl {
   dBodyID trunk = nullptr;
   std::array<dBodyID, kNumJoints> segment{};  ///< coxa, femur, tibia of each leg (joint index order)
   std::array<dJointID, kNumJoints> hinge{};
+  std::array<dJointID, kNumJoints> rotor{};  ///< the geared rotor's inertia, in joint space
   std::vector<dGeomID> geoms;
   std::vector<GeomTag> tags;
   std::vector<std::array<dReal, 3>> convex_points;
@@ -354,21 +348,29 @@ struct Plant::Impl {
         dJointSetHingeParam(hinge[i], dParamStopERP, stop.erp);
         dJointSetHingeParam(hinge[i], dParamStopCFM, stop.cfm);
         dJointSetHingeParam(hinge[i], dParamBounce, 0.0);
-        add_reflected_inertia(segment[i], axis[j]);
+        if (config.servo.reflected_inertia_kgm2 > 0.0) rotor[i] = add_rotor(parent, segment[i], hinge[i]);
       }
     }
   }
 
-  /// The servo's reflected rotor inertia J on the body it drives, about the joint's world axis,
-  /// as a disc (J about the axis, J/2 across it) so the tensor stays physical (docs: servo model).
-  void add_reflected_inertia(dBodyID body, const Vector3d& axis_world) {
-    dMass m;
-    dBodyGetMass(body, &m);
-    const Vector3d a = rotation_to_eigen(dBodyGetRotation(body)).transpose() * axis_world;
-    const Matrix3d add = 0.5 * config.servo.reflected_inertia_kgm2 * (Matrix3d::Identity() + a * a.transpose());
-    for (int p = 0; p < 3; ++p)
-      for (int q = 0; q < 3; ++q) m.I[p * 4 + q] += add(p, q);
-    dBodySetMass(body, &m);
+  /// The geared rotor as joint-space inertia (an "armature"): a one-axis angular motor between the
+  /// hinge's two bodies. Its row solves ω_after = ω_before − CFM·λ for the joint's relative rate;
+  /// with the target ω_before (set every step) and CFM = h/J it applies λ = J·(ω_before − ω_after)/h,
+  /// the torque that accelerates a rotor of reflected inertia J, implicitly and about the joint
+  /// only (a real rotor spins N times as fast as its joint; the trunk's own rotation hardly spins
+  /// it). ODE has no armature of its own, and the hinge's own motor row cannot carry it: at a stop
+  /// ODE turns that row into a constant torque.
+  dJointID add_rotor(dBodyID parent, dBodyID child, dJointID hinge_joint) {
+    dJointID m = dJointCreateAMotor(world, nullptr);
+    dJointAttach(m, parent, child);
+    dJointSetAMotorMode(m, dAMotorUser);
+    dJointSetAMotorNumAxes(m, 1);
+    dVector3 a;
+    dJointGetHingeAxis(hinge_joint, a);
+    dJointSetAMotorAxis(m, 0, 1, a[0], a[1], a[2]);
+    dJointSetAMotorParam(m, dParamFMax, 1e4);  // never binding: J·Δω/h stays far below
+    dJointSetAMotorParam(m, dParamCFM, config.step_s / config.servo.reflected_inertia_kgm2);
+    return m;
   }
 
   /// Puts every body where the joint angles say, trunk level with its CG at `base`.
@@ -465,6 +467,7 @@ struct Plant::Impl {
       state.tau_Nm[i] = cmd;
       const double friction = config.servo.viscous_friction_Nms_per_rad * dJointGetHingeAngleRate(hinge[i]);
       dJointAddHingeTorque(hinge[i], cmd - friction);
+      if (rotor[i] != nullptr) dJointSetAMotorParam(rotor[i], dParamVel, dJointGetHingeAngleRate(hinge[i]));
     }
     if (config.stepper == Stepper::kQuickStep) {
       dWorldQuickStep(world, config.step_s);

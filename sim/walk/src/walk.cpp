@@ -60,6 +60,12 @@ std::optional<std::string> check_done(const DoneCriteria& c, const plant::PlantS
   return std::nullopt;
 }
 
+double gait_cycle_s(const WalkSpec& spec) {
+  if (spec.controller == ControllerKind::kValidation) return 2.0;  // sin(πt)
+  const double swing_s = kPi / spec.control.cpg.omega_swing_rad_s;
+  return swing_s / (1.0 - core::gait_pattern(spec.gait).duty_factor);
+}
+
 WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& progress) {
   plant::PlantConfig plant_config = spec.plant;
   plant_config.step_s = 1.0 / (spec.control.rate_hz * spec.substeps);
@@ -81,13 +87,19 @@ WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& pro
   const Eigen::Vector3d start = s.position_m;
   double yaw_prev = s.rpy_rad.z();
   double yaw_unwrapped = 0.0;
-  std::array<long, robot::kNumLegs> contact_ticks{};
+  std::array<long, robot::kNumLegs> contact_ticks{};         // after settle_s
+  std::array<long, robot::kNumLegs> contact_ticks_cycles{};  // in the whole-cycle window
   long judged_ticks = 0;
   double rate_sq = 0.0;
   sum.cg_height_min_m = 1e9;
   sum.cg_height_max_m = -1e9;
   sum.stance_legs_min = static_cast<int>(robot::kNumLegs);
   const long settle_ticks = std::lround(spec.settle_s * spec.control.rate_hz);
+  // The duty factors count the last whole cycles before the planned end.
+  const long cycle_ticks = std::max(1L, std::lround(gait_cycle_s(spec) * spec.control.rate_hz));
+  const long whole_cycles = (ticks - settle_ticks) / cycle_ticks;
+  const long duty_from_tick = whole_cycles >= 1 ? ticks - whole_cycles * cycle_ticks : settle_ticks;
+  long duty_ticks = 0;
   const long progress_every = std::max(1L, std::lround(spec.control.rate_hz));
 
   plant::Sensors sensor_model(spec.sensors);
@@ -122,7 +134,9 @@ WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& pro
       for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
         stance += s.foot_contact[leg] ? 1 : 0;
         contact_ticks[leg] += s.foot_contact[leg] ? 1 : 0;
+        if (n >= duty_from_tick) contact_ticks_cycles[leg] += s.foot_contact[leg] ? 1 : 0;
       }
+      if (n >= duty_from_tick) ++duty_ticks;
       sum.stance_legs_min = std::min(sum.stance_legs_min, stance);
       for (double qd : s.qd_rad_s) rate_sq += qd * qd;
     }
@@ -145,8 +159,11 @@ WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& pro
   sum.mean_forward_velocity_mps = sum.sim_time_s > 0.0 ? d.x() / sum.sim_time_s : 0.0;
   sum.lateral_drift_m = d.y();
   sum.heading_change_rad = yaw_unwrapped;
+  const bool whole_window = n == ticks && duty_ticks > 0;
   for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
-    sum.duty_factor[leg] = judged_ticks > 0 ? static_cast<double>(contact_ticks[leg]) / static_cast<double>(judged_ticks) : 0.0;
+    const long loaded = whole_window ? contact_ticks_cycles[leg] : contact_ticks[leg];
+    const long of = whole_window ? duty_ticks : judged_ticks;
+    sum.duty_factor[leg] = of > 0 ? static_cast<double>(loaded) / static_cast<double>(of) : 0.0;
   }
   if (judged_ticks == 0) {
     sum.cg_height_min_m = sum.cg_height_max_m = s.position_m.z();

@@ -216,7 +216,7 @@ TEST(JointMap, DefaultKneeIsSetDownNotDrivenDown) {
 
 TEST(JointMap, TheTripodTakesTheShorterStride) {
   const StepShape step{};
-  EXPECT_DOUBLE_EQ(hip_amplitude_for(0.5, step.tripod_hip_amplitude_rad, step.hip_amplitude_rad), 0.45);
+  EXPECT_DOUBLE_EQ(hip_amplitude_for(0.5, step.tripod_hip_amplitude_rad, step.hip_amplitude_rad), step.tripod_hip_amplitude_rad);
   EXPECT_DOUBLE_EQ(hip_amplitude_for(0.75, step.tripod_hip_amplitude_rad, step.hip_amplitude_rad), step.hip_amplitude_rad);
   EXPECT_DOUBLE_EQ(hip_amplitude_for(5.0 / 6.0, step.tripod_hip_amplitude_rad, step.hip_amplitude_rad), step.hip_amplitude_rad);
   EXPECT_NEAR(hip_amplitude_for(0.625, step.tripod_hip_amplitude_rad, step.hip_amplitude_rad),

@@ -123,28 +123,57 @@ TEST_P(StandsStill, ForTenSecondsWithinAMillimetre) {
 
 INSTANTIATE_TEST_SUITE_P(Plant, StandsStill, ::testing::Values(robot::kEarthGravity_mps2, robot::kMarsGravity_mps2, robot::kMoonGravity_mps2));
 
-TEST(Plant, JointStopsHoldAgainstTenNewtonMetres) {
+TEST(Plant, TheServoRotorIsInertiaOfTheJointAlone) {
+  // Floating in zero gravity, one knee driven at 1 N·m: with a rotor far heavier than the legs
+  // (0.5 kg·m²) the knee accelerates at τ/J; the trunk, which the rotor's inertia must not load
+  // about any other axis, barely turns.
   PlantConfig config;
-  config.gravity_mps2 = 0.0;  // the stop alone against the servo
+  config.gravity_mps2 = 0.0;
+  config.servo.reflected_inertia_kgm2 = 0.5;
+  config.servo.viscous_friction_Nms_per_rad = 0.0;
+  Plant plant(config);
+  plant.reset(standing_pose());
+  const std::size_t knee = robot::joint_index(0, robot::Joint::kKnee);
+  JointArray tau{};
+  tau[knee] = 1.0;
+  const double q0 = plant.state().q_rad[knee];
+  for (int n = 0; n < 100; ++n) plant.step(tau);  // 0.1 s
+  const double expected = 0.5 * (1.0 / 0.5) * 0.1 * 0.1;  // ½·(τ/J)·t²
+  EXPECT_NEAR(plant.state().q_rad[knee] - q0, expected, 0.05 * expected);
+  EXPECT_LT(plant.state().angular_rate_rad_s.norm(), 0.01);
+}
+
+TEST(Plant, JointStopsHoldAgainstTenNewtonMetres) {
+  // Every leg's joint j is driven at full torque from the standing pose into its stop, with
+  // nothing else to hold it (zero gravity, the other joints unpowered): the slam must not tunnel
+  // through (the rotor's momentum goes into the stop), and once it has settled the stop holds the
+  // 10 N·m within its 2° transition.
+  PlantConfig config;
+  config.gravity_mps2 = 0.0;
   for (std::size_t j = 0; j < 3; ++j) {
     for (double sign : {-1.0, 1.0}) {
       Plant plant(config);
       plant.reset(standing_pose());
       JointArray tau{};
       for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) tau[leg * 3 + j] = sign * robot::kServoTorqueLimit_Nm;
-      double worst = 0.0;
+      double worst_slam = 0.0;
+      double worst_held = 0.0;
+      const auto range = robot::joint_range(static_cast<robot::Joint>(j));
       for (int n = 0; n < 3000; ++n) {
         plant.step(tau);
-        const auto range = robot::joint_range(static_cast<robot::Joint>(j));
         for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
           const double q = plant.state().q_rad[leg * 3 + j];
-          worst = std::max({worst, range.min_rad - q, q - range.max_rad});
           ASSERT_TRUE(std::isfinite(q));
+          const double excess = std::max(range.min_rad - q, q - range.max_rad);
+          worst_slam = std::max(worst_slam, excess);
+          if (n >= 1000) worst_held = std::max(worst_held, excess);
         }
       }
-      EXPECT_LT(worst, config.stops.transition_width_rad) << "joint " << j << " sign " << sign;
-      std::printf("[figure] joint %zu pushed %+g N m into its stop for 3 s: worst excess %.4f deg\n", j,
-                  sign * robot::kServoTorqueLimit_Nm, worst / robot::kDegToRad);
+      EXPECT_LT(worst_slam, 3.0 * config.stops.transition_width_rad) << "joint " << j << " sign " << sign;
+      EXPECT_LT(worst_held, config.stops.transition_width_rad) << "joint " << j << " sign " << sign;
+      std::printf("[figure] joint %zu driven at %+g N m into its stop: slam overshoot %.2f deg, held after 1 s at %.3f deg "
+                  "past the stop\n",
+                  j, sign * robot::kServoTorqueLimit_Nm, worst_slam / robot::kDegToRad, worst_held / robot::kDegToRad);
     }
   }
 }

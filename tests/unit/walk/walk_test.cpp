@@ -36,15 +36,9 @@ TEST_P(CpgWalks, ForwardForTenSecondsWithoutFalling) {
   const double beta = core::gait_pattern(spec.gait).duty_factor;
   double worst_duty = 0.0;
   for (double d : s.duty_factor) worst_duty = std::max(worst_duty, std::abs(d - beta));
-  const bool earth = GetParam().gravity_mps2 == robot::kEarthGravity_mps2;
-  const bool moon_wave = GetParam().gravity_mps2 == robot::kMoonGravity_mps2 && spec.gait == core::Gait::kWave;
-  // Open (docs/ARCHITECTURE.md, "Walking"): under the moon the wave's leg 5 misses β by 0.12; the
-  // bound here only guards against regressions.
-  EXPECT_LT(worst_duty, moon_wave ? 0.15 : 0.1);
+  EXPECT_LT(worst_duty, 0.1);
   if (spec.gait == core::Gait::kTripod) {
-    // Open: in low gravity one foot of the new stance tripod lifts for 1-4 ms at the hand-over
-    // (0.1% of the ticks on mars, 0.3% on the moon).
-    EXPECT_GE(s.stance_legs_min, earth ? 3 : 2);
+    EXPECT_GE(s.stance_legs_min, 3);  // statically stable at every tick
   }
   std::printf("[figure] %s %s: forward %.3f m/s (%.2f m in 10 s), lateral %+.3f m, heading %+.1f deg, "
               "CG %.4f..%.4f m, duty factors off beta by up to %.2f, fewest feet down %d, stopped: %s\n",

@@ -53,7 +53,7 @@ struct StepShape {
   /// cause is dynamic, not static: the CG stays 6.5 cm inside the support triangle even at ±34°
   /// (docs/ARCHITECTURE.md, "Joint mapping"). Between β = 1/2 and 3/4 the stride is interpolated
   /// (a gait change glides β).
-  double tripod_hip_amplitude_rad = 0.45;
+  double tripod_hip_amplitude_rad = 0.52;
   /// Knee angle at the top of the lift [rad], in (0, 30°]. The foot rises ≈ L_f·sin of it (2.9 cm
   /// at 14°). Chosen with lift_fraction in the sweep of docs/ARCHITECTURE.md ("Walking"): higher
   /// lifts land harder and the tripods' feet flicker off the ground at the hand-over.

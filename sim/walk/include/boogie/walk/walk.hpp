@@ -71,7 +71,9 @@ struct WalkSummary {
   double cg_height_max_m = 0.0;
   double max_abs_roll_rad = 0.0;
   double max_abs_pitch_rad = 0.0;
-  std::array<double, robot::kNumLegs> duty_factor{};  ///< fraction of time each foot is loaded, after settle_s
+  /// Fraction of time each foot is loaded, over the last whole number of gait cycles that fits
+  /// after settle_s (over all of it if not one cycle fits, or if the walk stopped early).
+  std::array<double, robot::kNumLegs> duty_factor{};
   int stance_legs_min = 0;                 ///< fewest feet on the ground at any tick after settle_s
   double max_abs_torque_Nm = 0.0;
   bool fell = false;
@@ -87,6 +89,12 @@ struct WalkResult {
   WalkSummary summary;
   std::vector<WalkSample> trace;
 };
+
+/// One cycle of the gait the spec walks [s]: a swing (half an oscillation at ω_sw) over 1 − β for
+/// the CPG, 2 s for the validation gait. Duty factors are measured over whole cycles: a window
+/// holding a fraction of one biases them (under moon gravity by up to 0.12 for the wave, whose
+/// Froude-scaled cycle is 7.4 s).
+double gait_cycle_s(const WalkSpec& spec);
 
 /// Runs one walk. `progress(fraction)` is called about every simulated second, if given.
 WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& progress = {});
