@@ -16,7 +16,10 @@ endfunction()
 boogie_unit_test(common_test
   unit/common/fixed_test.cpp
   unit/common/math_test.cpp
-  unit/common/robot_test.cpp)
+  unit/common/robot_test.cpp
+  unit/common/can_protocol_test.cpp
+  unit/common/can_dbc_test.cpp)
+target_compile_definitions(common_test PRIVATE BOOGIE_DBC_PATH="${PROJECT_SOURCE_DIR}/common/can/boogie.dbc")
 
 boogie_unit_test(core_test
   unit/core/hopf_test.cpp

@@ -1,5 +1,7 @@
 // Runs both number types of the controller so that every core function is referenced by the
 // image; see CMakeLists.txt. This image is linked, not run (the QEMU port is its own issue).
+#include "boogie/common/can/protocol.hpp"
+#include "boogie/common/can/quantize.hpp"
 #include "boogie/core/controller.hpp"
 
 namespace {
@@ -19,8 +21,23 @@ int run_controller(boogie::core::Gait gait) {
   return checksum + (boogie::core::validate(boogie::core::ControllerConfig{}) == boogie::core::ConfigError::kOk ? 0 : 1);
 }
 
+/// The CAN codec as the firmware will use it: a command out, feedback in, E2E both ways.
+int run_protocol(float tau_Nm) {
+  namespace can = boogie::can;
+  can::E2eSender tx;
+  can::LegCommand command{0, true, {can::torque_command(tau_Nm), 0, 0}};
+  can::Frame f = can::encode(command, tx);
+  can::E2eReceiver rx;
+  const bool ok = rx.check(f, can::protection_id(f.id), 1) != can::E2eStatus::kCrcError;
+  can::ServoFeedback feedback{};
+  f = can::encode(can::ServoFeedback{3, can::kServoEnabled, can::quantize<std::int16_t>(tau_Nm, 1e-4f), 0, 0}, tx);
+  return (ok ? 0 : 1) + (can::decode(f, feedback) ? feedback.angle : 0);
+}
+
 int run_all() {
-  return run_controller<float>(boogie::core::Gait::kTripod) + run_controller<boogie::Q7_24>(boogie::core::Gait::kWave);
+  volatile float tau_Nm = 1.5f;  // not a constant: the codec's arithmetic stays in the image
+  return run_controller<float>(boogie::core::Gait::kTripod) + run_controller<boogie::Q7_24>(boogie::core::Gait::kWave) +
+         run_protocol(tau_Nm);
 }
 
 }  // namespace
