@@ -1,2 +1,3 @@
 add_subdirectory(plant)
+add_subdirectory(bus)
 add_subdirectory(walk)

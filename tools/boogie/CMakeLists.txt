@@ -2,10 +2,11 @@ find_package(CLI11 REQUIRED)
 
 add_executable(boogie
   main.cpp
+  busload_command.cpp
   cpg_command.cpp
   cpg_trace.cpp
   gnuplot.cpp
   options.cpp
   walk_command.cpp
   walk_output.cpp)
-target_link_libraries(boogie PRIVATE boogie_core boogie_walk boogie_analysis boogie_io CLI11::CLI11 boogie_warnings)
+target_link_libraries(boogie PRIVATE boogie_core boogie_bus boogie_walk boogie_analysis boogie_io CLI11::CLI11 boogie_warnings)

@@ -5,12 +5,14 @@
 
 #include <CLI/CLI.hpp>
 
+#include "busload_command.hpp"
 #include "cpg_command.hpp"
 #include "walk_command.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app("boogie: firmware, simulator and tools for the Boogie hexapod (see README.md)", "boogie");
   app.require_subcommand(1);
+  boogie::cli::add_busload_command(app);
   boogie::cli::add_cpg_command(app);
   boogie::cli::add_walk_command(app);
   std::string known;
@@ -29,6 +31,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a verdict the command printed itself
   } catch (const CLI::ParseError& e) {
     // One line, naming the problem; --help has the rest.
     std::fprintf(stderr, "boogie: error: %s (see --help)\n", e.what());
