@@ -32,7 +32,7 @@ boogie_unit_test(core_test
 boogie_unit_test(plant_test unit/plant/plant_test.cpp unit/plant/sensors_test.cpp)
 target_link_libraries(plant_test PRIVATE boogie_plant)
 
-boogie_unit_test(bus_test unit/bus/busload_test.cpp)
+boogie_unit_test(bus_test unit/bus/busload_test.cpp unit/bus/virtual_bus_test.cpp)
 target_link_libraries(bus_test PRIVATE boogie_bus)
 
 boogie_unit_test(walk_test unit/walk/walk_test.cpp)

@@ -1,0 +1,42 @@
+// One node's attachment to one CAN bus, whatever carries it: kernel SocketCAN (`socketcan:IF`)
+// or the userspace virtual bus (`virtual:NAME`). The firmware's Linux port and the simulator's
+// nodes use only this interface.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "boogie/common/can/frame.hpp"
+
+namespace boogie::bus {
+
+/// A received frame and when the bus delivered it [ns, CLOCK_MONOTONIC for SocketCAN and the
+/// real-time virtual bus; the bus's own clock for a virtual bus in lock-step].
+struct Received {
+  can::Frame frame;
+  std::uint64_t t_ns = 0;
+};
+
+class Port {
+ public:
+  virtual ~Port() = default;
+  /// Queues a frame for transmission; throws std::runtime_error if the bus is gone.
+  virtual void send(const can::Frame& f) = 0;
+  /// Waits up to `timeout_ms` (0: just look, −1: forever) for a frame; false if none came.
+  virtual bool receive(Received& r, int timeout_ms) = 0;
+  /// A descriptor that becomes readable when a frame is waiting (for poll over several buses).
+  virtual int fd() const = 0;
+  virtual std::string name() const = 0;
+};
+
+/// Opens `url`: "socketcan:IFACE" or "virtual:NAME" (a virtual bus some process serves, see
+/// virtual_bus.hpp). `fd_frames`: the node sends and accepts CAN FD frames. Throws
+/// std::runtime_error with a one-line message naming the problem (a malformed URL, a kernel
+/// without CAN, a missing interface, no such virtual bus).
+std::unique_ptr<Port> open_port(const std::string& url, bool fd_frames);
+
+/// The default URL: SocketCAN vcan0 where it exists, else the virtual bus "boogie".
+std::string default_can_url();
+
+}  // namespace boogie::bus

@@ -1,0 +1,70 @@
+// A CAN bus in userspace, for machines whose kernel has no CAN (this one: CONFIG_CAN unset).
+//
+// One process serves the bus (a thread of the simulator, normally); nodes in any process on the
+// host connect to it over a Unix domain socket (abstract name "boogie-can-NAME", SOCK_SEQPACKET)
+// with `open_port("virtual:NAME")`. The server models the wire: one frame at a time, each
+// occupying the bus for its worst-case transmission time (timing.hpp) at the bus's bit rates;
+// when the bus frees, the lowest id among the waiting frames wins, as in arbitration; a frame is
+// delivered to every other node when its transmission ends. It measures the load.
+//
+// Two clocks: in real time, frames start no earlier than they were sent and are delivered at
+// their end on the monotonic clock (the server waits for it); in lock-step ("virtual time"), the
+// bus's clock advances only by transmissions and frames are delivered as soon as the server has
+// them, so a lock-step loop runs as fast as the machine allows.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "boogie/bus/topology.hpp"
+
+namespace boogie::bus {
+
+struct VirtualBusStats {
+  std::uint64_t frames = 0;
+  std::uint64_t busy_ns = 0;          ///< bus time spent transmitting
+  std::uint64_t first_start_ns = 0;   ///< start of the first transmission
+  std::uint64_t last_end_ns = 0;      ///< end of the last one
+  std::map<std::uint16_t, std::uint64_t> frames_by_id;
+  /// Busy fraction over [first start, last end]; 0 before two frames.
+  double load() const {
+    return last_end_ns > first_start_ns ? static_cast<double>(busy_ns) / static_cast<double>(last_end_ns - first_start_ns) : 0.0;
+  }
+};
+
+enum class BusClock : std::uint8_t { kRealTime, kVirtual };
+
+class VirtualBusServer {
+ public:
+  /// Starts serving bus `name` with the kind and bit rates of `spec` (its name is not used).
+  /// Throws std::runtime_error if the name is taken (another server) or the socket fails.
+  VirtualBusServer(const std::string& name, const BusSpec& spec, BusClock clock);
+  ~VirtualBusServer();
+  VirtualBusServer(const VirtualBusServer&) = delete;
+  VirtualBusServer& operator=(const VirtualBusServer&) = delete;
+
+  VirtualBusStats stats() const;
+  const std::string& name() const { return name_; }
+
+ private:
+  void serve();
+
+  std::string name_;
+  BusSpec spec_;
+  BusClock clock_;
+  int listen_fd_ = -1;
+  int wake_fd_[2] = {-1, -1};  // self-pipe to stop the thread
+  mutable std::mutex stats_mutex_;
+  VirtualBusStats stats_;
+  std::thread thread_;
+};
+
+/// The abstract socket name of virtual bus `name` ("boogie-can-NAME").
+std::string virtual_bus_address(const std::string& name);
+
+}  // namespace boogie::bus

@@ -1,0 +1,170 @@
+// The userspace virtual bus: delivery, transmission time, arbitration, load, processes, and the
+// errors of open_port.
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "boogie/bus/port.hpp"
+#include "boogie/bus/timing.hpp"
+#include "boogie/bus/virtual_bus.hpp"
+
+namespace boogie::bus {
+namespace {
+
+constexpr int kWaitMs = 5000;  // a generous bound: every wait below ends when a frame arrives
+
+/// A bus name unique to this test process.
+std::string unique(const std::string& base) { return base + "-" + std::to_string(::getpid()); }
+
+can::Frame frame(std::uint16_t id, std::uint8_t len, bool fd = false) {
+  can::Frame f;
+  f.id = id;
+  f.len = len;
+  f.fd = fd;
+  for (std::uint8_t i = 0; i < len; ++i) f.data[i] = static_cast<std::uint8_t>(id + i);
+  return f;
+}
+
+BusSpec fd_spec() { return {"", BusKind::kFd, 1e6, 5e6, {}}; }
+
+TEST(VirtualBus, DeliversToEveryOtherNodeAfterItsTransmissionTime) {
+  const std::string name = unique("deliver");
+  VirtualBusServer server(name, fd_spec(), BusClock::kVirtual);
+  auto a = open_port("virtual:" + name, true);
+  auto b = open_port("virtual:" + name, true);
+  auto c = open_port("virtual:" + name, true);
+  a->send(frame(0x123, 8, true));
+  a->send(frame(0x124, 4, true));
+  Received r;
+  for (Port* p : {b.get(), c.get()}) {
+    ASSERT_TRUE(p->receive(r, kWaitMs));
+    EXPECT_EQ(r.frame.id, 0x123);
+    EXPECT_EQ(r.frame.len, 8);
+    EXPECT_TRUE(r.frame.fd);
+    EXPECT_EQ(r.frame.data[7], static_cast<std::uint8_t>(0x123 + 7));
+    EXPECT_EQ(r.t_ns, 55'800U);  // starts at bus time 0, takes 55.8 µs (FD 1/5 Mbit/s, 8 bytes)
+    ASSERT_TRUE(p->receive(r, kWaitMs));
+    EXPECT_EQ(r.frame.id, 0x124);
+    EXPECT_EQ(r.t_ns, 55'800U + 47'800U);  // back to back: + a 4-byte frame
+  }
+  EXPECT_FALSE(a->receive(r, 0));  // the sender does not hear itself
+  const VirtualBusStats s = server.stats();
+  EXPECT_EQ(s.frames, 2U);
+  EXPECT_EQ(s.busy_ns, 55'800U + 47'800U);
+  EXPECT_DOUBLE_EQ(s.load(), 1.0);
+}
+
+TEST(VirtualBus, TheLowestIdWinsWhenTheBusFrees) {
+  // A slow classic bus (2 kbit/s: 67.5 ms per 8-byte frame) in real time: the first frame is on
+  // the wire while three more queue up (sent microseconds later); they follow in id order, back
+  // to back.
+  const std::string name = unique("arbitration");
+  VirtualBusServer server(name, {"", BusKind::kClassic, 2e3, 2e3, {}}, BusClock::kRealTime);
+  auto a = open_port("virtual:" + name, false);
+  auto b = open_port("virtual:" + name, false);
+  auto listener = open_port("virtual:" + name, false);
+  a->send(frame(0x300, 8));
+  b->send(frame(0x250, 8));
+  a->send(frame(0x200, 8));
+  b->send(frame(0x100, 8));
+  std::vector<std::uint16_t> order;
+  std::vector<std::uint64_t> t;
+  Received r;
+  while (order.size() < 4 && listener->receive(r, kWaitMs)) {
+    order.push_back(r.frame.id);
+    t.push_back(r.t_ns);
+  }
+  ASSERT_EQ(order.size(), 4U);
+  EXPECT_EQ(order, (std::vector<std::uint16_t>{0x300, 0x100, 0x200, 0x250}));
+  for (std::size_t i = 1; i < 4; ++i) EXPECT_EQ(t[i] - t[i - 1], 67'500'000U) << i;  // 135 bits at 2 kbit/s
+}
+
+TEST(VirtualBus, MeasuresItsLoad) {
+  const std::string name = unique("load");
+  VirtualBusServer server(name, fd_spec(), BusClock::kVirtual);
+  auto a = open_port("virtual:" + name, true);
+  auto b = open_port("virtual:" + name, true);
+  for (int i = 0; i < 100; ++i) a->send(frame(static_cast<std::uint16_t>(0x200 + i % 18), 8, true));
+  Received r;
+  for (int i = 0; i < 100; ++i) ASSERT_TRUE(b->receive(r, kWaitMs));
+  const VirtualBusStats s = server.stats();
+  EXPECT_EQ(s.frames, 100U);
+  EXPECT_EQ(s.busy_ns, 100U * 55'800U);
+  EXPECT_EQ(s.frames_by_id.at(0x200), 6U);  // ids 0x200..0x211, 100 frames: 0x200 six times
+  EXPECT_DOUBLE_EQ(s.load(), 1.0);          // back to back
+}
+
+TEST(VirtualBus, ConnectsNodesInOtherProcesses) {
+  const std::string name = unique("processes");
+  VirtualBusServer server(name, fd_spec(), BusClock::kVirtual);
+  auto parent = open_port("virtual:" + name, true);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    int code = 0;
+    try {
+      auto p = open_port("virtual:" + name, true);
+      for (int i = 0; i < 10; ++i) p->send(frame(static_cast<std::uint16_t>(0x100 + i), 8, true));
+      Received r;
+      code = p->receive(r, kWaitMs) && r.frame.id == 0x042 ? 0 : 3;  // the parent's answer
+    } catch (...) {
+      code = 4;
+    }
+    ::_exit(code);
+  }
+  Received r;
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_TRUE(parent->receive(r, kWaitMs));
+    EXPECT_EQ(r.frame.id, 0x100 + i);
+  }
+  parent->send(frame(0x042, 2, true));
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+}
+
+std::string error_of(const std::string& url) {
+  try {
+    open_port(url, true);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool kernel_has_can() {
+  const int fd = ::socket(29 /* PF_CAN */, SOCK_RAW, 1 /* CAN_RAW */);
+  if (fd >= 0) ::close(fd);
+  return fd >= 0;
+}
+
+TEST(OpenPort, SaysClearlyWhatIsWrong) {
+  EXPECT_NE(error_of("tcp:vcan0").find("expected socketcan:IFACE or virtual:NAME"), std::string::npos);
+  EXPECT_NE(error_of("vcan0").find("expected socketcan:IFACE or virtual:NAME"), std::string::npos);
+  EXPECT_NE(error_of("virtual:").find("must be 1-40"), std::string::npos);
+  EXPECT_NE(error_of("virtual:no/slash").find("must be 1-40"), std::string::npos);
+  EXPECT_NE(error_of("virtual:" + unique("nobody")).find("no virtual bus"), std::string::npos);
+  if (kernel_has_can()) {
+    EXPECT_NE(error_of("socketcan:boogie-absent").find("no CAN interface 'boogie-absent'"), std::string::npos);
+  } else {
+    EXPECT_EQ(error_of("socketcan:vcan0"), "no CAN support in this kernel: use --can virtual:NAME");
+    EXPECT_EQ(default_can_url(), "virtual:boogie");
+  }
+  const std::string name = unique("taken");
+  VirtualBusServer first(name, fd_spec(), BusClock::kVirtual);
+  try {
+    VirtualBusServer second(name, fd_spec(), BusClock::kVirtual);
+    ADD_FAILURE() << "two servers for one bus";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("already served"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace boogie::bus
