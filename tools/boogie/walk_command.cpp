@@ -13,6 +13,8 @@
 #include "gnuplot.hpp"
 #include "options.hpp"
 #include "walk_output.hpp"
+#include "boogie/bus/port.hpp"
+#include "boogie/bus/topology.hpp"
 
 namespace boogie::cli {
 
@@ -31,6 +33,9 @@ struct WalkOptions {
   bool sensor_noise = false;
   bool timing = false;
   bool no_plots = false;
+  std::string bus = "can";
+  std::string can;  ///< empty: socketcan:vcan0 where it exists, else a virtual bus of this process
+  std::string topology = "default";
 };
 
 walk::WalkSpec to_spec(const WalkOptions& o) {
@@ -67,6 +72,21 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   spec.theta_hk_rad = choice.theta_hk_rad;
   spec.duration_s = choice.duration_s;
   spec.substeps = o.substeps;
+  if (o.bus == "can") {
+    spec.bus.path = walk::BusPath::kBus;
+  } else if (o.bus != "inproc") {
+    throw std::runtime_error("unknown --bus '" + o.bus + "' (can or inproc)");
+  }
+  spec.bus.topology = bus::load_topology(o.topology);
+  bus::worst_case_load(spec.bus.topology);  // every node on one bus, frames fit the buses
+  if (!o.can.empty()) {
+    if (o.can.rfind("socketcan:", 0) != 0 && o.can.rfind("virtual:", 0) != 0) {
+      throw std::runtime_error("bad --can '" + o.can + "': expected socketcan:IFACE or virtual:NAME");
+    }
+    spec.bus.can_url = o.can;
+  } else if (bus::default_can_url().rfind("socketcan:", 0) == 0) {
+    spec.bus.can_url = bus::default_can_url();
+  }
   return spec;
 }
 
@@ -150,6 +170,13 @@ void add_walk_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--terrain", o->terrain, "flat, rough (seeded bumps) or slope:DEG (uphill along +x)")->capture_default_str();
   cmd->add_option("--foot", o->foot, "hemisphere (one 8 mm sphere) or cross (five 2 mm spheres)")->capture_default_str();
+  cmd->add_option("--bus", o->bus, "can: firmware and plant as two bus nodes, lock-stepped (the firmware in its own thread); "
+                  "inproc: the direct call, with the same quantisation")
+      ->capture_default_str();
+  cmd->add_option("--can", o->can, "socketcan:IFACE (IFACE, IFACE+1, ... for several buses) or virtual:NAME (served here); "
+                  "default: socketcan:vcan0 where it exists, else a virtual bus");
+  cmd->add_option("--topology", o->topology, "bus topology: default (3 CAN FD buses), classic-per-leg, or a JSON file")
+      ->capture_default_str();
   cmd->add_option("--stepper", o->stepper, "world (dWorldStep, the reference) or quick (dWorldQuickStep: 1.7x faster, measured wrong for this robot)")
       ->capture_default_str();
   cmd->add_option("--substeps", o->substeps, "physics steps per control tick, 1..20")->capture_default_str();

@@ -17,6 +17,29 @@ std::string num(double v) {
 
 }  // namespace
 
+std::string e2e_json(const can::E2eCounters& c) {
+  return "{\"crc_errors\": " + std::to_string(c.crc_errors) + ", \"repeated\": " + std::to_string(c.repeated) + ", \"lost\": " +
+         std::to_string(c.lost) + ", \"wrong_sequence\": " + std::to_string(c.wrong_sequence) + ", \"stale\": " + std::to_string(c.stale) + "}";
+}
+
+std::string bus_json(const walk::BusReport& b) {
+  std::string buses;
+  for (const auto& x : b.buses) {
+    buses += (buses.empty() ? "" : ", ") + std::string("{\"name\": \"") + x.name + "\", \"frames\": " + std::to_string(x.frames) +
+             ", \"load\": " + num(x.load) + "}";
+  }
+  return "{\"path\": \"" + b.path + "\", \"mode\": \"lock-step\", \"frames_from_plant\": " + std::to_string(b.frames_sent_by_plant) +
+         ", \"frames_to_plant\": " + std::to_string(b.frames_received_by_plant) + ", \"frames_from_firmware\": " +
+         std::to_string(b.frames_sent_by_firmware) + ", \"frames_to_firmware\": " + std::to_string(b.firmware_frames) +
+         ", \"e2e_faults\": {\"feedback_at_firmware\": " + e2e_json(b.feedback_e2e) + ", \"commands_at_servos\": " +
+         e2e_json(b.command_e2e) + "}, \"unexpected_frames\": {\"firmware\": " + std::to_string(b.firmware_unexpected) +
+         ", \"plant\": " + std::to_string(b.plant_unexpected) + "}, \"rejected_frames\": {\"firmware\": " +
+         std::to_string(b.firmware_rejected) + ", \"plant\": " + std::to_string(b.plant_rejected) + "}, \"safe_entries\": " +
+         std::to_string(b.safe_entries) + ", \"servo_timeout_leg_ticks\": " + std::to_string(b.servo_timeout_leg_ticks) +
+         ", \"deadline_misses\": 0, \"buses\": [" + buses + "], \"latency_s\": " +
+         (b.latency_p99_s ? "{\"p50\": " + num(*b.latency_p50_s) + ", \"p99\": " + num(*b.latency_p99_s) + ", \"max\": " + num(*b.latency_max_s) + "}" : std::string("null")) + "}";
+}
+
 std::string summary_json(const walk::WalkSummary& s, bool with_timing) {
   std::string j = "{\n";
   const auto field = [&](const char* name, const std::string& value, bool last = false) {
@@ -43,6 +66,7 @@ std::string summary_json(const walk::WalkSummary& s, bool with_timing) {
   field("done_reason", s.done_reason ? "\"" + *s.done_reason + "\"" : "null");
   field("joint_rate_rms_rad_s", num(s.joint_rate_rms_rad_s));
   field("max_penetration_m", num(s.max_penetration_m));
+  field("bus", s.bus ? bus_json(*s.bus) : "null");
   field("sim_time_s", num(s.sim_time_s));
   field("wall_time_s", with_timing ? num(s.wall_time_s) : "null");
   field("real_time_factor", with_timing ? num(s.real_time_factor) : "null", true);
@@ -67,7 +91,24 @@ std::string summary_text(const walk::WalkSummary& s) {
                 s.cg_height_min_m, s.cg_height_max_m, s.max_abs_roll_rad * 57.2957795, s.max_abs_pitch_rad * 57.2957795,
                 duty.c_str(), s.stance_legs_min, s.max_abs_torque_Nm, s.fell ? "FELL" : "no fall",
                 s.done_reason ? (" (stopped: " + *s.done_reason + ")").c_str() : "", s.real_time_factor, s.wall_time_s);
-  return buf;
+  std::string out = buf;
+  if (s.bus) {
+    const walk::BusReport& b = *s.bus;
+    std::string loads;
+    for (const auto& x : b.buses) {
+      char l[48];
+      std::snprintf(l, sizeof l, "%s%s %.1f%%", loads.empty() ? "" : ", ", x.name.c_str(), 100.0 * x.load);
+      loads += l;
+    }
+    const unsigned faults = b.feedback_e2e.crc_errors + b.feedback_e2e.repeated + b.feedback_e2e.wrong_sequence + b.command_e2e.crc_errors +
+                            b.command_e2e.repeated + b.command_e2e.wrong_sequence;
+    std::snprintf(buf, sizeof buf,
+                  "  bus (%s, lock-step): %llu frames; measured load %s; E2E faults %u, SAFE entries %u, servo timeouts %u\n",
+                  b.path.c_str(), static_cast<unsigned long long>(b.frames_sent_by_plant + b.frames_sent_by_firmware),
+                  loads.empty() ? "not measured" : loads.c_str(), faults, b.safe_entries, b.servo_timeout_leg_ticks);
+    out += buf;
+  }
+  return out;
 }
 
 std::string trace_csv(const walk::WalkResult& r) {

@@ -62,7 +62,7 @@ class SocketCanPort final : public Port {
   ~SocketCanPort() override { ::close(fd_); }
 
   void send(const can::Frame& f) override {
-    if (f.fd) {
+    if (fd_frames_ || f.fd) {  // an FD node sends FD frames
       if (!fd_frames_) throw std::runtime_error(iface_ + ": an FD frame on a port opened for classic frames");
       canfd_frame c{};
       c.can_id = f.id;

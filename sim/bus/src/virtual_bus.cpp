@@ -15,6 +15,7 @@
 
 #include "boogie/bus/port.hpp"
 #include "boogie/bus/timing.hpp"
+#include "boogie/common/can/protocol.hpp"
 #include "virtual_wire.hpp"
 
 namespace boogie::bus {
@@ -48,8 +49,8 @@ struct Pending {
 
 std::string virtual_bus_address(const std::string& name) { return "boogie-can-" + name; }
 
-VirtualBusServer::VirtualBusServer(const std::string& name, const BusSpec& spec, BusClock clock)
-    : name_(name), spec_(spec), clock_(clock) {
+VirtualBusServer::VirtualBusServer(const std::string& name, const BusSpec& spec, BusClock clock, std::uint64_t tick_period_ns)
+    : name_(name), spec_(spec), clock_(clock), tick_period_ns_(tick_period_ns) {
   listen_fd_ = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
   if (listen_fd_ < 0) throw std::runtime_error(std::string("virtual bus: socket: ") + std::strerror(errno));
   socklen_t len = 0;
@@ -131,6 +132,12 @@ void VirtualBusServer::serve() {
       in_flight = *best;
       busy = true;
       pending.erase(best);
+      if (clock_ == BusClock::kVirtual && tick_period_ns_ > 0 && in_flight.w.id == can::kIdSync && in_flight.w.len >= 6) {
+        // The time master's tick number (bytes 2-5): the bus clock catches up with the plant's.
+        const std::uint64_t tick = static_cast<std::uint64_t>(in_flight.w.data[2]) | (static_cast<std::uint64_t>(in_flight.w.data[3]) << 8) |
+                                   (static_cast<std::uint64_t>(in_flight.w.data[4]) << 16) | (static_cast<std::uint64_t>(in_flight.w.data[5]) << 24);
+        start = std::max(start, tick * tick_period_ns_);
+      }
       in_flight_start = start;
       in_flight_end = start + frame_ns(in_flight.w);
     }
@@ -200,7 +207,7 @@ class VirtualPort final : public Port {
 
   void send(const can::Frame& f) override {
     WireFrame w = to_wire(f);
-    if (f.fd && !fd_frames_) throw std::runtime_error("virtual bus " + name_ + ": an FD frame on a port opened for classic frames");
+    if (fd_frames_) w.flags |= kWireFd;  // an FD node sends FD frames
     if (::send(fd_, &w, sizeof w, MSG_NOSIGNAL) != static_cast<ssize_t>(sizeof w)) {
       throw std::runtime_error("virtual bus " + name_ + " is gone: " + std::strerror(errno));
     }

@@ -3,48 +3,14 @@
 #include <chrono>
 #include <cmath>
 
-#include "boogie/core/validation_gait.hpp"
+#include "driver.hpp"
+#include "links.hpp"
 
 namespace boogie::walk {
 
 namespace {
 
 constexpr double kPi = robot::kPi;
-
-/// Drives either controller through one interface.
-class Driver {
- public:
-  explicit Driver(const WalkSpec& spec) {
-    if (spec.controller == ControllerKind::kValidation) {
-      validation_.emplace(spec.control, validation_hip_height_m());
-    } else {
-      cpg_.emplace(spec.control, spec.gait);
-      core::CpgInput<double> input{spec.mu, {}};
-      const double theta = spec.theta_hk_rad.value_or(core::aligned_theta_hk_rad(core::gait_pattern(spec.gait).duty_factor, spec.control.step.lift_fraction));
-      for (double& t : input.theta_hk_rad) t = theta;
-      input_ = input;
-      cpg_->reset(input_);
-    }
-  }
-
-  /// The hip height the validation gait's IK holds: that of a leg with knee 0 and ankle −90°,
-  /// foot on the ground.
-  static double validation_hip_height_m() {
-    const auto pts = kinematics::leg_points<double>(0, 0.0, 0.0, -0.5 * kPi);
-    return -pts.foot.z + robot::kFootRadius_m;
-  }
-
-  const core::TickOutput<double>& output() const { return validation_ ? validation_->output() : cpg_->output(); }
-
-  const core::TickOutput<double>& tick(const core::JointSensors<double>& s) {
-    return validation_ ? validation_->tick(s) : cpg_->tick(s, input_);
-  }
-
- private:
-  std::optional<core::Controller<double>> cpg_;
-  std::optional<core::ValidationGait<double>> validation_;
-  core::CpgInput<double> input_{};
-};
 
 }  // namespace
 
@@ -70,10 +36,8 @@ WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& pro
   plant::PlantConfig plant_config = spec.plant;
   plant_config.step_s = 1.0 / (spec.control.rate_hz * spec.substeps);
   plant::Plant plant(plant_config);
-  Driver driver(spec);
-  plant::JointArray q0{};
-  for (std::size_t i = 0; i < robot::kNumJoints; ++i) q0[i] = driver.output().q_ref_rad[i];
-  plant.reset(q0);
+  std::unique_ptr<Link> link = make_link(spec);
+  plant.reset(link->initial_targets());
 
   WalkResult result;
   WalkSummary& sum = result.summary;
@@ -103,25 +67,22 @@ WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& pro
   const long progress_every = std::max(1L, std::lround(spec.control.rate_hz));
 
   plant::Sensors sensor_model(spec.sensors);
-  core::JointSensors<double> sensors;
   long n = 0;
   for (; n < ticks; ++n) {
     const plant::SensorReadings reading = sensor_model.read(s);
-    sensors.q_rad = reading.q_rad;
-    sensors.qd_rad_s = reading.qd_rad_s;
-    const auto& out = driver.tick(sensors);
-    for (int k = 0; k < spec.substeps; ++k) plant.step(out.tau_Nm);
+    const plant::JointArray& tau = link->exchange(static_cast<std::uint32_t>(n), reading);
+    for (int k = 0; k < spec.substeps; ++k) plant.step(tau);
 
     if ((n + 1) % trace_every == 0) {
       const double t = static_cast<double>(n + 1) / spec.control.rate_hz;
       result.trace.push_back({t, {s.position_m.x(), s.position_m.y(), s.position_m.z()}, {s.rpy_rad.x(), s.rpy_rad.y(), s.rpy_rad.z()},
-                              s.q_rad, out.q_ref_rad, s.tau_Nm, s.foot_contact});
+                              s.q_rad, link->targets(), s.tau_Nm, s.foot_contact});
     }
 
     const double dyaw = std::remainder(s.rpy_rad.z() - yaw_prev, 2.0 * kPi);
     yaw_unwrapped += dyaw;
     yaw_prev = s.rpy_rad.z();
-    for (double tau : s.tau_Nm) sum.max_abs_torque_Nm = std::max(sum.max_abs_torque_Nm, std::abs(tau));
+    for (double t : s.tau_Nm) sum.max_abs_torque_Nm = std::max(sum.max_abs_torque_Nm, std::abs(t));
     sum.max_abs_roll_rad = std::max(sum.max_abs_roll_rad, std::abs(s.rpy_rad.x()));
     sum.max_abs_pitch_rad = std::max(sum.max_abs_pitch_rad, std::abs(s.rpy_rad.y()));
     sum.max_penetration_m = std::max(sum.max_penetration_m, s.max_penetration_m);
@@ -150,6 +111,7 @@ WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& pro
     if (progress && (n + 1) % progress_every == 0) progress(static_cast<double>(n + 1) / static_cast<double>(ticks));
   }
 
+  link->report(sum);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   sum.sim_time_s = static_cast<double>(n) / spec.control.rate_hz;
   sum.wall_time_s = wall;

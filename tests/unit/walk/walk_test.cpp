@@ -140,16 +140,29 @@ TEST(Walk, TripodWalksThroughRealisticSensorNoise) {
 }
 
 TEST(Walk, TripodWalksOnRoughGroundAndUpASlope) {
-  for (const char* terrain : {"rough", "slope:5"}) {
+  // Rough ground (1 cm bumps, 20 cm wavelength) over five terrain seeds: the feet lift 2.9 cm,
+  // and a foot may still stub a bump with its tibia (a non-foot contact ends the walk), so the
+  // test asks for four walks of five, and progress in every one.
+  int clean = 0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     WalkSpec spec;
-    ASSERT_TRUE(plant::parse_terrain(terrain, spec.plant.terrain));
+    ASSERT_TRUE(plant::parse_terrain("rough", spec.plant.terrain));
+    spec.plant.terrain.seed = seed;
     const WalkResult r = run_walk(spec);
-    EXPECT_FALSE(r.summary.fell) << terrain << ": " << r.summary.done_reason.value_or("");
-    EXPECT_GT(r.summary.mean_forward_velocity_mps, 0.0) << terrain;
-    std::printf("[figure] tripod on %s: %.3f m/s forward, heading %+.1f deg, stopped: %s\n", terrain,
-                r.summary.mean_forward_velocity_mps, r.summary.heading_change_rad / robot::kDegToRad,
-                r.summary.done_reason.value_or("no").c_str());
+    EXPECT_GT(r.summary.mean_forward_velocity_mps, 0.0) << seed;
+    clean += r.summary.done_reason ? 0 : 1;
+    std::printf("[figure] tripod on rough ground, seed %llu: %.3f m/s forward for %.2f s, heading %+.1f deg, stopped: %s\n",
+                static_cast<unsigned long long>(seed), r.summary.mean_forward_velocity_mps, r.summary.sim_time_s,
+                r.summary.heading_change_rad / robot::kDegToRad, r.summary.done_reason.value_or("no").c_str());
   }
+  EXPECT_GE(clean, 4);
+  WalkSpec slope;
+  ASSERT_TRUE(plant::parse_terrain("slope:5", slope.plant.terrain));
+  const WalkResult r = run_walk(slope);
+  EXPECT_FALSE(r.summary.done_reason.has_value()) << r.summary.done_reason.value_or("");
+  EXPECT_GT(r.summary.mean_forward_velocity_mps, 0.0);
+  std::printf("[figure] tripod up a 5 deg slope: %.3f m/s forward, heading %+.1f deg\n", r.summary.mean_forward_velocity_mps,
+              r.summary.heading_change_rad / robot::kDegToRad);
 }
 
 }  // namespace
@@ -190,6 +203,50 @@ TEST(Walk, LongRunsKeepABoundedTrace) {
   EXPECT_EQ(r.trace.size(), 1000U);  // every 3rd of 3,000 ticks
   EXPECT_NEAR(r.trace.back().t_s, 3.0, 1e-9);
   EXPECT_NEAR(r.summary.sim_time_s, 3.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace boogie::walk
+
+namespace boogie::walk {
+namespace {
+
+// Lock-stepped, the firmware as a bus node in its own thread gives the very numbers of the
+// direct call: both quantise like the wire, and the tick's inputs are the same.
+TEST(Walk, TheBusPathGivesTheDirectCallsNumbers) {
+  WalkSpec inproc;
+  inproc.duration_s = 3.0;
+  WalkSpec over_bus = inproc;
+  over_bus.bus.path = BusPath::kBus;
+  const WalkResult a = run_walk(inproc);
+  const WalkResult b = run_walk(over_bus);
+  EXPECT_EQ(a.summary.distance_m, b.summary.distance_m);
+  EXPECT_EQ(a.summary.mean_forward_velocity_mps, b.summary.mean_forward_velocity_mps);
+  EXPECT_EQ(a.summary.heading_change_rad, b.summary.heading_change_rad);
+  EXPECT_EQ(a.summary.duty_factor, b.summary.duty_factor);
+  EXPECT_EQ(a.summary.max_abs_torque_Nm, b.summary.max_abs_torque_Nm);
+  ASSERT_EQ(a.trace.size(), b.trace.size());
+  for (std::size_t i = 0; i < a.trace.size(); ++i) {
+    ASSERT_EQ(a.trace[i].q_rad, b.trace[i].q_rad) << "tick " << i;
+    ASSERT_EQ(a.trace[i].q_ref_rad, b.trace[i].q_ref_rad) << "tick " << i;
+  }
+  ASSERT_TRUE(b.summary.bus.has_value());
+  const BusReport& r = *b.summary.bus;
+  EXPECT_EQ(r.path, "virtual");
+  EXPECT_EQ(r.frames_sent_by_firmware, 3000U * 6U);  // six leg commands a tick
+  EXPECT_EQ(r.safe_entries, 0U);
+  EXPECT_EQ(r.feedback_e2e.crc_errors + r.feedback_e2e.lost + r.feedback_e2e.wrong_sequence, 0U);
+  EXPECT_EQ(r.servo_timeout_leg_ticks, 0U);
+  ASSERT_EQ(r.buses.size(), 3U);
+  for (const BusReport::Bus& bus : r.buses) {
+    EXPECT_GT(bus.load, 0.3);
+    EXPECT_LT(bus.load, 0.7);
+  }
+  EXPECT_FALSE(r.latency_p99_s.has_value());  // lock-step has no latency to measure
+  std::printf("[figure] bus path (virtual, lock-step, 3 FD buses, 3 s): measured loads %.1f%% %.1f%% %.1f%%, %llu frames from the plant, "
+              "%llu from the firmware\n",
+              100 * r.buses[0].load, 100 * r.buses[1].load, 100 * r.buses[2].load, static_cast<unsigned long long>(r.frames_sent_by_plant),
+              static_cast<unsigned long long>(r.frames_sent_by_firmware));
 }
 
 }  // namespace

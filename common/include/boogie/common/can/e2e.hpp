@@ -106,7 +106,8 @@ class E2eReceiver {
  public:
   /// `max_lost` frames may go missing between two accepted ones (profile 1's MaxDeltaCounter − 1);
   /// a bigger jump is a wrong sequence.
-  explicit constexpr E2eReceiver(std::uint8_t max_lost = 2) : max_lost_(max_lost) {}
+  constexpr E2eReceiver() = default;
+  explicit constexpr E2eReceiver(std::uint8_t max_lost) : max_lost_(max_lost) {}
 
   constexpr E2eStatus check(const Frame& f, std::uint16_t id16, std::uint32_t now_tick) {
     const std::uint8_t c = e2e_counter(f);
@@ -156,7 +157,7 @@ class E2eReceiver {
     return s;
   }
 
-  std::uint8_t max_lost_;
+  std::uint8_t max_lost_ = 2;
   std::uint8_t last_ = 0;
   std::uint8_t candidate_ = 0;
   bool synced_ = false;

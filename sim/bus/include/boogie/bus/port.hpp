@@ -31,7 +31,8 @@ class Port {
 };
 
 /// Opens `url`: "socketcan:IFACE" or "virtual:NAME" (a virtual bus some process serves, see
-/// virtual_bus.hpp). `fd_frames`: the node sends and accepts CAN FD frames. Throws
+/// virtual_bus.hpp). `fd_frames`: the node sends every frame as CAN FD (with bit-rate switch)
+/// and accepts both kinds; otherwise it sends and accepts classic frames. Throws
 /// std::runtime_error with a one-line message naming the problem (a malformed URL, a kernel
 /// without CAN, a missing interface, no such virtual bus).
 std::unique_ptr<Port> open_port(const std::string& url, bool fd_frames);

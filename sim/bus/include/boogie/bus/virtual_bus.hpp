@@ -42,8 +42,10 @@ enum class BusClock : std::uint8_t { kRealTime, kVirtual };
 class VirtualBusServer {
  public:
   /// Starts serving bus `name` with the kind and bit rates of `spec` (its name is not used).
+  /// In virtual time a SYNC frame for tick k starts no earlier than k · `tick_period_ns`, so the
+  /// bus's clock follows the plant's ticks (0: it follows the transmissions alone).
   /// Throws std::runtime_error if the name is taken (another server) or the socket fails.
-  VirtualBusServer(const std::string& name, const BusSpec& spec, BusClock clock);
+  VirtualBusServer(const std::string& name, const BusSpec& spec, BusClock clock, std::uint64_t tick_period_ns = 0);
   ~VirtualBusServer();
   VirtualBusServer(const VirtualBusServer&) = delete;
   VirtualBusServer& operator=(const VirtualBusServer&) = delete;
@@ -57,6 +59,7 @@ class VirtualBusServer {
   std::string name_;
   BusSpec spec_;
   BusClock clock_;
+  std::uint64_t tick_period_ns_;
   int listen_fd_ = -1;
   int wake_fd_[2] = {-1, -1};  // self-pipe to stop the thread
   mutable std::mutex stats_mutex_;

@@ -9,7 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "boogie/bus/topology.hpp"
+#include "boogie/common/can/e2e.hpp"
 #include "boogie/core/controller.hpp"
+#include "boogie/core/firmware_node.hpp"
+#include "boogie/nodes/plant_nodes.hpp"
 #include "boogie/plant/plant.hpp"
 #include "boogie/plant/sensors.hpp"
 
@@ -34,6 +38,21 @@ struct DoneCriteria {
 /// The criterion that fired, or nullopt. Heights are above the ground under the CG.
 std::optional<std::string> check_done(const DoneCriteria& criteria, const plant::PlantState& s, double ground_height_m);
 
+enum class BusPath : std::uint8_t {
+  kInproc,  ///< the firmware core called directly, with the wire's quantisation
+  kBus,     ///< firmware and plant as bus nodes: the firmware in its own thread, lock-stepped
+};
+
+struct BusSetup {
+  BusPath path = BusPath::kInproc;
+  /// "virtual:NAME" (served here: buses NAME-<bus>) or "socketcan:IFACE" (IFACE, IFACE+1, ...
+  /// for several buses); empty: a virtual bus named after this process.
+  std::string can_url;
+  bus::Topology topology = bus::Topology::default_fd();
+  nodes::PlantNodesConfig nodes{};
+  core::FirmwareNodeConfig firmware{};
+};
+
 struct WalkSpec {
   ControllerKind controller = ControllerKind::kCpg;
   core::ControllerConfig control{};
@@ -49,6 +68,7 @@ struct WalkSpec {
   /// The trace keeps every tick up to this many samples, then every k-th tick so that it stays
   /// within it (a 10 s walk keeps all 10,000; an hour keeps every 18th). Metrics use every tick.
   std::size_t max_trace_samples = 200000;
+  BusSetup bus{};
 };
 
 /// One control tick of the record.
@@ -60,6 +80,34 @@ struct WalkSample {
   plant::JointArray q_ref_rad;
   plant::JointArray tau_Nm;
   std::array<bool, robot::kNumLegs> contact;
+};
+
+/// What the buses carried (bus paths only).
+struct BusReport {
+  std::string path;  ///< "virtual" or "socketcan"
+  std::uint64_t frames_sent_by_plant = 0;
+  std::uint64_t frames_received_by_plant = 0;
+  std::uint64_t frames_sent_by_firmware = 0;
+  std::uint32_t firmware_frames = 0;     ///< frames the firmware heard
+  std::uint32_t firmware_unexpected = 0;
+  std::uint32_t firmware_rejected = 0;
+  std::uint32_t plant_unexpected = 0;
+  std::uint32_t plant_rejected = 0;
+  std::uint32_t safe_entries = 0;
+  std::uint32_t servo_timeout_leg_ticks = 0;
+  can::E2eCounters feedback_e2e{};  ///< at the firmware
+  can::E2eCounters command_e2e{};   ///< at the servos
+  struct Bus {
+    std::string name;
+    std::uint64_t frames = 0;
+    double load = 0.0;  ///< measured: busy time over the walk's time (virtual bus)
+  };
+  std::vector<Bus> buses;
+  /// Command latency (from a tick's feedback to its commands at the servos) needs the real-time
+  /// mode; lock-step waits for the commands by design, so it has none (nullopt).
+  std::optional<double> latency_p50_s;
+  std::optional<double> latency_p99_s;
+  std::optional<double> latency_max_s;
 };
 
 struct WalkSummary {
@@ -83,6 +131,7 @@ struct WalkSummary {
   double real_time_factor = 0.0;
   double joint_rate_rms_rad_s = 0.0;       ///< over all joints and ticks after settle_s
   double max_penetration_m = 0.0;
+  std::optional<BusReport> bus;  ///< set on the bus path
 };
 
 struct WalkResult {

@@ -1,0 +1,165 @@
+// The firmware as a CAN node: servo feedback frames in, the control tick, leg command frames
+// out, with the E2E checks and the supervisor (OPERATIONAL, SAFE, E-STOPPED). Portable: the
+// port only moves frames between the bus and this class.
+//
+// SAFE and E-STOPPED command zero torque with the servos disabled (the enable bit cleared), so
+// a servo that still hears the firmware goes limp exactly as one that hears nothing. Zero torque
+// rather than damping: damping needs the joint velocities, and SAFE is entered precisely when
+// the feedback that carries them cannot be trusted.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "boogie/common/can/e2e.hpp"
+#include "boogie/common/can/protocol.hpp"
+#include "boogie/common/can/quantize.hpp"
+#include "boogie/core/controller.hpp"
+
+namespace boogie::core {
+
+struct FirmwareNodeConfig {
+  /// SAFE when a joint's feedback has not been accepted for this many ticks.
+  std::uint32_t feedback_timeout_ticks = 3;
+  /// SAFE when the E2E faults (CRC, repetition, wrong sequence) of the feedback pass this count
+  /// in a leaky bucket that drains one per tick (so a fault rate above 1 per tick trips it).
+  std::uint32_t e2e_fault_limit = 50;
+};
+
+enum class FirmwareState : std::uint8_t { kOperational, kSafe, kEStopped };
+
+struct FirmwareNodeCounters {
+  std::uint32_t frames = 0;      ///< frames seen
+  std::uint32_t unexpected = 0;  ///< ids the firmware does not read: ignored
+  std::uint32_t rejected = 0;    ///< failed the E2E check: ignored
+  std::uint32_t ticks = 0;
+  std::uint32_t safe_entries = 0;
+  can::E2eCounters feedback_e2e{};  ///< summed over the 18 feedback streams
+};
+
+inline constexpr std::size_t kMaxBuses = 8;
+
+template <Scalar T>
+class FirmwareNode {
+ public:
+  explicit FirmwareNode(const FirmwareNodeConfig& config = {}) : config_(config) {}
+
+  /// A frame from bus `bus` (< kMaxBuses) at control tick `now_tick`.
+  void on_frame(const can::Frame& f, std::size_t bus, std::uint32_t now_tick) {
+    ++counters_.frames;
+    const std::size_t b = bus < kMaxBuses ? bus : kMaxBuses - 1;
+    if (f.id == can::kIdEStop) {
+      if (accept(estop_rx_[b], f, now_tick)) state_ = FirmwareState::kEStopped;
+      return;
+    }
+    if (f.id == can::kIdSync) {
+      can::Sync s;
+      if (accept(sync_rx_[b], f, now_tick) && can::decode(f, s)) last_sync_tick_ = s.tick;
+      return;
+    }
+    if (f.id >= can::kIdServoFeedback && f.id < can::servo_feedback_id(robot::kNumJoints)) {
+      const std::size_t j = f.id - can::kIdServoFeedback;
+      can::ServoFeedback fb;
+      const can::E2eStatus st = feedback_rx_[j].check(f, can::protection_id(f.id), now_tick);
+      if (st == can::E2eStatus::kCrcError || st == can::E2eStatus::kRepeated || st == can::E2eStatus::kWrongSequence) {
+        ++counters_.rejected;
+        ++feedback_faults_;
+        return;
+      }
+      if (!can::decode(f, fb)) return;
+      sensors_.q_rad[j] = counts<T>(fb.angle, can::kAngleLsb_rad);
+      sensors_.qd_rad_s[j] = counts<T>(fb.velocity, can::kRateLsb_rad_s);
+      fresh_[j] = true;
+      return;
+    }
+    if (can::find_message(f.id) == nullptr || f.id == can::kIdLegCommand || (f.id > can::kIdLegCommand && f.id < can::kIdHostMode)) {
+      ++counters_.unexpected;  // not the protocol's, or the firmware's own commands
+    }
+  }
+
+  /// Every joint has reported since the last tick.
+  bool feedback_complete() const {
+    for (bool b : fresh_) {
+      if (!b) return false;
+    }
+    return true;
+  }
+
+  /// The supervisor's step at the start of a tick (before the control law runs on sensors()).
+  /// OPERATIONAL -> SAFE on stale feedback or too many E2E faults; SAFE -> OPERATIONAL once
+  /// every stream is fresh and the bucket has drained to half the limit. E-STOPPED is left only
+  /// by a restart.
+  void supervise(std::uint32_t now_tick) {
+    ++counters_.ticks;
+    bool stale = false;
+    for (can::E2eReceiver& r : feedback_rx_) stale = r.stale(now_tick, config_.feedback_timeout_ticks) || stale;
+    if (state_ == FirmwareState::kOperational && (stale || feedback_faults_ > config_.e2e_fault_limit)) {
+      state_ = FirmwareState::kSafe;
+      ++counters_.safe_entries;
+    } else if (state_ == FirmwareState::kSafe && !stale && feedback_faults_ <= config_.e2e_fault_limit / 2) {
+      state_ = FirmwareState::kOperational;
+    }
+    if (feedback_faults_ > 0) --feedback_faults_;
+  }
+
+  /// The six command frames for the torques the control law computed (zero and disabled unless
+  /// OPERATIONAL); clears the feedback-complete flags for the next tick.
+  const std::array<can::Frame, robot::kNumLegs>& commands(const std::array<T, robot::kNumJoints>& tau_Nm) {
+    const bool enabled = state_ == FirmwareState::kOperational;
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+      can::LegCommand c{static_cast<std::uint8_t>(leg), enabled, {}};
+      for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
+        c.tau[j] = enabled ? can::torque_command(tau_Nm[leg * robot::kJointsPerLeg + j]) : std::int16_t{0};
+      }
+      commands_[leg] = can::encode(c, command_tx_[leg]);
+    }
+    fresh_ = {};
+    return commands_;
+  }
+
+  FirmwareState state() const { return state_; }
+  const FirmwareNodeCounters& counters() {
+    counters_.feedback_e2e = {};
+    for (const can::E2eReceiver& r : feedback_rx_) {
+      const can::E2eCounters& c = r.counters();
+      counters_.feedback_e2e.ok += c.ok;
+      counters_.feedback_e2e.crc_errors += c.crc_errors;
+      counters_.feedback_e2e.repeated += c.repeated;
+      counters_.feedback_e2e.lost += c.lost;
+      counters_.feedback_e2e.wrong_sequence += c.wrong_sequence;
+      counters_.feedback_e2e.stale += c.stale;
+    }
+    return counters_;
+  }
+  std::uint32_t last_sync_tick() const { return last_sync_tick_; }
+  const JointSensors<T>& sensors() const { return sensors_; }
+
+ private:
+  template <class U>
+  static constexpr U counts(std::int16_t raw, double lsb) {
+    return static_cast<U>(raw) * static_cast<U>(lsb);
+  }
+
+  bool accept(can::E2eReceiver& rx, const can::Frame& f, std::uint32_t now_tick) {
+    const can::E2eStatus st = rx.check(f, can::protection_id(f.id), now_tick);
+    if (st == can::E2eStatus::kOk || st == can::E2eStatus::kFirst) return true;
+    ++counters_.rejected;
+    return false;
+  }
+
+
+  FirmwareNodeConfig config_;
+  FirmwareState state_ = FirmwareState::kOperational;
+  JointSensors<T> sensors_{};
+  std::array<bool, robot::kNumJoints> fresh_{};
+  std::array<can::E2eReceiver, robot::kNumJoints> feedback_rx_{};
+  std::array<can::E2eReceiver, kMaxBuses> sync_rx_{};
+  std::array<can::E2eReceiver, kMaxBuses> estop_rx_{};
+  std::array<can::E2eSender, robot::kNumLegs> command_tx_{};
+  std::array<can::Frame, robot::kNumLegs> commands_{};
+  std::uint32_t feedback_faults_ = 0;
+  std::uint32_t last_sync_tick_ = 0;
+  FirmwareNodeCounters counters_{};
+};
+
+}  // namespace boogie::core

@@ -1,0 +1,77 @@
+// The robot's bus nodes around the ODE plant: the six leg servo boards, the six foot sensors,
+// the IMU, and the time master (SYNC). They turn sensor readings into frames and command frames
+// into the torques the servos apply.
+//
+// A servo applies the latest valid command of its leg; zero torque when that command disables
+// it, when no valid command has arrived for `command_timeout_ticks`, or after an e-stop.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "boogie/bus/topology.hpp"
+#include "boogie/common/can/e2e.hpp"
+#include "boogie/common/can/protocol.hpp"
+#include "boogie/plant/sensors.hpp"
+
+namespace boogie::nodes {
+
+struct PlantNodesConfig {
+  std::uint32_t command_timeout_ticks = 3;
+};
+
+struct PlantNodesCounters {
+  std::uint32_t frames = 0;
+  std::uint32_t unexpected = 0;  ///< ids the plant's nodes do not read: ignored
+  std::uint32_t rejected = 0;    ///< failed the E2E check: ignored
+  std::uint32_t timeout_ticks = 0;  ///< leg-ticks at zero torque for want of a valid command
+  can::E2eCounters command_e2e{};
+};
+
+/// A frame and the topology bus (index) it goes out on.
+using BusFrame = std::pair<std::size_t, can::Frame>;
+
+class PlantNodes {
+ public:
+  PlantNodes(const bus::Topology& topology, const PlantNodesConfig& config = {});
+
+  /// Tick `tick`'s frames: SYNC on every bus, then every servo's and foot's reading and, every
+  /// 4th tick, the IMU's; heartbeats every 100th.
+  void emit(std::uint32_t tick, const plant::SensorReadings& r, std::vector<BusFrame>& out);
+
+  /// A frame heard on a bus.
+  void on_frame(const can::Frame& f, std::uint32_t tick);
+
+  /// Every leg's command for this tick has arrived (lock-step waits for this).
+  bool commands_complete() const;
+
+  /// The torques the servos apply for this tick [N·m, quantised as on the wire].
+  plant::JointArray torques(std::uint32_t tick);
+
+  bool estopped() const { return estopped_; }
+  const PlantNodesCounters& counters();
+  /// The bus that carries id `id` (for device frames: their one bus).
+  std::size_t bus_of(std::uint16_t id) const;
+
+ private:
+  struct Leg {
+    can::LegCommand command{};
+    bool valid = false;
+    bool fresh = false;  ///< a command arrived since the last torques()
+    std::uint32_t tick = 0;  ///< when the last valid command arrived
+    can::E2eReceiver rx{};
+  };
+
+  std::size_t buses_;
+  std::vector<std::size_t> bus_of_id_;  // indexed by id
+  PlantNodesConfig config_;
+  std::array<Leg, robot::kNumLegs> legs_{};
+  std::array<can::E2eSender, can::kMessageCount> tx_{};
+  can::E2eReceiver estop_rx_{};
+  bool estopped_ = false;
+  PlantNodesCounters counters_{};
+};
+
+}  // namespace boogie::nodes

@@ -1,0 +1,49 @@
+// Either controller of a walk (the CPG, or the thesis' validation gait) behind one interface.
+#pragma once
+
+#include <optional>
+
+#include "boogie/common/kinematics.hpp"
+#include "boogie/core/controller.hpp"
+#include "boogie/core/validation_gait.hpp"
+#include "boogie/walk/walk.hpp"
+
+namespace boogie::walk {
+
+/// Drives either controller through one interface.
+class Driver {
+ public:
+  explicit Driver(const WalkSpec& spec) {
+    if (spec.controller == ControllerKind::kValidation) {
+      validation_.emplace(spec.control, validation_hip_height_m());
+    } else {
+      cpg_.emplace(spec.control, spec.gait);
+      core::CpgInput<double> input{spec.mu, {}};
+      const double theta = spec.theta_hk_rad.value_or(core::aligned_theta_hk_rad(core::gait_pattern(spec.gait).duty_factor, spec.control.step.lift_fraction));
+      for (double& t : input.theta_hk_rad) t = theta;
+      input_ = input;
+      cpg_->reset(input_);
+    }
+  }
+
+  /// The hip height the validation gait's IK holds: that of a leg with knee 0 and ankle −90°,
+  /// foot on the ground.
+  static double validation_hip_height_m() {
+    const auto pts = kinematics::leg_points<double>(0, 0.0, 0.0, -0.5 * robot::kPi);
+    return -pts.foot.z + robot::kFootRadius_m;
+  }
+
+  const core::TickOutput<double>& output() const { return validation_ ? validation_->output() : cpg_->output(); }
+
+  const core::TickOutput<double>& tick(const core::JointSensors<double>& s) {
+    return validation_ ? validation_->tick(s) : cpg_->tick(s, input_);
+  }
+
+ private:
+  std::optional<core::Controller<double>> cpg_;
+  std::optional<core::ValidationGait<double>> validation_;
+  core::CpgInput<double> input_{};
+};
+
+
+}  // namespace boogie::walk

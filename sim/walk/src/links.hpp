@@ -1,0 +1,28 @@
+// How the firmware and the plant of a walk talk: a direct call, or frames over CAN buses with
+// the firmware in its own thread. Both quantise like the wire, so every path gives the same numbers.
+#pragma once
+
+#include <memory>
+
+#include "boogie/plant/sensors.hpp"
+#include "boogie/walk/walk.hpp"
+
+namespace boogie::walk {
+
+class Link {
+ public:
+  virtual ~Link() = default;
+  /// Tick `tick`: what the sensors read goes to the firmware, and the torques its servos then
+  /// apply come back.
+  virtual const plant::JointArray& exchange(std::uint32_t tick, const plant::SensorReadings& r) = 0;
+  /// The firmware's joint targets of the last tick (for the trace).
+  virtual const plant::JointArray& targets() const = 0;
+  /// The first tick's targets, before any exchange (the initial pose).
+  virtual plant::JointArray initial_targets() const = 0;
+  /// Bus figures for the summary (nothing for the direct call).
+  virtual void report(WalkSummary&) {}
+};
+
+std::unique_ptr<Link> make_link(const WalkSpec& spec);
+
+}  // namespace boogie::walk
