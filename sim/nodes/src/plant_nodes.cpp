@@ -134,14 +134,7 @@ plant::JointArray PlantNodes::torques(std::uint32_t tick) {
 
 const PlantNodesCounters& PlantNodes::counters() {
   counters_.command_e2e = {};
-  for (const Leg& l : legs_) {
-    const can::E2eCounters& c = l.rx.counters();
-    counters_.command_e2e.ok += c.ok;
-    counters_.command_e2e.crc_errors += c.crc_errors;
-    counters_.command_e2e.repeated += c.repeated;
-    counters_.command_e2e.lost += c.lost;
-    counters_.command_e2e.wrong_sequence += c.wrong_sequence;
-  }
+  for (const Leg& l : legs_) counters_.command_e2e += l.rx.counters();
   return counters_;
 }
 

@@ -99,6 +99,16 @@ struct E2eCounters {
   std::uint32_t lost = 0;            ///< frames missing between two accepted ones
   std::uint32_t wrong_sequence = 0;  ///< reordered or too far ahead
   std::uint32_t stale = 0;           ///< times the stream went stale (see E2eReceiver::stale)
+
+  constexpr E2eCounters& operator+=(const E2eCounters& o) {
+    ok += o.ok;
+    crc_errors += o.crc_errors;
+    repeated += o.repeated;
+    lost += o.lost;
+    wrong_sequence += o.wrong_sequence;
+    stale += o.stale;
+    return *this;
+  }
 };
 
 /// Receiver side: one per protected stream (message id) a node reads.

@@ -120,15 +120,7 @@ class FirmwareNode {
   FirmwareState state() const { return state_; }
   const FirmwareNodeCounters& counters() {
     counters_.feedback_e2e = {};
-    for (const can::E2eReceiver& r : feedback_rx_) {
-      const can::E2eCounters& c = r.counters();
-      counters_.feedback_e2e.ok += c.ok;
-      counters_.feedback_e2e.crc_errors += c.crc_errors;
-      counters_.feedback_e2e.repeated += c.repeated;
-      counters_.feedback_e2e.lost += c.lost;
-      counters_.feedback_e2e.wrong_sequence += c.wrong_sequence;
-      counters_.feedback_e2e.stale += c.stale;
-    }
+    for (const can::E2eReceiver& r : feedback_rx_) counters_.feedback_e2e += r.counters();
     return counters_;
   }
   std::uint32_t last_sync_tick() const { return last_sync_tick_; }
