@@ -4,3 +4,9 @@ target_link_libraries(cli_test PRIVATE boogie_test_support boogie_io boogie_warn
 target_compile_definitions(cli_test PRIVATE BOOGIE_EXE="$<TARGET_FILE:boogie>")
 add_dependencies(cli_test boogie)
 gtest_discover_tests(cli_test PROPERTIES TIMEOUT 120)
+
+# The candump logs read by an independent client: python-can from Debian (python3-can), run by
+# Debian's own interpreter.
+add_test(NAME CandumpLog.PythonCanReadsWhatTheSummaryCounts
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/candump_log_test.py $<TARGET_FILE:boogie>)
+set_tests_properties(CandumpLog.PythonCanReadsWhatTheSummaryCounts PROPERTIES TIMEOUT 120)

@@ -3,6 +3,9 @@
 #include <fstream>
 #include <string>
 
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "cli_runner.hpp"
@@ -63,11 +66,27 @@ TEST_P(WalkCliRejects, WithOneLineAndLeavesNothingHalfWritten) {
   std::filesystem::remove_all(dir);
 }
 
+// This machine's kernel has no CAN: the message says what to do instead.
+TEST(WalkCli, WithoutKernelCanSocketCanIsRefusedWithAHint) {
+  const int fd = ::socket(29 /* PF_CAN */, SOCK_RAW, 1 /* CAN_RAW */);
+  if (fd >= 0) {
+    ::close(fd);
+    GTEST_SKIP() << "this kernel has CAN";
+  }
+  const auto dir = fresh_dir("walknocan");
+  expect_rejected("walk --duration 1 --can socketcan:vcan0 --out DIR", "DIR", dir, dir, dir / "summary.json",
+                  "no CAN support in this kernel: use --can virtual:NAME");
+  std::filesystem::remove_all(dir);
+}
+
 INSTANTIATE_TEST_SUITE_P(
     WalkCli, WalkCliRejects,
     ::testing::Values(BadInput{"walk --gait gallop --out DIR", "gallop"}, BadInput{"walk --terrain lava --out DIR", "lava"},
                       BadInput{"walk --gravity jupiterish --out DIR", "jupiterish"},
                       BadInput{"walk --gravity 20 --out DIR", "gravity 20 m/s^2 scales the default controller"},
+                      BadInput{"walk --bus pigeon --out DIR", "unknown --bus 'pigeon'"},
+                      BadInput{"walk --can tcp:vcan0 --out DIR", "expected socketcan:IFACE or virtual:NAME"},
+                      BadInput{"walk --topology /nonexistent.json --out DIR", "/nonexistent.json"},
                       BadInput{"walk --duration -3 --out DIR", "duration"},
                       BadInput{"walk --controller magic --out DIR", "magic"},
                       BadInput{"walk --duration 1 --out DIR/summary.json", "not a directory"},

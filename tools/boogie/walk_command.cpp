@@ -121,7 +121,9 @@ void run(const WalkOptions& o) {
   const auto progress = [&](double f) {
     if (tty) std::fprintf(stderr, "\r  simulating... %3.0f%%", 100.0 * f);
   };
-  const walk::WalkResult result = walk::run_walk(spec, progress);
+  walk::WalkSpec run_spec = spec;
+  if (run_spec.bus.path == walk::BusPath::kBus) run_spec.bus.log_dir = dir.string();  // candump logs, one per bus
+  const walk::WalkResult result = walk::run_walk(run_spec, progress);
   if (tty) std::fprintf(stderr, "\r%30s\r", "");
 
   csv.write(trace_csv(result));
@@ -149,8 +151,12 @@ void run(const WalkOptions& o) {
               o.controller == "validation" ? "validation gait" : (o.gait.gait + " gait (CPG)").c_str(), o.gravity.c_str(),
               o.terrain.c_str(), spec.duration_s, spec.control.rate_hz);
   std::fputs(summary_text(result.summary).c_str(), stdout);
-  std::printf("  wrote %s/{summary.json, timing.json, trace.csv%s}\n", dir.string().c_str(),
-              o.no_plots ? "" : ", cg.png, footfall.png, tracking.png");
+  std::string logs;
+  if (result.summary.bus) {
+    for (const auto& b : result.summary.bus->buses) logs += ", " + b.name + ".log";
+  }
+  std::printf("  wrote %s/{summary.json, timing.json, trace.csv%s%s}\n", dir.string().c_str(),
+              o.no_plots ? "" : ", cg.png, footfall.png, tracking.png", logs.c_str());
 }
 
 }  // namespace

@@ -25,8 +25,14 @@ std::string e2e_json(const can::E2eCounters& c) {
 std::string bus_json(const walk::BusReport& b) {
   std::string buses;
   for (const auto& x : b.buses) {
+    std::string ids;
+    for (const auto& [id, n] : x.frames_by_id) {
+      char key[16];
+      std::snprintf(key, sizeof key, "\"0x%03X\": ", id);
+      ids += (ids.empty() ? "" : ", ") + std::string(key) + std::to_string(n);
+    }
     buses += (buses.empty() ? "" : ", ") + std::string("{\"name\": \"") + x.name + "\", \"frames\": " + std::to_string(x.frames) +
-             ", \"load\": " + num(x.load) + "}";
+             ", \"logged\": " + std::to_string(x.logged) + ", \"load\": " + num(x.load) + ", \"frames_by_id\": {" + ids + "}}";
   }
   return "{\"path\": \"" + b.path + "\", \"mode\": \"lock-step\", \"frames_from_plant\": " + std::to_string(b.frames_sent_by_plant) +
          ", \"frames_to_plant\": " + std::to_string(b.frames_received_by_plant) + ", \"frames_from_firmware\": " +

@@ -16,6 +16,8 @@ packages=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
   # plots
   gnuplot-nox fonts-dejavu-core
+  # CAN: python-can reads the candump logs in a test; can-utils (candump) for people and the VM
+  python3-can can-utils
 )
 
 if [ "$(id -u)" -eq 0 ]; then as_root=(); else as_root=(sudo); fi

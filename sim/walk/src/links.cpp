@@ -7,7 +7,10 @@
 #include <atomic>
 #include <cctype>
 #include <chrono>
+#include <cstdio>
 #include <exception>
+#include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -79,6 +82,110 @@ std::vector<std::string> bus_urls(const std::string& url, const bus::Topology& t
   return urls;
 }
 
+/// One candump log line: "(seconds.micro) iface id#data", and "id##flags data" for CAN FD.
+std::string candump_line(const bus::Received& r, const std::string& iface) {
+  char head[64];
+  std::snprintf(head, sizeof head, "(%010llu.%06llu) %s %03X#%s", static_cast<unsigned long long>(r.t_ns / 1'000'000'000ULL),
+                static_cast<unsigned long long>((r.t_ns / 1000ULL) % 1'000'000ULL), iface.c_str(), r.frame.id, r.frame.fd ? "#1" : "");
+  std::string line = head;
+  static const char* kHex = "0123456789ABCDEF";
+  for (std::size_t i = 0; i < r.frame.len; ++i) {
+    line += kHex[r.frame.data[i] >> 4];
+    line += kHex[r.frame.data[i] & 0xF];
+  }
+  line += '\n';
+  return line;
+}
+
+/// Writes every frame it hears on each bus to that bus's candump log.
+class BusLogger {
+ public:
+  BusLogger(const std::string& dir, const std::vector<std::string>& urls, const bus::Topology& t) {
+    for (std::size_t b = 0; b < urls.size(); ++b) {
+      const bool fd = t.buses[b].kind == bus::BusKind::kFd;
+      ports_.push_back(bus::open_port(urls[b], fd));
+      const std::string iface = urls[b].rfind("socketcan:", 0) == 0 ? urls[b].substr(10) : t.buses[b].name;
+      ifaces_.push_back(iface);
+      paths_.push_back(dir + "/" + t.buses[b].name + ".log");
+      files_.emplace_back(paths_.back() + ".tmp", std::ios::binary | std::ios::trunc);
+      if (!files_.back()) throw std::runtime_error("cannot write " + paths_.back() + ".tmp");
+    }
+    counts_.assign(urls.size(), 0);
+    thread_ = std::thread([this] { run(); });
+  }
+
+  /// Stops once bus b has logged `expected[b]` frames (or nothing more comes for 0.5 s), then
+  /// renames the logs into place.
+  std::vector<std::uint64_t> finish(const std::vector<std::uint64_t>& expected) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      expected_ = expected;
+      finishing_ = true;
+    }
+    thread_.join();
+    for (std::size_t b = 0; b < files_.size(); ++b) {
+      files_[b].close();
+      std::filesystem::rename(paths_[b] + ".tmp", paths_[b]);
+    }
+    return counts_;
+  }
+
+  ~BusLogger() {  // a walk that failed: leave no half-written log behind
+    if (thread_.joinable()) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        finishing_ = true;
+      }
+      thread_.join();
+      for (std::size_t b = 0; b < files_.size(); ++b) {
+        files_[b].close();
+        std::error_code ec;
+        std::filesystem::remove(paths_[b] + ".tmp", ec);
+      }
+    }
+  }
+
+ private:
+  void run() {
+    bus::Received r;
+    auto idle_since = std::chrono::steady_clock::now();
+    for (;;) {
+      bool any = false;
+      for (std::size_t b = 0; b < ports_.size(); ++b) {
+        while (ports_[b]->receive(r, 0)) {
+          files_[b] << candump_line(r, ifaces_[b]);
+          ++counts_[b];
+          any = true;
+        }
+      }
+      if (any) idle_since = std::chrono::steady_clock::now();
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (finishing_) {
+          bool done = true;
+          for (std::size_t b = 0; b < counts_.size() && !expected_.empty(); ++b) done = done && counts_[b] >= expected_[b];
+          if ((done && !expected_.empty()) || std::chrono::steady_clock::now() - idle_since > std::chrono::milliseconds(500)) return;
+        }
+      }
+      if (!any) {
+        std::vector<pollfd> fds;
+        for (const auto& p : ports_) fds.push_back({p->fd(), POLLIN, 0});
+        ::poll(fds.data(), fds.size(), 20);
+      }
+    }
+  }
+
+  std::vector<std::unique_ptr<bus::Port>> ports_;
+  std::vector<std::string> ifaces_;
+  std::vector<std::string> paths_;
+  std::vector<std::ofstream> files_;
+  std::vector<std::uint64_t> counts_;
+  std::vector<std::uint64_t> expected_;
+  bool finishing_ = false;
+  std::mutex mutex_;
+  std::thread thread_;
+};
+
 /// Waits until a frame is readable on any of `ports`; false on timeout.
 bool wait_any(const std::vector<std::unique_ptr<bus::Port>>& ports, int timeout_ms) {
   std::vector<pollfd> fds;
@@ -104,6 +211,7 @@ class BusLink final : public Link {
       sim_ports_.push_back(bus::open_port(urls[b], fd));
       fw_ports_.push_back(bus::open_port(urls[b], fd));
     }
+    if (spec.bus.log_dir) logger_ = std::make_unique<BusLogger>(*spec.bus.log_dir, urls, spec.bus.topology);
     firmware_ = std::thread([this] { run_firmware(); });
   }
 
@@ -168,11 +276,24 @@ class BusLink final : public Link {
     b.plant_rejected = pc.rejected;
     b.servo_timeout_leg_ticks = pc.timeout_ticks;
     b.command_e2e = pc.command_e2e;
-    for (std::size_t i = 0; i < servers_.size(); ++i) {
-      const bus::VirtualBusStats st = servers_[i]->stats();
-      // Load over the walk's time: busy bus time over the ticks that ran.
-      const double span_s = static_cast<double>(ticks_) / spec_.control.rate_hz;
-      b.buses.push_back({spec_.bus.topology.buses[i].name, st.frames, span_s > 0 ? static_cast<double>(st.busy_ns) * 1e-9 / span_s : 0.0});
+    std::vector<std::uint64_t> transmitted;
+    for (const auto& server : servers_) transmitted.push_back(server->stats().frames);
+    const std::vector<std::uint64_t> logged = logger_ ? logger_->finish(transmitted) : std::vector<std::uint64_t>{};
+    logger_.reset();
+    const double span_s = static_cast<double>(ticks_) / spec_.control.rate_hz;
+    for (std::size_t i = 0; i < spec_.bus.topology.buses.size(); ++i) {
+      BusReport::Bus x;
+      x.name = spec_.bus.topology.buses[i].name;
+      x.logged = i < logged.size() ? logged[i] : 0;
+      if (i < servers_.size()) {  // the virtual bus counts and times what it carried
+        const bus::VirtualBusStats st = servers_[i]->stats();
+        x.frames = st.frames;
+        x.load = span_s > 0 ? static_cast<double>(st.busy_ns) * 1e-9 / span_s : 0.0;
+        x.frames_by_id = st.frames_by_id;
+      } else {
+        x.frames = x.logged;  // SocketCAN: what the logger heard
+      }
+      b.buses.push_back(x);
     }
     s.bus = b;
   }
@@ -215,6 +336,7 @@ class BusLink final : public Link {
   std::vector<std::unique_ptr<bus::VirtualBusServer>> servers_;
   std::vector<std::unique_ptr<bus::Port>> sim_ports_;
   std::vector<std::unique_ptr<bus::Port>> fw_ports_;
+  std::unique_ptr<BusLogger> logger_;
   std::vector<nodes::BusFrame> frames_;
   std::thread firmware_;
   std::atomic<bool> stop_{false};

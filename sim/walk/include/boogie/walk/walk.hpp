@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -51,6 +52,9 @@ struct BusSetup {
   bus::Topology topology = bus::Topology::default_fd();
   nodes::PlantNodesConfig nodes{};
   core::FirmwareNodeConfig firmware{};
+  /// If set, every frame of every bus is logged there in candump log format, one file per bus
+  /// (<bus>.log), written to a temporary and renamed when the walk ends.
+  std::optional<std::string> log_dir;
 };
 
 struct WalkSpec {
@@ -101,6 +105,8 @@ struct BusReport {
     std::string name;
     std::uint64_t frames = 0;
     double load = 0.0;  ///< measured: busy time over the walk's time (virtual bus)
+    std::uint64_t logged = 0;  ///< frames written to its candump log
+    std::map<std::uint16_t, std::uint64_t> frames_by_id;  ///< as the bus counted them (virtual bus)
   };
   std::vector<Bus> buses;
   /// Command latency (from a tick's feedback to its commands at the servos) needs the real-time
