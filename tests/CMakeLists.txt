@@ -27,13 +27,17 @@ boogie_unit_test(core_test
   unit/core/limb_layer_test.cpp
   unit/core/gait_switch_test.cpp
   unit/core/pd_test.cpp
-  unit/core/controller_test.cpp)
+  unit/core/controller_test.cpp
+  unit/core/firmware_node_test.cpp)
 
 boogie_unit_test(plant_test unit/plant/plant_test.cpp unit/plant/sensors_test.cpp)
 target_link_libraries(plant_test PRIVATE boogie_plant)
 
 boogie_unit_test(bus_test unit/bus/busload_test.cpp unit/bus/virtual_bus_test.cpp)
 target_link_libraries(bus_test PRIVATE boogie_bus)
+
+boogie_unit_test(nodes_test unit/nodes/plant_nodes_test.cpp)
+target_link_libraries(nodes_test PRIVATE boogie_nodes)
 
 boogie_unit_test(walk_test unit/walk/walk_test.cpp)
 target_link_libraries(walk_test PRIVATE boogie_walk)
