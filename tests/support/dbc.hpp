@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <fstream>
 #include <map>
-#include <regex>
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -49,41 +49,44 @@ struct DbcMessage {
 inline std::map<std::uint32_t, DbcMessage> read_dbc(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot open " + path);
-  const std::regex bo(R"(^BO_\s+(\d+)\s+(\w+)\s*:\s*(\d+)\s+(\w+)\s*$)");
-  const std::regex sg(
-      R"(^\s+SG_\s+(\w+)\s*:\s*(\d+)\|(\d+)@([01])([+-])\s*\(([^,]+),([^)]+)\)\s*\[([^|]+)\|([^\]]+)\]\s*\"([^\"]*)\".*$)");
-  const std::regex cycle(R"(^BA_\s+\"GenMsgCycleTime\"\s+BO_\s+(\d+)\s+(\d+)\s*;\s*$)");
   std::map<std::uint32_t, DbcMessage> messages;
   DbcMessage* current = nullptr;
   std::string line;
-  std::smatch m;
   while (std::getline(in, line)) {
-    if (std::regex_match(line, m, bo)) {
+    unsigned id = 0;
+    int number = 0;
+    char name[128] = {};
+    char sender[128] = {};
+    if (std::sscanf(line.c_str(), "BO_ %u %127[^:]: %d %127s", &id, name, &number, sender) == 4) {
       DbcMessage msg;
-      msg.id = static_cast<std::uint32_t>(std::stoul(m[1]));
-      msg.name = m[2];
-      msg.length = std::stoi(m[3]);
-      msg.sender = m[4];
+      msg.id = id;
+      msg.name = name;
+      msg.length = number;
+      msg.sender = sender;
       current = &(messages[msg.id] = msg);
-    } else if (std::regex_match(line, m, sg)) {
-      if (current == nullptr) throw std::runtime_error("SG_ outside a BO_: " + line);
-      DbcSignal s;
-      s.name = m[1];
-      s.start_bit = std::stoi(m[2]);
-      s.size = std::stoi(m[3]);
-      s.little_endian = m[4] == "1";
-      s.is_signed = m[5] == "-";
-      s.factor = std::stod(m[6]);
-      s.offset = std::stod(m[7]);
-      s.min = std::stod(m[8]);
-      s.max = std::stod(m[9]);
-      s.unit = m[10];
-      current->signals.push_back(s);
-    } else if (std::regex_match(line, m, cycle)) {
-      messages.at(static_cast<std::uint32_t>(std::stoul(m[1]))).cycle_time_ms = std::stoi(m[2]);
-    } else if (line.empty() || line[0] != ' ') {
-      current = nullptr;
+      continue;
     }
+    DbcSignal sig;
+    char order = 0;
+    char sign = 0;
+    if (std::sscanf(line.c_str(), " SG_ %127s : %d|%d@%c%c (%lf,%lf) [%lf|%lf]", name, &sig.start_bit, &sig.size, &order, &sign,
+                    &sig.factor, &sig.offset, &sig.min, &sig.max) == 9) {
+      if (current == nullptr) throw std::runtime_error("SG_ outside a BO_: " + line);
+      sig.name = name;
+      sig.little_endian = order == '1';
+      sig.is_signed = sign == '-';
+      const auto q0 = line.find('"');
+      const auto q1 = q0 == std::string::npos ? std::string::npos : line.find('"', q0 + 1);
+      if (q1 == std::string::npos) throw std::runtime_error("SG_ without a unit: " + line);
+      sig.unit = line.substr(q0 + 1, q1 - q0 - 1);
+      current->signals.push_back(sig);
+      continue;
+    }
+    if (std::sscanf(line.c_str(), "BA_ \"GenMsgCycleTime\" BO_ %u %d;", &id, &number) == 2) {
+      messages.at(id).cycle_time_ms = number;
+      continue;
+    }
+    if (line.empty() || line[0] != ' ') current = nullptr;
   }
   return messages;
 }
@@ -110,7 +113,8 @@ std::int64_t dbc_raw(const Bytes& data, const DbcSignal& s) {
   const std::vector<int> bits = dbc_bits(s);
   for (std::size_t i = 0; i < bits.size(); ++i) {
     const int b = bits[i];
-    if ((data[static_cast<std::size_t>(b / 8)] >> (b % 8)) & 1U) raw |= std::uint64_t{1} << i;
+    const unsigned byte = data[static_cast<std::size_t>(b / 8)];
+    if (((byte >> static_cast<unsigned>(b % 8)) & 1U) != 0U) raw |= std::uint64_t{1} << i;
   }
   if (s.is_signed && s.size < 64 && ((raw >> (s.size - 1)) & 1U)) raw |= ~std::uint64_t{0} << s.size;
   return static_cast<std::int64_t>(raw);
@@ -127,7 +131,7 @@ void dbc_put_raw(Bytes& data, const DbcSignal& s, std::int64_t raw) {
   for (std::size_t i = 0; i < bits.size(); ++i) {
     const int b = bits[i];
     auto& byte = data[static_cast<std::size_t>(b / 8)];
-    const auto mask = static_cast<std::uint8_t>(1U << (b % 8));
+    const auto mask = static_cast<std::uint8_t>(1U << static_cast<unsigned>(b % 8));
     if ((static_cast<std::uint64_t>(raw) >> i) & 1U) {
       byte = static_cast<std::uint8_t>(byte | mask);
     } else {

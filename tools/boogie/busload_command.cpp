@@ -59,8 +59,8 @@ int run(const BusloadOptions& o) {
       const bus::BusLoad& l = loads[i];
       std::printf("%s{\"name\": \"%s\", \"kind\": \"%s\", \"nominal_bps\": %.17g, \"data_bps\": %.17g, \"frames_per_s\": %.17g, "
                   "\"worst_case_load\": %.17g}",
-                  i ? ", " : "", l.bus->name.c_str(), l.bus->kind == bus::BusKind::kFd ? "fd" : "classic", l.bus->nominal_bps,
-                  l.bus->data_bps, l.frames_per_s, l.load);
+                  i ? ", " : "", l.bus.name.c_str(), l.bus.kind == bus::BusKind::kFd ? "fd" : "classic", l.bus.nominal_bps,
+                  l.bus.data_bps, l.frames_per_s, l.load);
       over = over || 100.0 * l.load > o.max_load_percent;
     }
     std::printf("]}\n");
@@ -68,13 +68,13 @@ int run(const BusloadOptions& o) {
     std::printf("worst-case bus load at %g Hz (topology: %s)\n", t.rate_hz, o.topology.c_str());
     for (const bus::BusLoad& l : loads) {
       std::string nodes;
-      for (can::Node n : l.bus->nodes) {
+      for (can::Node n : l.bus.nodes) {
         nodes.append(" ");
         nodes.append(bus::node_name(n));
       }
       const bool bus_over = 100.0 * l.load > o.max_load_percent;
       over = over || bus_over;
-      std::printf("  %-8s %-22s %7.0f frames/s  %5.1f%%%s   nodes: fw sim%s\n", l.bus->name.c_str(), bus_label(*l.bus).c_str(),
+      std::printf("  %-8s %-22s %7.0f frames/s  %5.1f%%%s   nodes: fw sim%s\n", l.bus.name.c_str(), bus_label(l.bus).c_str(),
                   l.frames_per_s, 100.0 * l.load, bus_over ? " OVER" : "", nodes.c_str());
       if (o.detail) {
         std::map<std::string, std::pair<double, double>> by_kind;  // frames/s, busy s/s

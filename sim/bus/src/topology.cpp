@@ -160,7 +160,7 @@ std::vector<BusLoad> worst_case_load(const Topology& t) {
   std::vector<BusLoad> loads;
   for (const BusSpec& b : t.buses) {
     BusLoad l;
-    l.bus = &b;
+    l.bus = b;
     double busy_s_per_s = 0.0;
     for (const can::MessageSpec& m : can::kMessages) {
       if (!carries(b, m)) continue;

@@ -29,7 +29,7 @@ TEST(Timing, FrameLengthsByHand) {
 
 double load_of(const std::vector<BusLoad>& loads, const std::string& bus) {
   for (const BusLoad& l : loads) {
-    if (l.bus->name == bus) return l.load;
+    if (l.bus.name == bus) return l.load;
   }
   throw std::runtime_error("no bus " + bus);
 }
@@ -50,8 +50,8 @@ TEST(Busload, DefaultTopologyByHand) {
                           + 5 * 10 * 47.8 * us;   // heartbeats of fw, sim, servo3, servo4, imu
   EXPECT_NEAR(load_of(loads, "can1"), expected, 1e-12);
   for (const BusLoad& l : loads) {
-    EXPECT_LE(l.load, 0.70) << l.bus->name;  // the design limit
-    std::printf("[figure] default topology: %s %.1f%% worst case, %.0f frames/s\n", l.bus->name.c_str(), 100.0 * l.load, l.frames_per_s);
+    EXPECT_LE(l.load, 0.70) << l.bus.name;  // the design limit
+    std::printf("[figure] default topology: %s %.1f%% worst case, %.0f frames/s\n", l.bus.name.c_str(), 100.0 * l.load, l.frames_per_s);
   }
 }
 

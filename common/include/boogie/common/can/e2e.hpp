@@ -23,9 +23,9 @@ namespace detail {
 constexpr std::array<std::uint8_t, 256> crc8_j1850_table() {
   std::array<std::uint8_t, 256> t{};
   for (std::size_t i = 0; i < 256; ++i) {
-    auto c = static_cast<std::uint8_t>(i);
-    for (int b = 0; b < 8; ++b) c = static_cast<std::uint8_t>((c & 0x80U) != 0 ? (c << 1) ^ 0x1DU : c << 1);
-    t[i] = c;
+    auto c = static_cast<unsigned>(i);
+    for (int b = 0; b < 8; ++b) c = ((c & 0x80U) != 0U ? (c << 1U) ^ 0x1DU : c << 1U) & 0xFFU;
+    t[i] = static_cast<std::uint8_t>(c);
   }
   return t;
 }

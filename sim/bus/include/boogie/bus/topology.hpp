@@ -57,7 +57,7 @@ struct MessageLoad {
 };
 
 struct BusLoad {
-  const BusSpec* bus;
+  BusSpec bus;  ///< a copy: the result outlives the topology it came from
   std::vector<MessageLoad> messages;
   double frames_per_s = 0.0;
   double bits_per_s = 0.0;  ///< nominal-equivalent: busy time × nominal rate
