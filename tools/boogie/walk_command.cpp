@@ -36,6 +36,7 @@ struct WalkOptions {
   std::string bus = "can";
   std::string can;  ///< empty: socketcan:vcan0 where it exists, else a virtual bus of this process
   std::string topology = "default";
+  std::string mode = "lock-step";
 };
 
 walk::WalkSpec to_spec(const WalkOptions& o) {
@@ -76,6 +77,12 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
     spec.bus.path = walk::BusPath::kBus;
   } else if (o.bus != "inproc") {
     throw std::runtime_error("unknown --bus '" + o.bus + "' (can or inproc)");
+  }
+  if (o.mode == "real-time") {
+    if (o.bus != "can") throw std::runtime_error("--mode real-time needs --bus can");
+    spec.bus.real_time = true;
+  } else if (o.mode != "lock-step") {
+    throw std::runtime_error("unknown --mode '" + o.mode + "' (lock-step or real-time)");
   }
   spec.bus.topology = bus::load_topology(o.topology);
   bus::worst_case_load(spec.bus.topology);  // every node on one bus, frames fit the buses
@@ -181,6 +188,9 @@ void add_walk_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--can", o->can, "socketcan:IFACE (IFACE, IFACE+1, ... for several buses) or virtual:NAME (served here); "
                   "default: socketcan:vcan0 where it exists, else a virtual bus");
+  cmd->add_option("--mode", o->mode, "lock-step (the plant waits for each tick's commands: reproducible, as fast as the machine "
+                  "allows) or real-time (paced by the wall clock; deadline misses and command latency are measured)")
+      ->capture_default_str();
   cmd->add_option("--topology", o->topology, "bus topology: default (3 CAN FD buses), classic-per-leg, or a JSON file")
       ->capture_default_str();
   cmd->add_option("--stepper", o->stepper, "world (dWorldStep, the reference) or quick (dWorldQuickStep: 1.7x faster, measured wrong for this robot)")

@@ -34,7 +34,7 @@ std::string bus_json(const walk::BusReport& b) {
     buses += (buses.empty() ? "" : ", ") + std::string("{\"name\": \"") + x.name + "\", \"frames\": " + std::to_string(x.frames) +
              ", \"logged\": " + std::to_string(x.logged) + ", \"load\": " + num(x.load) + ", \"frames_by_id\": {" + ids + "}}";
   }
-  return "{\"path\": \"" + b.path + "\", \"mode\": \"lock-step\", \"frames_from_plant\": " + std::to_string(b.frames_sent_by_plant) +
+  return "{\"path\": \"" + b.path + "\", \"mode\": \"" + (b.real_time ? "real-time" : "lock-step") + "\", \"frames_from_plant\": " + std::to_string(b.frames_sent_by_plant) +
          ", \"frames_to_plant\": " + std::to_string(b.frames_received_by_plant) + ", \"frames_from_firmware\": " +
          std::to_string(b.frames_sent_by_firmware) + ", \"frames_to_firmware\": " + std::to_string(b.firmware_frames) +
          ", \"e2e_faults\": {\"feedback_at_firmware\": " + e2e_json(b.feedback_e2e) + ", \"commands_at_servos\": " +
@@ -42,7 +42,7 @@ std::string bus_json(const walk::BusReport& b) {
          ", \"plant\": " + std::to_string(b.plant_unexpected) + "}, \"rejected_frames\": {\"firmware\": " +
          std::to_string(b.firmware_rejected) + ", \"plant\": " + std::to_string(b.plant_rejected) + "}, \"safe_entries\": " +
          std::to_string(b.safe_entries) + ", \"servo_timeout_leg_ticks\": " + std::to_string(b.servo_timeout_leg_ticks) +
-         ", \"deadline_misses\": 0, \"buses\": [" + buses + "], \"latency_s\": " +
+         ", \"deadline_misses\": " + std::to_string(b.deadline_misses) + ", \"buses\": [" + buses + "], \"latency_s\": " +
          (b.latency_p99_s ? "{\"p50\": " + num(*b.latency_p50_s) + ", \"p99\": " + num(*b.latency_p99_s) + ", \"max\": " + num(*b.latency_max_s) + "}" : std::string("null")) + "}";
 }
 
@@ -109,10 +109,16 @@ std::string summary_text(const walk::WalkSummary& s) {
     const unsigned faults = b.feedback_e2e.crc_errors + b.feedback_e2e.repeated + b.feedback_e2e.wrong_sequence + b.command_e2e.crc_errors +
                             b.command_e2e.repeated + b.command_e2e.wrong_sequence;
     std::snprintf(buf, sizeof buf,
-                  "  bus (%s, lock-step): %llu frames; measured load %s; E2E faults %u, SAFE entries %u, servo timeouts %u\n",
-                  b.path.c_str(), static_cast<unsigned long long>(b.frames_sent_by_plant + b.frames_sent_by_firmware),
+                  "  bus (%s, %s): %llu frames; measured load %s; E2E faults %u, SAFE entries %u, servo timeouts %u\n",
+                  b.path.c_str(), b.real_time ? "real time" : "lock-step",
+                  static_cast<unsigned long long>(b.frames_sent_by_plant + b.frames_sent_by_firmware),
                   loads.empty() ? "not measured" : loads.c_str(), faults, b.safe_entries, b.servo_timeout_leg_ticks);
     out += buf;
+    if (b.latency_p99_s) {
+      std::snprintf(buf, sizeof buf, "  command latency p50 %.0f us, p99 %.0f us, max %.0f us; deadline misses %u\n", *b.latency_p50_s * 1e6,
+                    *b.latency_p99_s * 1e6, *b.latency_max_s * 1e6, b.deadline_misses);
+      out += buf;
+    }
   }
   return out;
 }

@@ -18,7 +18,12 @@ packages=(
   gnuplot-nox fonts-dejavu-core
   # CAN: python-can reads the candump logs in a test; can-utils (candump) for people and the VM
   python3-can can-utils
+  # the hardware-in-the-loop VM: real SocketCAN vcan under QEMU (tests/hil)
+  qemu-system-x86 busybox-static iproute2 cpio
 )
+
+# The VM boots Debian's own kernel, unpacked from its package (not installed): kept here.
+hil_cache=/var/cache/boogie-hil
 
 if [ "$(id -u)" -eq 0 ]; then as_root=(); else as_root=(sudo); fi
 
@@ -27,12 +32,23 @@ for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 
-if [ "${#missing[@]}" -eq 0 ]; then
-  echo "install-deps: all ${#packages[@]} packages present"
+have_kernel() { ls "$hil_cache"/linux-image-*-amd64_*.deb >/dev/null 2>&1; }
+
+if [ "${#missing[@]}" -eq 0 ] && have_kernel; then
+  echo "install-deps: all ${#packages[@]} packages present, and the VM's kernel"
   exit 0
 fi
 
-echo "install-deps: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 "${as_root[@]}" apt-get update -qq
-"${as_root[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+if [ "${#missing[@]}" -gt 0 ]; then
+  echo "install-deps: installing ${missing[*]}"
+  "${as_root[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+if ! have_kernel; then
+  # linux-image-amd64 names the current kernel package; download that one.
+  kernel=$(apt-cache depends linux-image-amd64 | awk '/Depends: linux-image-[0-9]/{print $2; exit}')
+  echo "install-deps: fetching $kernel for the VM into $hil_cache"
+  "${as_root[@]}" mkdir -p "$hil_cache"
+  (cd "$hil_cache" && "${as_root[@]}" apt-get download -qq "$kernel")
+fi

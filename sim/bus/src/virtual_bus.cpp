@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -83,6 +84,8 @@ VirtualBusStats VirtualBusServer::stats() const {
 }
 
 void VirtualBusServer::serve() {
+  // Frames last tens of microseconds; Linux's default 50 µs timer slack would stretch each one.
+  ::prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
   std::vector<int> clients;
   std::vector<Pending> pending;
   bool busy = false;  // a frame is on the wire

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <cerrno>
+#include <ctime>
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -186,6 +188,18 @@ class BusLogger {
   std::thread thread_;
 };
 
+std::uint64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000ULL + static_cast<std::uint64_t>(ts.tv_nsec);
+}
+
+void sleep_until_ns(std::uint64_t t_ns) {
+  timespec ts{static_cast<time_t>(t_ns / 1'000'000'000ULL), static_cast<long>(t_ns % 1'000'000'000ULL)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
 /// Waits until a frame is readable on any of `ports`; false on timeout.
 bool wait_any(const std::vector<std::unique_ptr<bus::Port>>& ports, int timeout_ms) {
   std::vector<pollfd> fds;
@@ -204,8 +218,9 @@ class BusLink final : public Link {
     const auto period_ns = static_cast<std::uint64_t>(1e9 / spec.control.rate_hz + 0.5);
     for (std::size_t b = 0; b < urls.size(); ++b) {
       if (virtual_bus) {
-        servers_.push_back(std::make_unique<bus::VirtualBusServer>(urls[b].substr(8), spec.bus.topology.buses[b],
-                                                                   bus::BusClock::kVirtual, period_ns));
+        servers_.push_back(std::make_unique<bus::VirtualBusServer>(
+            urls[b].substr(8), spec.bus.topology.buses[b], spec.bus.real_time ? bus::BusClock::kRealTime : bus::BusClock::kVirtual,
+            spec.bus.real_time ? 0 : period_ns));
       }
       const bool fd = spec.bus.topology.buses[b].kind == bus::BusKind::kFd;
       sim_ports_.push_back(bus::open_port(urls[b], fd));
@@ -221,25 +236,51 @@ class BusLink final : public Link {
   }
 
   const plant::JointArray& exchange(std::uint32_t tick, const plant::SensorReadings& r) override {
+    const std::uint64_t period_ns = static_cast<std::uint64_t>(1e9 / spec_.control.rate_hz + 0.5);
+    if (spec_.bus.real_time) {  // the tick starts on the wall clock
+      if (tick == 0) t0_ns_ = monotonic_ns() + 10 * period_ns;  // time for the firmware thread to start
+      sleep_until_ns(t0_ns_ + tick * period_ns);
+    }
+    const std::uint64_t tick_start_ns = spec_.bus.real_time ? monotonic_ns() : 0;
     frames_.clear();
     nodes_.emit(tick, r, frames_);
     for (const nodes::BusFrame& bf : frames_) {
       sim_ports_[bf.first]->send(bf.second);
       ++frames_sent_;
     }
-    // Lock-step: the plant waits for this tick's commands from every leg.
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    // Lock-step: the plant waits for this tick's commands from every leg. Real time: until the
+    // next tick starts; what has not come by then is a deadline miss (the servos keep their last
+    // valid command until it times out).
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    const std::uint64_t deadline_ns = t0_ns_ + (static_cast<std::uint64_t>(tick) + 1) * period_ns;
+    std::uint64_t last_command_ns = 0;
     bus::Received rx;
     while (!nodes_.commands_complete()) {
       if (firmware_failed_) std::rethrow_exception(firmware_error_);
-      if (std::chrono::steady_clock::now() > deadline) throw std::runtime_error("the firmware did not answer tick " + std::to_string(tick) + " within 10 s");
-      if (!wait_any(sim_ports_, 100)) continue;
+      if (spec_.bus.real_time) {
+        const std::uint64_t now = monotonic_ns();
+        if (now >= deadline_ns) {
+          ++deadline_misses_;
+          break;
+        }
+        const int wait_ms = static_cast<int>((deadline_ns - now + 999'999) / 1'000'000);
+        if (!wait_any(sim_ports_, wait_ms)) continue;
+      } else {
+        if (std::chrono::steady_clock::now() > give_up) throw std::runtime_error("the firmware did not answer tick " + std::to_string(tick) + " within 10 s");
+        if (!wait_any(sim_ports_, 100)) continue;
+      }
       for (auto& p : sim_ports_) {
         while (p->receive(rx, 0)) {
           nodes_.on_frame(rx.frame, tick);
           ++frames_received_;
+          if (rx.frame.id >= can::kIdLegCommand && rx.frame.id < can::leg_command_id(robot::kNumLegs)) {
+            last_command_ns = std::max(last_command_ns, rx.t_ns);
+          }
         }
       }
+    }
+    if (spec_.bus.real_time && nodes_.commands_complete() && last_command_ns > tick_start_ns) {
+      latencies_ns_.push_back(last_command_ns - tick_start_ns);
     }
     ++ticks_;
     tau_ = nodes_.torques(tick);
@@ -262,6 +303,18 @@ class BusLink final : public Link {
     if (firmware_.joinable()) firmware_.join();
     BusReport b;
     b.path = path_;
+    b.real_time = spec_.bus.real_time;
+    b.deadline_misses = deadline_misses_;
+    if (!latencies_ns_.empty()) {
+      std::vector<std::uint64_t> l = latencies_ns_;
+      std::sort(l.begin(), l.end());
+      const auto at = [&](double q) {
+        return static_cast<double>(l[std::min(l.size() - 1, static_cast<std::size_t>(q * static_cast<double>(l.size())))]) * 1e-9;
+      };
+      b.latency_p50_s = at(0.50);
+      b.latency_p99_s = at(0.99);
+      b.latency_max_s = static_cast<double>(l.back()) * 1e-9;
+    }
     b.frames_sent_by_plant = frames_sent_;
     b.frames_received_by_plant = frames_received_;
     b.frames_sent_by_firmware = fw_frames_sent_;
@@ -351,6 +404,9 @@ class BusLink final : public Link {
   std::uint64_t fw_frames_sent_ = 0;
   core::FirmwareNodeCounters fw_counters_{};
   std::uint64_t ticks_ = 0;
+  std::uint64_t t0_ns_ = 0;
+  std::uint32_t deadline_misses_ = 0;
+  std::vector<std::uint64_t> latencies_ns_;
 };
 
 }  // namespace

@@ -52,6 +52,9 @@ struct BusSetup {
   bus::Topology topology = bus::Topology::default_fd();
   nodes::PlantNodesConfig nodes{};
   core::FirmwareNodeConfig firmware{};
+  /// Real time: ticks paced by the wall clock (a tick whose commands miss the next tick's start
+  /// is a deadline miss) on a real-time virtual bus; not reproducible. Otherwise lock-step.
+  bool real_time = false;
   /// If set, every frame of every bus is logged there in candump log format, one file per bus
   /// (<bus>.log), written to a temporary and renamed when the walk ends.
   std::optional<std::string> log_dir;
@@ -89,6 +92,8 @@ struct WalkSample {
 /// What the buses carried (bus paths only).
 struct BusReport {
   std::string path;  ///< "virtual" or "socketcan"
+  bool real_time = false;
+  std::uint32_t deadline_misses = 0;  ///< real time: ticks whose commands came after the next tick began
   std::uint64_t frames_sent_by_plant = 0;
   std::uint64_t frames_received_by_plant = 0;
   std::uint64_t frames_sent_by_firmware = 0;
@@ -109,8 +114,9 @@ struct BusReport {
     std::map<std::uint16_t, std::uint64_t> frames_by_id;  ///< as the bus counted them (virtual bus)
   };
   std::vector<Bus> buses;
-  /// Command latency (from a tick's feedback to its commands at the servos) needs the real-time
-  /// mode; lock-step waits for the commands by design, so it has none (nullopt).
+  /// Command latency, real time only: from the start of a tick (SYNC and feedback sent) to the
+  /// last of its six commands delivered to the servos [s]. Lock-step waits for the commands by
+  /// design, so it has none (nullopt).
   std::optional<double> latency_p50_s;
   std::optional<double> latency_p99_s;
   std::optional<double> latency_max_s;

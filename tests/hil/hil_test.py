@@ -1,0 +1,69 @@
+#!/usr/bin/python3
+"""Hardware-in-the-loop: a lock-stepped tripod walk over real kernel SocketCAN (vcan0..2 in a
+QEMU VM) gives the same summary metrics, to the last digit, as over the userspace virtual bus
+and with --bus inproc on the host; candump, an independent client in the VM, sees exactly the
+frames boogie logged. Usage: hil_test.py BOOGIE_EXE WORK_DIR"""
+import json
+import subprocess
+import sys
+import tempfile
+import time
+
+DURATION = "2"
+# Everything but the bus section and the wall clock must agree on every path.
+SKIP = {"bus", "wall_time_s", "real_time_factor"}
+
+
+def between(text: str, begin: str, end: str) -> str:
+    return text.split(begin, 1)[1].split(end, 1)[0]
+
+
+def host_summary(boogie: str, bus: str) -> dict:
+    with tempfile.TemporaryDirectory(prefix="boogie-hil-host-") as out:
+        subprocess.run([boogie, "walk", "--duration", DURATION, "--bus", bus, "--no-plots", "--out", out], check=True,
+                       stdout=subprocess.DEVNULL)
+        with open(f"{out}/summary.json") as f:
+            return json.load(f)
+
+
+def main() -> int:
+    boogie, work = sys.argv[1], sys.argv[2]
+    start = time.monotonic()
+    vm = subprocess.run(["bash", f"{sys.path[0]}/run_vm.sh", boogie, work, "--duration", DURATION], capture_output=True, text=True,
+                        check=False)
+    console = vm.stdout
+    seconds = time.monotonic() - start
+    failures = []
+    if "HIL-DONE" not in console:
+        print(console[-3000:], vm.stderr[-2000:], file=sys.stderr)
+        print("0 passed, 1 failed")
+        return 1
+    if "HIL-ERROR" in console:
+        failures.append("the VM could not set up CAN: " + console.split("HIL-ERROR", 1)[1].splitlines()[0])
+    if "HIL-WALK-EXIT 0" not in console:
+        failures.append("the walk in the VM failed: " + between(console, "HIL-BEGIN-WALK", "HIL-END-WALK"))
+    vcan = json.loads(between(console, "HIL-BEGIN-SUMMARY", "HIL-END-SUMMARY"))
+    virtual = host_summary(boogie, "can")
+    inproc = host_summary(boogie, "inproc")
+    for key in sorted(set(vcan) - SKIP):
+        if not (vcan[key] == virtual[key] == inproc[key]):
+            failures.append(f"{key}: vcan {vcan[key]} virtual {virtual[key]} inproc {inproc[key]}")
+    if vcan["bus"]["path"] != "socketcan":
+        failures.append("the VM's walk did not run over SocketCAN")
+    logged = {b["name"]: b["logged"] for b in vcan["bus"]["buses"]}
+    for line in console.splitlines():
+        if line.startswith("HIL-CANDUMP"):
+            _, iface, candump_lines, boogie_lines = line.split()
+            if candump_lines != boogie_lines or int(candump_lines) == 0:
+                failures.append(f"{iface}: candump saw {candump_lines} frames, boogie logged {boogie_lines}")
+    frames = sum(logged.values())
+    for f in failures:
+        print(f, file=sys.stderr)
+    print(f"[figure] HIL: {DURATION} s tripod walk over vcan0..2 in a TCG VM ({seconds:.0f} s in all): {frames} frames, "
+          f"candump agrees on every bus, metrics equal to the virtual bus and inproc: {not failures}")
+    print(f"{0 if failures else 1} passed, {1 if failures else 0} failed")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
