@@ -73,9 +73,32 @@ VirtualBusServer::~VirtualBusServer() {
   const char stop = 1;
   [[maybe_unused]] const ssize_t n = ::write(wake_fd_[1], &stop, 1);
   if (thread_.joinable()) thread_.join();
+  if (log_ != nullptr) {  // never closed: a walk that failed leaves no half-written log
+    std::fclose(log_);
+    std::remove((log_path_ + ".tmp").c_str());
+  }
   ::close(listen_fd_);
   ::close(wake_fd_[0]);
   ::close(wake_fd_[1]);
+}
+
+void VirtualBusServer::log_to(const std::string& path, const std::string& iface) {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  log_ = std::fopen((path + ".tmp").c_str(), "w");
+  if (log_ == nullptr) throw std::runtime_error("cannot write " + path + ".tmp: " + std::strerror(errno));
+  log_path_ = path;
+  log_iface_ = iface;
+}
+
+std::uint64_t VirtualBusServer::close_log() {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  if (log_ == nullptr) return 0;
+  std::fclose(log_);
+  log_ = nullptr;
+  if (std::rename((log_path_ + ".tmp").c_str(), log_path_.c_str()) != 0) {
+    throw std::runtime_error("cannot rename " + log_path_ + ".tmp: " + std::strerror(errno));
+  }
+  return logged_;
 }
 
 VirtualBusStats VirtualBusServer::stats() const {
@@ -103,8 +126,16 @@ void VirtualBusServer::serve() {
     // 1. Finish the frame on the wire when its time has come: deliver it to every other node.
     const std::uint64_t now = clock_ == BusClock::kRealTime ? monotonic_ns() : bus_free_ns;
     if (busy && (clock_ == BusClock::kVirtual || now >= in_flight_end)) {
-      {  // counted before anyone can have received it
+      {  // counted (and logged) before anyone can have received it
         std::lock_guard<std::mutex> lock(stats_mutex_);
+        if (log_ != nullptr) {
+          std::fprintf(log_, "(%010llu.%06llu) %s %03X#%s", static_cast<unsigned long long>(in_flight_end / 1'000'000'000ULL),
+                       static_cast<unsigned long long>((in_flight_end / 1000ULL) % 1'000'000ULL), log_iface_.c_str(), in_flight.w.id,
+                       (in_flight.w.flags & kWireFd) != 0 ? "#1" : "");
+          for (std::size_t i = 0; i < in_flight.w.len; ++i) std::fprintf(log_, "%02X", in_flight.w.data[i]);
+          std::fputc('\n', log_);
+          ++logged_;
+        }
         if (stats_.frames == 0) stats_.first_start_ns = in_flight_start;
         ++stats_.frames;
         stats_.busy_ns += in_flight_end - in_flight_start;

@@ -103,6 +103,7 @@ void PlantNodes::on_frame(const can::Frame& f, std::uint32_t tick) {
     l.valid = true;
     l.fresh = true;
     l.tick = tick;
+    l.answered_mod8 = c.tick_mod8;
     return;
   }
   const can::MessageSpec* m = can::find_message(f.id);
@@ -111,9 +112,9 @@ void PlantNodes::on_frame(const can::Frame& f, std::uint32_t tick) {
   if (!heard) ++counters_.unexpected;  // the plant's own frames come back on no bus; others are not for it
 }
 
-bool PlantNodes::commands_complete() const {
+bool PlantNodes::commands_complete(std::uint32_t tick) const {
   for (const Leg& l : legs_) {
-    if (!l.fresh) return false;
+    if (!l.fresh || l.answered_mod8 != (tick & 7U)) return false;
   }
   return true;
 }

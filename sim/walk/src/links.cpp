@@ -226,7 +226,17 @@ class BusLink final : public Link {
       sim_ports_.push_back(bus::open_port(urls[b], fd));
       fw_ports_.push_back(bus::open_port(urls[b], fd));
     }
-    if (spec.bus.log_dir) logger_ = std::make_unique<BusLogger>(*spec.bus.log_dir, urls, spec.bus.topology);
+    if (spec.bus.log_dir) {
+      if (virtual_bus) {  // the bus logs what it carries: no extra node to wake for every frame
+        for (std::size_t b = 0; b < servers_.size(); ++b) {
+          servers_[b]->log_to(*spec.bus.log_dir + "/" + spec.bus.topology.buses[b].name + ".log", spec.bus.topology.buses[b].name);
+        }
+      } else {
+        logger_ = std::make_unique<BusLogger>(*spec.bus.log_dir, urls, spec.bus.topology);
+      }
+    }
+    sent_on_bus_.assign(urls.size(), 0);
+    fw_sent_on_bus_.assign(urls.size(), 0);
     firmware_ = std::thread([this] { run_firmware(); });
   }
 
@@ -247,15 +257,20 @@ class BusLink final : public Link {
     for (const nodes::BusFrame& bf : frames_) {
       sim_ports_[bf.first]->send(bf.second);
       ++frames_sent_;
+      ++sent_on_bus_[bf.first];
     }
     // Lock-step: the plant waits for this tick's commands from every leg. Real time: until the
     // next tick starts; what has not come by then is a deadline miss (the servos keep their last
     // valid command until it times out).
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
     const std::uint64_t deadline_ns = t0_ns_ + (static_cast<std::uint64_t>(tick) + 1) * period_ns;
-    std::uint64_t last_command_ns = 0;
+    if (spec_.bus.real_time) {
+      Pending& p = pending_[tick & 7U];
+      if (p.commands > 0 && p.commands < robot::kNumLegs) ++never_completed_;  // overwritten unanswered
+      p = {tick_start_ns, 0, 0};
+    }
     bus::Received rx;
-    while (!nodes_.commands_complete()) {
+    while (!nodes_.commands_complete(tick)) {
       if (firmware_failed_) std::rethrow_exception(firmware_error_);
       if (spec_.bus.real_time) {
         const std::uint64_t now = monotonic_ns();
@@ -273,15 +288,19 @@ class BusLink final : public Link {
         while (p->receive(rx, 0)) {
           nodes_.on_frame(rx.frame, tick);
           ++frames_received_;
-          if (rx.frame.id >= can::kIdLegCommand && rx.frame.id < can::leg_command_id(robot::kNumLegs)) {
-            last_command_ns = std::max(last_command_ns, rx.t_ns);
+          can::LegCommand c;
+          if (spec_.bus.real_time && can::decode(rx.frame, c)) {
+            // A command answers the tick it names, this one or (late) an earlier one.
+            Pending& answered = pending_[c.tick_mod8 & 7U];
+            answered.last_ns = std::max(answered.last_ns, rx.t_ns);
+            if (++answered.commands == robot::kNumLegs && answered.last_ns > answered.start_ns) {
+              latencies_ns_.push_back(answered.last_ns - answered.start_ns);
+            }
           }
         }
       }
     }
-    if (spec_.bus.real_time && nodes_.commands_complete() && last_command_ns > tick_start_ns) {
-      latencies_ns_.push_back(last_command_ns - tick_start_ns);
-    }
+
     ++ticks_;
     tau_ = nodes_.torques(tick);
     {
@@ -329,10 +348,19 @@ class BusLink final : public Link {
     b.plant_rejected = pc.rejected;
     b.servo_timeout_leg_ticks = pc.timeout_ticks;
     b.command_e2e = pc.command_e2e;
-    std::vector<std::uint64_t> transmitted;
-    for (const auto& server : servers_) transmitted.push_back(server->stats().frames);
-    const std::vector<std::uint64_t> logged = logger_ ? logger_->finish(transmitted) : std::vector<std::uint64_t>{};
+    std::vector<std::uint64_t> logged = logger_ ? logger_->finish({}) : std::vector<std::uint64_t>{};
     logger_.reset();
+    // The virtual buses may still be carrying the last tick's low-priority frames: wait until
+    // each has carried all that was sent on it.
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    for (std::size_t i = 0; i < servers_.size(); ++i) {
+      while (servers_[i]->stats().frames < sent_on_bus_[i] + fw_sent_on_bus_[i] && std::chrono::steady_clock::now() < give_up) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+    }
+    if (spec_.bus.log_dir) {
+      for (const auto& server : servers_) logged.push_back(server->close_log());
+    }
     const double span_s = static_cast<double>(ticks_) / spec_.control.rate_hz;
     for (std::size_t i = 0; i < spec_.bus.topology.buses.size(); ++i) {
       BusReport::Bus x;
@@ -371,8 +399,10 @@ class BusLink final : public Link {
           for (std::size_t i = 0; i < robot::kNumJoints; ++i) fw_targets_[i] = out.q_ref_rad[i];
         }
         for (const can::Frame& f : commands) {
-          fw_ports_[nodes_.bus_of(f.id)]->send(f);
+          const std::size_t b = nodes_.bus_of(f.id);
+          fw_ports_[b]->send(f);
           ++fw_frames_sent_;
+          ++fw_sent_on_bus_[b];
         }
       }
       fw_counters_ = node.counters();
@@ -404,8 +434,17 @@ class BusLink final : public Link {
   std::uint64_t fw_frames_sent_ = 0;
   core::FirmwareNodeCounters fw_counters_{};
   std::uint64_t ticks_ = 0;
+  std::vector<std::uint64_t> sent_on_bus_;     // by the plant's nodes
+  std::vector<std::uint64_t> fw_sent_on_bus_;  // by the firmware (read after its thread ended)
   std::uint64_t t0_ns_ = 0;
   std::uint32_t deadline_misses_ = 0;
+  struct Pending {
+    std::uint64_t start_ns;  ///< when the tick's SYNC and feedback went out
+    std::uint64_t last_ns;   ///< the latest of its commands' deliveries so far
+    std::size_t commands;    ///< of its six commands, those delivered
+  };
+  std::array<Pending, 8> pending_{};  // by tick mod 8
+  std::uint32_t never_completed_ = 0;
   std::vector<std::uint64_t> latencies_ns_;
 };
 

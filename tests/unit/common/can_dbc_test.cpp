@@ -41,8 +41,8 @@ Frame encode_random(const MessageSpec& m, std::mt19937& rng, E2eSender& e2e, Sig
       return encode(s, e2e);
     }
     case Kind::kLegCommand: {
-      LegCommand c{static_cast<std::uint8_t>(m.id - kIdLegCommand), (rng() & 1U) != 0, {}};
-      expect = {{"Enable", c.enable ? 1.0 : 0.0}};
+      LegCommand c{static_cast<std::uint8_t>(m.id - kIdLegCommand), (rng() & 1U) != 0, {}, static_cast<std::uint8_t>(rng() % 8U)};
+      expect = {{"Enable", c.enable ? 1.0 : 0.0}, {"TickMod8", c.tick_mod8}};
       for (std::size_t j = 0; j < 3; ++j) {
         c.tau[j] = torque_command(std::uniform_real_distribution<double>(-10.0, 10.0)(rng));
         expect[std::string("Tau_") + kJoint[j]] = c.tau[j] * kTorqueLsb_Nm;
@@ -114,7 +114,7 @@ Signals decode_by_codec(const MessageSpec& m, const Frame& f) {
     case Kind::kLegCommand: {
       LegCommand c;
       EXPECT_TRUE(decode(f, c));
-      out = {{"Enable", c.enable ? 1.0 : 0.0}};
+      out = {{"Enable", c.enable ? 1.0 : 0.0}, {"TickMod8", c.tick_mod8}};
       for (std::size_t j = 0; j < 3; ++j) out[std::string("Tau_") + kJoint[j]] = c.tau[j] * kTorqueLsb_Nm;
       break;
     }

@@ -108,12 +108,13 @@ TEST(Protocol, EveryMessageRoundTrips) {
   std::mt19937 rng(7);
   for (int round = 0; round < 200; ++round) {
     E2eSender e2e;
-    LegCommand c{static_cast<std::uint8_t>(round % 6), (round & 1) != 0, {}};
+    LegCommand c{static_cast<std::uint8_t>(round % 6), (round & 1) != 0, {}, static_cast<std::uint8_t>(round % 8)};
     for (auto& t : c.tau) t = static_cast<std::int16_t>(static_cast<int>(rng() % 65536) - 32768);
     LegCommand c2;
     ASSERT_TRUE(decode(encode(c, e2e), c2));
     EXPECT_EQ(c2.leg, c.leg);
     EXPECT_EQ(c2.enable, c.enable);
+    EXPECT_EQ(c2.tick_mod8, c.tick_mod8);
     EXPECT_EQ(c2.tau, c.tau);
 
     const ServoFeedback fb{static_cast<std::uint8_t>(round % 18), static_cast<std::uint8_t>(round % 16), static_cast<std::int16_t>(rng()),

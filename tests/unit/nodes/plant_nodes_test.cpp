@@ -14,7 +14,8 @@ struct Firmware {
   void command_all(PlantNodes& n, std::uint32_t tick, double tau_Nm = 2.0, bool enable = true) {
     for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
       const auto raw = can::torque_command(tau_Nm);
-      n.on_frame(can::encode(can::LegCommand{static_cast<std::uint8_t>(leg), enable, {raw, raw, raw}}, tx[leg]), tick);
+      n.on_frame(can::encode(can::LegCommand{static_cast<std::uint8_t>(leg), enable, {raw, raw, raw}, static_cast<std::uint8_t>(tick & 7U)}, tx[leg]),
+                 tick);
     }
   }
 };
@@ -59,13 +60,13 @@ TEST(PlantNodes, ServosGoLimpWhenCommandsStopAndRecoverWhenTheyReturn) {
   std::uint32_t t = 0;
   for (; t < 10; ++t) {
     fw.command_all(nodes, t);
-    ASSERT_TRUE(nodes.commands_complete());
+    ASSERT_TRUE(nodes.commands_complete(t));
     EXPECT_DOUBLE_EQ(nodes.torques(t)[0], 2.0);
   }
   // Commands cut after tick 9: the last command is applied for 3 more ticks, then zero.
   std::uint32_t zero_at = 0;
   for (; t < 20 && zero_at == 0; ++t) {
-    EXPECT_FALSE(nodes.commands_complete());
+    EXPECT_FALSE(nodes.commands_complete(t));
     if (nodes.torques(t)[0] == 0.0) zero_at = t;
   }
   EXPECT_EQ(zero_at, 9U + config.command_timeout_ticks + 1);

@@ -84,6 +84,7 @@ struct LegCommand {
   std::uint8_t leg = 0;
   bool enable = false;                  ///< false: the servos apply zero torque
   std::array<std::int16_t, 3> tau{};    ///< hip, knee, ankle [kTorqueLsb_Nm]
+  std::uint8_t tick_mod8 = 0;           ///< the control tick (mod 8) whose feedback this answers
 };
 
 enum class HostModeKind : std::uint8_t { kIdle = 0, kWalk = 1, kSafe = 2 };
@@ -239,7 +240,7 @@ constexpr Frame encode(const Sync& m, E2eSender& e2e) {
 constexpr Frame encode(const LegCommand& m, E2eSender& e2e) {
   Frame f = detail::start(leg_command_id(m.leg));
   for (std::size_t j = 0; j < 3; ++j) detail::put_i16(f, 2 + 2 * j, m.tau[j]);
-  e2e.protect(f, protection_id(f.id), m.enable ? 1 : 0);
+  e2e.protect(f, protection_id(f.id), static_cast<std::uint8_t>((m.enable ? 1U : 0U) | ((m.tick_mod8 & 7U) << 1)));
   return f;
 }
 
@@ -311,6 +312,7 @@ constexpr bool decode(const Frame& f, LegCommand& m) {
   if (f.id < kIdLegCommand || f.id >= leg_command_id(robot::kNumLegs) || !detail::shaped(f, f.id)) return false;
   m.leg = static_cast<std::uint8_t>(f.id - kIdLegCommand);
   m.enable = (e2e_nibble(f) & 1U) != 0;
+  m.tick_mod8 = static_cast<std::uint8_t>(e2e_nibble(f) >> 1);
   for (std::size_t j = 0; j < 3; ++j) m.tau[j] = detail::get_i16(f, 2 + 2 * j);
   return true;
 }

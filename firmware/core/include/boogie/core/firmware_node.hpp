@@ -107,7 +107,7 @@ class FirmwareNode {
   const std::array<can::Frame, robot::kNumLegs>& commands(const std::array<T, robot::kNumJoints>& tau_Nm) {
     const bool enabled = state_ == FirmwareState::kOperational;
     for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
-      can::LegCommand c{static_cast<std::uint8_t>(leg), enabled, {}};
+      can::LegCommand c{static_cast<std::uint8_t>(leg), enabled, {}, static_cast<std::uint8_t>(last_sync_tick_ & 7U)};
       for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
         c.tau[j] = enabled ? can::torque_command(tau_Nm[leg * robot::kJointsPerLeg + j]) : std::int16_t{0};
       }

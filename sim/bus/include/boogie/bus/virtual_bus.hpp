@@ -14,6 +14,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdio>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -53,6 +54,12 @@ class VirtualBusServer {
   VirtualBusStats stats() const;
   const std::string& name() const { return name_; }
 
+  /// From now on every frame the bus carries is also written to `path` in candump log format
+  /// ("(seconds.micro) iface id#data", "id##1data" for FD), through `path`.tmp.
+  void log_to(const std::string& path, const std::string& iface);
+  /// Stops logging and renames the log into place; returns the frames written.
+  std::uint64_t close_log();
+
  private:
   void serve();
 
@@ -62,7 +69,11 @@ class VirtualBusServer {
   std::uint64_t tick_period_ns_;
   int listen_fd_ = -1;
   int wake_fd_[2] = {-1, -1};  // self-pipe to stop the thread
-  mutable std::mutex stats_mutex_;
+  mutable std::mutex stats_mutex_;  // guards stats_ and the log
+  std::FILE* log_ = nullptr;
+  std::string log_path_;
+  std::string log_iface_;
+  std::uint64_t logged_ = 0;
   VirtualBusStats stats_;
   std::thread thread_;
 };

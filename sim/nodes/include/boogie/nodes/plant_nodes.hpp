@@ -44,8 +44,9 @@ class PlantNodes {
   /// A frame heard on a bus.
   void on_frame(const can::Frame& f, std::uint32_t tick);
 
-  /// Every leg's command for this tick has arrived (lock-step waits for this).
-  bool commands_complete() const;
+  /// Every leg's command answering tick `tick` has arrived (lock-step waits for this; in real
+  /// time a command that answers an earlier tick is applied, but it is late).
+  bool commands_complete(std::uint32_t tick) const;
 
   /// The torques the servos apply for this tick [N·m, quantised as on the wire].
   plant::JointArray torques(std::uint32_t tick);
@@ -60,6 +61,7 @@ class PlantNodes {
     can::LegCommand command{};
     bool valid = false;
     bool fresh = false;  ///< a command arrived since the last torques()
+    std::uint8_t answered_mod8 = 0xFF;  ///< the tick (mod 8) the latest command answers
     std::uint32_t tick = 0;  ///< when the last valid command arrived
     can::E2eReceiver rx{};
   };
