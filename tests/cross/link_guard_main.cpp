@@ -3,6 +3,7 @@
 #include "boogie/common/can/protocol.hpp"
 #include "boogie/common/can/quantize.hpp"
 #include "boogie/core/controller.hpp"
+#include "boogie/core/firmware_node.hpp"
 
 namespace {
 
@@ -34,10 +35,24 @@ int run_protocol(float tau_Nm) {
   return (ok ? 0 : 1) + (can::decode(f, feedback) ? feedback.angle : 0);
 }
 
+/// The firmware node around the float controller: feedback in, supervisor, commands out.
+int run_node(float angle_rad) {
+  namespace can = boogie::can;
+  boogie::core::FirmwareNode<float> node;
+  boogie::core::Controller<float> controller(boogie::core::ControllerConfig{}, boogie::core::Gait::kTripod);
+  can::E2eSender tx;
+  for (std::uint8_t j = 0; j < 18; ++j) {
+    node.on_frame(can::encode(can::ServoFeedback{j, can::kServoEnabled, can::quantize<std::int16_t>(angle_rad, 1e-4f), 0, 0}, tx), 0, 1);
+  }
+  node.supervise(1);
+  const auto& out = controller.tick(node.sensors(), boogie::core::CpgInput<float>{});
+  return node.commands(out.tau_Nm)[0].data[2] + (node.feedback_complete() ? 1 : 0);
+}
+
 int run_all() {
   volatile float tau_Nm = 1.5f;  // not a constant: the codec's arithmetic stays in the image
   return run_controller<float>(boogie::core::Gait::kTripod) + run_controller<boogie::Q7_24>(boogie::core::Gait::kWave) +
-         run_protocol(tau_Nm);
+         run_protocol(tau_Nm) + run_node(tau_Nm);
 }
 
 }  // namespace

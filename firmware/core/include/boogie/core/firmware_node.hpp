@@ -67,8 +67,8 @@ class FirmwareNode {
         return;
       }
       if (!can::decode(f, fb)) return;
-      sensors_.q_rad[j] = counts<T>(fb.angle, can::kAngleLsb_rad);
-      sensors_.qd_rad_s[j] = counts<T>(fb.velocity, can::kRateLsb_rad_s);
+      sensors_.q_rad[j] = static_cast<T>(fb.angle) * kAngleLsb;
+      sensors_.qd_rad_s[j] = static_cast<T>(fb.velocity) * kRateLsb;
       fresh_[j] = true;
       return;
     }
@@ -127,10 +127,9 @@ class FirmwareNode {
   const JointSensors<T>& sensors() const { return sensors_; }
 
  private:
-  template <class U>
-  static constexpr U counts(std::int16_t raw, double lsb) {
-    return static_cast<U>(raw) * static_cast<U>(lsb);
-  }
+  // The wire's LSBs in T, converted at compile time (no double arithmetic at run time on the MCU).
+  static constexpr T kAngleLsb = static_cast<T>(can::kAngleLsb_rad);
+  static constexpr T kRateLsb = static_cast<T>(can::kRateLsb_rad_s);
 
   bool accept(can::E2eReceiver& rx, const can::Frame& f, std::uint32_t now_tick) {
     const can::E2eStatus st = rx.check(f, can::protection_id(f.id), now_tick);
