@@ -1,5 +1,7 @@
 #include "boogie/bus/port.hpp"
 
+#include <cstdio>
+#include <ctime>
 #include <stdexcept>
 
 namespace boogie::bus {
@@ -33,5 +35,25 @@ std::unique_ptr<Port> open_port(const std::string& url, bool fd_frames) {
 }
 
 std::string default_can_url() { return socketcan_available("vcan0") ? "socketcan:vcan0" : "virtual:boogie"; }
+
+std::uint64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000ULL + static_cast<std::uint64_t>(ts.tv_nsec);
+}
+
+std::string candump_line(const can::Frame& f, std::uint64_t t_ns, const std::string& iface) {
+  char head[64];
+  std::snprintf(head, sizeof head, "(%010llu.%06llu) %s %03X#%s", static_cast<unsigned long long>(t_ns / 1'000'000'000ULL),
+                static_cast<unsigned long long>((t_ns / 1000ULL) % 1'000'000ULL), iface.c_str(), f.id, f.fd ? "#1" : "");
+  std::string line = head;
+  static const char* kHex = "0123456789ABCDEF";
+  for (std::size_t i = 0; i < f.len; ++i) {
+    line += kHex[f.data[i] >> 4];
+    line += kHex[f.data[i] & 0xF];
+  }
+  line += '\n';
+  return line;
+}
 
 }  // namespace boogie::bus

@@ -20,12 +20,6 @@ namespace boogie::bus {
 
 namespace {
 
-std::uint64_t monotonic_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000ULL + static_cast<std::uint64_t>(ts.tv_nsec);
-}
-
 class SocketCanPort final : public Port {
  public:
   SocketCanPort(const std::string& iface, bool fd_frames) : iface_(iface), fd_frames_(fd_frames) {

@@ -23,12 +23,6 @@ namespace boogie::bus {
 
 namespace {
 
-std::uint64_t monotonic_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000ULL + static_cast<std::uint64_t>(ts.tv_nsec);
-}
-
 sockaddr_un abstract_address(const std::string& name, socklen_t& len) {
   sockaddr_un a{};
   a.sun_family = AF_UNIX;
@@ -129,11 +123,7 @@ void VirtualBusServer::serve() {
       {  // counted (and logged) before anyone can have received it
         std::lock_guard<std::mutex> lock(stats_mutex_);
         if (log_ != nullptr) {
-          std::fprintf(log_, "(%010llu.%06llu) %s %03X#%s", static_cast<unsigned long long>(in_flight_end / 1'000'000'000ULL),
-                       static_cast<unsigned long long>((in_flight_end / 1000ULL) % 1'000'000ULL), log_iface_.c_str(), in_flight.w.id,
-                       (in_flight.w.flags & kWireFd) != 0 ? "#1" : "");
-          for (std::size_t i = 0; i < in_flight.w.len; ++i) std::fprintf(log_, "%02X", in_flight.w.data[i]);
-          std::fputc('\n', log_);
+          std::fputs(candump_line(from_wire(in_flight.w), in_flight_end, log_iface_).c_str(), log_);
           ++logged_;
         }
         if (stats_.frames == 0) stats_.first_start_ns = in_flight_start;

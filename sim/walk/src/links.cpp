@@ -84,21 +84,6 @@ std::vector<std::string> bus_urls(const std::string& url, const bus::Topology& t
   return urls;
 }
 
-/// One candump log line: "(seconds.micro) iface id#data", and "id##flags data" for CAN FD.
-std::string candump_line(const bus::Received& r, const std::string& iface) {
-  char head[64];
-  std::snprintf(head, sizeof head, "(%010llu.%06llu) %s %03X#%s", static_cast<unsigned long long>(r.t_ns / 1'000'000'000ULL),
-                static_cast<unsigned long long>((r.t_ns / 1000ULL) % 1'000'000ULL), iface.c_str(), r.frame.id, r.frame.fd ? "#1" : "");
-  std::string line = head;
-  static const char* kHex = "0123456789ABCDEF";
-  for (std::size_t i = 0; i < r.frame.len; ++i) {
-    line += kHex[r.frame.data[i] >> 4];
-    line += kHex[r.frame.data[i] & 0xF];
-  }
-  line += '\n';
-  return line;
-}
-
 /// Writes every frame it hears on each bus to that bus's candump log.
 class BusLogger {
  public:
@@ -155,7 +140,7 @@ class BusLogger {
       bool any = false;
       for (std::size_t b = 0; b < ports_.size(); ++b) {
         while (ports_[b]->receive(r, 0)) {
-          files_[b] << candump_line(r, ifaces_[b]);
+          files_[b] << bus::candump_line(r.frame, r.t_ns, ifaces_[b]);
           ++counts_[b];
           any = true;
         }
@@ -187,12 +172,6 @@ class BusLogger {
   std::mutex mutex_;
   std::thread thread_;
 };
-
-std::uint64_t monotonic_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000ULL + static_cast<std::uint64_t>(ts.tv_nsec);
-}
 
 void sleep_until_ns(std::uint64_t t_ns) {
   timespec ts{static_cast<time_t>(t_ns / 1'000'000'000ULL), static_cast<long>(t_ns % 1'000'000'000ULL)};
@@ -248,10 +227,10 @@ class BusLink final : public Link {
   const plant::JointArray& exchange(std::uint32_t tick, const plant::SensorReadings& r) override {
     const std::uint64_t period_ns = static_cast<std::uint64_t>(1e9 / spec_.control.rate_hz + 0.5);
     if (spec_.bus.real_time) {  // the tick starts on the wall clock
-      if (tick == 0) t0_ns_ = monotonic_ns() + 10 * period_ns;  // time for the firmware thread to start
+      if (tick == 0) t0_ns_ = bus::monotonic_ns() + 10 * period_ns;  // time for the firmware thread to start
       sleep_until_ns(t0_ns_ + tick * period_ns);
     }
-    const std::uint64_t tick_start_ns = spec_.bus.real_time ? monotonic_ns() : 0;
+    const std::uint64_t tick_start_ns = spec_.bus.real_time ? bus::monotonic_ns() : 0;
     frames_.clear();
     nodes_.emit(tick, r, frames_);
     for (const nodes::BusFrame& bf : frames_) {
@@ -273,7 +252,7 @@ class BusLink final : public Link {
     while (!nodes_.commands_complete(tick)) {
       if (firmware_failed_) std::rethrow_exception(firmware_error_);
       if (spec_.bus.real_time) {
-        const std::uint64_t now = monotonic_ns();
+        const std::uint64_t now = bus::monotonic_ns();
         if (now >= deadline_ns) {
           ++deadline_misses_;
           break;

@@ -40,4 +40,11 @@ std::unique_ptr<Port> open_port(const std::string& url, bool fd_frames);
 /// The default URL: SocketCAN vcan0 where it exists, else the virtual bus "boogie".
 std::string default_can_url();
 
+/// CLOCK_MONOTONIC [ns]: the clock of every real-time stamp above.
+std::uint64_t monotonic_ns();
+
+/// One candump log line: "(seconds.micro) iface id#data", and "id##1data" for CAN FD (with
+/// bit-rate switch); newline-terminated.
+std::string candump_line(const can::Frame& f, std::uint64_t t_ns, const std::string& iface);
+
 }  // namespace boogie::bus
