@@ -173,13 +173,31 @@ constexpr std::array<MessageSpec, kMessageCount> message_table() {
 
 inline constexpr std::array<MessageSpec, kMessageCount> kMessages = message_table();
 
+namespace detail {
+
+inline constexpr std::uint8_t kNoMessage = 0xFF;
+
+/// Index into kMessages of every 11-bit id (kNoMessage for ids the protocol does not use), so
+/// that a receiver finds a frame's entry without a search.
+constexpr std::array<std::uint8_t, kMaxStandardId + 1> index_of_id() {
+  std::array<std::uint8_t, kMaxStandardId + 1> t{};
+  t.fill(kNoMessage);
+  for (std::size_t i = 0; i < kMessages.size(); ++i) t[kMessages[i].id] = static_cast<std::uint8_t>(i);
+  return t;
+}
+
+inline constexpr std::array<std::uint8_t, kMaxStandardId + 1> kIndexOfId = index_of_id();
+
+}  // namespace detail
+
 /// The table entry of a CAN id, or nullptr for an id the protocol does not use.
 constexpr const MessageSpec* find_message(std::uint16_t id) {
-  for (const MessageSpec& m : kMessages) {
-    if (m.id == id) return &m;
-  }
-  return nullptr;
+  if (id > kMaxStandardId || detail::kIndexOfId[id] == detail::kNoMessage) return nullptr;
+  return &kMessages[detail::kIndexOfId[id]];
 }
+
+/// Position of a CAN id in kMessages (for per-message state); only for ids find_message knows.
+constexpr std::size_t message_index(std::uint16_t id) { return detail::kIndexOfId[id & kMaxStandardId]; }
 
 // ---- codec -----------------------------------------------------------------------------------
 

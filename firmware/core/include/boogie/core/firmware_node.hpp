@@ -72,9 +72,8 @@ class FirmwareNode {
       fresh_[j] = true;
       return;
     }
-    if (can::find_message(f.id) == nullptr || f.id == can::kIdLegCommand || (f.id > can::kIdLegCommand && f.id < can::kIdHostMode)) {
-      ++counters_.unexpected;  // not the protocol's, or the firmware's own commands
-    }
+    const bool own_command = f.id >= can::kIdLegCommand && f.id < can::leg_command_id(robot::kNumLegs);
+    if (can::find_message(f.id) == nullptr || own_command) ++counters_.unexpected;  // not the protocol's, or its own kind
   }
 
   /// Every joint has reported since the last tick.
