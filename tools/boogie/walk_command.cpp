@@ -85,7 +85,7 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
     throw std::runtime_error("unknown --mode '" + o.mode + "' (lock-step or real-time)");
   }
   spec.bus.topology = bus::load_topology(o.topology);
-  bus::worst_case_load(spec.bus.topology);  // every node on one bus, frames fit the buses
+  bus::validate(spec.bus.topology);
   if (!o.can.empty()) {
     if (o.can.rfind("socketcan:", 0) != 0 && o.can.rfind("virtual:", 0) != 0) {
       throw std::runtime_error("bad --can '" + o.can + "': expected socketcan:IFACE or virtual:NAME");

@@ -149,7 +149,7 @@ bool carries(const BusSpec& b, const can::MessageSpec& m) {
   return false;
 }
 
-std::vector<BusLoad> worst_case_load(const Topology& t) {
+void validate(const Topology& t) {
   if (t.buses.empty()) throw std::runtime_error("the topology has no bus");
   for (Node n : device_nodes()) {
     const auto count = std::count_if(t.buses.begin(), t.buses.end(), [&](const BusSpec& b) { return has(b, n); });
@@ -157,6 +157,17 @@ std::vector<BusLoad> worst_case_load(const Topology& t) {
       throw std::runtime_error("node " + node_name(n) + " sits on " + std::to_string(count) + " buses (it must sit on exactly one)");
     }
   }
+  for (const BusSpec& b : t.buses) {
+    for (const can::MessageSpec& m : can::kMessages) {
+      if (b.kind == BusKind::kClassic && carries(b, m) && m.len > can::kClassicMaxData) {
+        throw std::runtime_error("bus " + b.name + " is classic CAN but carries " + std::to_string(m.len) + "-byte frames");
+      }
+    }
+  }
+}
+
+std::vector<BusLoad> worst_case_load(const Topology& t) {
+  validate(t);
   std::vector<BusLoad> loads;
   for (const BusSpec& b : t.buses) {
     BusLoad l;
@@ -164,9 +175,6 @@ std::vector<BusLoad> worst_case_load(const Topology& t) {
     double busy_s_per_s = 0.0;
     for (const can::MessageSpec& m : can::kMessages) {
       if (!carries(b, m)) continue;
-      if (b.kind == BusKind::kClassic && m.len > can::kClassicMaxData) {
-        throw std::runtime_error("bus " + b.name + " is classic CAN but carries " + std::to_string(m.len) + "-byte frames");
-      }
       const double per_s = t.rate_hz / m.period_ticks;
       const double frame_s = b.kind == BusKind::kClassic ? classic_frame_s(m.len, b.nominal_bps)
                                                           : fd_frame_s(can::fd_frame_length(m.len), b.nominal_bps, b.data_bps);

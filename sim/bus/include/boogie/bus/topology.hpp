@@ -47,6 +47,10 @@ Topology load_topology(const std::string& spec);
 std::string node_name(can::Node n);
 bool parse_node(std::string_view text, can::Node& n);
 
+/// Throws std::runtime_error (one line) unless the topology has a bus, every device node and
+/// the host sit on exactly one, and no classic bus carries a frame over 8 bytes.
+void validate(const Topology& t);
+
 /// Whether message `m` travels on bus `b` of topology `t`.
 bool carries(const BusSpec& b, const can::MessageSpec& m);
 
@@ -64,8 +68,7 @@ struct BusLoad {
   double load = 0.0;        ///< busy fraction of the bus, worst case (1 = saturated)
 };
 
-/// Worst-case load of every bus. A classic bus that would carry a frame over 8 bytes, or a
-/// node that sits on no bus or on two, is an error (std::runtime_error).
+/// Worst-case load of every bus of a topology that validate() accepts (it is called first).
 std::vector<BusLoad> worst_case_load(const Topology& t);
 
 }  // namespace boogie::bus

@@ -66,6 +66,12 @@ class PlantNodes {
     can::E2eReceiver rx{};
   };
 
+  /// No valid command within the timeout (or none yet).
+  bool timed_out_at(const Leg& l, std::uint32_t tick) const { return !l.valid || tick - l.tick > config_.command_timeout_ticks; }
+  /// The leg's servos apply its latest command.
+  bool applies(const Leg& l, std::uint32_t tick) const { return !timed_out_at(l, tick) && l.command.enable && !estopped_; }
+  can::E2eSender& tx(std::uint16_t id) { return tx_[can::message_index(id)]; }
+
   std::size_t buses_;
   std::vector<std::size_t> bus_of_id_;  // indexed by id
   PlantNodesConfig config_;
