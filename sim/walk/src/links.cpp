@@ -84,7 +84,15 @@ std::vector<std::string> bus_urls(const std::string& url, const bus::Topology& t
   return urls;
 }
 
-/// Writes every frame it hears on each bus to that bus's candump log.
+/// Waits until a frame is readable on any of `ports`; false on timeout.
+bool wait_any(const std::vector<std::unique_ptr<bus::Port>>& ports, int timeout_ms) {
+  std::vector<pollfd> fds;
+  for (const auto& p : ports) fds.push_back({p->fd(), POLLIN, 0});
+  return ::poll(fds.data(), fds.size(), timeout_ms) > 0;
+}
+
+/// Writes every frame it hears on each bus to that bus's candump log (SocketCAN; a virtual bus
+/// logs what it carries itself).
 class BusLogger {
  public:
   BusLogger(const std::string& dir, const std::vector<std::string>& urls, const bus::Topology& t) {
@@ -101,14 +109,10 @@ class BusLogger {
     thread_ = std::thread([this] { run(); });
   }
 
-  /// Stops once bus b has logged `expected[b]` frames (or nothing more comes for 0.5 s), then
-  /// renames the logs into place.
-  std::vector<std::uint64_t> finish(const std::vector<std::uint64_t>& expected) {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      expected_ = expected;
-      finishing_ = true;
-    }
+  /// Stops once nothing more has come for 0.5 s, then renames the logs into place; returns the
+  /// frames logged on each bus.
+  std::vector<std::uint64_t> finish() {
+    finishing_ = true;
     thread_.join();
     for (std::size_t b = 0; b < files_.size(); ++b) {
       files_[b].close();
@@ -119,10 +123,7 @@ class BusLogger {
 
   ~BusLogger() {  // a walk that failed: leave no half-written log behind
     if (thread_.joinable()) {
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        finishing_ = true;
-      }
+      finishing_ = true;
       thread_.join();
       for (std::size_t b = 0; b < files_.size(); ++b) {
         files_[b].close();
@@ -146,19 +147,8 @@ class BusLogger {
         }
       }
       if (any) idle_since = std::chrono::steady_clock::now();
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (finishing_) {
-          bool done = true;
-          for (std::size_t b = 0; b < counts_.size() && !expected_.empty(); ++b) done = done && counts_[b] >= expected_[b];
-          if ((done && !expected_.empty()) || std::chrono::steady_clock::now() - idle_since > std::chrono::milliseconds(500)) return;
-        }
-      }
-      if (!any) {
-        std::vector<pollfd> fds;
-        for (const auto& p : ports_) fds.push_back({p->fd(), POLLIN, 0});
-        ::poll(fds.data(), fds.size(), 20);
-      }
+      if (finishing_ && std::chrono::steady_clock::now() - idle_since > std::chrono::milliseconds(500)) return;
+      if (!any) wait_any(ports_, 20);
     }
   }
 
@@ -167,9 +157,7 @@ class BusLogger {
   std::vector<std::string> paths_;
   std::vector<std::ofstream> files_;
   std::vector<std::uint64_t> counts_;
-  std::vector<std::uint64_t> expected_;
-  bool finishing_ = false;
-  std::mutex mutex_;
+  std::atomic<bool> finishing_{false};
   std::thread thread_;
 };
 
@@ -179,27 +167,22 @@ void sleep_until_ns(std::uint64_t t_ns) {
   }
 }
 
-/// Waits until a frame is readable on any of `ports`; false on timeout.
-bool wait_any(const std::vector<std::unique_ptr<bus::Port>>& ports, int timeout_ms) {
-  std::vector<pollfd> fds;
-  for (const auto& p : ports) fds.push_back({p->fd(), POLLIN, 0});
-  return ::poll(fds.data(), fds.size(), timeout_ms) > 0;
-}
 
 class BusLink final : public Link {
  public:
   explicit BusLink(const WalkSpec& spec)
-      : spec_(spec), driver_for_pose_(spec), nodes_(spec.bus.topology, spec.bus.nodes) {
+      : spec_(spec), period_ns_(static_cast<std::uint64_t>(1e9 / spec.control.rate_hz + 0.5)), driver_(spec),
+        nodes_(spec.bus.topology, spec.bus.nodes) {
+    for (std::size_t i = 0; i < robot::kNumJoints; ++i) initial_targets_[i] = driver_.output().q_ref_rad[i];
     const std::string url = spec.bus.can_url.empty() ? "virtual:walk-" + std::to_string(::getpid()) : spec.bus.can_url;
     const std::vector<std::string> urls = bus_urls(url, spec.bus.topology);
     const bool virtual_bus = url.rfind("virtual:", 0) == 0;
     path_ = virtual_bus ? "virtual" : "socketcan";
-    const auto period_ns = static_cast<std::uint64_t>(1e9 / spec.control.rate_hz + 0.5);
     for (std::size_t b = 0; b < urls.size(); ++b) {
       if (virtual_bus) {
         servers_.push_back(std::make_unique<bus::VirtualBusServer>(
             urls[b].substr(8), spec.bus.topology.buses[b], spec.bus.real_time ? bus::BusClock::kRealTime : bus::BusClock::kVirtual,
-            spec.bus.real_time ? 0 : period_ns));
+            spec.bus.real_time ? 0 : period_ns_));
       }
       const bool fd = spec.bus.topology.buses[b].kind == bus::BusKind::kFd;
       sim_ports_.push_back(bus::open_port(urls[b], fd));
@@ -225,10 +208,9 @@ class BusLink final : public Link {
   }
 
   const plant::JointArray& exchange(std::uint32_t tick, const plant::SensorReadings& r) override {
-    const std::uint64_t period_ns = static_cast<std::uint64_t>(1e9 / spec_.control.rate_hz + 0.5);
     if (spec_.bus.real_time) {  // the tick starts on the wall clock
-      if (tick == 0) t0_ns_ = bus::monotonic_ns() + 10 * period_ns;  // time for the firmware thread to start
-      sleep_until_ns(t0_ns_ + tick * period_ns);
+      if (tick == 0) t0_ns_ = bus::monotonic_ns() + 10 * period_ns_;  // time for the firmware thread to start
+      sleep_until_ns(t0_ns_ + tick * period_ns_);
     }
     const std::uint64_t tick_start_ns = spec_.bus.real_time ? bus::monotonic_ns() : 0;
     frames_.clear();
@@ -242,12 +224,8 @@ class BusLink final : public Link {
     // next tick starts; what has not come by then is a deadline miss (the servos keep their last
     // valid command until it times out).
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    const std::uint64_t deadline_ns = t0_ns_ + (static_cast<std::uint64_t>(tick) + 1) * period_ns;
-    if (spec_.bus.real_time) {
-      Pending& p = pending_[tick & 7U];
-      if (p.commands > 0 && p.commands < robot::kNumLegs) ++never_completed_;  // overwritten unanswered
-      p = {tick_start_ns, 0, 0};
-    }
+    const std::uint64_t deadline_ns = t0_ns_ + (static_cast<std::uint64_t>(tick) + 1) * period_ns_;
+    if (spec_.bus.real_time) pending_[tick & 7U] = {tick_start_ns, 0, 0};
     bus::Received rx;
     while (!nodes_.commands_complete(tick)) {
       if (firmware_failed_) std::rethrow_exception(firmware_error_);
@@ -290,11 +268,7 @@ class BusLink final : public Link {
   }
 
   const plant::JointArray& targets() const override { return targets_; }
-  plant::JointArray initial_targets() const override {
-    plant::JointArray q{};
-    for (std::size_t i = 0; i < robot::kNumJoints; ++i) q[i] = driver_for_pose_.output().q_ref_rad[i];
-    return q;
-  }
+  plant::JointArray initial_targets() const override { return initial_targets_; }
 
   void report(WalkSummary& s) override {
     stop_ = true;
@@ -327,7 +301,7 @@ class BusLink final : public Link {
     b.plant_rejected = pc.rejected;
     b.servo_timeout_leg_ticks = pc.timeout_ticks;
     b.command_e2e = pc.command_e2e;
-    std::vector<std::uint64_t> logged = logger_ ? logger_->finish({}) : std::vector<std::uint64_t>{};
+    std::vector<std::uint64_t> logged = logger_ ? logger_->finish() : std::vector<std::uint64_t>{};
     logger_.reset();
     // The virtual buses may still be carrying the last tick's low-priority frames: wait until
     // each has carried all that was sent on it.
@@ -361,7 +335,7 @@ class BusLink final : public Link {
  private:
   void run_firmware() {
     try {
-      Driver driver(spec_);
+      Driver& driver = driver_;  // the firmware thread's alone from here on
       core::FirmwareNode<double> node(spec_.bus.firmware);
       bus::Received rx;
       while (!stop_) {
@@ -393,7 +367,9 @@ class BusLink final : public Link {
 
   WalkSpec spec_;
   std::string path_;
-  Driver driver_for_pose_;
+  std::uint64_t period_ns_;
+  Driver driver_;  // the firmware's controller, run by the firmware thread
+  plant::JointArray initial_targets_{};
   nodes::PlantNodes nodes_;
   std::vector<std::unique_ptr<bus::VirtualBusServer>> servers_;
   std::vector<std::unique_ptr<bus::Port>> sim_ports_;
@@ -423,7 +399,6 @@ class BusLink final : public Link {
     std::size_t commands;    ///< of its six commands, those delivered
   };
   std::array<Pending, 8> pending_{};  // by tick mod 8
-  std::uint32_t never_completed_ = 0;
   std::vector<std::uint64_t> latencies_ns_;
 };
 
