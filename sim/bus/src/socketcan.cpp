@@ -56,8 +56,8 @@ class SocketCanPort final : public Port {
   ~SocketCanPort() override { ::close(fd_); }
 
   void send(const can::Frame& f) override {
-    if (fd_frames_ || f.fd) {  // an FD node sends FD frames
-      if (!fd_frames_) throw std::runtime_error(iface_ + ": an FD frame on a port opened for classic frames");
+    if (f.fd && !fd_frames_) throw std::runtime_error(iface_ + ": an FD frame on a port opened for classic frames");
+    if (fd_frames_) {  // an FD node sends FD frames
       canfd_frame c{};
       c.can_id = f.id;
       c.len = f.len;
