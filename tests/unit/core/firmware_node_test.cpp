@@ -18,6 +18,15 @@ struct Servos {
   void report_all(FirmwareNode<double>& fw, std::uint32_t tick) {
     for (std::size_t j = 0; j < robot::kNumJoints; ++j) fw.on_frame(frame(j, static_cast<std::int16_t>(j)), 0, tick);
   }
+  /// Every joint reports angle 7; those `corrupt(j)` picks arrive with bit `bit` of byte `byte` flipped.
+  template <class Pick>
+  void report_corrupting(FirmwareNode<double>& fw, std::uint32_t tick, Pick corrupt, std::size_t byte, std::uint8_t bit) {
+    for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
+      can::Frame f = frame(j, 7);
+      if (corrupt(j)) f.data[byte] = static_cast<std::uint8_t>(f.data[byte] ^ bit);
+      fw.on_frame(f, 0, tick);
+    }
+  }
 };
 
 /// One tick of the firmware with a fixed torque request; whether its commands enable the servos.
@@ -84,11 +93,8 @@ TEST(FirmwareNode, CorruptFeedbackIsRejectedAndTooMuchOfItMeansSafe) {
   std::uint32_t t = 1;
   int ticks_to_safe = 0;
   for (; t < 40 && fw.state() == FirmwareState::kOperational; ++t) {
-    for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
-      can::Frame f = servos.frame(j, 7);
-      if (j == 0) f.data[3] ^= 0x10;  // one joint's frames arrive corrupted; the others are fine
-      fw.on_frame(f, 0, t);
-    }
+    // One joint's frames arrive corrupted; the others are fine.
+    servos.report_corrupting(fw, t, [](std::size_t j) { return j == 0; }, 3, 0x10);
     tick(fw, t);
     ++ticks_to_safe;
   }
@@ -111,11 +117,7 @@ TEST(FirmwareNode, AFaultRateAboveOneATickFillsTheBucket) {
   ASSERT_TRUE(tick(fw, 0));
   std::uint32_t t = 1;
   for (; t < 20 && fw.state() == FirmwareState::kOperational; ++t) {
-    for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
-      can::Frame f = servos.frame(j, 7);
-      if ((j + t) % 2 == 0) f.data[4] ^= 0x01;
-      fw.on_frame(f, 0, t);
-    }
+    servos.report_corrupting(fw, t, [t](std::size_t j) { return (j + t) % 2 == 0; }, 4, 0x01);
     tick(fw, t);
   }
   EXPECT_EQ(fw.state(), FirmwareState::kSafe);
