@@ -7,6 +7,9 @@ target_link_libraries(tick_bench PRIVATE boogie_core benchmark::benchmark boogie
 add_executable(plant_bench plant_bench.cpp)
 target_link_libraries(plant_bench PRIVATE boogie_core boogie_plant benchmark::benchmark boogie_warnings)
 
+add_executable(bus_bench bus_bench.cpp)
+target_link_libraries(bus_bench PRIVATE boogie_walk benchmark::benchmark boogie_warnings)
+
 # Runs a fixed number of ticks and nothing else, for `valgrind --tool=callgrind` to count.
 add_executable(tick_count tick_count.cpp)
 target_link_libraries(tick_count PRIVATE boogie_core boogie_warnings)
@@ -15,3 +18,4 @@ target_link_libraries(tick_count PRIVATE boogie_core boogie_warnings)
 add_test(NAME bench.tick_smoke COMMAND tick_bench --benchmark_min_time=0.01)
 add_test(NAME bench.tick_count_smoke COMMAND tick_count fixed 100)
 add_test(NAME bench.plant_smoke COMMAND plant_bench --benchmark_min_time=0.01)
+add_test(NAME bench.bus_smoke COMMAND bus_bench)

@@ -4,13 +4,16 @@
 #include <poll.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
+#include <sys/uio.h>
 #include <sys/un.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -42,171 +45,234 @@ struct Pending {
 
 }  // namespace
 
-std::string virtual_bus_address(const std::string& name) { return "boogie-can-" + name; }
-
-VirtualBusServer::VirtualBusServer(const std::string& name, const BusSpec& spec, BusClock clock, std::uint64_t tick_period_ns)
-    : name_(name), spec_(spec), clock_(clock), tick_period_ns_(tick_period_ns) {
-  listen_fd_ = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
-  if (listen_fd_ < 0) throw std::runtime_error(std::string("virtual bus: socket: ") + std::strerror(errno));
-  socklen_t len = 0;
-  const sockaddr_un a = abstract_address(name, len);
-  if (::bind(listen_fd_, reinterpret_cast<const sockaddr*>(&a), len) != 0) {
-    const int e = errno;
-    ::close(listen_fd_);
-    throw std::runtime_error("virtual bus '" + name + "': " + (e == EADDRINUSE ? std::string("already served by another process") : std::strerror(e)));
-  }
-  if (::listen(listen_fd_, 64) != 0 || ::pipe2(wake_fd_, O_CLOEXEC) != 0) {
-    const int e = errno;
-    ::close(listen_fd_);
-    throw std::runtime_error("virtual bus '" + name + "': " + std::strerror(e));
-  }
-  thread_ = std::thread([this] { serve(); });
-}
-
-VirtualBusServer::~VirtualBusServer() {
-  const char stop = 1;
-  [[maybe_unused]] const ssize_t n = ::write(wake_fd_[1], &stop, 1);
-  if (thread_.joinable()) thread_.join();
-  if (log_ != nullptr) {  // never closed: a walk that failed leaves no half-written log
-    std::fclose(log_);
-    std::remove((log_path_ + ".tmp").c_str());
-  }
-  ::close(listen_fd_);
-  ::close(wake_fd_[0]);
-  ::close(wake_fd_[1]);
-}
-
-void VirtualBusServer::log_to(const std::string& path, const std::string& iface) {
-  std::lock_guard<std::mutex> lock(stats_mutex_);
-  log_ = std::fopen((path + ".tmp").c_str(), "w");
-  if (log_ == nullptr) throw std::runtime_error("cannot write " + path + ".tmp: " + std::strerror(errno));
-  log_path_ = path;
-  log_iface_ = iface;
-}
-
-std::uint64_t VirtualBusServer::close_log() {
-  std::lock_guard<std::mutex> lock(stats_mutex_);
-  if (log_ == nullptr) return 0;
-  std::fclose(log_);
-  log_ = nullptr;
-  if (std::rename((log_path_ + ".tmp").c_str(), log_path_.c_str()) != 0) {
-    throw std::runtime_error("cannot rename " + log_path_ + ".tmp: " + std::strerror(errno));
-  }
-  return logged_;
-}
-
-VirtualBusStats VirtualBusServer::stats() const {
-  std::lock_guard<std::mutex> lock(stats_mutex_);
-  return stats_;
-}
-
-void VirtualBusServer::serve() {
-  // Frames last tens of microseconds; Linux's default 50 µs timer slack would stretch each one.
-  ::prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+/// One bus's wire: its nodes, the frames waiting for it, the frame on it, what it measured.
+struct VirtualBusServer::Bus {
+  std::string name;
+  BusSpec spec;
+  int listen_fd = -1;
   std::vector<int> clients;
   std::vector<Pending> pending;
   bool busy = false;  // a frame is on the wire
   Pending in_flight{};
   std::uint64_t in_flight_start = 0;
   std::uint64_t in_flight_end = 0;
-  std::uint64_t bus_free_ns = clock_ == BusClock::kRealTime ? monotonic_ns() : 0;
-  std::uint64_t seq = 0;
-  const auto frame_ns = [&](const WireFrame& w) {
+  std::uint64_t free_ns = 0;  // when the wire last became free
+  VirtualBusStats stats;      // guarded by stats_mutex_, as is the log
+  std::FILE* log = nullptr;
+  std::string log_path;
+  std::string log_iface;
+  std::uint64_t logged = 0;
+
+  std::uint64_t frame_ns(const WireFrame& w) const {
     const bool fd = (w.flags & kWireFd) != 0;
-    const double s = fd ? fd_frame_s(can::fd_frame_length(w.len), spec_.nominal_bps, spec_.data_bps) : classic_frame_s(w.len, spec_.nominal_bps);
+    const double s = fd ? fd_frame_s(can::fd_frame_length(w.len), spec.nominal_bps, spec.data_bps) : classic_frame_s(w.len, spec.nominal_bps);
     return static_cast<std::uint64_t>(s * 1e9 + 0.5);
-  };
+  }
+};
+
+std::string virtual_bus_address(const std::string& name) { return "boogie-can-" + name; }
+
+VirtualBusServer::VirtualBusServer(const std::string& name, const BusSpec& spec, BusClock clock, std::uint64_t tick_period_ns)
+    : VirtualBusServer(std::vector<std::string>{name}, std::vector<BusSpec>{spec}, clock, tick_period_ns) {}
+
+VirtualBusServer::VirtualBusServer(const std::vector<std::string>& names, const std::vector<BusSpec>& specs, BusClock clock,
+                                   std::uint64_t tick_period_ns)
+    : clock_(clock), tick_period_ns_(tick_period_ns) {
+  if (names.size() != specs.size() || names.empty()) throw std::invalid_argument("virtual bus: one name per bus, at least one bus");
+  if (::pipe2(wake_fd_, O_CLOEXEC) != 0) throw std::runtime_error(std::string("virtual bus: pipe: ") + std::strerror(errno));
+  const std::uint64_t t0 = clock_ == BusClock::kRealTime ? monotonic_ns() : 0;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    auto b = std::make_unique<Bus>();
+    b->name = names[i];
+    b->spec = specs[i];
+    b->free_ns = t0;
+    b->listen_fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
+    buses_.push_back(std::move(b));  // from here on the destructor closes it
+    Bus& bus = *buses_.back();
+    if (bus.listen_fd < 0) {
+      close_all();
+      throw std::runtime_error(std::string("virtual bus: socket: ") + std::strerror(errno));
+    }
+    socklen_t len = 0;
+    const sockaddr_un a = abstract_address(bus.name, len);
+    if (::bind(bus.listen_fd, reinterpret_cast<const sockaddr*>(&a), len) != 0 || ::listen(bus.listen_fd, 64) != 0) {
+      const int e = errno;
+      close_all();
+      throw std::runtime_error("virtual bus '" + names[i] + "': " + (e == EADDRINUSE ? std::string("already served by another process") : std::strerror(e)));
+    }
+  }
+  thread_ = std::thread([this] { serve(); });
+}
+
+void VirtualBusServer::close_all() {
+  for (auto& b : buses_) {
+    for (int c : b->clients) ::close(c);
+    if (b->listen_fd >= 0) ::close(b->listen_fd);
+    if (b->log != nullptr) {  // never closed: a walk that failed leaves no half-written log
+      std::fclose(b->log);
+      std::remove((b->log_path + ".tmp").c_str());
+    }
+  }
+  buses_.clear();
+  ::close(wake_fd_[0]);
+  ::close(wake_fd_[1]);
+}
+
+VirtualBusServer::~VirtualBusServer() {
+  const char stop = 1;
+  [[maybe_unused]] const ssize_t n = ::write(wake_fd_[1], &stop, 1);
+  if (thread_.joinable()) thread_.join();
+  close_all();
+}
+
+void VirtualBusServer::log_to(std::size_t bus, const std::string& path, const std::string& iface) {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  Bus& b = *buses_.at(bus);
+  b.log = std::fopen((path + ".tmp").c_str(), "w");
+  if (b.log == nullptr) throw std::runtime_error("cannot write " + path + ".tmp: " + std::strerror(errno));
+  b.log_path = path;
+  b.log_iface = iface;
+}
+
+std::uint64_t VirtualBusServer::close_log(std::size_t bus) {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  Bus& b = *buses_.at(bus);
+  if (b.log == nullptr) return 0;
+  std::fclose(b.log);
+  b.log = nullptr;
+  if (std::rename((b.log_path + ".tmp").c_str(), b.log_path.c_str()) != 0) {
+    throw std::runtime_error("cannot rename " + b.log_path + ".tmp: " + std::strerror(errno));
+  }
+  return b.logged;
+}
+
+VirtualBusStats VirtualBusServer::stats(std::size_t bus) const {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  return buses_.at(bus)->stats;
+}
+
+const std::string& VirtualBusServer::name(std::size_t bus) const { return buses_.at(bus)->name; }
+
+void VirtualBusServer::finish_frame(Bus& b) {
+  {  // counted (and logged) before anyone can have received it
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    if (b.log != nullptr) {
+      std::fputs(candump_line(from_wire(b.in_flight.w), b.in_flight_end, b.log_iface).c_str(), b.log);
+      ++b.logged;
+    }
+    if (b.stats.frames == 0) b.stats.first_start_ns = b.in_flight_start;
+    ++b.stats.frames;
+    b.stats.busy_ns += b.in_flight_end - b.in_flight_start;
+    b.stats.last_end_ns = b.in_flight_end;
+    ++b.stats.frames_by_id[b.in_flight.w.id];
+  }
+  WireFrame out = b.in_flight.w;
+  out.t_ns = b.in_flight_end;
+  for (int c : b.clients) {
+    if (c != b.in_flight.from) ::send(c, &out, sizeof out, MSG_DONTWAIT | MSG_NOSIGNAL);
+  }
+  b.free_ns = b.in_flight_end;
+  b.busy = false;
+}
+
+void VirtualBusServer::start_frame(Bus& b) const {
+  std::uint64_t start = b.free_ns;
+  if (clock_ == BusClock::kRealTime) {  // the wire may have been idle: it starts with the first frame ready
+    std::uint64_t earliest = b.pending.front().ready_ns;
+    for (const Pending& p : b.pending) earliest = std::min(earliest, p.ready_ns);
+    start = std::max(b.free_ns, earliest);
+  }
+  auto best = b.pending.end();
+  for (auto it = b.pending.begin(); it != b.pending.end(); ++it) {
+    if (clock_ == BusClock::kRealTime && it->ready_ns > start) continue;
+    if (best == b.pending.end() || it->w.id < best->w.id || (it->w.id == best->w.id && it->seq < best->seq)) best = it;
+  }
+  b.in_flight = *best;
+  b.busy = true;
+  b.pending.erase(best);
+  if (clock_ == BusClock::kVirtual && tick_period_ns_ > 0 && b.in_flight.w.id == can::kIdSync && b.in_flight.w.len >= 6) {
+    // The time master's tick number (bytes 2-5): the bus clock catches up with the plant's.
+    const WireFrame& w = b.in_flight.w;
+    const std::uint64_t tick = static_cast<std::uint64_t>(w.data[2]) | (static_cast<std::uint64_t>(w.data[3]) << 8) |
+                               (static_cast<std::uint64_t>(w.data[4]) << 16) | (static_cast<std::uint64_t>(w.data[5]) << 24);
+    start = std::max(start, tick * tick_period_ns_);
+  }
+  b.in_flight_start = start;
+  b.in_flight_end = start + b.frame_ns(b.in_flight.w);
+}
+
+void VirtualBusServer::serve() {
+  // Frames last tens of microseconds; Linux's default 50 µs timer slack would stretch each one.
+  ::prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+  std::uint64_t seq = 0;
+  std::vector<pollfd> fds;
+  std::vector<Bus*> fd_bus;  // the bus of each entry of fds
   for (;;) {
-    // 1. Finish the frame on the wire when its time has come: deliver it to every other node.
-    const std::uint64_t now = clock_ == BusClock::kRealTime ? monotonic_ns() : bus_free_ns;
-    if (busy && (clock_ == BusClock::kVirtual || now >= in_flight_end)) {
-      {  // counted (and logged) before anyone can have received it
-        std::lock_guard<std::mutex> lock(stats_mutex_);
-        if (log_ != nullptr) {
-          std::fputs(candump_line(from_wire(in_flight.w), in_flight_end, log_iface_).c_str(), log_);
-          ++logged_;
-        }
-        if (stats_.frames == 0) stats_.first_start_ns = in_flight_start;
-        ++stats_.frames;
-        stats_.busy_ns += in_flight_end - in_flight_start;
-        stats_.last_end_ns = in_flight_end;
-        ++stats_.frames_by_id[in_flight.w.id];
-      }
-      WireFrame out = in_flight.w;
-      out.t_ns = in_flight_end;
-      for (int c : clients) {
-        if (c != in_flight.from) ::send(c, &out, sizeof out, MSG_DONTWAIT | MSG_NOSIGNAL);
-      }
-      bus_free_ns = in_flight_end;
-      busy = false;
+    // 1. On each bus: finish the frame on the wire when its time has come (deliver it to every
+    //    other node), then start the next: the lowest id among those waiting wins.
+    const std::uint64_t now = clock_ == BusClock::kRealTime ? monotonic_ns() : 0;
+    std::uint64_t next_end = std::numeric_limits<std::uint64_t>::max();
+    for (auto& bp : buses_) {
+      Bus& b = *bp;
+      if (b.busy && (clock_ == BusClock::kVirtual || now >= b.in_flight_end)) finish_frame(b);
+      if (!b.busy && !b.pending.empty()) start_frame(b);
+      if (b.busy) next_end = std::min(next_end, b.in_flight_end);
     }
-    // 2. Start the next frame: when the bus frees, the lowest id among those waiting wins.
-    if (!busy && !pending.empty()) {
-      std::uint64_t start = bus_free_ns;
-      if (clock_ == BusClock::kRealTime) {
-        std::uint64_t earliest = pending.front().ready_ns;
-        for (const Pending& p : pending) earliest = std::min(earliest, p.ready_ns);
-        start = std::max(bus_free_ns, earliest);
-      }
-      auto best = pending.end();
-      for (auto it = pending.begin(); it != pending.end(); ++it) {
-        if (clock_ == BusClock::kRealTime && it->ready_ns > start) continue;
-        if (best == pending.end() || it->w.id < best->w.id || (it->w.id == best->w.id && it->seq < best->seq)) best = it;
-      }
-      in_flight = *best;
-      busy = true;
-      pending.erase(best);
-      if (clock_ == BusClock::kVirtual && tick_period_ns_ > 0 && in_flight.w.id == can::kIdSync && in_flight.w.len >= 6) {
-        // The time master's tick number (bytes 2-5): the bus clock catches up with the plant's.
-        const std::uint64_t tick = static_cast<std::uint64_t>(in_flight.w.data[2]) | (static_cast<std::uint64_t>(in_flight.w.data[3]) << 8) |
-                                   (static_cast<std::uint64_t>(in_flight.w.data[4]) << 16) | (static_cast<std::uint64_t>(in_flight.w.data[5]) << 24);
-        start = std::max(start, tick * tick_period_ns_);
-      }
-      in_flight_start = start;
-      in_flight_end = start + frame_ns(in_flight.w);
+    // 2. Wait for input, or for the first frame on a wire to end (virtual time never waits).
+    fds.assign({{wake_fd_[0], POLLIN, 0}});
+    fd_bus.assign({nullptr});
+    for (auto& b : buses_) {
+      fds.push_back({b->listen_fd, POLLIN, 0});
+      fd_bus.push_back(b.get());
     }
-    // 3. Wait for input, or for the frame on the wire to end (virtual time never waits for it).
-    std::vector<pollfd> fds{{wake_fd_[0], POLLIN, 0}, {listen_fd_, POLLIN, 0}};
-    for (int c : clients) fds.push_back({c, POLLIN, 0});
+    const std::size_t first_client = fds.size();
+    for (auto& b : buses_) {
+      for (int c : b->clients) {
+        fds.push_back({c, POLLIN, 0});
+        fd_bus.push_back(b.get());
+      }
+    }
     timespec timeout{};
     timespec* wait = nullptr;
-    if (busy) {
-      const std::uint64_t t = clock_ == BusClock::kRealTime ? monotonic_ns() : in_flight_end;
-      const std::uint64_t left = in_flight_end > t ? in_flight_end - t : 0;
+    if (next_end != std::numeric_limits<std::uint64_t>::max()) {
+      const std::uint64_t t = clock_ == BusClock::kRealTime ? monotonic_ns() : next_end;
+      const std::uint64_t left = next_end > t ? next_end - t : 0;
       timeout.tv_sec = static_cast<time_t>(left / 1'000'000'000ULL);
       timeout.tv_nsec = static_cast<long>(left % 1'000'000'000ULL);
       wait = &timeout;
     }
     if (::ppoll(fds.data(), fds.size(), wait, nullptr) < 0 && errno != EINTR) return;
-    if ((fds[0].revents & POLLIN) != 0) break;
-    if ((fds[1].revents & POLLIN) != 0) {
-      const int c = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
+    if ((fds[0].revents & POLLIN) != 0) return;
+    // 3. New nodes, and the frames nodes sent.
+    for (std::size_t i = 1; i < first_client; ++i) {
+      if ((fds[i].revents & POLLIN) == 0) continue;
+      const int c = ::accept4(fds[i].fd, nullptr, nullptr, SOCK_CLOEXEC);
       if (c >= 0) {
         const int buf = 1 << 20;
         ::setsockopt(c, SOL_SOCKET, SO_SNDBUF, &buf, sizeof buf);
-        clients.push_back(c);
+        fd_bus[i]->clients.push_back(c);
       }
     }
-    for (std::size_t i = 2; i < fds.size(); ++i) {
+    for (std::size_t i = first_client; i < fds.size(); ++i) {
       if ((fds[i].revents & (POLLIN | POLLHUP | POLLERR)) == 0) continue;
+      Bus& b = *fd_bus[i];
       for (;;) {
         WireFrame w{};
         const ssize_t n = ::recv(fds[i].fd, &w, sizeof w, MSG_DONTWAIT);
         if (n == static_cast<ssize_t>(sizeof w)) {
           const bool fd_frame = (w.flags & kWireFd) != 0;
-          if (!can::valid_length(w.len, fd_frame) || (fd_frame && spec_.kind == BusKind::kClassic)) continue;  // not on this bus
-          pending.push_back({w, fds[i].fd, clock_ == BusClock::kRealTime ? monotonic_ns() : 0, seq++});
+          if (!can::valid_length(w.len, fd_frame) || (fd_frame && b.spec.kind == BusKind::kClassic)) continue;  // not on this bus
+          b.pending.push_back({w, fds[i].fd, clock_ == BusClock::kRealTime ? monotonic_ns() : 0, seq++});
           continue;
         }
         if (n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
           ::close(fds[i].fd);
-          clients.erase(std::remove(clients.begin(), clients.end(), fds[i].fd), clients.end());
+          b.clients.erase(std::remove(b.clients.begin(), b.clients.end(), fds[i].fd), b.clients.end());
         }
         break;
       }
     }
   }
-  for (int c : clients) ::close(c);
 }
 
 // ---- the client side ---------------------------------------------------------------------
@@ -229,20 +295,36 @@ class VirtualPort final : public Port {
   }
   ~VirtualPort() override { ::close(fd_); }
 
-  void send(const can::Frame& f) override {
-    WireFrame w = to_wire(f);
-    if (fd_frames_) w.flags |= kWireFd;  // an FD node sends FD frames
-    if (::send(fd_, &w, sizeof w, MSG_NOSIGNAL) != static_cast<ssize_t>(sizeof w)) {
-      throw std::runtime_error("virtual bus " + name_ + " is gone: " + std::strerror(errno));
+  void send(const can::Frame& f) override { send(&f, 1); }
+
+  void send(const can::Frame* frames, std::size_t n) override {
+    constexpr std::size_t kBatch = 64;
+    for (std::size_t done = 0; done < n;) {
+      const std::size_t k = std::min(kBatch, n - done);
+      std::array<WireFrame, kBatch> w{};
+      std::array<iovec, kBatch> iov{};
+      std::array<mmsghdr, kBatch> msgs{};
+      for (std::size_t i = 0; i < k; ++i) {
+        w[i] = to_wire(frames[done + i]);
+        if (fd_frames_) w[i].flags |= kWireFd;  // an FD node sends FD frames
+        iov[i] = {&w[i], sizeof(WireFrame)};
+        msgs[i].msg_hdr.msg_iov = &iov[i];
+        msgs[i].msg_hdr.msg_iovlen = 1;
+      }
+      const int sent = ::sendmmsg(fd_, msgs.data(), static_cast<unsigned>(k), MSG_NOSIGNAL);
+      if (sent <= 0) throw std::runtime_error("virtual bus " + name_ + " is gone: " + std::strerror(errno));
+      done += static_cast<std::size_t>(sent);
     }
   }
+  using Port::send;
 
   bool receive(Received& r, int timeout_ms) override {
-    pollfd p{fd_, POLLIN, 0};
-    const int ready = ::poll(&p, 1, timeout_ms);
-    if (ready <= 0) return false;
+    if (timeout_ms != 0) {  // "just look" needs no poll: one non-blocking recv (a syscall costs here)
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, timeout_ms) <= 0) return false;
+    }
     WireFrame w{};
-    const ssize_t n = ::recv(fd_, &w, sizeof w, 0);
+    const ssize_t n = ::recv(fd_, &w, sizeof w, MSG_DONTWAIT);
     if (n != static_cast<ssize_t>(sizeof w)) {
       if (n == 0) throw std::runtime_error("virtual bus " + name_ + " closed");
       return false;

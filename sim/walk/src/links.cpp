@@ -178,20 +178,22 @@ class BusLink final : public Link {
     const std::vector<std::string> urls = bus_urls(url, spec.bus.topology);
     const bool virtual_bus = url.rfind("virtual:", 0) == 0;
     path_ = virtual_bus ? "virtual" : "socketcan";
+    if (virtual_bus) {
+      std::vector<std::string> names;
+      for (const std::string& u : urls) names.push_back(u.substr(8));
+      server_ = std::make_unique<bus::VirtualBusServer>(names, spec.bus.topology.buses,
+                                                        spec.bus.real_time ? bus::BusClock::kRealTime : bus::BusClock::kVirtual,
+                                                        spec.bus.real_time ? 0 : period_ns_);
+    }
     for (std::size_t b = 0; b < urls.size(); ++b) {
-      if (virtual_bus) {
-        servers_.push_back(std::make_unique<bus::VirtualBusServer>(
-            urls[b].substr(8), spec.bus.topology.buses[b], spec.bus.real_time ? bus::BusClock::kRealTime : bus::BusClock::kVirtual,
-            spec.bus.real_time ? 0 : period_ns_));
-      }
       const bool fd = spec.bus.topology.buses[b].kind == bus::BusKind::kFd;
       sim_ports_.push_back(bus::open_port(urls[b], fd));
       fw_ports_.push_back(bus::open_port(urls[b], fd));
     }
     if (spec.bus.log_dir) {
       if (virtual_bus) {  // the bus logs what it carries: no extra node to wake for every frame
-        for (std::size_t b = 0; b < servers_.size(); ++b) {
-          servers_[b]->log_to(*spec.bus.log_dir + "/" + spec.bus.topology.buses[b].name + ".log", spec.bus.topology.buses[b].name);
+        for (std::size_t b = 0; b < urls.size(); ++b) {
+          server_->log_to(b, *spec.bus.log_dir + "/" + spec.bus.topology.buses[b].name + ".log", spec.bus.topology.buses[b].name);
         }
       } else {
         logger_ = std::make_unique<BusLogger>(*spec.bus.log_dir, urls, spec.bus.topology);
@@ -215,10 +217,14 @@ class BusLink final : public Link {
     const std::uint64_t tick_start_ns = spec_.bus.real_time ? bus::monotonic_ns() : 0;
     frames_.clear();
     nodes_.emit(tick, r, frames_);
-    for (const nodes::BusFrame& bf : frames_) {
-      sim_ports_[bf.first]->send(bf.second);
-      ++frames_sent_;
-      ++sent_on_bus_[bf.first];
+    for (std::size_t b = 0; b < sim_ports_.size(); ++b) {  // each bus's frames in one batch
+      burst_.clear();
+      for (const nodes::BusFrame& bf : frames_) {
+        if (bf.first == b) burst_.push_back(bf.second);
+      }
+      sim_ports_[b]->send(burst_.data(), burst_.size());
+      frames_sent_ += burst_.size();
+      sent_on_bus_[b] += burst_.size();
     }
     // Lock-step: the plant waits for this tick's commands from every leg. Real time: until the
     // next tick starts; what has not come by then is a deadline miss (the servos keep their last
@@ -306,21 +312,22 @@ class BusLink final : public Link {
     // The virtual buses may still be carrying the last tick's low-priority frames: wait until
     // each has carried all that was sent on it.
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-    for (std::size_t i = 0; i < servers_.size(); ++i) {
-      while (servers_[i]->stats().frames < sent_on_bus_[i] + fw_sent_on_bus_[i] && std::chrono::steady_clock::now() < give_up) {
+    const std::size_t served = server_ ? server_->size() : 0;
+    for (std::size_t i = 0; i < served; ++i) {
+      while (server_->stats(i).frames < sent_on_bus_[i] + fw_sent_on_bus_[i] && std::chrono::steady_clock::now() < give_up) {
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
       }
     }
     if (spec_.bus.log_dir) {
-      for (const auto& server : servers_) logged.push_back(server->close_log());
+      for (std::size_t i = 0; i < served; ++i) logged.push_back(server_->close_log(i));
     }
     const double span_s = static_cast<double>(ticks_) / spec_.control.rate_hz;
     for (std::size_t i = 0; i < spec_.bus.topology.buses.size(); ++i) {
       BusReport::Bus x;
       x.name = spec_.bus.topology.buses[i].name;
       x.logged = i < logged.size() ? logged[i] : 0;
-      if (i < servers_.size()) {  // the virtual bus counts and times what it carried
-        const bus::VirtualBusStats st = servers_[i]->stats();
+      if (i < served) {  // the virtual bus counts and times what it carried
+        const bus::VirtualBusStats st = server_->stats(i);
         x.frames = st.frames;
         x.load = span_s > 0 ? static_cast<double>(st.busy_ns) * 1e-9 / span_s : 0.0;
         x.frames_by_id = st.frames_by_id;
@@ -338,6 +345,7 @@ class BusLink final : public Link {
       Driver& driver = driver_;  // the firmware thread's alone from here on
       core::FirmwareNode<double> node(spec_.bus.firmware);
       bus::Received rx;
+      std::vector<can::Frame> fw_burst;
       while (!stop_) {
         if (!wait_any(fw_ports_, 50)) continue;
         for (std::size_t b = 0; b < fw_ports_.size(); ++b) {
@@ -351,11 +359,14 @@ class BusLink final : public Link {
           std::lock_guard<std::mutex> lock(targets_mutex_);
           for (std::size_t i = 0; i < robot::kNumJoints; ++i) fw_targets_[i] = out.q_ref_rad[i];
         }
-        for (const can::Frame& f : commands) {
-          const std::size_t b = nodes_.bus_of(f.id);
-          fw_ports_[b]->send(f);
-          ++fw_frames_sent_;
-          ++fw_sent_on_bus_[b];
+        for (std::size_t b = 0; b < fw_ports_.size(); ++b) {  // each bus's commands in one batch
+          fw_burst.clear();
+          for (const can::Frame& f : commands) {
+            if (nodes_.bus_of(f.id) == b) fw_burst.push_back(f);
+          }
+          fw_ports_[b]->send(fw_burst.data(), fw_burst.size());
+          fw_frames_sent_ += fw_burst.size();
+          fw_sent_on_bus_[b] += fw_burst.size();
         }
       }
       fw_counters_ = node.counters();
@@ -371,11 +382,12 @@ class BusLink final : public Link {
   Driver driver_;  // the firmware's controller, run by the firmware thread
   plant::JointArray initial_targets_{};
   nodes::PlantNodes nodes_;
-  std::vector<std::unique_ptr<bus::VirtualBusServer>> servers_;
+  std::unique_ptr<bus::VirtualBusServer> server_;  // the virtual buses (none on SocketCAN)
   std::vector<std::unique_ptr<bus::Port>> sim_ports_;
   std::vector<std::unique_ptr<bus::Port>> fw_ports_;
   std::unique_ptr<BusLogger> logger_;
   std::vector<nodes::BusFrame> frames_;
+  std::vector<can::Frame> burst_;  // one bus's share of frames_
   std::thread firmware_;
   std::atomic<bool> stop_{false};
   std::exception_ptr firmware_error_;  // set by the firmware thread before firmware_failed_

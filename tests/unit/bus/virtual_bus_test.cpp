@@ -99,6 +99,32 @@ TEST(VirtualBus, MeasuresItsLoad) {
   EXPECT_DOUBLE_EQ(s.load(), 1.0);          // back to back
 }
 
+TEST(VirtualBus, OneServerKeepsItsBusesApart) {
+  // Two buses from one server thread: a frame stays on its own bus, and each wire has its own
+  // clock (both first frames end at 55.8 µs, neither waits for the other).
+  const std::string a_name = unique("apart-a");
+  const std::string b_name = unique("apart-b");
+  VirtualBusServer server({a_name, b_name}, {fd_spec(), fd_spec()}, BusClock::kVirtual);
+  ASSERT_EQ(server.size(), 2U);
+  auto a_tx = open_port("virtual:" + a_name, true);
+  auto a_rx = open_port("virtual:" + a_name, true);
+  auto b_tx = open_port("virtual:" + b_name, true);
+  auto b_rx = open_port("virtual:" + b_name, true);
+  a_tx->send(frame(0x300, 8, true));
+  b_tx->send(frame(0x301, 8, true));
+  Received r;
+  ASSERT_TRUE(a_rx->receive(r, kWaitMs));
+  EXPECT_EQ(r.frame.id, 0x300);
+  EXPECT_EQ(r.t_ns, 55'800U);
+  ASSERT_TRUE(b_rx->receive(r, kWaitMs));
+  EXPECT_EQ(r.frame.id, 0x301);
+  EXPECT_EQ(r.t_ns, 55'800U);
+  EXPECT_FALSE(a_rx->receive(r, 0));
+  EXPECT_FALSE(b_rx->receive(r, 0));
+  EXPECT_EQ(server.stats(0).frames, 1U);
+  EXPECT_EQ(server.stats(1).frames_by_id.at(0x301), 1U);
+}
+
 TEST(VirtualBus, ConnectsNodesInOtherProcesses) {
   const std::string name = unique("processes");
   VirtualBusServer server(name, fd_spec(), BusClock::kVirtual);

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "boogie/bus/timing.hpp"
+#include "boogie/common/can/frame.hpp"
 #include "boogie/walk/walk.hpp"
 
 namespace boogie::walk {
@@ -247,6 +249,34 @@ TEST(Walk, TheBusPathGivesTheDirectCallsNumbers) {
               "%llu from the firmware\n",
               100 * r.buses[0].load, 100 * r.buses[1].load, 100 * r.buses[2].load, static_cast<unsigned long long>(r.frames_sent_by_plant),
               static_cast<unsigned long long>(r.frames_sent_by_firmware));
+}
+
+
+// Real time: the plant keeps the wall clock and the virtual bus the frames' transmission times,
+// so no tick's commands can come back sooner than the wire allows. Only that floor is asserted:
+// how far above it the figures sit depends on the machine (tests/bench/bus_bench measures them).
+TEST(Walk, RealTimeModeKeepsTheWallClockAndTheWiresTimes) {
+  WalkSpec spec;
+  spec.duration_s = 1.0;
+  spec.bus.path = BusPath::kBus;
+  spec.bus.real_time = true;
+  const WalkResult w = run_walk(spec);
+  EXPECT_GE(w.summary.wall_time_s, 1.0);
+  ASSERT_TRUE(w.summary.bus.has_value());
+  const BusReport& r = *w.summary.bus;
+  ASSERT_TRUE(r.latency_p50_s.has_value());
+  // The floor on the busiest bus (can1): SYNC, its six servo feedback frames, then its two leg
+  // commands, back to back at 1/5 Mbit/s.
+  const bus::BusSpec& can1 = spec.bus.topology.buses.at(1);
+  const double feedback_s = bus::fd_frame_s(can::fd_frame_length(8), can1.nominal_bps, can1.data_bps);
+  const double floor_s = bus::fd_frame_s(can::fd_frame_length(6), can1.nominal_bps, can1.data_bps) + 8 * feedback_s;
+  EXPECT_GE(*r.latency_p50_s, floor_s);
+  EXPECT_GE(*r.latency_p99_s, *r.latency_p50_s);
+  EXPECT_GE(*r.latency_max_s, *r.latency_p99_s);
+  EXPECT_LE(r.deadline_misses, 1000U);
+  EXPECT_GT(w.summary.distance_m, 0.0);
+  std::printf("[figure] real-time walk (virtual bus, 1 s): latency p50 %.0f us, p99 %.0f us, max %.0f us (floor %.0f us), %u deadline misses\n",
+              *r.latency_p50_s * 1e6, *r.latency_p99_s * 1e6, *r.latency_max_s * 1e6, floor_s * 1e6, r.deadline_misses);
 }
 
 }  // namespace

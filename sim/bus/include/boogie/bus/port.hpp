@@ -3,6 +3,7 @@
 // nodes use only this interface.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -23,6 +24,11 @@ class Port {
   virtual ~Port() = default;
   /// Queues a frame for transmission; throws std::runtime_error if the bus is gone.
   virtual void send(const can::Frame& f) = 0;
+  /// Queues `n` frames at once, in order (one system call where the backend allows: a tick's
+  /// burst then wakes the bus once, not once per frame).
+  virtual void send(const can::Frame* frames, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) send(frames[i]);
+  }
   /// Waits up to `timeout_ms` (0: just look, −1: forever) for a frame; false if none came.
   virtual bool receive(Received& r, int timeout_ms) = 0;
   /// A descriptor that becomes readable when a frame is waiting (for poll over several buses).

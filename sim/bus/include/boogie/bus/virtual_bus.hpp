@@ -1,6 +1,6 @@
 // A CAN bus in userspace, for machines whose kernel has no CAN (this one: CONFIG_CAN unset).
 //
-// One process serves the bus (a thread of the simulator, normally); nodes in any process on the
+// One process serves the buses (a thread of the simulator, normally); nodes in any process on the
 // host connect to it over a Unix domain socket (abstract name "boogie-can-NAME", SOCK_SEQPACKET)
 // with `open_port("virtual:NAME")`. The server models the wire: one frame at a time, each
 // occupying the bus for its worst-case transmission time (timing.hpp) at the bus's bit rates;
@@ -13,7 +13,6 @@
 // them, so a lock-step loop runs as fast as the machine allows.
 #pragma once
 
-#include <atomic>
 #include <cstdio>
 #include <cstdint>
 #include <map>
@@ -21,6 +20,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "boogie/bus/topology.hpp"
 
@@ -47,34 +47,37 @@ class VirtualBusServer {
   /// bus's clock follows the plant's ticks (0: it follows the transmissions alone).
   /// Throws std::runtime_error if the name is taken (another server) or the socket fails.
   VirtualBusServer(const std::string& name, const BusSpec& spec, BusClock clock, std::uint64_t tick_period_ns = 0);
+  /// Serves several buses from one thread: bus i is `names[i]` with `specs[i]`. Each has its own
+  /// wire and clock; one thread waking for all of them costs fewer context switches than a
+  /// thread per bus (they are expensive on this machine, see ARCHITECTURE.md).
+  VirtualBusServer(const std::vector<std::string>& names, const std::vector<BusSpec>& specs, BusClock clock,
+                   std::uint64_t tick_period_ns = 0);
   ~VirtualBusServer();
   VirtualBusServer(const VirtualBusServer&) = delete;
   VirtualBusServer& operator=(const VirtualBusServer&) = delete;
 
-  VirtualBusStats stats() const;
-  const std::string& name() const { return name_; }
+  std::size_t size() const { return buses_.size(); }
+  VirtualBusStats stats(std::size_t bus = 0) const;
+  const std::string& name(std::size_t bus = 0) const;
 
-  /// From now on every frame the bus carries is also written to `path` in candump log format
+  /// From now on every frame bus `bus` carries is also written to `path` in candump log format
   /// ("(seconds.micro) iface id#data", "id##1data" for FD), through `path`.tmp.
-  void log_to(const std::string& path, const std::string& iface);
-  /// Stops logging and renames the log into place; returns the frames written.
-  std::uint64_t close_log();
+  void log_to(std::size_t bus, const std::string& path, const std::string& iface);
+  /// Stops logging bus `bus` and renames its log into place; returns the frames written.
+  std::uint64_t close_log(std::size_t bus);
 
  private:
+  struct Bus;
   void serve();
+  void finish_frame(Bus& b);
+  void start_frame(Bus& b) const;
+  void close_all();
 
-  std::string name_;
-  BusSpec spec_;
   BusClock clock_;
   std::uint64_t tick_period_ns_;
-  int listen_fd_ = -1;
   int wake_fd_[2] = {-1, -1};  // self-pipe to stop the thread
-  mutable std::mutex stats_mutex_;  // guards stats_ and the log
-  std::FILE* log_ = nullptr;
-  std::string log_path_;
-  std::string log_iface_;
-  std::uint64_t logged_ = 0;
-  VirtualBusStats stats_;
+  mutable std::mutex stats_mutex_;  // guards every bus's stats and log
+  std::vector<std::unique_ptr<Bus>> buses_;
   std::thread thread_;
 };
 
