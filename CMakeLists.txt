@@ -33,6 +33,8 @@ if(BOOGIE_CORE_ONLY)
 endif()
 
 enable_testing()
+add_subdirectory(bus)
+add_subdirectory(firmware/port/linux)
 add_subdirectory(sim)
 add_subdirectory(tools)
 add_subdirectory(tests)

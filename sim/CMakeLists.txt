@@ -1,4 +1,3 @@
 add_subdirectory(plant)
-add_subdirectory(bus)
 add_subdirectory(nodes)
 add_subdirectory(walk)

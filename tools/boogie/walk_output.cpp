@@ -34,15 +34,22 @@ std::string bus_json(const walk::BusReport& b) {
     buses += (buses.empty() ? "" : ", ") + std::string("{\"name\": \"") + x.name + "\", \"frames\": " + std::to_string(x.frames) +
              ", \"logged\": " + std::to_string(x.logged) + ", \"load\": " + num(x.load) + ", \"frames_by_id\": {" + ids + "}}";
   }
-  return "{\"path\": \"" + b.path + "\", \"mode\": \"" + (b.real_time ? "real-time" : "lock-step") + "\", \"frames_from_plant\": " + std::to_string(b.frames_sent_by_plant) +
+  // The firmware's own counters are known when it ran here (a thread); a firmware process
+  // (`boogie fw`) prints its own, and these are null.
+  const std::optional<fw::FirmwareReport>& f = b.firmware;
+  const auto fw_count = [&](auto get) { return f ? std::to_string(get(*f)) : std::string("null"); };
+  return "{\"path\": \"" + b.path + "\", \"mode\": \"" + (b.real_time ? "real-time" : "lock-step") + "\", \"firmware\": \"" +
+         (f ? "thread" : "process") + "\", \"frames_from_plant\": " + std::to_string(b.frames_sent_by_plant) +
          ", \"frames_to_plant\": " + std::to_string(b.frames_received_by_plant) + ", \"frames_from_firmware\": " +
-         std::to_string(b.frames_sent_by_firmware) + ", \"frames_to_firmware\": " + std::to_string(b.firmware_frames) +
-         ", \"e2e_faults\": {\"feedback_at_firmware\": " + e2e_json(b.feedback_e2e) + ", \"commands_at_servos\": " +
-         e2e_json(b.command_e2e) + "}, \"unexpected_frames\": {\"firmware\": " + std::to_string(b.firmware_unexpected) +
+         fw_count([](const fw::FirmwareReport& r) { return r.frames_sent; }) + ", \"frames_to_firmware\": " +
+         fw_count([](const fw::FirmwareReport& r) { return r.node.frames; }) + ", \"e2e_faults\": {\"feedback_at_firmware\": " +
+         (f ? e2e_json(f->node.feedback_e2e) : std::string("null")) + ", \"commands_at_servos\": " + e2e_json(b.command_e2e) +
+         "}, \"unexpected_frames\": {\"firmware\": " + fw_count([](const fw::FirmwareReport& r) { return r.node.unexpected; }) +
          ", \"plant\": " + std::to_string(b.plant_unexpected) + "}, \"rejected_frames\": {\"firmware\": " +
-         std::to_string(b.firmware_rejected) + ", \"plant\": " + std::to_string(b.plant_rejected) + "}, \"safe_entries\": " +
-         std::to_string(b.safe_entries) + ", \"servo_timeout_leg_ticks\": " + std::to_string(b.servo_timeout_leg_ticks) +
-         ", \"deadline_misses\": " + std::to_string(b.deadline_misses) + ", \"buses\": [" + buses + "], \"latency_s\": " +
+         fw_count([](const fw::FirmwareReport& r) { return r.node.rejected; }) + ", \"plant\": " + std::to_string(b.plant_rejected) +
+         "}, \"safe_entries\": " + fw_count([](const fw::FirmwareReport& r) { return r.node.safe_entries; }) +
+         ", \"servo_timeout_leg_ticks\": " + std::to_string(b.servo_timeout_leg_ticks) + ", \"deadline_misses\": " +
+         std::to_string(b.deadline_misses) + ", \"buses\": [" + buses + "], \"latency_s\": " +
          (b.latency_p99_s ? "{\"p50\": " + num(*b.latency_p50_s) + ", \"p99\": " + num(*b.latency_p99_s) + ", \"max\": " + num(*b.latency_max_s) + "}" : std::string("null")) + "}";
 }
 
@@ -106,13 +113,15 @@ std::string summary_text(const walk::WalkSummary& s) {
       std::snprintf(l, sizeof l, "%s%s %.1f%%", loads.empty() ? "" : ", ", x.name.c_str(), 100.0 * x.load);
       loads += l;
     }
-    const unsigned faults = b.feedback_e2e.crc_errors + b.feedback_e2e.repeated + b.feedback_e2e.wrong_sequence + b.command_e2e.crc_errors +
-                            b.command_e2e.repeated + b.command_e2e.wrong_sequence;
-    std::snprintf(buf, sizeof buf,
-                  "  bus (%s, %s): %llu frames; measured load %s; E2E faults %u, SAFE entries %u, servo timeouts %u\n",
-                  b.path.c_str(), b.real_time ? "real time" : "lock-step",
-                  static_cast<unsigned long long>(b.frames_sent_by_plant + b.frames_sent_by_firmware),
-                  loads.empty() ? "not measured" : loads.c_str(), faults, b.safe_entries, b.servo_timeout_leg_ticks);
+    const auto faults = [](const can::E2eCounters& c) { return c.crc_errors + c.repeated + c.wrong_sequence; };
+    const std::string firmware_side =
+        b.firmware ? "E2E faults " + std::to_string(faults(b.firmware->node.feedback_e2e) + faults(b.command_e2e)) + ", SAFE entries " +
+                         std::to_string(b.firmware->node.safe_entries)
+                   : "E2E faults at the servos " + std::to_string(faults(b.command_e2e)) + " (the firmware process reports its own)";
+    std::snprintf(buf, sizeof buf, "  bus (%s, %s): %llu frames; measured load %s; %s, servo timeouts %u\n", b.path.c_str(),
+                  b.real_time ? "real time" : "lock-step",
+                  static_cast<unsigned long long>(b.frames_sent_by_plant + b.frames_received_by_plant),
+                  loads.empty() ? "not measured" : loads.c_str(), firmware_side.c_str(), b.servo_timeout_leg_ticks);
     out += buf;
     if (b.latency_p99_s) {
       std::snprintf(buf, sizeof buf, "  command latency p50 %.0f us, p99 %.0f us, max %.0f us; deadline misses %u\n", *b.latency_p50_s * 1e6,

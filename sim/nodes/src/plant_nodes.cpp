@@ -14,16 +14,9 @@ bool due(std::uint16_t id, std::uint32_t tick) { return tick % can::find_message
 }  // namespace
 
 PlantNodes::PlantNodes(const bus::Topology& topology, const PlantNodesConfig& config)
-    : buses_(topology.buses.size()), bus_of_id_(can::kMaxStandardId + 1, 0), config_(config) {
+    : buses_(topology.buses.size()), config_(config) {
   bus::validate(topology);
-  for (const can::MessageSpec& m : can::kMessages) {
-    for (std::size_t b = 0; b < buses_; ++b) {
-      if (bus::carries(topology.buses[b], m)) {
-        bus_of_id_[m.id] = b;
-        break;
-      }
-    }
-  }
+  bus_of_id_ = bus::bus_by_id(topology);
 }
 
 std::size_t PlantNodes::bus_of(std::uint16_t id) const { return bus_of_id_.at(id); }

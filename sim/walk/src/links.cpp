@@ -1,6 +1,5 @@
 #include "links.hpp"
 
-#include <poll.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,6 +12,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -23,7 +23,8 @@
 #include "boogie/common/can/quantize.hpp"
 #include "boogie/core/firmware_node.hpp"
 #include "boogie/nodes/plant_nodes.hpp"
-#include "driver.hpp"
+#include "boogie/fw/control.hpp"
+#include "boogie/fw/linux_firmware.hpp"
 
 namespace boogie::walk {
 
@@ -36,7 +37,7 @@ double wire_torque(double tau) { return can::dequantize(can::torque_command(tau)
 
 class InprocLink final : public Link {
  public:
-  explicit InprocLink(const WalkSpec& spec) : driver_(spec) {}
+  explicit InprocLink(const WalkSpec& spec) : driver_(control_spec(spec)) {}
   const plant::JointArray& exchange(std::uint32_t, const plant::SensorReadings& r) override {
     core::JointSensors<double> s;
     for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
@@ -58,38 +59,10 @@ class InprocLink final : public Link {
   }
 
  private:
-  Driver driver_;
+  fw::Driver driver_;
   plant::JointArray tau_{};
   plant::JointArray targets_{};
 };
-
-/// The URLs of the topology's buses from one --can URL: "virtual:NAME" gives NAME-<bus>;
-/// "socketcan:vcan0" gives vcan0, vcan1, ... (a single bus takes the name as it is).
-std::vector<std::string> bus_urls(const std::string& url, const bus::Topology& t) {
-  const auto colon = url.find(':');
-  const std::string scheme = url.substr(0, colon);
-  const std::string name = colon == std::string::npos ? "" : url.substr(colon + 1);
-  std::vector<std::string> urls;
-  if (scheme == "virtual") {
-    for (const bus::BusSpec& b : t.buses) urls.push_back("virtual:" + name + "-" + b.name);
-  } else if (t.buses.size() == 1) {
-    urls.push_back(url);
-  } else {
-    std::size_t digits = name.size();
-    while (digits > 0 && std::isdigit(static_cast<unsigned char>(name[digits - 1])) != 0) --digits;
-    if (digits == name.size()) throw std::runtime_error("--can " + url + ": " + std::to_string(t.buses.size()) + " buses need an interface ending in a number (vcan0 gives vcan0, vcan1, ...)");
-    const int first = std::stoi(name.substr(digits));
-    for (std::size_t i = 0; i < t.buses.size(); ++i) urls.push_back(scheme + ":" + name.substr(0, digits) + std::to_string(first + static_cast<int>(i)));
-  }
-  return urls;
-}
-
-/// Waits until a frame is readable on any of `ports`; false on timeout.
-bool wait_any(const std::vector<std::unique_ptr<bus::Port>>& ports, int timeout_ms) {
-  std::vector<pollfd> fds;
-  for (const auto& p : ports) fds.push_back({p->fd(), POLLIN, 0});
-  return ::poll(fds.data(), fds.size(), timeout_ms) > 0;
-}
 
 /// Writes every frame it hears on each bus to that bus's candump log (SocketCAN; a virtual bus
 /// logs what it carries itself).
@@ -148,7 +121,7 @@ class BusLogger {
       }
       if (any) idle_since = std::chrono::steady_clock::now();
       if (finishing_ && std::chrono::steady_clock::now() - idle_since > std::chrono::milliseconds(500)) return;
-      if (!any) wait_any(ports_, 20);
+      if (!any) bus::wait_any(ports_, 20);
     }
   }
 
@@ -171,11 +144,9 @@ void sleep_until_ns(std::uint64_t t_ns) {
 class BusLink final : public Link {
  public:
   explicit BusLink(const WalkSpec& spec)
-      : spec_(spec), period_ns_(static_cast<std::uint64_t>(1e9 / spec.control.rate_hz + 0.5)), driver_(spec),
-        nodes_(spec.bus.topology, spec.bus.nodes) {
-    for (std::size_t i = 0; i < robot::kNumJoints; ++i) initial_targets_[i] = driver_.output().q_ref_rad[i];
+      : spec_(spec), period_ns_(static_cast<std::uint64_t>(1e9 / spec.control.rate_hz + 0.5)), nodes_(spec.bus.topology, spec.bus.nodes) {
     const std::string url = spec.bus.can_url.empty() ? "virtual:walk-" + std::to_string(::getpid()) : spec.bus.can_url;
-    const std::vector<std::string> urls = bus_urls(url, spec.bus.topology);
+    const std::vector<std::string> urls = bus::bus_urls(url, spec.bus.topology);
     const bool virtual_bus = url.rfind("virtual:", 0) == 0;
     path_ = virtual_bus ? "virtual" : "socketcan";
     if (virtual_bus) {
@@ -185,11 +156,7 @@ class BusLink final : public Link {
                                                         spec.bus.real_time ? bus::BusClock::kRealTime : bus::BusClock::kVirtual,
                                                         spec.bus.real_time ? 0 : period_ns_);
     }
-    for (std::size_t b = 0; b < urls.size(); ++b) {
-      const bool fd = spec.bus.topology.buses[b].kind == bus::BusKind::kFd;
-      sim_ports_.push_back(bus::open_port(urls[b], fd));
-      fw_ports_.push_back(bus::open_port(urls[b], fd));
-    }
+    sim_ports_ = bus::open_ports(urls, spec.bus.topology);
     if (spec.bus.log_dir) {
       if (virtual_bus) {  // the bus logs what it carries: no extra node to wake for every frame
         for (std::size_t b = 0; b < urls.size(); ++b) {
@@ -200,18 +167,28 @@ class BusLink final : public Link {
       }
     }
     sent_on_bus_.assign(urls.size(), 0);
-    fw_sent_on_bus_.assign(urls.size(), 0);
-    firmware_ = std::thread([this] { run_firmware(); });
+    if (spec.bus.firmware_in_process) {
+      firmware_ = std::make_unique<fw::LinuxFirmware>(control_spec(spec), spec.bus.firmware, spec.bus.topology,
+                                                      bus::open_ports(urls, spec.bus.topology));
+      const auto& q0 = firmware_->initial_output().q_ref_rad;
+      for (std::size_t i = 0; i < robot::kNumJoints; ++i) initial_targets_[i] = q0[i];
+      firmware_thread_ = std::thread([this] { run_firmware(); });
+    } else {
+      // The robot is placed in the pose the firmware's controller starts from: the same options
+      // give the same pose here. The firmware's targets are not on the wire: NaN in the trace.
+      const fw::Driver driver(control_spec(spec));
+      for (std::size_t i = 0; i < robot::kNumJoints; ++i) initial_targets_[i] = driver.output().q_ref_rad[i];
+      targets_.fill(std::numeric_limits<double>::quiet_NaN());
+      fw_targets_ = targets_;
+    }
   }
 
-  ~BusLink() override {
-    stop_ = true;
-    if (firmware_.joinable()) firmware_.join();
-  }
+  ~BusLink() override { stop_firmware(); }
 
   const plant::JointArray& exchange(std::uint32_t tick, const plant::SensorReadings& r) override {
+    if (tick == 0) wait_for_firmware();
     if (spec_.bus.real_time) {  // the tick starts on the wall clock
-      if (tick == 0) t0_ns_ = bus::monotonic_ns() + 10 * period_ns_;  // time for the firmware thread to start
+      if (tick == 0) t0_ns_ = bus::monotonic_ns() + 10 * period_ns_;
       sleep_until_ns(t0_ns_ + tick * period_ns_);
     }
     const std::uint64_t tick_start_ns = spec_.bus.real_time ? bus::monotonic_ns() : 0;
@@ -242,10 +219,10 @@ class BusLink final : public Link {
           break;
         }
         const int wait_ms = static_cast<int>((deadline_ns - now + 999'999) / 1'000'000);
-        if (!wait_any(sim_ports_, wait_ms)) continue;
+        if (!bus::wait_any(sim_ports_, wait_ms)) continue;
       } else {
         if (std::chrono::steady_clock::now() > give_up) throw std::runtime_error("the firmware did not answer tick " + std::to_string(tick) + " within 10 s");
-        if (!wait_any(sim_ports_, 100)) continue;
+        if (!bus::wait_any(sim_ports_, 100)) continue;
       }
       for (auto& p : sim_ports_) {
         while (p->receive(rx, 0)) {
@@ -277,8 +254,7 @@ class BusLink final : public Link {
   plant::JointArray initial_targets() const override { return initial_targets_; }
 
   void report(WalkSummary& s) override {
-    stop_ = true;
-    if (firmware_.joinable()) firmware_.join();
+    stop_firmware();
     BusReport b;
     b.path = path_;
     b.real_time = spec_.bus.real_time;
@@ -293,15 +269,9 @@ class BusLink final : public Link {
       b.latency_p99_s = at(0.99);
       b.latency_max_s = static_cast<double>(l.back()) * 1e-9;
     }
+    if (firmware_) b.firmware = firmware_->report();
     b.frames_sent_by_plant = frames_sent_;
     b.frames_received_by_plant = frames_received_;
-    b.frames_sent_by_firmware = fw_frames_sent_;
-    const core::FirmwareNodeCounters& fc = fw_counters_;
-    b.firmware_frames = fc.frames;
-    b.firmware_unexpected = fc.unexpected;
-    b.firmware_rejected = fc.rejected;
-    b.safe_entries = fc.safe_entries;
-    b.feedback_e2e = fc.feedback_e2e;
     const nodes::PlantNodesCounters& pc = nodes_.counters();
     b.plant_unexpected = pc.unexpected;
     b.plant_rejected = pc.rejected;
@@ -310,13 +280,16 @@ class BusLink final : public Link {
     std::vector<std::uint64_t> logged = logger_ ? logger_->finish() : std::vector<std::uint64_t>{};
     logger_.reset();
     // The virtual buses may still be carrying the last tick's low-priority frames: wait until
-    // each has carried all that was sent on it.
+    // each has carried all that was sent on it (by the firmware here: exactly what it counted;
+    // by a firmware process: what reached the bus, once nothing is left queued).
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
     const std::size_t served = server_ ? server_->size() : 0;
     for (std::size_t i = 0; i < served; ++i) {
-      while (server_->stats(i).frames < sent_on_bus_[i] + fw_sent_on_bus_[i] && std::chrono::steady_clock::now() < give_up) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(1));
-      }
+      const auto carried_all = [&] {
+        const bus::VirtualBusStats st = server_->stats(i);
+        return b.firmware ? st.frames >= sent_on_bus_[i] + b.firmware->sent_on_bus[i] : st.queued == 0;
+      };
+      while (!carried_all() && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
     if (spec_.bus.log_dir) {
       for (std::size_t i = 0; i < served; ++i) logged.push_back(server_->close_log(i));
@@ -340,55 +313,60 @@ class BusLink final : public Link {
   }
 
  private:
-  void run_firmware() {
-    try {
-      Driver& driver = driver_;  // the firmware thread's alone from here on
-      core::FirmwareNode<double> node(spec_.bus.firmware);
-      bus::Received rx;
-      std::vector<can::Frame> fw_burst;
-      while (!stop_) {
-        if (!wait_any(fw_ports_, 50)) continue;
-        for (std::size_t b = 0; b < fw_ports_.size(); ++b) {
-          while (fw_ports_[b]->receive(rx, 0)) node.on_frame(rx.frame, b, node.last_sync_tick());
-        }
-        if (!node.feedback_complete()) continue;
-        node.supervise(node.last_sync_tick());
-        const auto& out = driver.tick(node.sensors());
-        const auto& commands = node.commands(out.tau_Nm);
-        {
-          std::lock_guard<std::mutex> lock(targets_mutex_);
-          for (std::size_t i = 0; i < robot::kNumJoints; ++i) fw_targets_[i] = out.q_ref_rad[i];
-        }
-        for (std::size_t b = 0; b < fw_ports_.size(); ++b) {  // each bus's commands in one batch
-          fw_burst.clear();
-          for (const can::Frame& f : commands) {
-            if (nodes_.bus_of(f.id) == b) fw_burst.push_back(f);
-          }
-          fw_ports_[b]->send(fw_burst.data(), fw_burst.size());
-          fw_frames_sent_ += fw_burst.size();
-          fw_sent_on_bus_[b] += fw_burst.size();
+  /// Before the first tick: the firmware's heartbeat on every bus says it is there to answer.
+  void wait_for_firmware() {
+    std::vector<bool> heard(sim_ports_.size(), false);
+    const double wait_s = firmware_ ? 10.0 : spec_.bus.firmware_wait_s;
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
+    bus::Received rx;
+    const auto all = [&] { return std::all_of(heard.begin(), heard.end(), [](bool h) { return h; }); };
+    while (!all()) {
+      if (firmware_failed_) std::rethrow_exception(firmware_error_);
+      if (std::chrono::steady_clock::now() > give_up) {
+        const std::size_t missing = static_cast<std::size_t>(std::find(heard.begin(), heard.end(), false) - heard.begin());
+        throw std::runtime_error("no firmware heartbeat on " + sim_ports_[missing]->name() + " within " + std::to_string(static_cast<int>(wait_s)) +
+                                 " s: start `boogie fw` with the same --can and --topology");
+      }
+      if (!bus::wait_any(sim_ports_, 20)) continue;
+      for (std::size_t b = 0; b < sim_ports_.size(); ++b) {
+        while (sim_ports_[b]->receive(rx, 0)) {
+          nodes_.on_frame(rx.frame, 0);
+          ++frames_received_;
+          if (rx.frame.id == can::heartbeat_id(can::Node::kFirmware)) heard[b] = true;
         }
       }
-      fw_counters_ = node.counters();
+    }
+  }
+
+  void run_firmware() {
+    try {
+      firmware_->run(stop_, 0.0, [this](const core::TickOutput<double>& out) {
+        std::lock_guard<std::mutex> lock(targets_mutex_);
+        for (std::size_t i = 0; i < robot::kNumJoints; ++i) fw_targets_[i] = out.q_ref_rad[i];
+      });
     } catch (...) {
       firmware_error_ = std::current_exception();
       firmware_failed_ = true;
     }
   }
 
+  void stop_firmware() {
+    stop_ = true;
+    if (firmware_thread_.joinable()) firmware_thread_.join();
+  }
+
   WalkSpec spec_;
   std::string path_;
   std::uint64_t period_ns_;
-  Driver driver_;  // the firmware's controller, run by the firmware thread
   plant::JointArray initial_targets_{};
   nodes::PlantNodes nodes_;
   std::unique_ptr<bus::VirtualBusServer> server_;  // the virtual buses (none on SocketCAN)
   std::vector<std::unique_ptr<bus::Port>> sim_ports_;
-  std::vector<std::unique_ptr<bus::Port>> fw_ports_;
   std::unique_ptr<BusLogger> logger_;
   std::vector<nodes::BusFrame> frames_;
   std::vector<can::Frame> burst_;  // one bus's share of frames_
-  std::thread firmware_;
+  std::unique_ptr<fw::LinuxFirmware> firmware_;  // null when the firmware is another process
+  std::thread firmware_thread_;
   std::atomic<bool> stop_{false};
   std::exception_ptr firmware_error_;  // set by the firmware thread before firmware_failed_
   std::atomic<bool> firmware_failed_{false};
@@ -398,11 +376,8 @@ class BusLink final : public Link {
   plant::JointArray tau_{};
   std::uint64_t frames_sent_ = 0;
   std::uint64_t frames_received_ = 0;
-  std::uint64_t fw_frames_sent_ = 0;
-  core::FirmwareNodeCounters fw_counters_{};
   std::uint64_t ticks_ = 0;
-  std::vector<std::uint64_t> sent_on_bus_;     // by the plant's nodes
-  std::vector<std::uint64_t> fw_sent_on_bus_;  // by the firmware (read after its thread ended)
+  std::vector<std::uint64_t> sent_on_bus_;  // by the plant's nodes
   std::uint64_t t0_ns_ = 0;
   std::uint32_t deadline_misses_ = 0;
   struct Pending {

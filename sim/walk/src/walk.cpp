@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 
-#include "driver.hpp"
 #include "links.hpp"
 
 namespace boogie::walk {
@@ -25,6 +24,8 @@ std::optional<std::string> check_done(const DoneCriteria& c, const plant::PlantS
   if (std::abs(s.position_m.y()) > c.max_lateral_m) return std::string("lateral");
   return std::nullopt;
 }
+
+fw::ControlSpec control_spec(const WalkSpec& spec) { return {spec.controller, spec.control, spec.gait, spec.mu, spec.theta_hk_rad}; }
 
 double gait_cycle_s(const WalkSpec& spec) {
   if (spec.controller == ControllerKind::kValidation) return 2.0;  // sin(πt)

@@ -141,6 +141,27 @@ TEST(FirmwareNode, EStopIsHonouredAtTheNextTickAndStays) {
   }
 }
 
+TEST(FirmwareNode, ItsHeartbeatCarriesItsStateUnderE2eProtection) {
+  FirmwareNodeConfig config;
+  config.feedback_timeout_ticks = 3;
+  FirmwareNode<double> fw(config);
+  can::E2eReceiver rx;
+  const auto heard = [&](std::uint32_t t) {
+    const can::Frame f = fw.heartbeat();
+    EXPECT_EQ(f.id, can::heartbeat_id(can::Node::kFirmware));
+    const can::E2eStatus st = rx.check(f, can::protection_id(f.id), t);
+    EXPECT_TRUE(st == can::E2eStatus::kOk || st == can::E2eStatus::kFirst) << static_cast<int>(st);
+    can::Heartbeat h;
+    EXPECT_TRUE(can::decode(f, h));
+    EXPECT_EQ(h.node, can::Node::kFirmware);
+    return h.state;
+  };
+  EXPECT_EQ(heard(0), can::NodeState::kOperational);
+  for (std::uint32_t t = 0; t < 5; ++t) tick(fw, t);  // no feedback: SAFE after the timeout
+  EXPECT_EQ(heard(5), can::NodeState::kSafe);
+  EXPECT_EQ(FirmwareNode<double>::kHeartbeatPeriodTicks, 100);
+}
+
 TEST(FirmwareNode, IgnoresAndCountsFramesItDoesNotRead) {
   FirmwareNode<double> fw;
   can::Frame stranger;

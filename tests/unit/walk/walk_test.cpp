@@ -235,9 +235,16 @@ TEST(Walk, TheBusPathGivesTheDirectCallsNumbers) {
   ASSERT_TRUE(b.summary.bus.has_value());
   const BusReport& r = *b.summary.bus;
   EXPECT_EQ(r.path, "virtual");
-  EXPECT_EQ(r.frames_sent_by_firmware, 3000U * 6U);  // six leg commands a tick
-  EXPECT_EQ(r.safe_entries, 0U);
-  EXPECT_EQ(r.feedback_e2e.crc_errors + r.feedback_e2e.lost + r.feedback_e2e.wrong_sequence, 0U);
+  ASSERT_TRUE(r.firmware.has_value());  // the firmware ran here, as a thread
+  const fw::FirmwareReport& f = *r.firmware;
+  // Six leg commands a tick, and the heartbeats: at least one announcement before the first
+  // SYNC and one every 100 ticks, on each of the three buses.
+  EXPECT_EQ(f.frames_sent, 3000U * 6U + f.heartbeats_sent);
+  EXPECT_GE(f.heartbeats_sent, 3U * (1U + 30U));
+  EXPECT_EQ(f.heartbeats_sent % 3U, 0U);
+  EXPECT_EQ(f.node.safe_entries, 0U);
+  EXPECT_EQ(f.node.feedback_e2e.crc_errors + f.node.feedback_e2e.lost + f.node.feedback_e2e.wrong_sequence, 0U);
+  EXPECT_EQ(r.frames_received_by_plant, f.frames_sent);  // the plant hears all the firmware sent
   EXPECT_EQ(r.servo_timeout_leg_ticks, 0U);
   ASSERT_EQ(r.buses.size(), 3U);
   for (const BusReport::Bus& bus : r.buses) {
@@ -248,7 +255,7 @@ TEST(Walk, TheBusPathGivesTheDirectCallsNumbers) {
   std::printf("[figure] bus path (virtual, lock-step, 3 FD buses, 3 s): measured loads %.1f%% %.1f%% %.1f%%, %llu frames from the plant, "
               "%llu from the firmware\n",
               100 * r.buses[0].load, 100 * r.buses[1].load, 100 * r.buses[2].load, static_cast<unsigned long long>(r.frames_sent_by_plant),
-              static_cast<unsigned long long>(r.frames_sent_by_firmware));
+              static_cast<unsigned long long>(f.frames_sent));
 }
 
 

@@ -116,6 +116,17 @@ class FirmwareNode {
     return commands_;
   }
 
+  /// The firmware's heartbeat frame, carrying its state. The port sends it on every bus at the
+  /// message table's period (kHeartbeatPeriodTicks), and before the first SYNC to announce the
+  /// node: the time master starts ticking once it has heard it on every bus.
+  can::Frame heartbeat() {
+    can::NodeState st = can::NodeState::kOperational;
+    if (state_ == FirmwareState::kSafe) st = can::NodeState::kSafe;
+    if (state_ == FirmwareState::kEStopped) st = can::NodeState::kEStopped;
+    return can::encode(can::Heartbeat{can::Node::kFirmware, st, 0}, heartbeat_tx_);
+  }
+  static constexpr std::uint16_t kHeartbeatPeriodTicks = can::find_message(can::heartbeat_id(can::Node::kFirmware))->period_ticks;
+
   FirmwareState state() const { return state_; }
   const FirmwareNodeCounters& counters() {
     counters_.feedback_e2e = {};
@@ -146,6 +157,7 @@ class FirmwareNode {
   std::array<can::E2eReceiver, kMaxBuses> sync_rx_{};
   std::array<can::E2eReceiver, kMaxBuses> estop_rx_{};
   std::array<can::E2eSender, robot::kNumLegs> command_tx_{};
+  can::E2eSender heartbeat_tx_{};
   std::array<can::Frame, robot::kNumLegs> commands_{};
   std::uint32_t feedback_faults_ = 0;
   std::uint32_t last_sync_tick_ = 0;

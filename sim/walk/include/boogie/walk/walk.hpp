@@ -14,16 +14,15 @@
 #include "boogie/common/can/e2e.hpp"
 #include "boogie/core/controller.hpp"
 #include "boogie/core/firmware_node.hpp"
+#include "boogie/fw/control.hpp"
+#include "boogie/fw/linux_firmware.hpp"
 #include "boogie/nodes/plant_nodes.hpp"
 #include "boogie/plant/plant.hpp"
 #include "boogie/plant/sensors.hpp"
 
 namespace boogie::walk {
 
-enum class ControllerKind : std::uint8_t {
-  kCpg,         ///< the two-layer CPG with fixed μ and θ_h^k (no policy yet)
-  kValidation,  ///< the thesis' scripted tripod (section 5.3)
-};
+using ControllerKind = fw::ControllerKind;
 
 /// Episode stopping criteria (thesis 4.6); thresholds are configuration.
 struct DoneCriteria {
@@ -41,7 +40,7 @@ std::optional<std::string> check_done(const DoneCriteria& criteria, const plant:
 
 enum class BusPath : std::uint8_t {
   kInproc,  ///< the firmware core called directly, with the wire's quantisation
-  kBus,     ///< firmware and plant as bus nodes: the firmware in its own thread, lock-stepped
+  kBus,     ///< firmware and plant as bus nodes (the firmware in a thread here, or another process)
 };
 
 struct BusSetup {
@@ -52,6 +51,10 @@ struct BusSetup {
   bus::Topology topology = bus::Topology::default_fd();
   nodes::PlantNodesConfig nodes{};
   core::FirmwareNodeConfig firmware{};
+  /// False: the firmware is another process (`boogie fw`) on the same buses; the plant waits up
+  /// to `firmware_wait_s` for its heartbeat on every bus before the first tick.
+  bool firmware_in_process = true;
+  double firmware_wait_s = 30.0;
   /// Real time: ticks paced by the wall clock (a tick whose commands miss the next tick's start
   /// is a deadline miss) on a real-time virtual bus; not reproducible. Otherwise lock-step.
   bool real_time = false;
@@ -78,6 +81,9 @@ struct WalkSpec {
   BusSetup bus{};
 };
 
+/// The firmware's part of a walk spec: what its controller runs.
+fw::ControlSpec control_spec(const WalkSpec& spec);
+
 /// One control tick of the record.
 struct WalkSample {
   double t_s;
@@ -96,16 +102,13 @@ struct BusReport {
   std::uint32_t deadline_misses = 0;  ///< real time: ticks whose commands came after the next tick began
   std::uint64_t frames_sent_by_plant = 0;
   std::uint64_t frames_received_by_plant = 0;
-  std::uint64_t frames_sent_by_firmware = 0;
-  std::uint32_t firmware_frames = 0;     ///< frames the firmware heard
-  std::uint32_t firmware_unexpected = 0;
-  std::uint32_t firmware_rejected = 0;
   std::uint32_t plant_unexpected = 0;
   std::uint32_t plant_rejected = 0;
-  std::uint32_t safe_entries = 0;
   std::uint32_t servo_timeout_leg_ticks = 0;
-  can::E2eCounters feedback_e2e{};  ///< at the firmware
   can::E2eCounters command_e2e{};   ///< at the servos
+  /// The firmware's side (frames sent and heard, E2E at the firmware, SAFE entries), when it ran
+  /// in this process; another process (`boogie fw`) reports its own.
+  std::optional<fw::FirmwareReport> firmware;
   struct Bus {
     std::string name;
     std::uint64_t frames = 0;

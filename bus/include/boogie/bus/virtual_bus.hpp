@@ -32,6 +32,7 @@ struct VirtualBusStats {
   std::uint64_t first_start_ns = 0;   ///< start of the first transmission
   std::uint64_t last_end_ns = 0;      ///< end of the last one
   std::map<std::uint16_t, std::uint64_t> frames_by_id;
+  std::uint64_t queued = 0;           ///< frames waiting for the wire or on it now
   /// Busy fraction over [first start, last end]; 0 before two frames.
   double load() const {
     return last_end_ns > first_start_ns ? static_cast<double>(busy_ns) / static_cast<double>(last_end_ns - first_start_ns) : 0.0;

@@ -1,19 +1,33 @@
-// Either controller of a walk (the CPG, or the thesis' validation gait) behind one interface.
+// What the firmware runs each tick, chosen at start-up: the two-layer CPG with a fixed μ and
+// θ_h^k (no policy yet), or the thesis' scripted validation gait (section 5.3).
 #pragma once
 
+#include <cstdint>
 #include <optional>
 
 #include "boogie/common/kinematics.hpp"
 #include "boogie/core/controller.hpp"
 #include "boogie/core/validation_gait.hpp"
-#include "boogie/walk/walk.hpp"
 
-namespace boogie::walk {
+namespace boogie::fw {
+
+enum class ControllerKind : std::uint8_t {
+  kCpg,         ///< the two-layer CPG with fixed μ and θ_h^k (no policy yet)
+  kValidation,  ///< the thesis' scripted tripod (section 5.3)
+};
+
+struct ControlSpec {
+  ControllerKind controller = ControllerKind::kCpg;
+  core::ControllerConfig control{};
+  core::Gait gait = core::Gait::kTripod;
+  double mu = 1.0;
+  std::optional<double> theta_hk_rad;  ///< default: aligned with the gait (core::aligned_theta_hk_rad)
+};
 
 /// Drives either controller through one interface.
 class Driver {
  public:
-  explicit Driver(const WalkSpec& spec) {
+  explicit Driver(const ControlSpec& spec) {
     if (spec.controller == ControllerKind::kValidation) {
       validation_.emplace(spec.control, validation_hip_height_m());
     } else {
@@ -33,6 +47,7 @@ class Driver {
     return -pts.foot.z + robot::kFootRadius_m;
   }
 
+  /// Before the first tick: the initial pose's targets (the robot is placed in it).
   const core::TickOutput<double>& output() const { return validation_ ? validation_->output() : cpg_->output(); }
 
   const core::TickOutput<double>& tick(const core::JointSensors<double>& s) {
@@ -45,5 +60,4 @@ class Driver {
   core::CpgInput<double> input_{};
 };
 
-
-}  // namespace boogie::walk
+}  // namespace boogie::fw

@@ -165,6 +165,7 @@ void VirtualBusServer::finish_frame(Bus& b) {
     b.stats.busy_ns += b.in_flight_end - b.in_flight_start;
     b.stats.last_end_ns = b.in_flight_end;
     ++b.stats.frames_by_id[b.in_flight.w.id];
+    --b.stats.queued;
   }
   WireFrame out = b.in_flight.w;
   out.t_ns = b.in_flight_end;
@@ -263,6 +264,8 @@ void VirtualBusServer::serve() {
           const bool fd_frame = (w.flags & kWireFd) != 0;
           if (!can::valid_length(w.len, fd_frame) || (fd_frame && b.spec.kind == BusKind::kClassic)) continue;  // not on this bus
           b.pending.push_back({w, fds[i].fd, clock_ == BusClock::kRealTime ? monotonic_ns() : 0, seq++});
+          std::lock_guard<std::mutex> lock(stats_mutex_);
+          ++b.stats.queued;
           continue;
         }
         if (n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
@@ -289,7 +292,7 @@ class VirtualPort final : public Port {
     if (::connect(fd_, reinterpret_cast<const sockaddr*>(&a), len) != 0) {
       const int e = errno;
       ::close(fd_);
-      throw std::runtime_error("no virtual bus '" + name + "' on this host (" + std::strerror(e) +
+      throw NoSuchBus("no virtual bus '" + name + "' on this host (" + std::strerror(e) +
                                "): start the simulator first, which serves it");
     }
   }
@@ -326,7 +329,7 @@ class VirtualPort final : public Port {
     WireFrame w{};
     const ssize_t n = ::recv(fd_, &w, sizeof w, MSG_DONTWAIT);
     if (n != static_cast<ssize_t>(sizeof w)) {
-      if (n == 0) throw std::runtime_error("virtual bus " + name_ + " closed");
+      if (n == 0) throw BusClosed("virtual bus " + name_ + " closed");
       return false;
     }
     r.frame = from_wire(w);

@@ -189,4 +189,17 @@ std::vector<BusLoad> worst_case_load(const Topology& t) {
   return loads;
 }
 
+std::vector<std::size_t> bus_by_id(const Topology& t) {
+  std::vector<std::size_t> bus(can::kMaxStandardId + 1, 0);
+  for (const can::MessageSpec& m : can::kMessages) {
+    for (std::size_t b = 0; b < t.buses.size(); ++b) {
+      if (carries(t.buses[b], m)) {
+        bus[m.id] = b;
+        break;
+      }
+    }
+  }
+  return bus;
+}
+
 }  // namespace boogie::bus

@@ -6,8 +6,11 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "boogie/bus/topology.hpp"
 #include "boogie/common/can/frame.hpp"
 
 namespace boogie::bus {
@@ -36,12 +39,37 @@ class Port {
   virtual std::string name() const = 0;
 };
 
+/// What receive() throws when the bus itself has gone (the virtual bus's server ended): for a
+/// node, the end of the run rather than a fault.
+class BusClosed : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// What open_port() throws when the URL is well formed but no such bus exists (yet).
+class NoSuchBus : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// Opens `url`: "socketcan:IFACE" or "virtual:NAME" (a virtual bus some process serves, see
 /// virtual_bus.hpp). `fd_frames`: the node sends every frame as CAN FD (with bit-rate switch)
 /// and accepts both kinds; otherwise it sends and accepts classic frames. Throws
 /// std::runtime_error with a one-line message naming the problem (a malformed URL, a kernel
 /// without CAN, a missing interface, no such virtual bus).
 std::unique_ptr<Port> open_port(const std::string& url, bool fd_frames);
+
+/// The URLs of a topology's buses from one --can URL: "virtual:NAME" gives NAME-<bus name>;
+/// "socketcan:vcan0" gives vcan0, vcan1, ... (a single bus takes the URL as it is). Throws
+/// std::runtime_error if several buses would need an interface name ending in a number.
+std::vector<std::string> bus_urls(const std::string& url, const Topology& t);
+
+/// Opens a port on each of `urls` (FD or classic as the topology's bus is). A virtual bus that
+/// is not served yet is retried for up to `wait_s` (its simulator may be starting).
+std::vector<std::unique_ptr<Port>> open_ports(const std::vector<std::string>& urls, const Topology& t, double wait_s = 0.0);
+
+/// Waits up to `timeout_ms` until a frame is readable on any of `ports`; false on timeout.
+bool wait_any(const std::vector<std::unique_ptr<Port>>& ports, int timeout_ms);
 
 /// The default URL: SocketCAN vcan0 where it exists, else the virtual bus "boogie".
 std::string default_can_url();

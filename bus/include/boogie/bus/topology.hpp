@@ -54,6 +54,11 @@ void validate(const Topology& t);
 /// Whether message `m` travels on bus `b` of topology `t`.
 bool carries(const BusSpec& b, const can::MessageSpec& m);
 
+/// For every standard id, the index of the first bus of `t` that carries it (0 for ids no bus
+/// carries): the bus a node sends that frame on. A message every bus carries (SYNC, e-stop,
+/// the firmware's and the simulator's heartbeats) is sent on each by its sender, not through this.
+std::vector<std::size_t> bus_by_id(const Topology& t);
+
 struct MessageLoad {
   const can::MessageSpec* message;
   double frames_per_s;

@@ -35,7 +35,7 @@ class SocketCanPort final : public Port {
     const unsigned index = ::if_nametoindex(iface.c_str());
     if (index == 0) {
       ::close(fd_);
-      throw std::runtime_error("no CAN interface '" + iface + "' (create it: ip link add dev " + iface + " type vcan && ip link set " + iface + " up)");
+      throw NoSuchBus("no CAN interface '" + iface + "' (create it: ip link add dev " + iface + " type vcan && ip link set " + iface + " up)");
     }
     if (fd_frames_) {
       const int on = 1;

@@ -1,0 +1,70 @@
+// The firmware's Linux port: the portable core's FirmwareNode and controller as a node on the
+// robot's CAN buses, reached through bus ports (SocketCAN or the virtual bus) and nothing else.
+// The same core runs in the MCU image; this port only moves frames and keeps time.
+//
+// Start-up handshake: until the first SYNC the node announces itself with its heartbeat on every
+// bus every 100 ms; the time master (`boogie sim`, or the walk's plant) starts ticking once it
+// has heard that heartbeat on every bus. Then, each time every joint has reported: the
+// supervisor's step, the control tick, the six leg commands (each bus's in one batch), and the
+// heartbeat every 100 ticks.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "boogie/bus/port.hpp"
+#include "boogie/bus/topology.hpp"
+#include "boogie/core/firmware_node.hpp"
+#include "boogie/fw/control.hpp"
+
+namespace boogie::fw {
+
+/// What the firmware did, for summaries.
+struct FirmwareReport {
+  std::uint64_t frames_sent = 0;
+  std::vector<std::uint64_t> sent_on_bus;  ///< by bus index
+  std::uint64_t heartbeats_sent = 0;       ///< frames, counting each bus's copy
+  core::FirmwareNodeCounters node{};       ///< frames heard, unexpected, rejected, SAFE entries, E2E
+  core::FirmwareState state = core::FirmwareState::kOperational;
+};
+
+enum class RunEnd : std::uint8_t {
+  kStopped,    ///< the stop flag was set
+  kBusClosed,  ///< the virtual bus's server ended (the simulator finished)
+  kIdle,       ///< SYNCs had come, then none for the idle time (the time master stopped)
+};
+
+class LinuxFirmware {
+ public:
+  /// Called after every control tick with the controller's output (targets and torques).
+  using TickHook = std::function<void(const core::TickOutput<double>&)>;
+
+  /// `ports[b]` is the node's port on bus b of `topology`.
+  LinuxFirmware(const ControlSpec& control, const core::FirmwareNodeConfig& node, const bus::Topology& topology,
+                std::vector<std::unique_ptr<bus::Port>> ports);
+
+  /// Serves the buses until `stop` is set, the bus closes, or (if `idle_s` > 0) no SYNC has come
+  /// for `idle_s` after the first. Throws std::runtime_error if a bus fails.
+  RunEnd run(const std::atomic<bool>& stop, double idle_s = 0.0, const TickHook& on_tick = {});
+
+  /// The controller's output before the first tick: the initial pose's targets.
+  const core::TickOutput<double>& initial_output() const { return driver_.output(); }
+
+  /// What it did so far (call after run() has returned).
+  FirmwareReport report();
+
+ private:
+  void send_on_every_bus(const can::Frame& f);
+
+  Driver driver_;
+  core::FirmwareNode<double> node_;
+  std::vector<std::size_t> bus_of_id_;
+  std::vector<std::unique_ptr<bus::Port>> ports_;
+  std::vector<std::vector<can::Frame>> bursts_;  // a tick's frames, by bus
+  FirmwareReport report_;
+};
+
+}  // namespace boogie::fw

@@ -1,0 +1,84 @@
+#include "boogie/fw/linux_firmware.hpp"
+
+
+#include <chrono>
+
+namespace boogie::fw {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr auto kAnnouncePeriod = std::chrono::milliseconds(100);
+
+}  // namespace
+
+LinuxFirmware::LinuxFirmware(const ControlSpec& control, const core::FirmwareNodeConfig& node, const bus::Topology& topology,
+                             std::vector<std::unique_ptr<bus::Port>> ports)
+    : driver_(control), node_(node), bus_of_id_(bus::bus_by_id(topology)), ports_(std::move(ports)), bursts_(ports_.size()) {
+  report_.sent_on_bus.assign(ports_.size(), 0);
+}
+
+void LinuxFirmware::send_on_every_bus(const can::Frame& f) {
+  for (std::size_t b = 0; b < ports_.size(); ++b) ports_[b]->send(f);
+  report_.frames_sent += ports_.size();
+  report_.heartbeats_sent += ports_.size();
+  for (std::uint64_t& n : report_.sent_on_bus) ++n;
+}
+
+RunEnd LinuxFirmware::run(const std::atomic<bool>& stop, double idle_s, const TickHook& on_tick) {
+  bool synced = false;
+  Clock::time_point last_sync{};
+  Clock::time_point next_announce = Clock::now();
+  const auto idle = std::chrono::duration<double>(idle_s);
+  bus::Received rx;
+  try {
+    while (!stop) {
+      if (!synced && Clock::now() >= next_announce) {  // until the time master ticks: "here I am"
+        send_on_every_bus(node_.heartbeat());
+        next_announce += kAnnouncePeriod;
+      }
+      if (!bus::wait_any(ports_, synced ? 50 : 10)) {
+        if (synced && idle_s > 0 && Clock::now() - last_sync > idle) return RunEnd::kIdle;
+        continue;
+      }
+      for (std::size_t b = 0; b < ports_.size(); ++b) {
+        while (ports_[b]->receive(rx, 0)) {
+          if (rx.frame.id == can::kIdSync) {
+            synced = true;
+            last_sync = Clock::now();
+          }
+          node_.on_frame(rx.frame, b, node_.last_sync_tick());
+        }
+      }
+      if (!node_.feedback_complete()) continue;
+      const std::uint32_t tick = node_.last_sync_tick();
+      node_.supervise(tick);
+      const core::TickOutput<double>& out = driver_.tick(node_.sensors());
+      if (on_tick) on_tick(out);
+      for (auto& burst : bursts_) burst.clear();
+      for (const can::Frame& f : node_.commands(out.tau_Nm)) bursts_[bus_of_id_[f.id]].push_back(f);
+      const bool heartbeat = tick % core::FirmwareNode<double>::kHeartbeatPeriodTicks == 0;
+      if (heartbeat) {
+        const can::Frame h = node_.heartbeat();
+        for (auto& burst : bursts_) burst.push_back(h);
+        report_.heartbeats_sent += bursts_.size();
+      }
+      for (std::size_t b = 0; b < ports_.size(); ++b) {  // each bus's frames in one batch
+        ports_[b]->send(bursts_[b].data(), bursts_[b].size());
+        report_.frames_sent += bursts_[b].size();
+        report_.sent_on_bus[b] += bursts_[b].size();
+      }
+    }
+  } catch (const bus::BusClosed&) {
+    return RunEnd::kBusClosed;
+  }
+  return RunEnd::kStopped;
+}
+
+FirmwareReport LinuxFirmware::report() {
+  report_.node = node_.counters();
+  report_.state = node_.state();
+  return report_;
+}
+
+}  // namespace boogie::fw
