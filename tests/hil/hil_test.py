@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Hardware-in-the-loop: a lock-stepped tripod walk over real kernel SocketCAN (vcan0..2 in a
-QEMU VM) gives the same summary metrics, to the last digit, as over the userspace virtual bus
-and with --bus inproc on the host; candump, an independent client in the VM, sees exactly the
+QEMU VM), run as `boogie walk` and as `boogie sim` + `boogie fw` in two processes, gives the same
+summary metrics, to the last digit, as over the userspace virtual bus and with --bus inproc on
+the host; candump, an independent client in the VM, sees exactly the
 frames boogie logged. Usage: hil_test.py BOOGIE_EXE WORK_DIR"""
 import json
 import subprocess
@@ -42,12 +43,18 @@ def main() -> int:
         failures.append("the VM could not set up CAN: " + console.split("HIL-ERROR", 1)[1].splitlines()[0])
     if "HIL-WALK-EXIT 0" not in console:
         failures.append("the walk in the VM failed: " + between(console, "HIL-BEGIN-WALK", "HIL-END-WALK"))
+    if "HIL-SIM-EXIT 0" not in console or "HIL-FW-EXIT 0" not in console:
+        failures.append("boogie sim and boogie fw in the VM failed: " + between(console, "HIL-BEGIN-FW", "HIL-END-FW"))
     vcan = json.loads(between(console, "HIL-BEGIN-SUMMARY", "HIL-END-SUMMARY"))
+    vcan_processes = json.loads(between(console, "HIL-BEGIN-SIM-SUMMARY", "HIL-END-SIM-SUMMARY"))
     virtual = host_summary(boogie, "can")
     inproc = host_summary(boogie, "inproc")
     for key in sorted(set(vcan) - SKIP):
-        if not (vcan[key] == virtual[key] == inproc[key]):
-            failures.append(f"{key}: vcan {vcan[key]} virtual {virtual[key]} inproc {inproc[key]}")
+        if not (vcan[key] == vcan_processes[key] == virtual[key] == inproc[key]):
+            failures.append(f"{key}: vcan {vcan[key]} vcan with sim and fw {vcan_processes[key]} virtual {virtual[key]} inproc {inproc[key]}")
+    report = json.loads(between(console, "HIL-BEGIN-FW", "HIL-END-FW"))
+    if report["end"] != "idle" or report["ticks"] != int(float(DURATION) * 1000) or report["rejected"] != 0:
+        failures.append(f"boogie fw in the VM: {report}")
     if vcan["bus"]["path"] != "socketcan":
         failures.append("the VM's walk did not run over SocketCAN")
     logged = {b["name"]: b["logged"] for b in vcan["bus"]["buses"]}
@@ -60,7 +67,8 @@ def main() -> int:
     for f in failures:
         print(f, file=sys.stderr)
     print(f"[figure] HIL: {DURATION} s tripod walk over vcan0..2 in a TCG VM ({seconds:.0f} s in all): {frames} frames, "
-          f"candump agrees on every bus, metrics equal to the virtual bus and inproc: {not failures}")
+          f"candump agrees on every bus, metrics of the walk and of boogie sim + boogie fw as two processes equal to the "
+          f"virtual bus and inproc: {not failures}")
     print(f"{0 if failures else 1} passed, {1 if failures else 0} failed")
     return 1 if failures else 0
 

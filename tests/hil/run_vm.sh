@@ -56,6 +56,15 @@ copy_with_libs "$boogie" bin/boogie
   printf ' %q' "${walk_args[@]}"
   echo ' > /out/walk.txt 2>&1; echo "HIL-WALK-EXIT $?"'
   echo 'sleep 1; kill %1 %2 %3 2>/dev/null; sleep 1'
+  # The same walk as two processes: the firmware's Linux port and the simulator, over vcan.
+  echo 'mkdir -p /out/sim'
+  echo 'boogie fw --can socketcan:vcan0 --json > /out/fw.json 2>&1 & fw=$!'
+  printf 'boogie sim --can socketcan:vcan0 --no-plots --out /out/sim'
+  printf ' %q' "${walk_args[@]}"
+  echo ' > /out/sim.txt 2>&1; echo "HIL-SIM-EXIT $?"'
+  echo 'wait $fw; echo "HIL-FW-EXIT $?"'
+  echo 'echo HIL-BEGIN-SIM-SUMMARY; cat /out/sim/summary.json; echo HIL-END-SIM-SUMMARY'
+  echo 'echo HIL-BEGIN-FW; cat /out/fw.json; echo HIL-END-FW'
   echo 'echo HIL-BEGIN-SUMMARY; cat /out/summary.json; echo HIL-END-SUMMARY'
   echo 'echo HIL-BEGIN-WALK; cat /out/walk.txt; echo HIL-END-WALK'
   echo 'for i in 0 1 2; do echo "HIL-CANDUMP vcan$i $(wc -l < /out/candump-vcan$i.log) $(wc -l < /out/can$i.log)"; done'

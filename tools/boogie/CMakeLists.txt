@@ -5,6 +5,7 @@ add_executable(boogie
   busload_command.cpp
   cpg_command.cpp
   cpg_trace.cpp
+  fw_command.cpp
   gnuplot.cpp
   options.cpp
   walk_command.cpp

@@ -7,6 +7,7 @@
 
 #include "busload_command.hpp"
 #include "cpg_command.hpp"
+#include "fw_command.hpp"
 #include "walk_command.hpp"
 
 int main(int argc, char** argv) {
@@ -15,6 +16,8 @@ int main(int argc, char** argv) {
   boogie::cli::add_busload_command(app);
   boogie::cli::add_cpg_command(app);
   boogie::cli::add_walk_command(app);
+  boogie::cli::add_sim_command(app);
+  boogie::cli::add_fw_command(app);
   std::string known;
   bool is_known = false;
   for (const CLI::App* sub : app.get_subcommands({})) {

@@ -3,16 +3,21 @@
 #include <stdexcept>
 
 #include "boogie/core/joint_map.hpp"
+#include "boogie/plant/plant_config.hpp"
 
 namespace boogie::cli {
 
-void add_gait_options(CLI::App& cmd, GaitOptions& o, const std::string& seed_help) {
+void add_gait_options(CLI::App& cmd, GaitOptions& o) {
   cmd.add_option("--gait", o.gait, "tripod, ripple or wave")->capture_default_str();
   cmd.add_option("--preset", o.preset, "controller preset: default, or thesis (every thesis value, identity joint map)")
       ->capture_default_str();
   cmd.add_option("--mu", o.mu, "oscillator amplitude mu [-]")->capture_default_str();
   cmd.add_option("--theta-hk", o.theta_hk_rad,
                  "hip-to-knee lag of every leg [rad]; default: the lag that centres the knee's lift in the swing");
+}
+
+void add_gait_options(CLI::App& cmd, GaitOptions& o, const std::string& seed_help) {
+  add_gait_options(cmd, o);
   cmd.add_option("--duration", o.duration_s, "simulated time [s], in (0, 3600]")->capture_default_str();
   cmd.add_option("--seed", o.seed, seed_help)->capture_default_str();
 }
@@ -40,6 +45,57 @@ void require_valid(const core::ControllerConfig& config) {
   if (const auto err = core::validate(config); err != core::ConfigError::kOk) {
     throw std::runtime_error(std::string("invalid configuration: ") + core::config_error_field(err));
   }
+}
+
+void add_controller_options(CLI::App& cmd, ControlOptions& o) {
+  cmd.add_option("--controller", o.controller, "cpg (the two-layer CPG) or validation (the thesis' scripted tripod, 5.3)")
+      ->capture_default_str();
+  cmd.add_option("--gravity", o.gravity, "earth (9.80665), mars (3.721), moon (1.62) or a value in m/s^2; the default preset is scaled to it "
+                 "by dynamic similarity (rates x sqrt(g/9.80665), Kp x g/9.80665)")
+      ->capture_default_str();
+}
+
+ControlChoice resolve_control(const ControlOptions& o) {
+  const GaitChoice choice = resolve(o.gait);
+  ControlChoice c{};
+  c.spec.gait = choice.gait;
+  c.spec.control = choice.config;
+  if (o.controller == "validation") c.spec.controller = fw::ControllerKind::kValidation;
+  else if (o.controller != "cpg") throw std::runtime_error("unknown controller '" + o.controller + "' (cpg or validation)");
+  if (!plant::parse_gravity(o.gravity, c.gravity_mps2)) {
+    throw std::runtime_error("unknown gravity '" + o.gravity + "' (earth, mars, moon, or m/s^2 in (0, 100])");
+  }
+  // The default preset is tuned on earth and scaled to the world it walks in; the thesis preset
+  // keeps the thesis' numbers everywhere.
+  if (o.gait.preset == "default") {
+    c.spec.control = core::for_gravity(c.spec.control, c.gravity_mps2);
+    if (const auto err = core::validate(c.spec.control); err != core::ConfigError::kOk) {
+      throw std::runtime_error("gravity " + o.gravity + " m/s^2 scales the default controller out of range (" +
+                               core::config_error_field(err) + "); --preset thesis runs unscaled");
+    }
+  }
+  require_valid(c.spec.control);
+  c.spec.mu = choice.mu;
+  c.spec.theta_hk_rad = choice.theta_hk_rad;
+  c.duration_s = choice.duration_s;
+  return c;
+}
+
+void add_bus_options(CLI::App& cmd, BusOptions& o, const std::string& can_help) {
+  cmd.add_option("--can", o.can, "socketcan:IFACE (IFACE, IFACE+1, ... for several buses) or virtual:NAME (buses NAME-<bus>); " + can_help);
+  cmd.add_option("--topology", o.topology, "bus topology: default (3 CAN FD buses), classic-per-leg, or a JSON file")
+      ->capture_default_str();
+}
+
+BusChoice resolve_bus(const BusOptions& o) {
+  BusChoice c;
+  c.topology = bus::load_topology(o.topology);
+  bus::validate(c.topology);
+  if (!o.can.empty() && o.can.rfind("socketcan:", 0) != 0 && o.can.rfind("virtual:", 0) != 0) {
+    throw std::runtime_error("bad --can '" + o.can + "': expected socketcan:IFACE or virtual:NAME");
+  }
+  c.can_url = o.can;
+  return c;
 }
 
 }  // namespace boogie::cli

@@ -1,6 +1,7 @@
-// The options `boogie cpg` and `boogie walk` share (gait, preset, amplitude, lag, duration, seed),
-// registered once and checked once: an option turns into its value or a std::runtime_error with a
-// one-line message naming the option and what it accepts.
+// The options the commands share, registered once and checked once: the gait's (`cpg`, `walk`,
+// `sim`, `fw`), the controller's with gravity (`walk`, `sim`, `fw`) and the bus's (`walk`, `sim`,
+// `fw`). An option turns into its value or a std::runtime_error with a one-line message naming
+// the option and what it accepts.
 #pragma once
 
 #include <cstdint>
@@ -8,7 +9,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "boogie/bus/topology.hpp"
 #include "boogie/core/controller.hpp"
+#include "boogie/fw/control.hpp"
 
 namespace boogie::cli {
 
@@ -21,8 +24,10 @@ struct GaitOptions {
   std::uint64_t seed = 1;
 };
 
-/// Registers --gait, --preset, --mu, --theta-hk, --duration and --seed on `cmd`.
+/// Registers --gait, --preset, --mu and --theta-hk on `cmd`, and (with `seed_help`) --duration
+/// and --seed.
 void add_gait_options(CLI::App& cmd, GaitOptions& options, const std::string& seed_help);
+void add_gait_options(CLI::App& cmd, GaitOptions& options);
 
 struct GaitChoice {
   core::Gait gait;
@@ -37,5 +42,41 @@ GaitChoice resolve(const GaitOptions& options);
 
 /// core::validate(), as an error naming the field.
 void require_valid(const core::ControllerConfig& config);
+
+/// What the firmware runs: the gait options, the controller and the gravity its gains are scaled to.
+struct ControlOptions {
+  GaitOptions gait;
+  std::string controller = "cpg";
+  std::string gravity = "earth";
+};
+
+/// Registers --controller and --gravity on `cmd` (the gait options are registered apart).
+void add_controller_options(CLI::App& cmd, ControlOptions& options);
+
+struct ControlChoice {
+  fw::ControlSpec spec;
+  double gravity_mps2;
+  double duration_s;
+};
+
+/// The gait options resolved, the controller known, the gravity parsed, and the default preset
+/// scaled to that gravity (the thesis preset is never scaled).
+ControlChoice resolve_control(const ControlOptions& options);
+
+/// Which buses, and how to reach them.
+struct BusOptions {
+  std::string can;  ///< empty: the command's default
+  std::string topology = "default";
+};
+
+/// Registers --can (with `can_help`, which says the command's default) and --topology.
+void add_bus_options(CLI::App& cmd, BusOptions& options, const std::string& can_help);
+
+struct BusChoice {
+  std::string can_url;  ///< as given (checked for its scheme), or empty
+  bus::Topology topology;
+};
+
+BusChoice resolve_bus(const BusOptions& options);
 
 }  // namespace boogie::cli

@@ -21,9 +21,9 @@ namespace boogie::cli {
 namespace {
 
 struct WalkOptions {
-  GaitOptions gait;
-  std::string controller = "cpg";
-  std::string gravity = "earth";
+  bool sim = false;  ///< `boogie sim`: the firmware is another process (`boogie fw`)
+  ControlOptions control;
+  BusOptions bus_options;
   std::string terrain = "flat";
   std::string foot = "hemisphere";
   std::string stepper = "world";
@@ -34,31 +34,21 @@ struct WalkOptions {
   bool timing = false;
   bool no_plots = false;
   std::string bus = "can";
-  std::string can;  ///< empty: socketcan:vcan0 where it exists, else a virtual bus of this process
-  std::string topology = "default";
   std::string mode = "lock-step";
+  double wait_firmware_s = 30.0;
 };
 
 walk::WalkSpec to_spec(const WalkOptions& o) {
-  const GaitChoice choice = resolve(o.gait);
+  const ControlChoice control = resolve_control(o.control);
   walk::WalkSpec spec;
-  spec.gait = choice.gait;
-  spec.control = choice.config;
-  if (o.controller == "validation") spec.controller = walk::ControllerKind::kValidation;
-  else if (o.controller != "cpg") throw std::runtime_error("unknown controller '" + o.controller + "' (cpg or validation)");
-  if (!plant::parse_gravity(o.gravity, spec.plant.gravity_mps2)) {
-    throw std::runtime_error("unknown gravity '" + o.gravity + "' (earth, mars, moon, or m/s^2 in (0, 100])");
-  }
-  // The default preset is tuned on earth and scaled to the world it walks in; the thesis preset
-  // keeps the thesis' numbers everywhere.
-  if (o.gait.preset == "default") {
-    spec.control = core::for_gravity(spec.control, spec.plant.gravity_mps2);
-    if (const auto err = core::validate(spec.control); err != core::ConfigError::kOk) {
-      throw std::runtime_error("gravity " + o.gravity + " m/s^2 scales the default controller out of range (" +
-                               core::config_error_field(err) + "); --preset thesis runs unscaled");
-    }
-  }
-  spec.plant.terrain.seed = o.gait.seed;
+  spec.controller = control.spec.controller;
+  spec.control = control.spec.control;
+  spec.gait = control.spec.gait;
+  spec.mu = control.spec.mu;
+  spec.theta_hk_rad = control.spec.theta_hk_rad;
+  spec.duration_s = control.duration_s;
+  spec.plant.gravity_mps2 = control.gravity_mps2;
+  spec.plant.terrain.seed = o.control.gait.seed;
   if (!plant::parse_terrain(o.terrain, spec.plant.terrain)) {
     throw std::runtime_error("unknown terrain '" + o.terrain + "' (flat, rough or slope:DEG with |DEG| <= 30)");
   }
@@ -67,11 +57,7 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   if (o.stepper == "quick") spec.plant.stepper = plant::Stepper::kQuickStep;
   else if (o.stepper != "world") throw std::runtime_error("unknown stepper '" + o.stepper + "' (world or quick)");
   if (o.substeps < 1 || o.substeps > 20) throw std::runtime_error("substeps must be in 1..20, got " + std::to_string(o.substeps));
-  require_valid(spec.control);
-  if (o.sensor_noise) spec.sensors = plant::SensorConfig::realistic(o.gait.seed);
-  spec.mu = choice.mu;
-  spec.theta_hk_rad = choice.theta_hk_rad;
-  spec.duration_s = choice.duration_s;
+  if (o.sensor_noise) spec.sensors = plant::SensorConfig::realistic(o.control.gait.seed);
   spec.substeps = o.substeps;
   if (o.bus == "can") {
     spec.bus.path = walk::BusPath::kBus;
@@ -84,15 +70,18 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   } else if (o.mode != "lock-step") {
     throw std::runtime_error("unknown --mode '" + o.mode + "' (lock-step or real-time)");
   }
-  spec.bus.topology = bus::load_topology(o.topology);
-  bus::validate(spec.bus.topology);
-  if (!o.can.empty()) {
-    if (o.can.rfind("socketcan:", 0) != 0 && o.can.rfind("virtual:", 0) != 0) {
-      throw std::runtime_error("bad --can '" + o.can + "': expected socketcan:IFACE or virtual:NAME");
+  const BusChoice buses = resolve_bus(o.bus_options);
+  spec.bus.topology = buses.topology;
+  spec.bus.can_url = buses.can_url;
+  // No --can: SocketCAN vcan0 where it exists; otherwise `walk` serves a virtual bus of its own
+  // and `sim` the one `boogie fw` looks for by default.
+  if (spec.bus.can_url.empty() && (o.sim || bus::default_can_url().rfind("socketcan:", 0) == 0)) spec.bus.can_url = bus::default_can_url();
+  if (o.sim) {
+    if (!(o.wait_firmware_s > 0.0 && o.wait_firmware_s <= 3600.0)) {
+      throw std::runtime_error("--wait-firmware must be in (0, 3600] s, got " + std::to_string(o.wait_firmware_s));
     }
-    spec.bus.can_url = o.can;
-  } else if (bus::default_can_url().rfind("socketcan:", 0) == 0) {
-    spec.bus.can_url = bus::default_can_url();
+    spec.bus.firmware_in_process = false;
+    spec.bus.firmware_wait_s = o.wait_firmware_s;
   }
   return spec;
 }
@@ -144,9 +133,9 @@ void run(const WalkOptions& o) {
   timing.commit();
   if (!o.no_plots) {
     for (auto* f : {cg.get(), footfall.get(), tracking.get()}) f->release_handle();
-    const std::string title = o.controller == "validation" ? std::string("validation gait") : o.gait.gait + " gait";
+    const std::string title = o.control.controller == "validation" ? std::string("validation gait") : o.control.gait.gait + " gait";
     run_gnuplot(walk_plot_script((dir / "trace.csv").string(), cg->temp_path().string(), footfall->temp_path().string(),
-                                 tracking->temp_path().string(), title + ", g = " + o.gravity + ", " + o.terrain));
+                                 tracking->temp_path().string(), title + ", g = " + o.control.gravity + ", " + o.terrain));
     for (auto* f : {cg.get(), footfall.get(), tracking.get()}) f->commit();
   }
 
@@ -155,7 +144,7 @@ void run(const WalkOptions& o) {
     return;
   }
   std::printf("%s, %s gravity, %s terrain, %.1f s at %.0f Hz\n",
-              o.controller == "validation" ? "validation gait" : (o.gait.gait + " gait (CPG)").c_str(), o.gravity.c_str(),
+              o.control.controller == "validation" ? "validation gait" : (o.control.gait.gait + " gait (CPG)").c_str(), o.control.gravity.c_str(),
               o.terrain.c_str(), spec.duration_s, spec.control.rate_hz);
   std::fputs(summary_text(result.summary).c_str(), stdout);
   std::string logs;
@@ -168,30 +157,15 @@ void run(const WalkOptions& o) {
 
 }  // namespace
 
-void add_walk_command(CLI::App& app) {
-  auto o = std::make_shared<WalkOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "walk",
-      "Walk the simulated robot: the firmware core drives the ODE plant in one process,\n"
-      "lock-stepped at the control rate (1 kHz). Writes DIR/summary.json, DIR/trace.csv and\n"
-      "plots of the CG path, the footfall pattern and leg 1's joint tracking.");
-  cmd->add_option("--controller", o->controller, "cpg (the two-layer CPG) or validation (the thesis' scripted tripod, 5.3)")
-      ->capture_default_str();
-  add_gait_options(*cmd, o->gait, "seed of everything random (terrain, sensor noise)");
-  cmd->add_option("--gravity", o->gravity, "earth (9.80665), mars (3.721), moon (1.62) or a value in m/s^2; the default preset is scaled to it "
-                  "by dynamic similarity (rates x sqrt(g/9.80665), Kp x g/9.80665)")
-      ->capture_default_str();
+namespace {
+
+void add_walk_options(CLI::App* cmd, const std::shared_ptr<WalkOptions>& o) {
+  add_controller_options(*cmd, o->control);
+  add_gait_options(*cmd, o->control.gait, "seed of everything random (terrain, sensor noise)");
   cmd->add_option("--terrain", o->terrain, "flat, rough (seeded bumps) or slope:DEG (uphill along +x)")->capture_default_str();
   cmd->add_option("--foot", o->foot, "hemisphere (one 8 mm sphere) or cross (five 2 mm spheres)")->capture_default_str();
-  cmd->add_option("--bus", o->bus, "can: firmware and plant as two bus nodes, lock-stepped (the firmware in its own thread); "
-                  "inproc: the direct call, with the same quantisation")
-      ->capture_default_str();
-  cmd->add_option("--can", o->can, "socketcan:IFACE (IFACE, IFACE+1, ... for several buses) or virtual:NAME (served here); "
-                  "default: socketcan:vcan0 where it exists, else a virtual bus");
   cmd->add_option("--mode", o->mode, "lock-step (the plant waits for each tick's commands: reproducible, as fast as the machine "
                   "allows) or real-time (paced by the wall clock; deadline misses and command latency are measured)")
-      ->capture_default_str();
-  cmd->add_option("--topology", o->topology, "bus topology: default (3 CAN FD buses), classic-per-leg, or a JSON file")
       ->capture_default_str();
   cmd->add_option("--stepper", o->stepper, "world (dWorldStep, the reference) or quick (dWorldQuickStep: 1.7x faster, measured wrong for this robot)")
       ->capture_default_str();
@@ -203,6 +177,41 @@ void add_walk_command(CLI::App& app) {
   cmd->add_flag("--timing", o->timing, "also put wall time and real-time factor in summary.json (then not byte-reproducible)");
   cmd->add_flag("--no-plots", o->no_plots, "skip the PNGs");
   cmd->callback([o] { run(*o); });
+}
+
+}  // namespace
+
+void add_walk_command(CLI::App& app) {
+  auto o = std::make_shared<WalkOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "walk",
+      "Walk the simulated robot: the firmware and the ODE plant as two nodes on CAN buses (the\n"
+      "firmware in a thread), or by direct call with --bus inproc; lock-stepped at the control\n"
+      "rate (1 kHz) by default. Writes DIR/summary.json, DIR/trace.csv, a candump log per bus and\n"
+      "plots of the CG path, the footfall pattern and leg 1's joint tracking.");
+  cmd->add_option("--bus", o->bus, "can: firmware and plant as two bus nodes (the firmware in its own thread); "
+                  "inproc: the direct call, with the same quantisation")
+      ->capture_default_str();
+  add_bus_options(*cmd, o->bus_options, "default: socketcan:vcan0 where it exists, else a virtual bus served here");
+  add_walk_options(cmd, o);
+}
+
+void add_sim_command(CLI::App& app) {
+  auto o = std::make_shared<WalkOptions>();
+  o->sim = true;
+  o->out = "out/sim";
+  CLI::App* cmd = app.add_subcommand(
+      "sim",
+      "Run the simulator alone: the ODE plant with its servo, IMU and foot-sensor nodes on the CAN\n"
+      "buses, and the time master's SYNC every tick. The firmware is another process: start\n"
+      "`boogie fw` with the same --can and --topology (either first; a virtual bus is served\n"
+      "here). The first tick waits for the firmware's heartbeat on every bus. The controller\n"
+      "options only place the robot in the pose that controller starts from: give `boogie fw` the\n"
+      "same. Writes what `boogie walk` writes; the firmware's targets are not on the wire (NaN in\n"
+      "trace.csv) and its counters are in its own report.");
+  add_bus_options(*cmd, o->bus_options, "default: socketcan:vcan0 where it exists, else virtual:boogie");
+  cmd->add_option("--wait-firmware", o->wait_firmware_s, "how long the first tick waits for the firmware [s]")->capture_default_str();
+  add_walk_options(cmd, o);
 }
 
 }  // namespace boogie::cli

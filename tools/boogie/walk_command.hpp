@@ -1,4 +1,5 @@
-// `boogie walk`: the firmware core walks the ODE plant, lock-stepped, and writes what happened.
+// `boogie walk`: the firmware walks the ODE plant and writes what happened; `boogie sim`: the
+// same plant side, with the firmware in another process.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -6,5 +7,7 @@
 namespace boogie::cli {
 
 void add_walk_command(CLI::App& app);
+/// `boogie sim`: the plant and its nodes alone, the firmware being another process (`boogie fw`).
+void add_sim_command(CLI::App& app);
 
 }  // namespace boogie::cli

@@ -10,6 +10,9 @@ namespace boogie::cli {
 
 /// The summary as JSON. Wall-clock fields are written only with `with_timing`, so that the same
 /// command gives a byte-identical file (docs/ARCHITECTURE.md, "Determinism").
+/// E2E fault counters as a JSON object.
+std::string e2e_json(const can::E2eCounters& c);
+
 std::string summary_json(const walk::WalkSummary& s, bool with_timing);
 /// A person's reading of the summary, several lines.
 std::string summary_text(const walk::WalkSummary& s);

@@ -324,8 +324,10 @@ class BusLink final : public Link {
       if (firmware_failed_) std::rethrow_exception(firmware_error_);
       if (std::chrono::steady_clock::now() > give_up) {
         const std::size_t missing = static_cast<std::size_t>(std::find(heard.begin(), heard.end(), false) - heard.begin());
-        throw std::runtime_error("no firmware heartbeat on " + sim_ports_[missing]->name() + " within " + std::to_string(static_cast<int>(wait_s)) +
-                                 " s: start `boogie fw` with the same --can and --topology");
+        char within[32];
+        std::snprintf(within, sizeof within, "%g s", wait_s);
+        throw std::runtime_error("no firmware heartbeat on " + sim_ports_[missing]->name() + " within " + within +
+                                 ": start `boogie fw` with the same --can and --topology");
       }
       if (!bus::wait_any(sim_ports_, 20)) continue;
       for (std::size_t b = 0; b < sim_ports_.size(); ++b) {

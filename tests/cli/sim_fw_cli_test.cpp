@@ -1,0 +1,122 @@
+// `boogie sim` and `boogie fw` as two processes on one virtual bus, as a user runs them.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "cli_runner.hpp"
+
+namespace boogie::test {
+namespace {
+
+/// `boogie ARGS` started in the background, stdout to `out`; waited for by wait().
+class Background {
+ public:
+  Background(const std::string& args, const std::filesystem::path& out) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      const std::string cmd = std::string(BOOGIE_EXE) + " " + args + " >" + out.string() + " 2>" + out.string() + ".err";
+      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+  }
+  /// The exit status (blocks until the process ends: the test's own timeout bounds it).
+  int wait() {
+    int status = 0;
+    if (pid_ <= 0 || ::waitpid(pid_, &status, 0) != pid_) return -1;
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  ~Background() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);
+      wait();
+    }
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+/// summary.json without its bus line (the firmware's counters differ by design: a process reports its own).
+std::string metrics(const std::filesystem::path& summary) {
+  std::istringstream in(slurp(summary));
+  std::string line, kept;
+  while (std::getline(in, line)) {
+    if (line.rfind("  \"bus\":", 0) != 0) kept += line + "\n";
+  }
+  return kept;
+}
+
+// The firmware started first waits for the simulator's bus; the simulator waits for the
+// firmware's heartbeat; the walk then gives the direct call's numbers to the last digit.
+TEST(SimAndFw, TwoProcessesWalkExactlyLikeTheDirectCall) {
+  const auto dir = fresh_dir("simfw");
+  const std::string bus = "simfw-" + std::to_string(::getpid());
+  Background fw("fw --can virtual:" + bus + " --json", dir / "fw.json");
+  const CliResult sim = run_boogie("sim --can virtual:" + bus + " --duration 2 --no-plots --out " + (dir / "sim").string());
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  ASSERT_EQ(fw.wait(), 0) << slurp(dir / "fw.json.err");
+  ASSERT_EQ(run_boogie("walk --bus inproc --duration 2 --no-plots --out " + (dir / "inproc").string()).exit_code, 0);
+  EXPECT_EQ(metrics(dir / "sim" / "summary.json"), metrics(dir / "inproc" / "summary.json"));
+
+  const std::string summary = slurp(dir / "sim" / "summary.json");
+  EXPECT_NE(summary.find("\"firmware\": \"process\""), std::string::npos);
+  EXPECT_NE(summary.find("\"safe_entries\": null"), std::string::npos);
+  const std::string report = slurp(dir / "fw.json");
+  EXPECT_NE(report.find("\"end\": \"bus_closed\""), std::string::npos) << report;
+  EXPECT_NE(report.find("\"ticks\": 2000,"), std::string::npos) << report;
+  EXPECT_NE(report.find("\"safe_entries\": 0,"), std::string::npos) << report;
+  EXPECT_NE(report.find("\"rejected\": 0,"), std::string::npos) << report;
+  // What the plant sent is what the firmware heard.
+  const auto field = [](const std::string& text, const std::string& key) {
+    const auto at = text.find("\"" + key + "\": ");
+    return at == std::string::npos ? std::string() : text.substr(at + key.size() + 4, text.find_first_of(",}", at) - at - key.size() - 4);
+  };
+  EXPECT_EQ(field(summary, "frames_from_plant"), field(report, "frames_heard"));
+  EXPECT_EQ(field(summary, "frames_to_plant"), field(report, "frames_sent"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SimAndFw, ASimulatorWithoutFirmwareSaysWhatToStart) {
+  const auto dir = fresh_dir("simalone");
+  expect_rejected("sim --can virtual:alone-" + std::to_string(::getpid()) + " --wait-firmware 0.3 --duration 1 --out DIR", "DIR", dir, dir,
+                  dir / "summary.json", "no firmware heartbeat on virtual:alone-");
+  const CliResult r = run_boogie("sim --can virtual:alone2-" + std::to_string(::getpid()) + " --wait-firmware 0.3 --duration 1 --no-plots --out " +
+                                 (dir / "x").string());
+  EXPECT_NE(r.err.find("within 0.3 s: start `boogie fw`"), std::string::npos) << r.err;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SimAndFw, FirmwareRejectsBadInputInOneLine) {
+  for (const auto& [args, names] :
+       {std::pair<std::string, std::string>{"fw --can tcp:vcan0", "expected socketcan:IFACE or virtual:NAME"},
+        {"fw --can virtual:nobody-" + std::to_string(::getpid()) + " --wait-bus 0", "no virtual bus 'nobody-"},
+        {"fw --gait gallop", "gallop"},
+        {"fw --idle-exit -1", "--idle-exit"},
+        {"fw --topology /nonexistent.json", "/nonexistent.json"}}) {
+    const CliResult r = run_boogie(args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_EQ(count_lines(r.err), 1) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(names), std::string::npos) << args << ": " << r.err;
+  }
+}
+
+TEST(SimAndFw, HelpExplainsTheHandshake) {
+  const CliResult sim = run_boogie("sim --help");
+  EXPECT_EQ(sim.exit_code, 0);
+  EXPECT_NE(sim.out.find("boogie fw"), std::string::npos);
+  EXPECT_NE(sim.out.find("--wait-firmware"), std::string::npos);
+  const CliResult fw = run_boogie("fw --help");
+  EXPECT_EQ(fw.exit_code, 0);
+  for (const char* option : {"--can", "--topology", "--gait", "--gravity", "--idle-exit", "--wait-bus", "heartbeat"}) {
+    EXPECT_NE(fw.out.find(option), std::string::npos) << option;
+  }
+}
+
+}  // namespace
+}  // namespace boogie::test

@@ -1,0 +1,100 @@
+#include "fw_command.hpp"
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "boogie/bus/port.hpp"
+#include "boogie/fw/linux_firmware.hpp"
+#include "options.hpp"
+#include "walk_output.hpp"
+
+namespace boogie::cli {
+
+namespace {
+
+struct FwOptions {
+  ControlOptions control;
+  BusOptions bus_options;
+  double wait_bus_s = 10.0;
+  double idle_exit_s = 2.0;
+  bool json = false;
+};
+
+std::atomic<bool> g_stop{false};  // set by SIGINT and SIGTERM
+
+extern "C" void on_signal(int) { g_stop = true; }
+
+const char* end_name(fw::RunEnd e) {
+  switch (e) {
+    case fw::RunEnd::kStopped: return "stopped by a signal";
+    case fw::RunEnd::kBusClosed: return "the simulator closed the bus";
+    case fw::RunEnd::kIdle: return "no SYNC for the idle time";
+  }
+  return "?";
+}
+
+const char* state_name(core::FirmwareState s) {
+  switch (s) {
+    case core::FirmwareState::kOperational: return "operational";
+    case core::FirmwareState::kSafe: return "safe";
+    case core::FirmwareState::kEStopped: return "e-stopped";
+  }
+  return "?";
+}
+
+void run(const FwOptions& o) {
+  const ControlChoice control = resolve_control(o.control);
+  const BusChoice buses = resolve_bus(o.bus_options);
+  if (!(o.wait_bus_s >= 0.0 && o.wait_bus_s <= 3600.0)) throw std::runtime_error("--wait-bus must be in [0, 3600] s");
+  if (!(o.idle_exit_s >= 0.0 && o.idle_exit_s <= 3600.0)) throw std::runtime_error("--idle-exit must be in [0, 3600] s");
+  const std::string url = buses.can_url.empty() ? bus::default_can_url() : buses.can_url;
+  const std::vector<std::string> urls = bus::bus_urls(url, buses.topology);
+  fw::LinuxFirmware firmware(control.spec, core::FirmwareNodeConfig{}, buses.topology, bus::open_ports(urls, buses.topology, o.wait_bus_s));
+  if (!o.json) std::fprintf(stderr, "boogie fw: on %s (%zu buses), waiting for the simulator's SYNC\n", url.c_str(), urls.size());
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const fw::RunEnd end = firmware.run(g_stop, o.idle_exit_s);
+  const fw::FirmwareReport r = firmware.report();
+  if (o.json) {
+    std::printf("{\"end\": \"%s\", \"state\": \"%s\", \"ticks\": %u, \"frames_heard\": %u, \"frames_sent\": %llu, \"heartbeats_sent\": %llu, "
+                "\"unexpected\": %u, \"rejected\": %u, \"safe_entries\": %u, \"feedback_e2e\": %s}\n",
+                end == fw::RunEnd::kStopped ? "stopped" : end == fw::RunEnd::kBusClosed ? "bus_closed" : "idle", state_name(r.state),
+                r.node.ticks, r.node.frames, static_cast<unsigned long long>(r.frames_sent), static_cast<unsigned long long>(r.heartbeats_sent),
+                r.node.unexpected, r.node.rejected, r.node.safe_entries, e2e_json(r.node.feedback_e2e).c_str());
+    return;
+  }
+  std::printf("firmware: %u ticks, ended: %s, state %s\n", r.node.ticks, end_name(end), state_name(r.state));
+  std::printf("  frames heard %u, sent %llu (%llu heartbeats); unexpected %u, rejected %u; SAFE entries %u; feedback E2E: "
+              "%u CRC, %u lost, %u repeated, %u out of sequence, %u stale\n",
+              r.node.frames, static_cast<unsigned long long>(r.frames_sent), static_cast<unsigned long long>(r.heartbeats_sent),
+              r.node.unexpected, r.node.rejected, r.node.safe_entries, r.node.feedback_e2e.crc_errors, r.node.feedback_e2e.lost,
+              r.node.feedback_e2e.repeated, r.node.feedback_e2e.wrong_sequence, r.node.feedback_e2e.stale);
+}
+
+}  // namespace
+
+void add_fw_command(CLI::App& app) {
+  auto o = std::make_shared<FwOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "fw",
+      "Run the firmware's Linux port: the same core as the MCU image (CPG, PD, supervisor, E2E),\n"
+      "talking only CAN. It announces itself with its heartbeat until the simulator (`boogie sim`)\n"
+      "starts ticking, then answers every tick's servo feedback with the six leg commands. It ends\n"
+      "when the virtual bus closes, when no SYNC has come for --idle-exit seconds, or on SIGINT or\n"
+      "SIGTERM, and prints what it heard, sent and rejected.");
+  add_bus_options(*cmd, o->bus_options, "default: socketcan:vcan0 where it exists, else virtual:boogie");
+  add_controller_options(*cmd, o->control);
+  add_gait_options(*cmd, o->control.gait);
+  cmd->add_option("--wait-bus", o->wait_bus_s, "how long to wait for a virtual bus to be served (the simulator starting) [s]")
+      ->capture_default_str();
+  cmd->add_option("--idle-exit", o->idle_exit_s, "end once no SYNC has come for this long after the first [s]; 0: never")
+      ->capture_default_str();
+  cmd->add_flag("--json", o->json, "print the report as one JSON object");
+  cmd->callback([o] { run(*o); });
+}
+
+}  // namespace boogie::cli
