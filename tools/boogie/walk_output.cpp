@@ -74,6 +74,11 @@ std::string summary_json(const walk::WalkSummary& s, bool with_timing) {
   for (std::size_t leg = 0; leg < s.duty_factor.size(); ++leg) duty += (leg ? ", " : "") + num(s.duty_factor[leg]);
   field("duty_factor", duty + "]");
   field("stance_legs_min", std::to_string(s.stance_legs_min));
+  field("stance_3plus_fraction", num(s.stance_3plus_fraction));
+  std::string touchdowns = "[";
+  for (std::size_t leg = 0; leg < s.touchdowns.size(); ++leg) touchdowns += (leg ? ", " : "") + std::to_string(s.touchdowns[leg]);
+  field("touchdowns", touchdowns + "]");
+  field("gait_cycles", num(s.gait_cycles));
   field("max_abs_torque_Nm", num(s.max_abs_torque_Nm));
   field("fell", s.fell ? "true" : "false");
   field("done_reason", s.done_reason ? "\"" + *s.done_reason + "\"" : "null");
@@ -97,12 +102,12 @@ std::string summary_text(const walk::WalkSummary& s) {
   std::snprintf(buf, sizeof buf,
                 "  walked %.3f m in %.2f s: forward %.3f m/s, lateral drift %+.3f m, heading change %+.1f deg\n"
                 "  CG height %.4f .. %.4f m; max |roll| %.1f deg, max |pitch| %.1f deg\n"
-                "  duty factor per leg (from foot contacts):%s; fewest feet down %d\n"
+                "  duty factor per leg (from foot contacts):%s; fewest feet down %d, 3 or more %.1f%% of the time\n"
                 "  largest torque %.2f N m; %s%s\n"
                 "  %.1fx real time (%.2f s wall)\n",
                 s.distance_m, s.sim_time_s, s.mean_forward_velocity_mps, s.lateral_drift_m, s.heading_change_rad * 57.2957795,
                 s.cg_height_min_m, s.cg_height_max_m, s.max_abs_roll_rad * 57.2957795, s.max_abs_pitch_rad * 57.2957795,
-                duty.c_str(), s.stance_legs_min, s.max_abs_torque_Nm, s.fell ? "FELL" : "no fall",
+                duty.c_str(), s.stance_legs_min, 100.0 * s.stance_3plus_fraction, s.max_abs_torque_Nm, s.fell ? "FELL" : "no fall",
                 s.done_reason ? (" (stopped: " + *s.done_reason + ")").c_str() : "", s.real_time_factor, s.wall_time_s);
   std::string out = buf;
   if (s.bus) {

@@ -51,6 +51,7 @@ class InprocLink final : public Link {
     }
     return tau_;
   }
+  void set_input(const core::CpgInput<double>& input) override { driver_.set_input(input); }
   const plant::JointArray& targets() const override { return targets_; }
   plant::JointArray initial_targets() const override {
     plant::JointArray q{};
@@ -250,6 +251,12 @@ class BusLink final : public Link {
     return tau_;
   }
 
+  void set_input(const core::CpgInput<double>& input) override {
+    // Applied by the firmware thread at the tick whose SYNC goes out next: the same tick as the
+    // direct call. A firmware process takes its input over the bus, not from here.
+    if (!firmware_) throw std::runtime_error("a CPG input (a policy) needs the firmware in this process: use boogie walk");
+    firmware_->set_input(input);
+  }
   const plant::JointArray& targets() const override { return targets_; }
   plant::JointArray initial_targets() const override { return initial_targets_; }
 

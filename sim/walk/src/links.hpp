@@ -19,6 +19,8 @@ class Link {
   virtual const plant::JointArray& targets() const = 0;
   /// The first tick's targets, before any exchange (the initial pose).
   virtual plant::JointArray initial_targets() const = 0;
+  /// The CPG input from the next exchange on.
+  virtual void set_input(const core::CpgInput<double>& input) = 0;
   /// Bus figures for the summary (nothing for the direct call).
   virtual void report(WalkSummary&) {}
 };

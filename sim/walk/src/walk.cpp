@@ -33,108 +33,162 @@ double gait_cycle_s(const WalkSpec& spec) {
   return swing_s / (1.0 - core::gait_pattern(spec.gait).duty_factor);
 }
 
-WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& progress) {
-  plant::PlantConfig plant_config = spec.plant;
-  plant_config.step_s = 1.0 / (spec.control.rate_hz * spec.substeps);
-  plant::Plant plant(plant_config);
-  std::unique_ptr<Link> link = make_link(spec);
-  plant.reset(link->initial_targets());
+struct Walk::Impl {
+  explicit Impl(const WalkSpec& s)
+      : spec(s), plant(plant_config(s)), link(make_link(s)), sensor_model(s.sensors), st(plant.state()) {
+    plant.reset(link->initial_targets());
+    ticks = static_cast<long>(std::llround(spec.duration_s * spec.control.rate_hz));
+    trace_every = spec.max_trace_samples == 0
+                      ? 0
+                      : std::max(1L, static_cast<long>((static_cast<std::size_t>(ticks) + spec.max_trace_samples - 1) / spec.max_trace_samples));
+    if (trace_every > 0) result.trace.reserve(static_cast<std::size_t>(ticks / trace_every + 1));
+    wall_start = std::chrono::steady_clock::now();
+    start = st.position_m;
+    yaw_prev = st.rpy_rad.z();
+    result.summary.cg_height_min_m = 1e9;
+    result.summary.cg_height_max_m = -1e9;
+    result.summary.stance_legs_min = static_cast<int>(robot::kNumLegs);
+    settle_ticks = std::lround(spec.settle_s * spec.control.rate_hz);
+    // The duty factors count the last whole cycles before the planned end.
+    const long cycle_ticks = std::max(1L, std::lround(gait_cycle_s(spec) * spec.control.rate_hz));
+    const long whole_cycles = (ticks - settle_ticks) / cycle_ticks;
+    duty_from_tick = whole_cycles >= 1 ? ticks - whole_cycles * cycle_ticks : settle_ticks;
+    reading = sensor_model.read(st);
+  }
 
-  WalkResult result;
-  WalkSummary& sum = result.summary;
-  const auto ticks = static_cast<long>(std::llround(spec.duration_s * spec.control.rate_hz));
-  const long trace_every =
-      std::max(1L, static_cast<long>((static_cast<std::size_t>(ticks) + spec.max_trace_samples - 1) / std::max<std::size_t>(1, spec.max_trace_samples)));
-  result.trace.reserve(static_cast<std::size_t>(ticks / trace_every + 1));
-  const auto wall_start = std::chrono::steady_clock::now();
+  static plant::PlantConfig plant_config(const WalkSpec& s) {
+    plant::PlantConfig c = s.plant;
+    c.step_s = 1.0 / (s.control.rate_hz * s.substeps);
+    return c;
+  }
 
-  const plant::PlantState& s = plant.state();
-  const Eigen::Vector3d start = s.position_m;
-  double yaw_prev = s.rpy_rad.z();
-  double yaw_unwrapped = 0.0;
-  std::array<long, robot::kNumLegs> contact_ticks{};         // after settle_s
-  std::array<long, robot::kNumLegs> contact_ticks_cycles{};  // in the whole-cycle window
-  long judged_ticks = 0;
-  double rate_sq = 0.0;
-  sum.cg_height_min_m = 1e9;
-  sum.cg_height_max_m = -1e9;
-  sum.stance_legs_min = static_cast<int>(robot::kNumLegs);
-  const long settle_ticks = std::lround(spec.settle_s * spec.control.rate_hz);
-  // The duty factors count the last whole cycles before the planned end.
-  const long cycle_ticks = std::max(1L, std::lround(gait_cycle_s(spec) * spec.control.rate_hz));
-  const long whole_cycles = (ticks - settle_ticks) / cycle_ticks;
-  const long duty_from_tick = whole_cycles >= 1 ? ticks - whole_cycles * cycle_ticks : settle_ticks;
-  long duty_ticks = 0;
-  const long progress_every = std::max(1L, std::lround(spec.control.rate_hz));
-
-  plant::Sensors sensor_model(spec.sensors);
-  long n = 0;
-  for (; n < ticks; ++n) {
-    const plant::SensorReadings reading = sensor_model.read(s);
+  bool tick() {
+    if (ended) return false;
+    WalkSummary& sum = result.summary;
     const plant::JointArray& tau = link->exchange(static_cast<std::uint32_t>(n), reading);
     for (int k = 0; k < spec.substeps; ++k) plant.step(tau);
+    reading = sensor_model.read(st);
 
-    if ((n + 1) % trace_every == 0) {
+    if (trace_every > 0 && (n + 1) % trace_every == 0) {
       const double t = static_cast<double>(n + 1) / spec.control.rate_hz;
-      result.trace.push_back({t, {s.position_m.x(), s.position_m.y(), s.position_m.z()}, {s.rpy_rad.x(), s.rpy_rad.y(), s.rpy_rad.z()},
-                              s.q_rad, link->targets(), s.tau_Nm, s.foot_contact});
+      result.trace.push_back({t, {st.position_m.x(), st.position_m.y(), st.position_m.z()}, {st.rpy_rad.x(), st.rpy_rad.y(), st.rpy_rad.z()},
+                              st.q_rad, link->targets(), st.tau_Nm, st.foot_contact});
     }
 
-    const double dyaw = std::remainder(s.rpy_rad.z() - yaw_prev, 2.0 * kPi);
+    const double dyaw = std::remainder(st.rpy_rad.z() - yaw_prev, 2.0 * kPi);
     yaw_unwrapped += dyaw;
-    yaw_prev = s.rpy_rad.z();
-    for (double t : s.tau_Nm) sum.max_abs_torque_Nm = std::max(sum.max_abs_torque_Nm, std::abs(t));
-    sum.max_abs_roll_rad = std::max(sum.max_abs_roll_rad, std::abs(s.rpy_rad.x()));
-    sum.max_abs_pitch_rad = std::max(sum.max_abs_pitch_rad, std::abs(s.rpy_rad.y()));
-    sum.max_penetration_m = std::max(sum.max_penetration_m, s.max_penetration_m);
+    yaw_prev = st.rpy_rad.z();
+    for (double t : st.tau_Nm) sum.max_abs_torque_Nm = std::max(sum.max_abs_torque_Nm, std::abs(t));
+    sum.max_abs_roll_rad = std::max(sum.max_abs_roll_rad, std::abs(st.rpy_rad.x()));
+    sum.max_abs_pitch_rad = std::max(sum.max_abs_pitch_rad, std::abs(st.rpy_rad.y()));
+    sum.max_penetration_m = std::max(sum.max_penetration_m, st.max_penetration_m);
+    const double ground = plant.ground_height_m(st.position_m.x(), st.position_m.y());
     if (n >= settle_ticks) {
       ++judged_ticks;
-      const double h = s.position_m.z() - plant.ground_height_m(s.position_m.x(), s.position_m.y());
+      const double h = st.position_m.z() - ground;
       sum.cg_height_min_m = std::min(sum.cg_height_min_m, h);
       sum.cg_height_max_m = std::max(sum.cg_height_max_m, h);
       int stance = 0;
       for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
-        stance += s.foot_contact[leg] ? 1 : 0;
-        contact_ticks[leg] += s.foot_contact[leg] ? 1 : 0;
-        if (n >= duty_from_tick) contact_ticks_cycles[leg] += s.foot_contact[leg] ? 1 : 0;
+        stance += st.foot_contact[leg] ? 1 : 0;
+        contact_ticks[leg] += st.foot_contact[leg] ? 1 : 0;
+        if (n >= duty_from_tick) contact_ticks_cycles[leg] += st.foot_contact[leg] ? 1 : 0;
       }
       if (n >= duty_from_tick) ++duty_ticks;
       sum.stance_legs_min = std::min(sum.stance_legs_min, stance);
-      for (double qd : s.qd_rad_s) rate_sq += qd * qd;
+      stance_3plus_ticks += stance >= 3 ? 1 : 0;
+      for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+        if (st.foot_contact[leg] && !was_down[leg]) ++sum.touchdowns[leg];
+      }
+      for (double qd : st.qd_rad_s) rate_sq += qd * qd;
     }
-    const auto done = check_done(spec.done, s, plant.ground_height_m(s.position_m.x(), s.position_m.y()));
+    was_down = st.foot_contact;
+    ++n;
+    const auto done = check_done(spec.done, st, ground);
     if (done) {
       sum.done_reason = done;
       sum.fell = *done == "non_foot_contact" || *done == "cg_below_min" || *done == "roll" || *done == "pitch";
-      ++n;
-      break;
+      ended = true;
     }
-    if (progress && (n + 1) % progress_every == 0) progress(static_cast<double>(n + 1) / static_cast<double>(ticks));
+    if (n >= ticks) ended = true;
+    return !ended;
   }
 
-  link->report(sum);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  sum.sim_time_s = static_cast<double>(n) / spec.control.rate_hz;
-  sum.wall_time_s = wall;
-  sum.real_time_factor = wall > 0.0 ? sum.sim_time_s / wall : 0.0;
-  const Eigen::Vector3d d = s.position_m - start;
-  sum.distance_m = std::hypot(d.x(), d.y());
-  sum.mean_forward_velocity_mps = sum.sim_time_s > 0.0 ? d.x() / sum.sim_time_s : 0.0;
-  sum.lateral_drift_m = d.y();
-  sum.heading_change_rad = yaw_unwrapped;
-  const bool whole_window = n == ticks && duty_ticks > 0;
-  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
-    const long loaded = whole_window ? contact_ticks_cycles[leg] : contact_ticks[leg];
-    const long of = whole_window ? duty_ticks : judged_ticks;
-    sum.duty_factor[leg] = of > 0 ? static_cast<double>(loaded) / static_cast<double>(of) : 0.0;
+  WalkResult finish() {
+    WalkSummary& sum = result.summary;
+    link->report(sum);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    sum.sim_time_s = static_cast<double>(n) / spec.control.rate_hz;
+    sum.wall_time_s = wall;
+    sum.real_time_factor = wall > 0.0 ? sum.sim_time_s / wall : 0.0;
+    const Eigen::Vector3d d = st.position_m - start;
+    sum.distance_m = std::hypot(d.x(), d.y());
+    sum.mean_forward_velocity_mps = sum.sim_time_s > 0.0 ? d.x() / sum.sim_time_s : 0.0;
+    sum.lateral_drift_m = d.y();
+    sum.heading_change_rad = yaw_unwrapped;
+    const bool whole_window = n == ticks && duty_ticks > 0;
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+      const long loaded = whole_window ? contact_ticks_cycles[leg] : contact_ticks[leg];
+      const long of = whole_window ? duty_ticks : judged_ticks;
+      sum.duty_factor[leg] = of > 0 ? static_cast<double>(loaded) / static_cast<double>(of) : 0.0;
+    }
+    if (judged_ticks == 0) {
+      sum.cg_height_min_m = sum.cg_height_max_m = st.position_m.z();
+      sum.stance_legs_min = 0;
+    }
+    sum.stance_3plus_fraction = judged_ticks > 0 ? static_cast<double>(stance_3plus_ticks) / static_cast<double>(judged_ticks) : 0.0;
+    sum.gait_cycles = static_cast<double>(judged_ticks) / (gait_cycle_s(spec) * spec.control.rate_hz);
+    sum.joint_rate_rms_rad_s =
+        judged_ticks > 0 ? std::sqrt(rate_sq / (static_cast<double>(judged_ticks) * robot::kNumJoints)) : 0.0;
+    return std::move(result);
   }
-  if (judged_ticks == 0) {
-    sum.cg_height_min_m = sum.cg_height_max_m = s.position_m.z();
-    sum.stance_legs_min = 0;
+
+  WalkSpec spec;
+  plant::Plant plant;
+  std::unique_ptr<Link> link;
+  plant::Sensors sensor_model;
+  const plant::PlantState& st;
+  plant::SensorReadings reading;
+  WalkResult result;
+  long ticks = 0;
+  long trace_every = 0;  // 0: no trace
+  long n = 0;            // ticks done
+  bool ended = false;
+  std::chrono::steady_clock::time_point wall_start;
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();
+  double yaw_prev = 0.0;
+  double yaw_unwrapped = 0.0;
+  std::array<long, robot::kNumLegs> contact_ticks{};         // after settle_s
+  std::array<long, robot::kNumLegs> contact_ticks_cycles{};  // in the whole-cycle window
+  std::array<bool, robot::kNumLegs> was_down{};  // the feet's contact at the previous tick
+  long stance_3plus_ticks = 0;                    // after settle_s
+  long judged_ticks = 0;
+  long settle_ticks = 0;
+  long duty_from_tick = 0;
+  long duty_ticks = 0;
+  double rate_sq = 0.0;
+};
+
+Walk::Walk(const WalkSpec& spec) : impl_(std::make_unique<Impl>(spec)) {}
+Walk::~Walk() = default;
+bool Walk::tick() { return impl_->tick(); }
+void Walk::set_input(const core::CpgInput<double>& input) { impl_->link->set_input(input); }
+long Walk::ticks_done() const { return impl_->n; }
+bool Walk::ended() const { return impl_->ended; }
+const plant::PlantState& Walk::state() const { return impl_->st; }
+const plant::SensorReadings& Walk::reading() const { return impl_->reading; }
+double Walk::ground_height_m() const { return impl_->plant.ground_height_m(impl_->st.position_m.x(), impl_->st.position_m.y()); }
+const std::optional<std::string>& Walk::done_reason() const { return impl_->result.summary.done_reason; }
+WalkResult Walk::finish() { return impl_->finish(); }
+
+WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& progress) {
+  Walk walk(spec);
+  const long progress_every = std::max(1L, std::lround(spec.control.rate_hz));
+  const auto ticks = static_cast<double>(std::llround(spec.duration_s * spec.control.rate_hz));
+  while (walk.tick()) {
+    if (progress && walk.ticks_done() % progress_every == 0) progress(static_cast<double>(walk.ticks_done()) / ticks);
   }
-  sum.joint_rate_rms_rad_s =
-      judged_ticks > 0 ? std::sqrt(rate_sq / (static_cast<double>(judged_ticks) * robot::kNumJoints)) : 0.0;
-  return result;
+  return walk.finish();
 }
 
 }  // namespace boogie::walk

@@ -53,6 +53,11 @@ RunEnd LinuxFirmware::run(const std::atomic<bool>& stop, double idle_s, const Ti
       if (!node_.feedback_complete()) continue;
       const std::uint32_t tick = node_.last_sync_tick();
       node_.supervise(tick);
+      {
+        std::lock_guard<std::mutex> lock(input_mutex_);
+        if (next_input_) driver_.set_input(*next_input_);
+        next_input_.reset();
+      }
       const core::TickOutput<double>& out = driver_.tick(node_.sensors());
       if (on_tick) on_tick(out);
       for (auto& burst : bursts_) burst.clear();
@@ -73,6 +78,11 @@ RunEnd LinuxFirmware::run(const std::atomic<bool>& stop, double idle_s, const Ti
     return RunEnd::kBusClosed;
   }
   return RunEnd::kStopped;
+}
+
+void LinuxFirmware::set_input(const core::CpgInput<double>& input) {
+  std::lock_guard<std::mutex> lock(input_mutex_);
+  next_input_ = input;
 }
 
 FirmwareReport LinuxFirmware::report() {

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -76,7 +77,8 @@ struct WalkSpec {
   DoneCriteria done{};
   double settle_s = 1.0;               ///< metrics that judge the gait ignore this first stretch
   /// The trace keeps every tick up to this many samples, then every k-th tick so that it stays
-  /// within it (a 10 s walk keeps all 10,000; an hour keeps every 18th). Metrics use every tick.
+  /// within it (a 10 s walk keeps all 10,000; an hour keeps every 18th); 0: no trace. Metrics
+  /// use every tick.
   std::size_t max_trace_samples = 200000;
   BusSetup bus{};
 };
@@ -138,6 +140,9 @@ struct WalkSummary {
   /// after settle_s (over all of it if not one cycle fits, or if the walk stopped early).
   std::array<double, robot::kNumLegs> duty_factor{};
   int stance_legs_min = 0;                 ///< fewest feet on the ground at any tick after settle_s
+  double stance_3plus_fraction = 0.0;      ///< of the ticks after settle_s, those with ≥ 3 feet down
+  std::array<int, robot::kNumLegs> touchdowns{};  ///< swing-to-stance transitions of each foot after settle_s
+  double gait_cycles = 0.0;                ///< CPG cycles in the time after settle_s (the touchdowns each foot owes)
   double max_abs_torque_Nm = 0.0;
   bool fell = false;
   std::optional<std::string> done_reason;
@@ -159,6 +164,36 @@ struct WalkResult {
 /// holding a fraction of one biases them (under moon gravity by up to 0.12 for the wave, whose
 /// Froude-scaled cycle is 7.4 s).
 double gait_cycle_s(const WalkSpec& spec);
+
+/// A walk one control tick at a time, for loops that act between ticks (a policy, training).
+class Walk {
+ public:
+  explicit Walk(const WalkSpec& spec);
+  ~Walk();
+  Walk(const Walk&) = delete;
+  Walk& operator=(const Walk&) = delete;
+
+  /// One control tick: the sensors' reading to the firmware, its torques to the plant, one (or
+  /// `substeps`) physics steps, the metrics. False once the walk has ended (its duration, or an
+  /// isdone criterion); then it does nothing.
+  bool tick();
+  /// The CPG's amplitude and lags from the next tick on (a policy's action; the validation gait
+  /// ignores it).
+  void set_input(const core::CpgInput<double>& input);
+  long ticks_done() const;
+  bool ended() const;
+  const plant::PlantState& state() const;
+  /// What the sensors read after the last tick (what the firmware gets next).
+  const plant::SensorReadings& reading() const;
+  double ground_height_m() const;  ///< under the CG
+  const std::optional<std::string>& done_reason() const;
+  /// The summary and the trace; call once, at the end.
+  WalkResult finish();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// Runs one walk. `progress(fraction)` is called about every simulated second, if given.
 WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& progress = {});

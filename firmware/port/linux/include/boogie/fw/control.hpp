@@ -50,6 +50,9 @@ class Driver {
   /// Before the first tick: the initial pose's targets (the robot is placed in it).
   const core::TickOutput<double>& output() const { return validation_ ? validation_->output() : cpg_->output(); }
 
+  /// The CPG's amplitude and lags from the next tick on (the validation gait has none).
+  void set_input(const core::CpgInput<double>& input) { input_ = input; }
+
   const core::TickOutput<double>& tick(const core::JointSensors<double>& s) {
     return validation_ ? validation_->tick(s) : cpg_->tick(s, input_);
   }

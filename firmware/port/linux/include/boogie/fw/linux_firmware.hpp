@@ -13,6 +13,8 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <vector>
 
 #include "boogie/bus/port.hpp"
@@ -50,6 +52,9 @@ class LinuxFirmware {
   /// for `idle_s` after the first. Throws std::runtime_error if a bus fails.
   RunEnd run(const std::atomic<bool>& stop, double idle_s = 0.0, const TickHook& on_tick = {});
 
+  /// The CPG input from the next tick on; callable from another thread while run() runs.
+  void set_input(const core::CpgInput<double>& input);
+
   /// The controller's output before the first tick: the initial pose's targets.
   const core::TickOutput<double>& initial_output() const { return driver_.output(); }
 
@@ -65,6 +70,8 @@ class LinuxFirmware {
   std::vector<std::unique_ptr<bus::Port>> ports_;
   std::vector<std::vector<can::Frame>> bursts_;  // a tick's frames, by bus
   FirmwareReport report_;
+  std::mutex input_mutex_;
+  std::optional<core::CpgInput<double>> next_input_;  // guarded by input_mutex_
 };
 
 }  // namespace boogie::fw
