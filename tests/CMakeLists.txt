@@ -42,6 +42,9 @@ target_link_libraries(nodes_test PRIVATE boogie_nodes)
 boogie_unit_test(walk_test unit/walk/walk_test.cpp)
 target_link_libraries(walk_test PRIVATE boogie_walk)
 
+boogie_unit_test(env_test unit/env/env_test.cpp)
+target_link_libraries(env_test PRIVATE boogie_env)
+
 # Counts heap use by replacing operator new and malloc in its own binary. Sanitizers replace the
 # allocator themselves, so this test runs in the unsanitized builds only.
 if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")

@@ -238,7 +238,7 @@ struct Plant::Impl {
     const double r = robot::kTrunkOuterRadius_m;
     const double h = robot::kTrunkHeight_m;
     const double area = 1.5 * std::sqrt(3.0) * r * r;
-    const double mass = robot::kAluminiumDensity_kg_m3 * area * h;
+    const double mass = config.mass_scale * robot::kAluminiumDensity_kg_m3 * area * h;
     // Regular hexagonal prism: polar moment per area (5/12)R²; about a diameter (5/24)R² + h²/12.
     dMass m;
     dMassSetZero(&m);
@@ -292,7 +292,7 @@ struct Plant::Impl {
         const std::size_t i = leg * 3 + j;
         segment[i] = dBodyCreate(world);
         dMass m;
-        dMassSetCylinderTotal(&m, rho * kPi * rs * rs * length[j], 3, rs, length[j]);
+        dMassSetCylinderTotal(&m, config.mass_scale * rho * kPi * rs * rs * length[j], 3, rs, length[j]);
         dBodySetMass(segment[i], &m);
         dGeomID g = dCreateCylinder(space, rs, length[j]);
         dGeomSetBody(g, segment[i]);

@@ -71,6 +71,8 @@ struct PlantConfig {
   JointStopConfig stops{};
   ServoConfig servo{};
   TerrainConfig terrain{};
+  /// Every body's mass and inertia times this (1: the geometry's aluminium; domain randomisation).
+  double mass_scale = 1.0;
 };
 
 }  // namespace boogie::plant

@@ -1,0 +1,141 @@
+// The thesis' reinforcement-learning environment (chapters 4 and 6): an episode resets Boogie to
+// its initial pose and runs `steps` steps of `sample_s` each; a step applies the action to the
+// CPG through the firmware core and advances the plant over the control ticks in between (the
+// walk's own loop, in-process path). Observation (4.4.1) and action (4.4.2) as the thesis, the
+// reward of eq. 4.1 with table 6.3's weights, isdone (4.6) from the walk's criteria.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "boogie/walk/walk.hpp"
+
+namespace boogie::env {
+
+enum class ActionSpace : std::uint8_t {
+  kFull,    ///< 7: μ and θ_h^k of every leg (4.4.2)
+  kTripod,  ///< 3: μ, θ of the even legs (2, 4, 6), θ of the odd legs (1, 3, 5) (6.1)
+};
+
+/// Eq. 4.1: r = w_vx·v_x + w_Δt·T_sample/T_s − w_y·(y − y₀)² − w_z·(z − z₀)² − w_pitch·pitch².
+struct RewardWeights {
+  double vx = 2.0;      ///< table 6.3
+  double dt = 0.6;      ///< table 6.3
+  double y = 0.9;       ///< table 6.3
+  double z = 0.4;       ///< table 6.3
+  /// Not given by the thesis. 1, of the order of w_y: a 0.1 rad pitch held for a whole episode
+  /// costs 2, a tenth of what walking at 0.1 m/s earns (docs/ARCHITECTURE.md, "Learning").
+  double pitch = 1.0;
+};
+
+/// Extra terms of the training reward (the default preset's fix for the thesis' "micro
+/// vibrations"): the reported reward is always eq. 4.1 alone.
+struct Shaping {
+  double action_rate = 0.0;  ///< × ‖a_t − a_{t−1}‖² (actions in [−1, 1])
+  double joint_rate = 0.0;   ///< × mean over joints of (q̇ / 10 rad/s)²
+};
+
+/// The action as a change around a nominal gait (the default preset): a = 0 is the CPG's tuned
+/// amplitude and the gait's aligned lag, a = ±1 is ± the span. Off: the thesis' mapping,
+/// μ = (a + 1)/2 · μ_max and θ = a · θ_max.
+struct ResidualAction {
+  bool on = false;
+  double mu_nominal = 1.0;
+  double mu_span = 0.5;
+  double theta_span_rad = 0.5235987755982988;  ///< π/6
+};
+
+/// Per-episode perturbations, drawn from the episode's seed (0 or false: off).
+struct Randomisation {
+  double mass_fraction = 0.0;      ///< every body's mass × U(1 − f, 1 + f)
+  double friction_fraction = 0.0;  ///< the ground's friction × U(1 − f, 1 + f)
+  double gravity_fraction = 0.0;   ///< gravity × U(1 − f, 1 + f) (the controller keeps its own)
+  bool sensor_noise = false;       ///< plant::SensorConfig::realistic
+  bool rough_terrain = false;      ///< rough ground with the episode's bumps
+};
+
+struct EnvConfig {
+  /// The controller, the gait, the plant, the sensors and the isdone criteria; its duration is
+  /// steps × sample_s and its trace is off.
+  walk::WalkSpec walk{};
+  ActionSpace action_space = ActionSpace::kTripod;
+  int steps = 200;           ///< table 6.4 (10 s)
+  double sample_s = 0.05;    ///< T_sample, table 6.3
+  double episode_s = 10.0;   ///< T_s, table 6.2
+  double mu_max = 3.141592653589793;            ///< table 6.3
+  double theta_max_rad = 2.0943951023931953;    ///< 2π/3, table 6.3
+  ResidualAction residual{};
+  /// The CPG gets u ← u + k·(a − u) each step (0 < k ≤ 1; 1: the action as it is).
+  double action_smoothing = 1.0;
+  RewardWeights reward{};
+  Shaping shaping{};
+  Randomisation randomisation{};
+
+  /// Every value from the thesis (tables 6.1-6.4): its controller preset, the tripod action,
+  /// the raw action mapping, no shaping.
+  static EnvConfig thesis();
+  /// The project's default: what made the thesis fail fixed (docs/ARCHITECTURE.md, "Learning").
+  static EnvConfig project_default();
+};
+
+/// Observation 4.4.1, each element in [−1, 1]: trunk position (from the start) and velocity, the
+/// 18 joint torques, roll/pitch/yaw and their rates, 6 contacts, 18 joint angles, 18 joint rates,
+/// the previous action.
+inline constexpr std::size_t kObservationBase = 3 + 3 + 18 + 3 + 3 + 6 + 18 + 18;
+std::size_t action_size(ActionSpace a);
+inline std::size_t observation_size(ActionSpace a) { return kObservationBase + action_size(a); }
+
+struct StepResult {
+  double reward = 0.0;         ///< what training maximises: eq. 4.1 plus the shaping terms
+  double thesis_reward = 0.0;  ///< eq. 4.1 alone
+  bool done = false;           ///< the episode ended: its steps, or isdone
+  bool terminal = false;       ///< ended by isdone (not by time): no bootstrapping past it
+};
+
+class Env {
+ public:
+  /// Throws std::invalid_argument for a configuration out of range (steps, sample, smoothing).
+  explicit Env(const EnvConfig& config);
+  ~Env();
+  Env(const Env&) = delete;
+  Env& operator=(const Env&) = delete;
+
+  std::size_t observation_size() const { return env::observation_size(config_.action_space); }
+  std::size_t action_size() const { return env::action_size(config_.action_space); }
+  const EnvConfig& config() const { return config_; }
+
+  /// A new episode in the initial pose; `seed` draws the randomisation, the sensor noise and
+  /// the terrain. Returns the first observation.
+  const std::vector<double>& reset(std::uint64_t seed);
+  /// One step: `action` (action_size() values, clipped to [−1, 1]; non-finite counts as 0).
+  StepResult step(std::span<const double> action);
+  const std::vector<double>& observation() const { return obs_; }
+  /// The CPG input the last action gave.
+  const core::CpgInput<double>& cpg_input() const { return input_; }
+  /// The episode's walking metrics (as `boogie walk`'s summary); ends the episode.
+  walk::WalkSummary finish();
+  int steps_done() const { return steps_; }
+
+  /// The CPG input an action gives (after smoothing), without stepping.
+  core::CpgInput<double> to_cpg_input(std::span<const double> action_smoothed) const;
+
+ private:
+  void observe();
+
+  EnvConfig config_;
+  std::unique_ptr<walk::Walk> walk_;
+  std::vector<double> obs_;
+  std::vector<double> action_prev_;   // as given (clipped), for the observation and the shaping
+  std::vector<double> action_state_;  // smoothed
+  core::CpgInput<double> input_{};
+  double theta_nominal_rad_ = 0.0;
+  Eigen::Vector3d start_m_ = Eigen::Vector3d::Zero();
+  int steps_ = 0;
+  int ticks_per_step_ = 50;
+};
+
+}  // namespace boogie::env

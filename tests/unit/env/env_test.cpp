@@ -1,0 +1,129 @@
+// The RL environment: sizes and ranges of observation and action, the thesis' action mapping,
+// eq. 4.1, isdone, reproducibility and randomisation.
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "boogie/env/env.hpp"
+
+namespace boogie::env {
+namespace {
+
+struct Episode {
+  double thesis_reward = 0.0;
+  double reward = 0.0;
+  int steps = 0;
+  bool terminal = false;
+  std::vector<double> first_obs;
+  walk::WalkSummary summary;
+};
+
+Episode run(Env& env, std::uint64_t seed, const std::vector<double>& action) {
+  Episode e;
+  e.first_obs = env.reset(seed);
+  for (;;) {
+    const StepResult r = env.step(action);
+    e.thesis_reward += r.thesis_reward;
+    e.reward += r.reward;
+    ++e.steps;
+    for (double o : env.observation()) EXPECT_TRUE(o >= -1.0 && o <= 1.0) << o;
+    if (r.done) {
+      e.terminal = r.terminal;
+      break;
+    }
+  }
+  e.summary = env.finish();
+  return e;
+}
+
+TEST(Env, SizesFollowTheThesis) {
+  EXPECT_EQ(observation_size(ActionSpace::kFull), 72U + 7U);
+  EXPECT_EQ(observation_size(ActionSpace::kTripod), 72U + 3U);
+  Env env(EnvConfig::thesis());
+  EXPECT_EQ(env.action_size(), 3U);
+  EXPECT_EQ(env.reset(1).size(), 75U);
+}
+
+TEST(Env, TheThesisActionMapping) {
+  EnvConfig c = EnvConfig::thesis();
+  c.action_space = ActionSpace::kFull;
+  Env env(c);
+  const std::vector<double> lo{-1, -1, -0.5, 0, 0.5, 1, 1};
+  const core::CpgInput<double> in = env.to_cpg_input(lo);
+  EXPECT_DOUBLE_EQ(in.mu, 0.0);  // (a + 1)/2 · μ_max
+  EXPECT_DOUBLE_EQ(env.to_cpg_input(std::vector<double>{1, 0, 0, 0, 0, 0, 0}).mu, robot::kPi);
+  EXPECT_DOUBLE_EQ(in.theta_hk_rad[0], -2.0 * robot::kPi / 3.0);  // a · θ_max
+  EXPECT_DOUBLE_EQ(in.theta_hk_rad[2], 0.0);
+  EXPECT_DOUBLE_EQ(in.theta_hk_rad[5], 2.0 * robot::kPi / 3.0);
+  // The tripod action: (μ, θ_even, θ_odd), legs numbered from 1.
+  Env tripod(EnvConfig::thesis());
+  const core::CpgInput<double> t = tripod.to_cpg_input(std::vector<double>{0, 0.5, -0.5});
+  EXPECT_DOUBLE_EQ(t.mu, 0.5 * robot::kPi);
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    EXPECT_DOUBLE_EQ(t.theta_hk_rad[leg], (leg % 2 == 1 ? 0.5 : -0.5) * 2.0 * robot::kPi / 3.0) << leg;
+  }
+}
+
+// The default preset's zero action is the tuned CPG: it walks a regular tripod, and eq. 4.1 over
+// the 200 steps is what the walk's speed predicts (2 · Σ v_x · ... ≈ 400 · mean v_x + 0.6).
+TEST(Env, TheDefaultPresetsZeroActionIsTheTunedGait) {
+  Env env(EnvConfig::project_default());
+  const Episode e = run(env, 7, {0.0, 0.0, 0.0});
+  EXPECT_EQ(e.steps, 200);
+  EXPECT_FALSE(e.terminal);
+  EXPECT_FALSE(e.summary.fell);
+  const double predicted = 2.0 * e.summary.mean_forward_velocity_mps * 10.0 / 0.05 + 0.6;
+  EXPECT_NEAR(e.thesis_reward, predicted, 0.05 * predicted);
+  EXPECT_GT(e.summary.mean_forward_velocity_mps, 0.15);
+  std::printf("[figure] default preset, zero action (the tuned tripod): eq. 4.1 reward %.2f over 200 steps, %.3f m/s, "
+              "training reward %.2f\n",
+              e.thesis_reward, e.summary.mean_forward_velocity_mps, e.reward);
+  // The thesis preset's zero action: μ = π/2, θ = 0.
+  Env thesis(EnvConfig::thesis());
+  const Episode t = run(thesis, 7, {0.0, 0.0, 0.0});
+  std::printf("[figure] thesis preset, zero action (mu = pi/2, theta = 0): eq. 4.1 reward %.2f in %d steps%s\n", t.thesis_reward, t.steps,
+              t.terminal ? (" (isdone: " + t.summary.done_reason.value_or("?") + ")").c_str() : "");
+}
+
+TEST(Env, IsdoneEndsTheEpisodeAsTerminal) {
+  EnvConfig c = EnvConfig::project_default();
+  c.walk.done.max_lateral_m = 1e-4;  // any sway ends it
+  Env env(c);
+  const Episode e = run(env, 1, {0.0, 0.0, 0.0});
+  EXPECT_LT(e.steps, 200);
+  EXPECT_TRUE(e.terminal);
+  EXPECT_EQ(e.summary.done_reason.value_or(""), "lateral");
+}
+
+TEST(Env, TheSameSeedGivesTheSameEpisodeAndRandomisationChangesIt) {
+  EnvConfig c = EnvConfig::project_default();
+  c.steps = 40;
+  c.randomisation.mass_fraction = 0.2;
+  c.randomisation.friction_fraction = 0.2;
+  c.randomisation.sensor_noise = true;
+  Env env(c);
+  const std::vector<double> a{0.3, -0.2, 0.1};
+  const Episode first = run(env, 11, a);
+  const Episode again = run(env, 11, a);
+  const Episode other = run(env, 12, a);
+  EXPECT_EQ(first.thesis_reward, again.thesis_reward);
+  EXPECT_EQ(first.first_obs, again.first_obs);
+  EXPECT_NE(first.thesis_reward, other.thesis_reward);
+}
+
+TEST(Env, RejectsWhatItCannotRun) {
+  EnvConfig c = EnvConfig::thesis();
+  c.sample_s = 0.0005;  // half a tick
+  EXPECT_THROW(Env{c}, std::invalid_argument);
+  Env env(EnvConfig::thesis());
+  EXPECT_THROW(env.step(std::vector<double>{0.0}), std::logic_error);  // before reset
+  env.reset(1);
+  EXPECT_THROW(env.step(std::vector<double>{0.0}), std::invalid_argument);  // wrong size
+  const StepResult r = env.step(std::vector<double>{std::nan(""), 5.0, -5.0});  // clipped, NaN as 0
+  EXPECT_TRUE(std::isfinite(r.reward));
+}
+
+}  // namespace
+}  // namespace boogie::env
