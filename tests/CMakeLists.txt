@@ -45,6 +45,9 @@ target_link_libraries(walk_test PRIVATE boogie_walk)
 boogie_unit_test(env_test unit/env/env_test.cpp)
 target_link_libraries(env_test PRIVATE boogie_env)
 
+boogie_unit_test(train_test unit/train/train_test.cpp)
+target_link_libraries(train_test PRIVATE boogie_train)
+
 # Counts heap use by replacing operator new and malloc in its own binary. Sanitizers replace the
 # allocator themselves, so this test runs in the unsanitized builds only.
 if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")

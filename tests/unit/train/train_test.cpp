@@ -1,0 +1,172 @@
+// The learning machinery: gradients against finite differences, Adam, DDPG and TD3 on a problem
+// with a known answer, the replay buffer, the policy and checkpoint files.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "boogie/train/agent.hpp"
+#include "boogie/train/mlp.hpp"
+#include "boogie/train/policy.hpp"
+
+namespace boogie::train {
+namespace {
+
+/// L = ½‖f(x) − t‖² summed over the batch.
+double loss(const Mlp& net, const Matrix& x, const Matrix& t) { return 0.5 * (net.predict(x) - t).squaredNorm(); }
+
+void check_gradients(Output output) {
+  std::mt19937_64 rng(3);
+  Mlp net({5, 7, 6, 3}, output, rng, 0.5);  // a final layer large enough to matter
+  std::normal_distribution<double> n(0.0, 1.0);
+  Matrix x(5, 4), t(3, 4);
+  for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = n(rng);
+  for (Eigen::Index i = 0; i < t.size(); ++i) t.data()[i] = 0.5 * n(rng);
+  const Matrix y = net.forward(x);
+  const Matrix dx = net.backward(y - t);
+  const double h = 1e-6;
+  double worst = 0.0;
+  for (std::size_t k = 0; k < net.layers(); ++k) {
+    for (Eigen::Index i = 0; i < net.weights()[k].size(); ++i) {
+      double& w = net.weights()[k].data()[i];
+      const double keep = w;
+      w = keep + h;
+      const double up = loss(net, x, t);
+      w = keep - h;
+      const double down = loss(net, x, t);
+      w = keep;
+      const double numeric = (up - down) / (2 * h);
+      worst = std::max(worst, std::abs(numeric - net.weight_grads()[k].data()[i]) / std::max(1.0, std::abs(numeric)));
+    }
+    for (Eigen::Index i = 0; i < net.biases()[k].size(); ++i) {
+      double& b = net.biases()[k][i];
+      const double keep = b;
+      b = keep + h;
+      const double up = loss(net, x, t);
+      b = keep - h;
+      const double down = loss(net, x, t);
+      b = keep;
+      worst = std::max(worst, std::abs((up - down) / (2 * h) - net.bias_grads()[k][i]));
+    }
+  }
+  for (Eigen::Index i = 0; i < x.size(); ++i) {  // and the input's gradient (the actor's path through the critic)
+    Matrix xp = x, xm = x;
+    xp.data()[i] += h;
+    xm.data()[i] -= h;
+    worst = std::max(worst, std::abs((loss(net, xp, t) - loss(net, xm, t)) / (2 * h) - dx.data()[i]));
+  }
+  EXPECT_LT(worst, 1e-7);
+  std::printf("[figure] gradients vs central differences (%s output): worst error %.2e\n", output == Output::kTanh ? "tanh" : "linear", worst);
+}
+
+TEST(Mlp, GradientsMatchFiniteDifferences) {
+  check_gradients(Output::kLinear);
+  check_gradients(Output::kTanh);
+}
+
+TEST(Mlp, AdamFitsALine) {
+  std::mt19937_64 rng(1);
+  Mlp net({1, 16, 16, 1}, Output::kLinear, rng, 0.1);
+  Adam adam(net, 1e-2);
+  Matrix x(1, 32), t(1, 32);
+  for (int i = 0; i < 32; ++i) {
+    x(0, i) = -1.0 + 2.0 * i / 31.0;
+    t(0, i) = 0.7 * x(0, i) - 0.2;
+  }
+  for (int step = 0; step < 2000; ++step) {
+    const Matrix y = net.forward(x);
+    net.backward((y - t) / 32.0);
+    adam.step(net);
+  }
+  EXPECT_LT((net.predict(x) - t).cwiseAbs().maxCoeff(), 0.02);
+}
+
+// A one-step problem: reward −10·(a − 0.4)² whatever the observation (the critic's fit is good
+// to about 0.02 there, which places its flat top within 0.1 of 0.4; the untrained actor says 0); every step is terminal, so
+// Q(s, a) is the reward itself and the best action is 0.4.
+void learns_the_best_action(Algo algo) {
+  AgentConfig c;
+  c.algo = algo;
+  c.hidden = {32, 32};
+  c.actor_lr = 1e-3;
+  c.tau = 5e-3;
+  c.batch = 64;
+  Agent agent(2, 1, c, 5);
+  ReplayBuffer replay(2, 1, 10000);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 2000; ++i) {
+    const std::vector<double> s{u(rng), u(rng)};
+    const std::vector<double> a{u(rng)};
+    replay.add(s, a, -10.0 * (a[0] - 0.4) * (a[0] - 0.4), s, true);
+  }
+  ReplayBuffer::Batch b;
+  EXPECT_NEAR(agent.act({0.3, -0.5})[0], 0.0, 0.01);
+  for (int i = 0; i < 4000; ++i) {
+    replay.sample(64, rng, b);
+    agent.update(b);
+  }
+  const double a = agent.act({0.3, -0.5})[0];
+  EXPECT_NEAR(a, 0.4, 0.1) << (algo == Algo::kTd3 ? "TD3" : "DDPG");
+}
+
+TEST(Agent, DdpgFindsTheBestAction) { learns_the_best_action(Algo::kDdpg); }
+TEST(Agent, Td3FindsTheBestAction) { learns_the_best_action(Algo::kTd3); }
+
+TEST(Replay, KeepsTheNewestWhenFull) {
+  ReplayBuffer r(1, 1, 3);
+  for (int i = 0; i < 5; ++i) r.add({static_cast<double>(i)}, {0.0}, static_cast<double>(i), {0.0}, false);
+  EXPECT_EQ(r.size(), 3U);
+  std::mt19937_64 rng(1);
+  ReplayBuffer::Batch b;
+  r.sample(200, rng, b);
+  EXPECT_GE(b.reward.minCoeff(), 2.0);  // 0 and 1 were overwritten
+  EXPECT_EQ(b.reward.maxCoeff(), 4.0);
+}
+
+TEST(PolicyFile, RoundTripsAndRejectsWhatIsNotOne) {
+  const auto dir = std::filesystem::temp_directory_path() / ("boogie-policy-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  Agent agent(env::observation_size(env::ActionSpace::kTripod), 3, AgentConfig{}, 1);
+  Policy p{"default", env::ActionSpace::kTripod, agent.actor(), "test"};
+  save_policy(p, dir / "p.bin");
+  const Policy q = load_policy(dir / "p.bin");
+  std::vector<double> obs(p.observation_size(), 0.1);
+  EXPECT_EQ(p.act(obs), q.act(obs));
+  EXPECT_EQ(q.provenance, "test");
+  EXPECT_THROW(q.act(std::vector<double>(5, 0.0)), std::invalid_argument);
+  const auto error_of = [&](const std::filesystem::path& f) {
+    try {
+      load_policy(f);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  // One flipped byte: the CRC. A truncated file, another file, a missing one.
+  std::string bytes;
+  {
+    std::ifstream in(dir / "p.bin", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  std::string flipped = bytes;
+  flipped[flipped.size() / 2] = static_cast<char>(flipped[flipped.size() / 2] ^ 0x10);
+  std::ofstream(dir / "flipped.bin", std::ios::binary) << flipped;
+  std::ofstream(dir / "short.bin", std::ios::binary) << bytes.substr(0, 10);
+  std::ofstream(dir / "other.bin", std::ios::binary) << "not a policy at all, just text";
+  EXPECT_NE(error_of(dir / "flipped.bin").find("corrupt (CRC-32 mismatch)"), std::string::npos);
+  EXPECT_NE(error_of(dir / "short.bin").find("too short"), std::string::npos);
+  EXPECT_NE(error_of(dir / "other.bin").find("wrong magic number"), std::string::npos);
+  EXPECT_NE(error_of(dir / "missing.bin").find("cannot be read"), std::string::npos);
+  // A network for the wrong environment.
+  Agent wrong(10, 3, AgentConfig{}, 1);
+  save_policy(Policy{"default", env::ActionSpace::kTripod, wrong.actor(), ""}, dir / "wrong.bin");
+  EXPECT_NE(error_of(dir / "wrong.bin").find("network for 10 observations"), std::string::npos) << error_of(dir / "wrong.bin");
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace boogie::train

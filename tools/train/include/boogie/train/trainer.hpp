@@ -1,0 +1,85 @@
+// Offline training against the simulator: episodes collected in worker threads, the agent
+// updated between them, checkpoints that a later run resumes exactly.
+//
+// Schedule (what makes a run reproducible for a seed and a thread count, whatever the timing):
+// in round r the workers each run one episode with a copy of the actor as it was when the round
+// began, while the main thread does the gradient updates owed for round r − 1's transitions;
+// then round r's transitions enter the replay buffer in episode order. Episode k's environment
+// and noise are seeded from (seed, k) alone. The thesis' agent updated once per step as it went;
+// here a round's updates come one round later (their number is the same, one per step).
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "boogie/env/env.hpp"
+#include "boogie/train/agent.hpp"
+#include "boogie/train/policy.hpp"
+
+namespace boogie::train {
+
+struct TrainPreset {
+  std::string name;  ///< "thesis" or "default"
+  env::EnvConfig env;
+  AgentConfig agent;
+  int max_episodes = 2500;  ///< table 6.4
+  /// Stop once the mean training reward of the last `stop_window` episodes reaches
+  /// `stop_reward` (the thesis: 30 over 500); window 0: no such rule.
+  double stop_reward = 30.0;
+  int stop_window = 500;
+  /// Every `eval_every` episodes, `eval_episodes` noise-free episodes on fixed seeds score the
+  /// actor with eq. 4.1; the best one is the run's policy (0: no evaluation, the last actor is).
+  int eval_every = 0;
+  int eval_episodes = 2;
+};
+
+/// "thesis" (table 6.4 exactly) or "default" (docs/ARCHITECTURE.md, "Learning"), for `algo`.
+TrainPreset train_preset(const std::string& name, Algo algo);
+
+struct EpisodeRecord {
+  int episode = 0;  ///< from 1
+  int steps = 0;
+  double reward = 0.0;         ///< the training reward (with the preset's shaping, with exploration)
+  double thesis_reward = 0.0;  ///< eq. 4.1 of the same episode
+  double mean_reward_100 = 0.0;
+  std::optional<double> eval_reward;  ///< noise-free eq. 4.1 score, when evaluated after this episode
+  double wall_s = 0.0;                ///< since the run began (across resumes)
+};
+
+class Trainer {
+ public:
+  Trainer(const TrainPreset& preset, Algo algo, int threads, std::uint64_t seed, int max_episodes);
+  ~Trainer();
+  /// Continues the run checkpointed in `dir` (its checkpoint.bin); `max_episodes` > 0 replaces
+  /// the budget.
+  static std::unique_ptr<Trainer> resume(const std::filesystem::path& dir, int max_episodes = 0);
+
+  enum class End { kBudget, kStopRule, kInterrupted };
+  /// Trains until the budget, the stopping rule or `stop`; `on_episode` sees every episode in
+  /// order. Writes `dir`/checkpoint.bin, policy.bin and metrics.csv every `checkpoint_every`
+  /// episodes and at the end (each atomically).
+  End run(const std::filesystem::path& dir, const std::atomic<bool>& stop, const std::function<void(const EpisodeRecord&)>& on_episode,
+          int checkpoint_every = 20);
+
+  int episodes_done() const;
+  int max_episodes() const;
+  std::uint64_t env_steps() const;
+  const std::vector<EpisodeRecord>& history() const;
+  /// The best-scoring actor if the preset evaluates, else the latest.
+  Policy policy() const;
+  const TrainPreset& preset() const;
+  Algo algo() const;
+  void set_provenance(const std::string& text);
+
+ private:
+  struct Impl;
+  explicit Trainer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace boogie::train

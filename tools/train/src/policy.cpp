@@ -1,0 +1,59 @@
+#include "boogie/train/policy.hpp"
+
+#include <stdexcept>
+
+#include "boogie/io/atomic_file.hpp"
+#include "boogie/train/binary_io.hpp"
+
+namespace boogie::train {
+
+namespace {
+constexpr char kMagic[9] = "BOOGIEPL";
+constexpr std::uint32_t kVersion = 1;
+}  // namespace
+
+env::EnvConfig env_preset(const std::string& name) {
+  if (name == "thesis") return env::EnvConfig::thesis();
+  if (name == "default") return env::EnvConfig::project_default();
+  throw std::runtime_error("unknown preset '" + name + "' (thesis or default)");
+}
+
+std::vector<double> Policy::act(const std::vector<double>& obs) const {
+  if (obs.size() != observation_size()) {
+    throw std::invalid_argument("policy: " + std::to_string(obs.size()) + " observations, the network takes " + std::to_string(observation_size()));
+  }
+  const Matrix y = actor.predict(Eigen::Map<const Matrix>(obs.data(), static_cast<Eigen::Index>(obs.size()), 1));
+  return std::vector<double>(y.data(), y.data() + y.size());
+}
+
+void save_policy(const Policy& p, const std::filesystem::path& path) {
+  BinaryWriter w(kMagic, kVersion);
+  w.put_string(p.preset);
+  w.put<std::uint8_t>(static_cast<std::uint8_t>(p.action_space));
+  w.put_string(p.provenance);
+  w.put_mlp(p.actor);
+  io::AtomicFile f(path);
+  f.write(w.finish());
+  f.commit();
+}
+
+Policy load_policy(const std::filesystem::path& path) {
+  BinaryReader r(path, kMagic, kVersion, "policy");
+  Policy p;
+  p.preset = r.get_string();
+  if (p.preset != "thesis" && p.preset != "default") r.fail("names an unknown preset '" + p.preset + "'");
+  const auto a = r.get<std::uint8_t>();
+  if (a > static_cast<std::uint8_t>(env::ActionSpace::kTripod)) r.fail("has an unknown action space");
+  p.action_space = static_cast<env::ActionSpace>(a);
+  p.provenance = r.get_string();
+  p.actor = r.get_mlp();
+  if (p.observation_size() != env::observation_size(p.action_space) || p.action_size() != env::action_size(p.action_space)) {
+    r.fail("has a network for " + std::to_string(p.observation_size()) + " observations and " + std::to_string(p.action_size()) +
+           " actions; its environment has " + std::to_string(env::observation_size(p.action_space)) + " and " +
+           std::to_string(env::action_size(p.action_space)));
+  }
+  if (p.actor.output() != Output::kTanh) r.fail("has an actor without its tanh output");
+  return p;
+}
+
+}  // namespace boogie::train

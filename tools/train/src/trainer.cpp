@@ -1,0 +1,363 @@
+#include "boogie/train/trainer.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <sstream>
+#include <thread>
+
+#include "boogie/io/atomic_file.hpp"
+#include "boogie/train/binary_io.hpp"
+
+namespace boogie::train {
+
+namespace {
+
+constexpr char kMagic[9] = "BOOGIECK";
+constexpr std::uint32_t kVersion = 1;
+
+std::uint64_t splitmix(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ULL;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+  return x ^ (x >> 31);
+}
+
+/// Episode k's seed (environment and noise), and the seeds of the evaluation episodes.
+std::uint64_t episode_seed(std::uint64_t seed, std::uint64_t k) { return splitmix(splitmix(seed) ^ k); }
+std::uint64_t eval_seed(std::uint64_t seed, std::uint64_t i) { return splitmix(splitmix(seed ^ 0xE7A1E7A1ULL) ^ i); }
+
+struct Collected {
+  std::vector<std::vector<double>> obs, action, next_obs;
+  std::vector<double> reward;
+  std::vector<bool> terminal;
+  double total_reward = 0.0;
+  double thesis_reward = 0.0;
+  int steps = 0;
+};
+
+/// One episode with `actor`; exploration noise unless `noise` is false.
+Collected run_episode(env::Env& e, const Mlp& actor, const AgentConfig& cfg, std::uint64_t seed, bool noise) {
+  Collected c;
+  std::mt19937_64 rng(seed);
+  OuNoise ou(e.action_size(), cfg.ou_theta, cfg.ou_mu, cfg.ou_sigma, cfg.ou_dt_s);
+  std::normal_distribution<double> gauss(0.0, cfg.gaussian_sigma);
+  std::vector<double> obs = e.reset(seed);
+  for (;;) {
+    const Matrix y = actor.predict(Eigen::Map<const Matrix>(obs.data(), static_cast<Eigen::Index>(obs.size()), 1));
+    std::vector<double> a(y.data(), y.data() + y.size());
+    if (noise) {
+      const std::vector<double>* n = cfg.ou_noise ? &ou.sample(rng) : nullptr;
+      for (std::size_t i = 0; i < a.size(); ++i) a[i] = std::clamp(a[i] + (n ? (*n)[i] : gauss(rng)), -1.0, 1.0);
+    }
+    const env::StepResult r = e.step(a);
+    c.total_reward += r.reward;
+    c.thesis_reward += r.thesis_reward;
+    ++c.steps;
+    if (noise) {
+      c.obs.push_back(obs);
+      c.action.push_back(a);
+      c.reward.push_back(r.reward);
+      c.next_obs.push_back(e.observation());
+      c.terminal.push_back(r.terminal);
+    }
+    obs = e.observation();
+    if (r.done) break;
+  }
+  e.finish();
+  return c;
+}
+
+}  // namespace
+
+TrainPreset train_preset(const std::string& name, Algo algo) {
+  TrainPreset p;
+  p.name = name;
+  p.env = env_preset(name);
+  p.agent.algo = algo;
+  if (name == "thesis") return p;  // table 6.4; 400-300 hidden units as the thesis' reference [17]
+  // The project's default (docs/ARCHITECTURE.md, "Learning"): small networks (the actor adjusts
+  // a gait that already walks), faster targets, Gaussian exploration of a tenth of the range,
+  // scoring by noise-free evaluation rather than by the exploring episodes' rewards.
+  p.agent.hidden = {64, 64};
+  p.agent.actor_lr = 3e-4;
+  p.agent.critic_lr = 1e-3;
+  p.agent.tau = 5e-3;
+  p.agent.replay_capacity = 300'000;
+  p.agent.ou_noise = false;
+  p.agent.gaussian_sigma = 0.1;
+  p.max_episodes = 600;
+  p.stop_window = 0;
+  p.eval_every = 10;
+  p.eval_episodes = 2;
+  return p;
+}
+
+struct Trainer::Impl {
+  TrainPreset preset;
+  Algo algo;
+  int threads;
+  std::uint64_t seed;
+  int max_episodes;
+  std::unique_ptr<Agent> agent;
+  std::unique_ptr<ReplayBuffer> replay;
+  std::vector<std::unique_ptr<env::Env>> envs;
+  std::vector<EpisodeRecord> history;
+  double update_credit = 0.0;  // updates owed for the transitions last pushed
+  std::uint64_t env_steps = 0;
+  std::optional<Mlp> best_actor;
+  double best_score = -1e300;
+  double wall_before_s = 0.0;  // of earlier runs, when resumed
+  std::string provenance;
+
+  Impl(const TrainPreset& p, Algo a, int t, std::uint64_t s, int max) : preset(p), algo(a), threads(t), seed(s), max_episodes(max) {
+    if (threads < 1 || threads > 64) throw std::invalid_argument("threads must be in 1..64");
+    if (max_episodes < 1) throw std::invalid_argument("episodes must be at least 1");
+    preset.agent.algo = a;
+    const std::size_t obs = env::observation_size(preset.env.action_space);
+    const std::size_t act = env::action_size(preset.env.action_space);
+    agent = std::make_unique<Agent>(obs, act, preset.agent, splitmix(seed ^ 0xA6E17ULL));
+    replay = std::make_unique<ReplayBuffer>(obs, act, preset.agent.replay_capacity);
+    for (int i = 0; i < threads; ++i) envs.push_back(std::make_unique<env::Env>(preset.env));
+  }
+
+  int done() const { return static_cast<int>(history.size()); }
+
+  void do_updates() {
+    ReplayBuffer::Batch batch;
+    while (update_credit >= 1.0) {
+      replay->sample(static_cast<std::size_t>(preset.agent.batch), agent->rng(), batch);
+      agent->update(batch);
+      update_credit -= 1.0;
+    }
+  }
+
+  double evaluate(const Mlp& actor) {
+    std::vector<double> scores(static_cast<std::size_t>(preset.eval_episodes));
+    for (int first = 0; first < preset.eval_episodes; first += threads) {
+      std::vector<std::thread> pool;
+      for (int i = first; i < std::min(preset.eval_episodes, first + threads); ++i) {
+        pool.emplace_back([&, i] {
+          scores[static_cast<std::size_t>(i)] =
+              run_episode(*envs[static_cast<std::size_t>(i - first)], actor, preset.agent, eval_seed(seed, static_cast<std::uint64_t>(i)), false).thesis_reward;
+        });
+      }
+      for (auto& t : pool) t.join();
+    }
+    return std::accumulate(scores.begin(), scores.end(), 0.0) / static_cast<double>(scores.size());
+  }
+
+  void write_outputs(const std::filesystem::path& dir) {
+    save_checkpoint(dir / "checkpoint.bin");
+    Policy p = policy();
+    save_policy(p, dir / "policy.bin");
+    std::string csv = "episode,steps,reward,thesis_reward,mean_reward_100,eval_reward,wall_s\n";
+    for (const EpisodeRecord& r : history) {
+      char line[256];
+      std::snprintf(line, sizeof line, "%d,%d,%.9g,%.9g,%.9g,%s,%.3f\n", r.episode, r.steps, r.reward, r.thesis_reward, r.mean_reward_100,
+                    r.eval_reward ? std::to_string(*r.eval_reward).c_str() : "", r.wall_s);
+      csv += line;
+    }
+    io::AtomicFile f(dir / "metrics.csv");
+    f.write(csv);
+    f.commit();
+  }
+
+  Policy policy() const {
+    Policy p;
+    p.preset = preset.name;
+    p.action_space = preset.env.action_space;
+    p.actor = best_actor ? *best_actor : agent->actor();
+    p.provenance = provenance;
+    return p;
+  }
+
+  void save_checkpoint(const std::filesystem::path& path) {
+    BinaryWriter w(kMagic, kVersion);
+    w.put_string(preset.name);
+    w.put<std::uint8_t>(static_cast<std::uint8_t>(algo));
+    w.put<std::int32_t>(threads);
+    w.put<std::uint64_t>(seed);
+    w.put<std::int32_t>(max_episodes);
+    w.put<double>(update_credit);
+    w.put<std::uint64_t>(env_steps);
+    w.put<double>(best_score);
+    w.put<std::uint8_t>(best_actor ? 1 : 0);
+    if (best_actor) w.put_mlp(*best_actor);
+    w.put_string(provenance);
+    for (Mlp* n : agent->networks()) w.put_mlp(*n);
+    for (Adam* o : agent->optimisers()) {
+      w.put<std::uint64_t>(o->step_count());
+      for (const Matrix& m : o->moments()) w.put_matrix(m);
+      for (const Matrix& v : o->variances()) w.put_matrix(v);
+    }
+    std::ostringstream rng;
+    rng << agent->rng();
+    w.put_string(rng.str());
+    w.put<std::uint64_t>(agent->updates());
+    w.put<std::uint64_t>(replay->head());
+    w.put<std::uint64_t>(replay->fill());
+    w.put_vector(replay->data());
+    w.put<std::uint64_t>(history.size());
+    for (const EpisodeRecord& r : history) {
+      w.put(r.episode);
+      w.put(r.steps);
+      w.put(r.reward);
+      w.put(r.thesis_reward);
+      w.put(r.mean_reward_100);
+      w.put<std::uint8_t>(r.eval_reward ? 1 : 0);
+      w.put(r.eval_reward.value_or(0.0));
+      w.put(r.wall_s);
+    }
+    io::AtomicFile f(path);
+    f.write(w.finish());
+    f.commit();
+  }
+};
+
+Trainer::Trainer(const TrainPreset& preset, Algo algo, int threads, std::uint64_t seed, int max_episodes)
+    : impl_(std::make_unique<Impl>(preset, algo, threads, seed, max_episodes)) {}
+Trainer::Trainer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Trainer::~Trainer() = default;
+
+std::unique_ptr<Trainer> Trainer::resume(const std::filesystem::path& dir, int max_episodes) {
+  BinaryReader r(dir / "checkpoint.bin", kMagic, kVersion, "checkpoint");
+  const std::string name = r.get_string();
+  if (name != "thesis" && name != "default") r.fail("names an unknown preset '" + name + "'");
+  const auto algo_byte = r.get<std::uint8_t>();
+  if (algo_byte > static_cast<std::uint8_t>(Algo::kTd3)) r.fail("names an unknown algorithm");
+  const auto algo = static_cast<Algo>(algo_byte);
+  const auto threads = r.get<std::int32_t>();
+  const auto seed = r.get<std::uint64_t>();
+  const auto stored_max = r.get<std::int32_t>();
+  auto impl = std::make_unique<Impl>(train_preset(name, algo), algo, threads, seed, max_episodes > 0 ? max_episodes : stored_max);
+  impl->update_credit = r.get<double>();
+  impl->env_steps = r.get<std::uint64_t>();
+  impl->best_score = r.get<double>();
+  if (r.get<std::uint8_t>() != 0) impl->best_actor = r.get_mlp();
+  impl->provenance = r.get_string();
+  for (Mlp* n : impl->agent->networks()) r.get_mlp_into(*n);
+  for (Adam* o : impl->agent->optimisers()) {
+    o->step_count() = r.get<std::uint64_t>();
+    for (Matrix& m : o->moments()) {
+      Matrix read = r.get_matrix();
+      if (read.rows() != m.rows() || read.cols() != m.cols()) r.fail("has optimiser state of another size");
+      m = read;
+    }
+    for (Matrix& v : o->variances()) {
+      Matrix read = r.get_matrix();
+      if (read.rows() != v.rows() || read.cols() != v.cols()) r.fail("has optimiser state of another size");
+      v = read;
+    }
+  }
+  std::istringstream rng(r.get_string());
+  rng >> impl->agent->rng();
+  if (!rng) r.fail("has an unreadable random state");
+  impl->agent->updates() = r.get<std::uint64_t>();
+  const auto head = r.get<std::uint64_t>();
+  const auto fill = r.get<std::uint64_t>();
+  std::vector<float> data = r.get_vector<float>();
+  if (fill > impl->replay->capacity() || head >= impl->replay->capacity() || data.size() < fill * impl->replay->row_size()) {
+    r.fail("has an inconsistent replay buffer");
+  }
+  impl->replay->data() = std::move(data);
+  impl->replay->head() = head;
+  impl->replay->fill() = fill;
+  const auto n = r.get<std::uint64_t>();
+  if (n > 10'000'000) r.fail("has an impossible episode count");
+  for (std::uint64_t i = 0; i < n; ++i) {
+    EpisodeRecord e;
+    e.episode = r.get<int>();
+    e.steps = r.get<int>();
+    e.reward = r.get<double>();
+    e.thesis_reward = r.get<double>();
+    e.mean_reward_100 = r.get<double>();
+    const bool has_eval = r.get<std::uint8_t>() != 0;
+    const double eval = r.get<double>();
+    if (has_eval) e.eval_reward = eval;
+    e.wall_s = r.get<double>();
+    impl->history.push_back(e);
+  }
+  impl->wall_before_s = impl->history.empty() ? 0.0 : impl->history.back().wall_s;
+  return std::unique_ptr<Trainer>(new Trainer(std::move(impl)));
+}
+
+Trainer::End Trainer::run(const std::filesystem::path& dir, const std::atomic<bool>& stop,
+                          const std::function<void(const EpisodeRecord&)>& on_episode, int checkpoint_every) {
+  Impl& m = *impl_;
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto wall = [&] { return m.wall_before_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  int since_checkpoint = 0;
+  End end = End::kBudget;
+  while (m.done() < m.max_episodes) {
+    if (stop) {
+      end = End::kInterrupted;
+      break;
+    }
+    const int n = std::min(m.threads, m.max_episodes - m.done());
+    const Mlp snapshot = m.agent->actor();  // what this round's episodes act with
+    std::vector<Collected> round(static_cast<std::size_t>(n));
+    std::vector<std::thread> pool;
+    for (int i = 0; i < n; ++i) {
+      const auto k = static_cast<std::uint64_t>(m.done() + i);
+      pool.emplace_back([&, i, k] {
+        round[static_cast<std::size_t>(i)] = run_episode(*m.envs[static_cast<std::size_t>(i)], snapshot, m.preset.agent, episode_seed(m.seed, k), true);
+      });
+    }
+    m.do_updates();  // the previous round's, meanwhile
+    for (auto& t : pool) t.join();
+    for (int i = 0; i < n; ++i) {
+      const Collected& c = round[static_cast<std::size_t>(i)];
+      for (std::size_t s = 0; s < c.reward.size(); ++s) m.replay->add(c.obs[s], c.action[s], c.reward[s], c.next_obs[s], c.terminal[s]);
+      m.env_steps += static_cast<std::uint64_t>(c.steps);
+      if (m.replay->size() >= m.preset.agent.warmup_steps) m.update_credit += static_cast<double>(c.steps) * m.preset.agent.updates_per_step;
+      EpisodeRecord e;
+      e.episode = m.done() + 1;
+      e.steps = c.steps;
+      e.reward = c.total_reward;
+      e.thesis_reward = c.thesis_reward;
+      const std::size_t from = m.history.size() >= 99 ? m.history.size() - 99 : 0;
+      double sum = e.reward;
+      for (std::size_t j = from; j < m.history.size(); ++j) sum += m.history[j].reward;
+      e.mean_reward_100 = sum / static_cast<double>(m.history.size() - from + 1);
+      if (m.preset.eval_every > 0 && e.episode % m.preset.eval_every == 0) {
+        const double score = m.evaluate(snapshot);
+        e.eval_reward = score;
+        if (score > m.best_score) {
+          m.best_score = score;
+          m.best_actor = snapshot;
+        }
+      }
+      e.wall_s = wall();
+      m.history.push_back(e);
+      if (on_episode) on_episode(e);
+      ++since_checkpoint;
+    }
+    if (m.preset.stop_window > 0 && m.done() >= m.preset.stop_window) {
+      double sum = 0.0;
+      for (std::size_t j = m.history.size() - static_cast<std::size_t>(m.preset.stop_window); j < m.history.size(); ++j) sum += m.history[j].reward;
+      if (sum / m.preset.stop_window >= m.preset.stop_reward) {
+        end = End::kStopRule;
+        break;
+      }
+    }
+    if (since_checkpoint >= checkpoint_every) {
+      m.write_outputs(dir);
+      since_checkpoint = 0;
+    }
+  }
+  m.write_outputs(dir);
+  return end;
+}
+
+int Trainer::episodes_done() const { return impl_->done(); }
+int Trainer::max_episodes() const { return impl_->max_episodes; }
+std::uint64_t Trainer::env_steps() const { return impl_->env_steps; }
+const std::vector<EpisodeRecord>& Trainer::history() const { return impl_->history; }
+Policy Trainer::policy() const { return impl_->policy(); }
+const TrainPreset& Trainer::preset() const { return impl_->preset; }
+Algo Trainer::algo() const { return impl_->algo; }
+void Trainer::set_provenance(const std::string& text) { impl_->provenance = text; }
+
+}  // namespace boogie::train
