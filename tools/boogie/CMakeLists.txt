@@ -8,6 +8,8 @@ add_executable(boogie
   fw_command.cpp
   gnuplot.cpp
   options.cpp
+  policy_run.cpp
+  train_command.cpp
   walk_command.cpp
   walk_output.cpp)
-target_link_libraries(boogie PRIVATE boogie_core boogie_bus boogie_walk boogie_analysis boogie_io CLI11::CLI11 boogie_warnings)
+target_link_libraries(boogie PRIVATE boogie_core boogie_bus boogie_walk boogie_train boogie_analysis boogie_io CLI11::CLI11 boogie_warnings)

@@ -5,12 +5,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "boogie/io/atomic_file.hpp"
 #include "boogie/walk/walk.hpp"
 #include "gnuplot.hpp"
+#include "policy_run.hpp"
 #include "options.hpp"
 #include "walk_output.hpp"
 #include "boogie/bus/port.hpp"
@@ -36,6 +38,8 @@ struct WalkOptions {
   std::string bus = "can";
   std::string mode = "lock-step";
   double wait_firmware_s = 30.0;
+  std::string policy = "none";  ///< a policy file, or none (the CPG with fixed μ and lags)
+  bool controller_given_validation() const { return control.controller == "validation"; }
 };
 
 walk::WalkSpec to_spec(const WalkOptions& o) {
@@ -99,7 +103,14 @@ std::filesystem::path prepare_out(const std::string& out) {
   return dir;
 }
 
-void run(const WalkOptions& o) {
+void run(const WalkOptions& input) {
+  WalkOptions o = input;
+  std::optional<train::Policy> policy;
+  if (o.policy != "none") {
+    if (o.controller_given_validation()) throw std::runtime_error("--policy drives the CPG: it does not go with --controller validation");
+    policy = train::load_policy(o.policy);
+    o.control.gait.preset = policy->preset;  // the controller the policy was trained with
+  }
   const walk::WalkSpec spec = to_spec(o);  // every option checked before anything is written
   const std::filesystem::path dir = prepare_out(o.out);
   // Open every output first: an unwritable directory fails here, before the simulation.
@@ -119,7 +130,13 @@ void run(const WalkOptions& o) {
   };
   walk::WalkSpec run_spec = spec;
   if (run_spec.bus.path == walk::BusPath::kBus) run_spec.bus.log_dir = dir.string();  // candump logs, one per bus
-  const walk::WalkResult result = walk::run_walk(run_spec, progress);
+  walk::WalkResult result;
+  if (policy) {  // the policy sets the CPG's μ and lags every T_sample (20 Hz); the firmware ticks at 1 kHz
+    env::Env env(policy_env(*policy, run_spec, false));
+    result = run_policy(env, *policy, o.control.gait.seed).result;
+  } else {
+    result = walk::run_walk(run_spec, progress);
+  }
   if (tty) std::fprintf(stderr, "\r%30s\r", "");
 
   csv.write(trace_csv(result));
@@ -193,6 +210,9 @@ void add_walk_command(CLI::App& app) {
                   "inproc: the direct call, with the same quantisation")
       ->capture_default_str();
   add_bus_options(*cmd, o->bus_options, "default: socketcan:vcan0 where it exists, else a virtual bus served here");
+  cmd->add_option("--policy", o->policy, "a trained policy (boogie train's policy.bin) that sets the CPG's amplitude and lags at 20 Hz, "
+                  "or none: the CPG with fixed --mu and --theta-hk (the policy's preset replaces --preset)")
+      ->capture_default_str();
   add_walk_options(cmd, o);
 }
 

@@ -30,6 +30,7 @@ std::size_t action_size(ActionSpace a) { return a == ActionSpace::kFull ? 1 + ro
 
 EnvConfig EnvConfig::thesis() {
   EnvConfig c;
+  c.walk.max_trace_samples = 0;  // training keeps no trace
   c.walk.control = core::ControllerConfig::thesis();
   c.walk.gait = core::Gait::kTripod;
   return c;
@@ -37,10 +38,22 @@ EnvConfig EnvConfig::thesis() {
 
 EnvConfig EnvConfig::project_default() {
   EnvConfig c;
+  c.walk.max_trace_samples = 0;
   c.residual.on = true;
+  // μ in [0.75, 1.25] and the lags within ±15° of the aligned: measured with the fixed CPG,
+  // μ = 1.25 walks 0.295 m/s with 3+ feet down 93.6 % of the time, μ = 1.5 0.362 m/s but only
+  // 64.8 % (the strides outgrow the stance overlap): the range holds the regular gaits.
+  c.residual.mu_span = 0.25;
+  c.residual.theta_span_rad = robot::kPi / 12.0;
   c.action_smoothing = 0.5;
   c.shaping.action_rate = 0.5;
   c.shaping.joint_rate = 0.05;
+  c.shaping.few_feet = 5.0;
+  // The initial state and the world vary with the episode's seed (thesis 4.1.1: s₀ ~ ρ): the
+  // robot's sensors with their noise, ±5 % mass, ±10 % friction.
+  c.randomisation.sensor_noise = true;
+  c.randomisation.mass_fraction = 0.05;
+  c.randomisation.friction_fraction = 0.1;
   return c;
 }
 
@@ -54,8 +67,6 @@ Env::Env(const EnvConfig& config) : config_(config) {
   if (!(config_.episode_s > 0.0)) throw std::invalid_argument("env: episode_s must be positive");
   ticks_per_step_ = static_cast<int>(std::lround(ticks));
   config_.walk.duration_s = config_.steps * config_.sample_s;
-  config_.walk.max_trace_samples = 0;
-  config_.walk.bus.path = walk::BusPath::kInproc;
   // A lag acts through its sine and cosine: the aligned lag (3π/2 for the tripod) is −π/2, inside
   // the thesis' ±2π/3.
   theta_nominal_rad_ = std::remainder(
@@ -125,9 +136,13 @@ StepResult Env::step(std::span<const double> action) {
   const double x0 = walk_->state().position_m.x();
   int ticks = 0;
   double joint_rate_sq = 0.0;
+  int few_feet_ticks = 0;
   while (ticks < ticks_per_step_ && !walk_->ended()) {
     walk_->tick();  // false once this tick ended the walk
     ++ticks;
+    int down = 0;
+    for (bool c : walk_->state().foot_contact) down += c ? 1 : 0;
+    few_feet_ticks += down < 3 ? 1 : 0;
   }
   ++steps_;
   const plant::PlantState& s = walk_->state();
@@ -140,7 +155,8 @@ StepResult Env::step(std::span<const double> action) {
   const double pitch = s.rpy_rad.y();
   result.thesis_reward = w.vx * vx + w.dt * config_.sample_s / config_.episode_s - w.y * dy * dy - w.z * dz * dz - w.pitch * pitch * pitch;
   result.reward = result.thesis_reward - config_.shaping.action_rate * rate_sq -
-                  config_.shaping.joint_rate * joint_rate_sq / static_cast<double>(robot::kNumJoints);
+                  config_.shaping.joint_rate * joint_rate_sq / static_cast<double>(robot::kNumJoints) -
+                  config_.shaping.few_feet * static_cast<double>(few_feet_ticks) / std::max(1, ticks);
   result.terminal = walk_->done_reason().has_value();
   result.done = walk_->ended() || steps_ >= config_.steps;
   observe();
@@ -169,11 +185,11 @@ void Env::observe() {
   for (double a : action_prev_) obs_[k++] = a;
 }
 
-walk::WalkSummary Env::finish() {
+walk::WalkResult Env::finish() {
   if (!walk_) throw std::logic_error("env: finish before reset");
-  walk::WalkSummary s = walk_->finish().summary;
+  walk::WalkResult r = walk_->finish();
   walk_.reset();
-  return s;
+  return r;
 }
 
 }  // namespace boogie::env

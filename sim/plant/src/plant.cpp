@@ -1,6 +1,7 @@
 #include "boogie/plant/plant.hpp"
 
 #include <ode/ode.h>
+#include <ode/threading_impl.h>
 
 #include <algorithm>
 #include <cmath>
@@ -29,11 +30,15 @@ struct GeomTag {
   std::size_t leg = 0;
 };
 
-void init_ode_once() {
+/// ODE once per process, and its per-thread data once per thread (a plant may be built and
+/// stepped in any thread, one thread per plant: the trainer's workers each run their own).
+void init_ode_for_this_thread() {
   static std::once_flag once;
   std::call_once(once, [] {
     if (dInitODE2(0) == 0) throw std::runtime_error("ODE failed to initialise");
   });
+  thread_local const bool allocated = dAllocateODEDataForThread(dAllocateMaskAll) != 0;
+  if (!allocated) throw std::runtime_error("ODE could not allocate its data for this thread");
 }
 
 Vector3d to_eigen(const dReal* v) { return {v[0], v[1], v[2]}; }
@@ -143,12 +148,17 @@ struct Plant::Impl {
 
   double contact_erp = 0.0;
   double contact_cfm = 0.0;
+  dThreadingImplementationID threading = nullptr;
   PlantState state;
   Vector3d last_velocity = Vector3d::Zero();
 
   explicit Impl(const PlantConfig& c) : config(c) {
-    init_ode_once();
+    init_ode_for_this_thread();
     world = dWorldCreate();
+    // ODE's default stepping "threading" is one object shared by every world: plants stepped in
+    // different threads corrupt it. Each world gets its own (single-threaded) implementation.
+    threading = dThreadingAllocateSelfThreadedImplementation();
+    dWorldSetStepThreadingImplementation(world, dThreadingImplementationGetFunctions(threading), threading);
     space = dSimpleSpaceCreate(nullptr);
     contacts = dJointGroupCreate(0);
     dWorldSetGravity(world, 0.0, 0.0, -config.gravity_mps2);
@@ -171,6 +181,7 @@ struct Plant::Impl {
     dJointGroupDestroy(contacts);
     dSpaceDestroy(space);
     dWorldDestroy(world);
+    dThreadingFreeImplementation(threading);
   }
 
   GeomTag& tag_of(dGeomID g) { return *static_cast<GeomTag*>(dGeomGetData(g)); }

@@ -34,7 +34,7 @@ Episode run(Env& env, std::uint64_t seed, const std::vector<double>& action) {
       break;
     }
   }
-  e.summary = env.finish();
+  e.summary = env.finish().summary;
   return e;
 }
 

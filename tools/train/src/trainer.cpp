@@ -87,7 +87,7 @@ TrainPreset train_preset(const std::string& name, Algo algo) {
   p.agent.replay_capacity = 300'000;
   p.agent.ou_noise = false;
   p.agent.gaussian_sigma = 0.1;
-  p.max_episodes = 600;
+  p.max_episodes = 200;
   p.stop_window = 0;
   p.eval_every = 10;
   p.eval_episodes = 2;
@@ -133,19 +133,25 @@ struct Trainer::Impl {
     }
   }
 
-  double evaluate(const Mlp& actor) {
+  /// Noise-free episodes on fixed seeds: the mean eq. 4.1 reward (reported) and the mean
+  /// training reward, shaping included (what picks the best actor: eq. 4.1 alone would prefer a
+  /// faster gait that hops).
+  std::pair<double, double> evaluate(const Mlp& actor) {
     std::vector<double> scores(static_cast<std::size_t>(preset.eval_episodes));
+    std::vector<double> shaped(scores.size());
     for (int first = 0; first < preset.eval_episodes; first += threads) {
       std::vector<std::thread> pool;
       for (int i = first; i < std::min(preset.eval_episodes, first + threads); ++i) {
         pool.emplace_back([&, i] {
-          scores[static_cast<std::size_t>(i)] =
-              run_episode(*envs[static_cast<std::size_t>(i - first)], actor, preset.agent, eval_seed(seed, static_cast<std::uint64_t>(i)), false).thesis_reward;
+          const Collected c = run_episode(*envs[static_cast<std::size_t>(i - first)], actor, preset.agent, eval_seed(seed, static_cast<std::uint64_t>(i)), false);
+          scores[static_cast<std::size_t>(i)] = c.thesis_reward;
+          shaped[static_cast<std::size_t>(i)] = c.total_reward;
         });
       }
       for (auto& t : pool) t.join();
     }
-    return std::accumulate(scores.begin(), scores.end(), 0.0) / static_cast<double>(scores.size());
+    const double n = static_cast<double>(scores.size());
+    return {std::accumulate(scores.begin(), scores.end(), 0.0) / n, std::accumulate(shaped.begin(), shaped.end(), 0.0) / n};
   }
 
   void write_outputs(const std::filesystem::path& dir) {
@@ -322,8 +328,8 @@ Trainer::End Trainer::run(const std::filesystem::path& dir, const std::atomic<bo
       for (std::size_t j = from; j < m.history.size(); ++j) sum += m.history[j].reward;
       e.mean_reward_100 = sum / static_cast<double>(m.history.size() - from + 1);
       if (m.preset.eval_every > 0 && e.episode % m.preset.eval_every == 0) {
-        const double score = m.evaluate(snapshot);
-        e.eval_reward = score;
+        const auto [thesis_score, score] = m.evaluate(snapshot);
+        e.eval_reward = thesis_score;
         if (score > m.best_score) {
           m.best_score = score;
           m.best_actor = snapshot;

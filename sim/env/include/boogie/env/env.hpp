@@ -37,6 +37,7 @@ struct RewardWeights {
 struct Shaping {
   double action_rate = 0.0;  ///< × ‖a_t − a_{t−1}‖² (actions in [−1, 1])
   double joint_rate = 0.0;   ///< × mean over joints of (q̇ / 10 rad/s)²
+  double few_feet = 0.0;     ///< × the step's share of ticks with fewer than 3 feet down (hopping)
 };
 
 /// The action as a change around a nominal gait (the default preset): a = 0 is the CPG's tuned
@@ -59,8 +60,8 @@ struct Randomisation {
 };
 
 struct EnvConfig {
-  /// The controller, the gait, the plant, the sensors and the isdone criteria; its duration is
-  /// steps × sample_s and its trace is off.
+  /// The controller, the gait, the plant, the sensors, the isdone criteria and the path to the
+  /// firmware (the presets: in-process, no trace); its duration is steps × sample_s.
   walk::WalkSpec walk{};
   ActionSpace action_space = ActionSpace::kTripod;
   int steps = 200;           ///< table 6.4 (10 s)
@@ -116,8 +117,8 @@ class Env {
   const std::vector<double>& observation() const { return obs_; }
   /// The CPG input the last action gave.
   const core::CpgInput<double>& cpg_input() const { return input_; }
-  /// The episode's walking metrics (as `boogie walk`'s summary); ends the episode.
-  walk::WalkSummary finish();
+  /// The episode's walking metrics (as `boogie walk`'s summary) and trace; ends the episode.
+  walk::WalkResult finish();
   int steps_done() const { return steps_; }
 
   /// The CPG input an action gives (after smoothing), without stepping.

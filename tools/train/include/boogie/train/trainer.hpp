@@ -33,7 +33,8 @@ struct TrainPreset {
   double stop_reward = 30.0;
   int stop_window = 500;
   /// Every `eval_every` episodes, `eval_episodes` noise-free episodes on fixed seeds score the
-  /// actor with eq. 4.1; the best one is the run's policy (0: no evaluation, the last actor is).
+  /// actor: eq. 4.1 is reported, the training reward (with its shaping) picks the best actor,
+  /// which is the run's policy (0: no evaluation, the last actor is).
   int eval_every = 0;
   int eval_episodes = 2;
 };

@@ -1,0 +1,143 @@
+// `boogie train`, `boogie eval` and `boogie walk --policy` as a user runs them: a short smoke
+// training (training runs themselves are benchmarks, not tests), reproducibility, Ctrl-C and
+// resume, bad files.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "cli_runner.hpp"
+
+namespace boogie::test {
+namespace {
+
+/// metrics.csv without its wall-clock column (the last).
+std::string metrics_without_wall(const std::filesystem::path& csv) {
+  std::istringstream in(slurp(csv));
+  std::string line, out;
+  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+int rows(const std::filesystem::path& csv) { return count_lines(slurp(csv)) - 1; }
+
+// Eight episodes with two threads: the first 1000 steps fill the buffer, the last round learns.
+constexpr const char* kSmoke = "train --episodes 8 --threads 2 --seed 3";
+
+TEST(TrainCli, ASmokeRunWritesItsFilesAndRepeatsItself) {
+  const auto dir = fresh_dir("train");
+  const CliResult a = run_boogie(std::string(kSmoke) + " --out " + (dir / "a").string());
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_NE(a.out.find("budget done after 8 episodes"), std::string::npos) << a.out;
+  EXPECT_EQ(rows(dir / "a" / "metrics.csv"), 8);
+  EXPECT_GT(std::filesystem::file_size(dir / "a" / "reward.png"), 10000U);
+  ASSERT_EQ(run_boogie(std::string(kSmoke) + " --out " + (dir / "b").string()).exit_code, 0);
+  EXPECT_EQ(metrics_without_wall(dir / "a" / "metrics.csv"), metrics_without_wall(dir / "b" / "metrics.csv"));
+  EXPECT_EQ(slurp(dir / "a" / "policy.bin"), slurp(dir / "b" / "policy.bin"));
+
+  // The policy it wrote is scored and walked.
+  const CliResult e = run_boogie("eval --policy " + (dir / "a" / "policy.bin").string() + " --episodes 2 --json");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  for (const char* key : {"\"reward_mean\"", "\"reward_std\"", "\"falls\"", "\"mean_forward_velocity_mps\"", "\"mean_heading_change_rad\"",
+                          "\"worst_duty_factor_error\"", "\"min_stance_3plus_fraction\"", "\"criteria\""}) {
+    EXPECT_NE(e.out.find(key), std::string::npos) << key;
+  }
+  const CliResult w = run_boogie("walk --policy " + (dir / "a" / "policy.bin").string() + " --duration 1 --no-plots --out " + (dir / "w").string());
+  ASSERT_EQ(w.exit_code, 0) << w.err;
+  EXPECT_NE(slurp(dir / "w" / "summary.json").find("\"sim_time_s\": 1"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+// Stopped after six episodes and resumed to eight, a run is the run that went straight to eight.
+TEST(TrainCli, ResumeContinuesTheSameRun) {
+  const auto dir = fresh_dir("resume");
+  ASSERT_EQ(run_boogie(std::string(kSmoke) + " --out " + (dir / "straight").string()).exit_code, 0);
+  // Six episodes: the buffer has passed its warm-up, and the updates owed for the last round
+  // are pending in the checkpoint.
+  ASSERT_EQ(run_boogie("train --episodes 6 --threads 2 --seed 3 --out " + (dir / "split").string()).exit_code, 0);
+  const CliResult r = run_boogie("train --resume " + (dir / "split").string() + " --episodes 8");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(metrics_without_wall(dir / "straight" / "metrics.csv"), metrics_without_wall(dir / "split" / "metrics.csv"));
+  // The provenance line names the first run's budget; the networks must agree.
+  const CliResult a = run_boogie("eval --policy " + (dir / "straight" / "policy.bin").string() + " --episodes 1 --json");
+  const CliResult b = run_boogie("eval --policy " + (dir / "split" / "policy.bin").string() + " --episodes 1 --json");
+  EXPECT_EQ(a.out.substr(a.out.find("\"episodes\"")), b.out.substr(b.out.find("\"episodes\"")));
+  std::filesystem::remove_all(dir);
+}
+
+// Ctrl-C: the run ends after its current round with a checkpoint that --resume takes.
+TEST(TrainCli, CtrlCLeavesACheckpointThatResumes) {
+  const auto dir = fresh_dir("ctrlc");
+  const auto err = dir / "train.err";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string cmd = std::string("exec ") + BOOGIE_EXE + " train --episodes 1000 --threads 2 --out " + (dir / "run").string() + " 2>" + err.string() + " >/dev/null";
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Its first line says the interrupt handler is in place.
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (slurp(err).find("training:") == std::string::npos && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const int done = rows(dir / "run" / "metrics.csv");
+  EXPECT_GE(done, 1);
+  EXPECT_LT(done, 1000);
+  const CliResult r = run_boogie("train --resume " + (dir / "run").string() + " --episodes " + std::to_string(done + 2));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(rows(dir / "run" / "metrics.csv"), done + 2);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TrainCli, BadFilesGetOneLineAndNothingIsOverwritten) {
+  const auto dir = fresh_dir("trainbad");
+  ASSERT_EQ(run_boogie("train --episodes 2 --threads 2 --out " + (dir / "run").string()).exit_code, 0);
+  const std::string checkpoint = slurp(dir / "run" / "checkpoint.bin");
+  // A second run into the same directory is refused; the first is intact.
+  CliResult r = run_boogie("train --episodes 2 --out " + (dir / "run").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("already holds a training run"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(dir / "run" / "checkpoint.bin"), checkpoint);
+  // Corrupt files.
+  std::string bad = checkpoint;
+  bad[bad.size() / 2] = static_cast<char>(bad[bad.size() / 2] ^ 1);
+  std::filesystem::create_directories(dir / "corrupt");
+  { std::ofstream(dir / "corrupt" / "checkpoint.bin", std::ios::binary) << bad; }
+  { std::ofstream(dir / "garbage.bin", std::ios::binary) << "definitely not a policy"; }
+  for (const auto& [args, names] : {
+           std::pair<std::string, std::string>{"train --resume " + (dir / "corrupt").string(), "is corrupt (CRC-32 mismatch)"},
+           {"train --resume " + (dir / "nowhere").string(), "cannot be read"},
+           {"eval --policy " + (dir / "garbage.bin").string(), "wrong magic number"},
+           {"eval --policy " + (dir / "run" / "checkpoint.bin").string(), "wrong magic number"},
+           {"train --algo ppo --out " + (dir / "x").string(), "unknown --algo 'ppo'"},
+           {"train --preset fast --out " + (dir / "x").string(), "unknown preset 'fast'"},
+       }) {
+    r = run_boogie(args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_EQ(count_lines(r.err), 1) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(names), std::string::npos) << args << ": " << r.err;
+  }
+  EXPECT_EQ(slurp(dir / "corrupt" / "checkpoint.bin"), bad);  // a failed resume writes nothing
+  // walk --policy with a bad file: nothing written.
+  std::filesystem::create_directories(dir / "walk");
+  expect_rejected("walk --policy " + (dir / "garbage.bin").string() + " --out DIR", "DIR", dir / "walk", dir / "walk", dir / "walk" / "summary.json",
+                  "wrong magic number");
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace boogie::test

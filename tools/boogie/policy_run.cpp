@@ -1,0 +1,32 @@
+#include "policy_run.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace boogie::cli {
+
+env::EnvConfig policy_env(const train::Policy& policy, const walk::WalkSpec& world, bool randomise) {
+  env::EnvConfig c = train::env_preset(policy.preset);
+  if (c.action_space != policy.action_space) throw std::runtime_error("the policy's action space is not its preset's");
+  const env::Randomisation preset_randomisation = c.randomisation;
+  c.walk = world;
+  c.steps = static_cast<int>(std::lround(world.duration_s / c.sample_s));
+  if (c.steps < 1) throw std::runtime_error("a policy walk lasts at least one step (" + std::to_string(c.sample_s) + " s)");
+  c.randomisation = randomise ? preset_randomisation : env::Randomisation{};
+  return c;
+}
+
+PolicyRun run_policy(env::Env& env, const train::Policy& policy, std::uint64_t seed) {
+  PolicyRun run;
+  std::vector<double> obs = env.reset(seed);
+  for (;;) {
+    const env::StepResult r = env.step(policy.act(obs));
+    run.thesis_reward += r.thesis_reward;
+    obs = env.observation();
+    if (r.done) break;
+  }
+  run.result = env.finish();
+  return run;
+}
+
+}  // namespace boogie::cli

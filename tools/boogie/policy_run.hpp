@@ -1,0 +1,25 @@
+// Running a trained policy: the environment it acts in and one episode of it, shared by
+// `boogie walk --policy` and `boogie eval`.
+#pragma once
+
+#include <cstdint>
+
+#include "boogie/env/env.hpp"
+#include "boogie/train/policy.hpp"
+
+namespace boogie::cli {
+
+/// The policy's preset environment (its action mapping and reward) around the walk `world`
+/// (controller, plant, sensors, path to the firmware, duration: steps = duration / T_sample).
+/// `randomise`: keep the preset's per-episode randomisation (evaluation), or not (a walk).
+env::EnvConfig policy_env(const train::Policy& policy, const walk::WalkSpec& world, bool randomise);
+
+struct PolicyRun {
+  double thesis_reward = 0.0;  ///< eq. 4.1 summed over the episode
+  walk::WalkResult result;
+};
+
+/// One episode of `policy` in `env`, the randomisation drawn from `seed`.
+PolicyRun run_policy(env::Env& env, const train::Policy& policy, std::uint64_t seed);
+
+}  // namespace boogie::cli

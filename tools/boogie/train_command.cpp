@@ -1,0 +1,279 @@
+#include "train_command.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "boogie/io/atomic_file.hpp"
+#include "boogie/plant/plant_config.hpp"
+#include "boogie/train/trainer.hpp"
+#include "gnuplot.hpp"
+#include "policy_run.hpp"
+
+namespace boogie::cli {
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_interrupt(int) { g_stop = true; }
+
+struct TrainOptions {
+  std::string algo;  ///< empty: ddpg for the thesis preset, td3 for the default
+  std::string preset = "default";
+  std::string out = "out/train";
+  int episodes = 0;  ///< 0: the preset's budget
+  int threads = 2;
+  std::uint64_t seed = 1;
+  std::string resume;
+};
+
+train::Algo parse_algo(const std::string& s) {
+  if (s == "ddpg") return train::Algo::kDdpg;
+  if (s == "td3") return train::Algo::kTd3;
+  throw std::runtime_error("unknown --algo '" + s + "' (ddpg or td3)");
+}
+
+std::string fmt_time(double s) {
+  char b[32];
+  const long t = std::lround(std::max(0.0, s));
+  std::snprintf(b, sizeof b, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  return b;
+}
+
+std::string reward_plot_script(const std::string& csv, const std::string& png, const std::string& title, bool with_eval) {
+  const std::string d = gnuplot_quote(csv) + " every ::1 using ";
+  std::string s = "set datafile separator ','\nset grid\nset key outside right\n";
+  s += "set terminal pngcairo size 1200,600 font 'DejaVu Sans,10'\nset output " + gnuplot_quote(png) + "\n";
+  s += "set title '" + title + ": episode reward (cf. thesis fig. 6.1)'\nset xlabel 'episode'\nset ylabel 'reward'\n";
+  s += "plot " + d + "1:3 with points pt 7 ps 0.4 lc rgb '#9ecae1' title 'episode reward', " + d +
+       "1:5 with lines lw 2 lc rgb '#08519c' title 'mean of the last 100'";
+  if (with_eval) s += ", " + d + "1:6 with linespoints lw 2 pt 7 lc rgb '#d94801' title 'noise-free eq. 4.1 score'";
+  s += "\n";
+  return s;
+}
+
+void run_train(const TrainOptions& o) {
+  if (o.threads < 1 || o.threads > 64) throw std::runtime_error("--threads must be in 1..64, got " + std::to_string(o.threads));
+  if (o.episodes < 0 || o.episodes > 1'000'000) throw std::runtime_error("--episodes must be in 1..1000000");
+  std::unique_ptr<train::Trainer> trainer;
+  std::filesystem::path dir;
+  if (!o.resume.empty()) {
+    dir = o.resume;
+    trainer = train::Trainer::resume(dir, o.episodes);
+  } else {
+    dir = o.out;
+    if (std::filesystem::exists(dir / "checkpoint.bin")) {
+      throw std::runtime_error("'" + dir.string() + "' already holds a training run (checkpoint.bin): --resume " + dir.string() + " continues it, or choose another --out");
+    }
+    const std::string algo_name = o.algo.empty() ? (o.preset == "thesis" ? "ddpg" : "td3") : o.algo;
+    const train::Algo algo = parse_algo(algo_name);
+    const train::TrainPreset preset = train::train_preset(o.preset, algo);
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw std::runtime_error("cannot create --out '" + dir.string() + "': " + ec.message());
+    trainer = std::make_unique<train::Trainer>(preset, algo, o.threads, o.seed, o.episodes > 0 ? o.episodes : preset.max_episodes);
+    trainer->set_provenance("boogie train --preset " + o.preset + " --algo " + algo_name + " --seed " + std::to_string(o.seed) +
+                            " --threads " + std::to_string(o.threads) + " --episodes " + std::to_string(trainer->max_episodes()));
+  }
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+  const bool tty = ::isatty(::fileno(stderr)) != 0;
+  const int total = trainer->max_episodes();
+  const int first = trainer->episodes_done();
+  std::fprintf(stderr, "training: preset %s, %s, %d episodes of %d steps, %s\n", trainer->preset().name.c_str(),
+               trainer->algo() == train::Algo::kTd3 ? "TD3" : "DDPG", total, trainer->preset().env.steps, first > 0 ? ("resuming after episode " + std::to_string(first)).c_str() : "from scratch");
+  const auto t0 = std::chrono::steady_clock::now();
+  std::uint64_t steps_at_start = trainer->env_steps();
+  std::optional<double> last_eval;
+  const auto on_episode = [&](const train::EpisodeRecord& e) {
+    if (e.eval_reward) last_eval = e.eval_reward;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double per_episode = elapsed / std::max(1, e.episode - first);
+    const double steps_per_s = static_cast<double>(trainer->env_steps() - steps_at_start) / std::max(1e-9, elapsed);
+    char eval[32] = "-";
+    if (last_eval) std::snprintf(eval, sizeof eval, "%.1f", *last_eval);
+    if (tty) {
+      const int width = 24;
+      const int filled = static_cast<int>(width * e.episode / std::max(1, total));
+      std::fprintf(stderr, "\r  episode %d/%d [%s%s] %5.0f steps/s  mean100 %7.2f  eval %s  ETA %s   ", e.episode, total,
+                   std::string(static_cast<std::size_t>(filled), '=').c_str(), std::string(static_cast<std::size_t>(width - filled), ' ').c_str(),
+                   steps_per_s, e.mean_reward_100, eval, fmt_time(per_episode * (total - e.episode)).c_str());
+    } else if (e.episode % 10 == 0 || e.episode == total) {
+      std::fprintf(stderr, "  episode %d/%d  %.0f steps/s  reward %.2f  mean100 %.2f  eval %s  ETA %s\n", e.episode, total, steps_per_s, e.reward,
+                   e.mean_reward_100, eval, fmt_time(per_episode * (total - e.episode)).c_str());
+    }
+  };
+  const train::Trainer::End end = trainer->run(dir, g_stop, on_episode);
+  if (tty) std::fprintf(stderr, "\n");
+  io::AtomicFile png(dir / "reward.png");
+  png.release_handle();
+  run_gnuplot(reward_plot_script((dir / "metrics.csv").string(), png.temp_path().string(),
+                                 "preset " + trainer->preset().name + ", " + (trainer->algo() == train::Algo::kTd3 ? "TD3" : "DDPG"),
+                                 trainer->preset().eval_every > 0 && trainer->episodes_done() >= trainer->preset().eval_every));
+  png.commit();
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("%s after %d episodes (%llu environment steps, %.0f steps/s, %s this run)\n",
+              end == train::Trainer::End::kInterrupted ? "interrupted"
+              : end == train::Trainer::End::kStopRule  ? "stopping rule met"
+                                                      : "budget done",
+              trainer->episodes_done(), static_cast<unsigned long long>(trainer->env_steps()),
+              static_cast<double>(trainer->env_steps() - steps_at_start) / std::max(1e-9, elapsed), fmt_time(elapsed).c_str());
+  std::printf("  wrote %s/{policy.bin, checkpoint.bin, metrics.csv, reward.png}%s\n", dir.string().c_str(),
+              end == train::Trainer::End::kInterrupted ? ("; --resume " + dir.string() + " continues").c_str() : "");
+  if (end == train::Trainer::End::kInterrupted) throw CLI::RuntimeError(130);
+}
+
+}  // namespace
+
+void add_train_command(CLI::App& app) {
+  auto o = std::make_shared<TrainOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "train",
+      "Train the policy that sets the CPG's amplitude and lags (thesis ch. 4 and 6) against the\n"
+      "simulator: episodes of 200 steps of 0.05 s, in worker threads. Writes DIR/policy.bin (the\n"
+      "best noise-free actor, or the last one for the thesis preset), DIR/checkpoint.bin (Ctrl-C\n"
+      "keeps it; --resume DIR continues the same run), DIR/metrics.csv and DIR/reward.png.\n"
+      "The same --seed and --threads give the same run.");
+  cmd->add_option("--algo", o->algo, "ddpg or td3; default: ddpg for --preset thesis, td3 for default");
+  cmd->add_option("--preset", o->preset, "thesis (every value of tables 6.1-6.4) or default (docs/ARCHITECTURE.md, \"Learning\")")
+      ->capture_default_str();
+  cmd->add_option("--out", o->out, "output directory DIR (created; refused if it already holds a run)")->capture_default_str();
+  cmd->add_option("--episodes", o->episodes, "episode budget; default: the preset's (thesis 2500, default 200)");
+  cmd->add_option("--threads", o->threads, "worker threads collecting episodes, 1..64")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "seed of everything random")->capture_default_str();
+  cmd->add_option("--resume", o->resume, "continue the run checkpointed in DIR (its preset, algorithm, seed and threads)");
+  cmd->callback([o] { run_train(*o); });
+}
+
+namespace {
+
+struct EvalOptions {
+  std::string policy;
+  int episodes = 20;
+  std::uint64_t seed = 1000;
+  std::string gravity = "earth";
+  std::string terrain = "flat";
+  int threads = 2;
+  bool json = false;
+};
+
+struct EvalEpisode {
+  std::uint64_t seed = 0;
+  double reward = 0.0;
+  walk::WalkSummary s;
+};
+
+double mean_of(const std::vector<EvalEpisode>& v, double (*get)(const EvalEpisode&)) {
+  double sum = 0.0;
+  for (const EvalEpisode& e : v) sum += get(e);
+  return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
+}
+
+void run_eval(const EvalOptions& o) {
+  if (o.episodes < 1 || o.episodes > 10000) throw std::runtime_error("--episodes must be in 1..10000");
+  if (o.threads < 1 || o.threads > 64) throw std::runtime_error("--threads must be in 1..64");
+  const train::Policy policy = train::load_policy(o.policy);
+  walk::WalkSpec world = train::env_preset(policy.preset).walk;
+  if (!plant::parse_gravity(o.gravity, world.plant.gravity_mps2)) {
+    throw std::runtime_error("unknown gravity '" + o.gravity + "' (earth, mars, moon, or m/s^2 in (0, 100])");
+  }
+  if (!plant::parse_terrain(o.terrain, world.plant.terrain)) throw std::runtime_error("unknown terrain '" + o.terrain + "'");
+  if (policy.preset == "default") world.control = core::for_gravity(world.control, world.plant.gravity_mps2);
+  if (core::validate(world.control) != core::ConfigError::kOk) throw std::runtime_error("gravity " + o.gravity + " scales the controller out of range");
+  world.duration_s = train::env_preset(policy.preset).steps * train::env_preset(policy.preset).sample_s;
+  const env::EnvConfig config = policy_env(policy, world, true);
+  std::vector<EvalEpisode> episodes(static_cast<std::size_t>(o.episodes));
+  std::atomic<int> next{0};
+  std::vector<std::thread> pool;
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  for (int t = 0; t < std::min(o.threads, o.episodes); ++t) {
+    pool.emplace_back([&] {
+      try {
+        env::Env env(config);
+        for (int i = next++; i < o.episodes; i = next++) {
+          EvalEpisode& e = episodes[static_cast<std::size_t>(i)];
+          e.seed = o.seed + static_cast<std::uint64_t>(i);
+          const PolicyRun run = run_policy(env, policy, e.seed);
+          e.reward = run.thesis_reward;
+          e.s = run.result.summary;
+        }
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        error = std::current_exception();
+      }
+    });
+  }
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+
+  const double reward = mean_of(episodes, [](const EvalEpisode& e) { return e.reward; });
+  double var = 0.0;
+  for (const EvalEpisode& e : episodes) var += (e.reward - reward) * (e.reward - reward);
+  const double std_reward = std::sqrt(var / static_cast<double>(episodes.size()));
+  int falls = 0;
+  double worst_duty_error = 0.0, min_3plus = 1.0, worst_drift_ratio = 0.0, min_stride_ratio = 1e9;
+  for (const EvalEpisode& e : episodes) {
+    falls += e.s.fell || e.s.done_reason ? 1 : 0;
+    for (double d : e.s.duty_factor) worst_duty_error = std::max(worst_duty_error, std::abs(d - 0.5));
+    min_3plus = std::min(min_3plus, e.s.stance_3plus_fraction);
+    worst_drift_ratio = std::max(worst_drift_ratio, e.s.distance_m > 0 ? std::abs(e.s.lateral_drift_m) / e.s.distance_m : 1.0);
+    const double owed = std::floor(e.s.gait_cycles);
+    for (int td : e.s.touchdowns) min_stride_ratio = std::min(min_stride_ratio, owed > 0 ? td / owed : 0.0);
+  }
+  const double v = mean_of(episodes, [](const EvalEpisode& e) { return e.s.mean_forward_velocity_mps; });
+  const double heading = mean_of(episodes, [](const EvalEpisode& e) { return e.s.heading_change_rad; });
+  const double drift = mean_of(episodes, [](const EvalEpisode& e) { return e.s.lateral_drift_m; });
+  const bool tripod = train::env_preset(policy.preset).walk.gait == core::Gait::kTripod;
+  if (o.json) {
+    std::printf("{\"policy\": \"%s\", \"preset\": \"%s\", \"gravity\": \"%s\", \"terrain\": \"%s\", \"episodes\": %d, \"first_seed\": %llu, "
+                "\"reward_mean\": %.6g, \"reward_std\": %.6g, \"falls\": %d, \"mean_forward_velocity_mps\": %.6g, "
+                "\"mean_heading_change_rad\": %.6g, \"mean_lateral_drift_m\": %.6g, \"worst_lateral_drift_ratio\": %.6g, "
+                "\"worst_duty_factor_error\": %.6g, \"min_stance_3plus_fraction\": %.6g, \"min_touchdowns_per_cycle\": %.6g, "
+                "\"criteria\": {\"no_falls\": %s, \"reward_above_70_84\": %s, \"a_stride_per_cycle\": %s, \"duty_0_5_within_0_1\": %s, "
+                "\"three_feet_95_percent\": %s, \"drift_under_10_percent\": %s}}\n",
+                o.policy.c_str(), policy.preset.c_str(), o.gravity.c_str(), o.terrain.c_str(), o.episodes, static_cast<unsigned long long>(o.seed),
+                reward, std_reward, falls, v, heading, drift, worst_drift_ratio, worst_duty_error, min_3plus, min_stride_ratio,
+                falls == 0 ? "true" : "false", reward > 70.84 ? "true" : "false", min_stride_ratio >= 1.0 ? "true" : "false",
+                tripod && worst_duty_error <= 0.1 ? "true" : "false", min_3plus >= 0.95 ? "true" : "false", worst_drift_ratio < 0.1 ? "true" : "false");
+    return;
+  }
+  std::printf("policy %s (preset %s), %d episodes from seed %llu, %s gravity, %s terrain\n", o.policy.c_str(), policy.preset.c_str(), o.episodes,
+              static_cast<unsigned long long>(o.seed), o.gravity.c_str(), o.terrain.c_str());
+  std::printf("  reward (eq. 4.1): mean %.2f, std %.2f (the thesis' best episode: 70.84)\n", reward, std_reward);
+  std::printf("  forward %.3f m/s, heading change %+.1f deg, lateral drift %+.3f m (worst %.1f%% of the distance)\n", v, heading * 57.2957795,
+              drift, 100.0 * worst_drift_ratio);
+  std::printf("  falls %d; worst duty-factor error %.3f; 3+ feet down at least %.1f%% of the time; fewest touchdowns per CPG cycle %.2f\n",
+              falls, worst_duty_error, 100.0 * min_3plus, min_stride_ratio);
+}
+
+}  // namespace
+
+void add_eval_command(CLI::App& app) {
+  auto o = std::make_shared<EvalOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval",
+      "Score a trained policy: N noise-free episodes on seeds it has not trained on, eq. 4.1's\n"
+      "reward (mean and standard deviation) and the walking metrics of `boogie walk`: falls,\n"
+      "forward velocity, heading and lateral drift, duty factors, feet on the ground, strides.");
+  cmd->add_option("--policy", o->policy, "the policy file (policy.bin of `boogie train`)")->required();
+  cmd->add_option("--episodes", o->episodes, "episodes, 1..10000")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "seed of the first episode (episode i has seed + i)")->capture_default_str();
+  cmd->add_option("--gravity", o->gravity, "earth, mars, moon or m/s^2 (the default preset's controller is scaled to it)")->capture_default_str();
+  cmd->add_option("--terrain", o->terrain, "flat, rough or slope:DEG")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "episodes run in parallel, 1..64")->capture_default_str();
+  cmd->add_flag("--json", o->json, "print one JSON object");
+  cmd->callback([o] { run_eval(*o); });
+}
+
+}  // namespace boogie::cli
