@@ -61,7 +61,7 @@ TEST(SimAndFw, TwoProcessesWalkExactlyLikeTheDirectCall) {
   const CliResult sim = run_boogie("sim --can virtual:" + bus + " --duration 2 --no-plots --out " + (dir / "sim").string());
   ASSERT_EQ(sim.exit_code, 0) << sim.err;
   ASSERT_EQ(fw.wait(), 0) << slurp(dir / "fw.json.err");
-  ASSERT_EQ(run_boogie("walk --bus inproc --duration 2 --no-plots --out " + (dir / "inproc").string()).exit_code, 0);
+  ASSERT_EQ(run_boogie("walk --bus inproc --policy none --duration 2 --no-plots --out " + (dir / "inproc").string()).exit_code, 0);
   EXPECT_EQ(metrics(dir / "sim" / "summary.json"), metrics(dir / "inproc" / "summary.json"));
 
   const std::string summary = slurp(dir / "sim" / "summary.json");

@@ -139,5 +139,26 @@ TEST(TrainCli, BadFilesGetOneLineAndNothingIsOverwritten) {
   std::filesystem::remove_all(dir);
 }
 
+
+// The policy the repository ships, over 20 episodes on seeds it never trained on (training used
+// seeds derived from 1), flat ground, earth gravity: every acceptance point of the regular gait.
+TEST(ShippedPolicy, WalksARegularTripodOnUnseenSeeds) {
+  const CliResult r = run_boogie(std::string("eval --policy ") + BOOGIE_DEFAULT_POLICY + " --episodes 20 --seed 5000 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* criterion : {"\"no_falls\": true", "\"reward_above_70_84\": true", "\"a_stride_per_cycle\": true", "\"duty_0_5_within_0_1\": true",
+                                "\"three_feet_95_percent\": true", "\"drift_under_10_percent\": true"}) {
+    EXPECT_NE(r.out.find(criterion), std::string::npos) << criterion << " in " << r.out;
+  }
+  std::printf("[figure] shipped policy, 20 unseen seeds: %s", r.out.c_str());
+  // `boogie walk` takes it by default for the tripod.
+  const auto dir = fresh_dir("shipped");
+  const CliResult w = run_boogie("walk --duration 1 --no-plots --out " + dir.string());
+  ASSERT_EQ(w.exit_code, 0) << w.err;
+  EXPECT_NE(w.out.find("policy " + std::string(BOOGIE_DEFAULT_POLICY)), std::string::npos) << w.out;
+  const CliResult fixed = run_boogie("walk --duration 1 --policy none --no-plots --out " + dir.string());
+  EXPECT_NE(fixed.out.find("fixed mu and lags"), std::string::npos) << fixed.out;
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace boogie::test

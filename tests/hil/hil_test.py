@@ -21,7 +21,7 @@ def between(text: str, begin: str, end: str) -> str:
 
 def host_summary(boogie: str, bus: str) -> dict:
     with tempfile.TemporaryDirectory(prefix="boogie-hil-host-") as out:
-        subprocess.run([boogie, "walk", "--duration", DURATION, "--bus", bus, "--no-plots", "--out", out], check=True,
+        subprocess.run([boogie, "walk", "--duration", DURATION, "--bus", bus, "--policy", "none", "--no-plots", "--out", out], check=True,
                        stdout=subprocess.DEVNULL)
         with open(f"{out}/summary.json") as f:
             return json.load(f)

@@ -52,7 +52,7 @@ copy_with_libs "$boogie" bin/boogie
   echo 'echo HIL-BOOTED'
   echo 'for i in 0 1 2; do candump -L vcan$i > /out/candump-vcan$i.log & done'
   echo 'sleep 1'
-  printf 'boogie walk --bus can --can socketcan:vcan0 --no-plots --out /out'
+  printf 'boogie walk --bus can --policy none --can socketcan:vcan0 --no-plots --out /out'
   printf ' %q' "${walk_args[@]}"
   echo ' > /out/walk.txt 2>&1; echo "HIL-WALK-EXIT $?"'
   echo 'sleep 1; kill %1 %2 %3 2>/dev/null; sleep 1'

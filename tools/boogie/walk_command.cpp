@@ -38,9 +38,29 @@ struct WalkOptions {
   std::string bus = "can";
   std::string mode = "lock-step";
   double wait_firmware_s = 30.0;
-  std::string policy = "none";  ///< a policy file, or none (the CPG with fixed μ and lags)
-  bool controller_given_validation() const { return control.controller == "validation"; }
+  std::string policy = "default";  ///< a policy file, none (the CPG with fixed μ and lags), or default
+  bool fixed_cpg_asked = false;     ///< --mu or --theta-hk given
+  bool preset_given = false;
 };
+
+/// The policy a walk runs, if any: an explicit file, or (by default) the shipped one wherever it
+/// fits: the tripod CPG, without --mu/--theta-hk, with its preset. Throws for a file that
+/// cannot drive the walk asked for.
+std::optional<std::string> policy_path(const WalkOptions& o) {
+  if (o.policy == "none" || o.sim) return std::nullopt;
+  const bool explicit_file = o.policy != "default";
+  const std::string path = explicit_file ? o.policy : std::string(BOOGIE_DEFAULT_POLICY);
+  const auto refuse = [&](const std::string& why) -> std::optional<std::string> {
+    if (explicit_file) throw std::runtime_error("--policy " + o.policy + ": " + why);
+    return std::nullopt;  // the default policy steps aside
+  };
+  if (o.control.controller != "cpg") return refuse("a policy drives the CPG, not --controller " + o.control.controller);
+  if (o.control.gait.gait != "tripod") return refuse("the policy sets the tripod's lags, not the " + o.control.gait.gait + "'s");
+  if (o.fixed_cpg_asked) return refuse("--mu and --theta-hk are the policy's to set (--policy none fixes them)");
+  if (!explicit_file && o.preset_given && o.control.gait.preset != "default") return std::nullopt;
+  if (!explicit_file && !std::filesystem::exists(path)) return std::nullopt;
+  return path;
+}
 
 walk::WalkSpec to_spec(const WalkOptions& o) {
   const ControlChoice control = resolve_control(o.control);
@@ -106,9 +126,12 @@ std::filesystem::path prepare_out(const std::string& out) {
 void run(const WalkOptions& input) {
   WalkOptions o = input;
   std::optional<train::Policy> policy;
-  if (o.policy != "none") {
-    if (o.controller_given_validation()) throw std::runtime_error("--policy drives the CPG: it does not go with --controller validation");
-    policy = train::load_policy(o.policy);
+  const std::optional<std::string> path = policy_path(o);
+  if (path) {
+    policy = train::load_policy(*path);
+    if (o.preset_given && o.control.gait.preset != policy->preset) {
+      throw std::runtime_error("--preset " + o.control.gait.preset + " does not match the policy's preset " + policy->preset);
+    }
     o.control.gait.preset = policy->preset;  // the controller the policy was trained with
   }
   const walk::WalkSpec spec = to_spec(o);  // every option checked before anything is written
@@ -160,8 +183,10 @@ void run(const WalkOptions& input) {
     std::fputs(summary_json(result.summary, true).c_str(), stdout);
     return;
   }
-  std::printf("%s, %s gravity, %s terrain, %.1f s at %.0f Hz\n",
-              o.control.controller == "validation" ? "validation gait" : (o.control.gait.gait + " gait (CPG)").c_str(), o.control.gravity.c_str(),
+  const std::string what = o.control.controller == "validation" ? "validation gait"
+                           : path ? o.control.gait.gait + " gait (CPG, policy " + *path + ")"
+                                  : o.control.gait.gait + " gait (CPG, fixed mu and lags)";
+  std::printf("%s, %s gravity, %s terrain, %.1f s at %.0f Hz\n", what.c_str(), o.control.gravity.c_str(),
               o.terrain.c_str(), spec.duration_s, spec.control.rate_hz);
   std::fputs(summary_text(result.summary).c_str(), stdout);
   std::string logs;
@@ -193,7 +218,11 @@ void add_walk_options(CLI::App* cmd, const std::shared_ptr<WalkOptions>& o) {
   cmd->add_flag("--json", o->json, "print the summary as JSON (with timing) instead of text");
   cmd->add_flag("--timing", o->timing, "also put wall time and real-time factor in summary.json (then not byte-reproducible)");
   cmd->add_flag("--no-plots", o->no_plots, "skip the PNGs");
-  cmd->callback([o] { run(*o); });
+  cmd->callback([o, cmd] {
+    o->fixed_cpg_asked = cmd->count("--mu") + cmd->count("--theta-hk") > 0;
+    o->preset_given = cmd->count("--preset") > 0;
+    run(*o);
+  });
 }
 
 }  // namespace
@@ -204,14 +233,16 @@ void add_walk_command(CLI::App& app) {
       "walk",
       "Walk the simulated robot: the firmware and the ODE plant as two nodes on CAN buses (the\n"
       "firmware in a thread), or by direct call with --bus inproc; lock-stepped at the control\n"
-      "rate (1 kHz) by default. Writes DIR/summary.json, DIR/trace.csv, a candump log per bus and\n"
-      "plots of the CG path, the footfall pattern and leg 1's joint tracking.");
+      "rate (1 kHz) by default. The tripod walks with the shipped trained policy unless --policy\n"
+      "none. Writes DIR/summary.json, DIR/trace.csv, a candump log per bus and plots of the CG\n"
+      "path, the footfall pattern and leg 1's joint tracking.");
   cmd->add_option("--bus", o->bus, "can: firmware and plant as two bus nodes (the firmware in its own thread); "
                   "inproc: the direct call, with the same quantisation")
       ->capture_default_str();
   add_bus_options(*cmd, o->bus_options, "default: socketcan:vcan0 where it exists, else a virtual bus served here");
-  cmd->add_option("--policy", o->policy, "a trained policy (boogie train's policy.bin) that sets the CPG's amplitude and lags at 20 Hz, "
-                  "or none: the CPG with fixed --mu and --theta-hk (the policy's preset replaces --preset)")
+  cmd->add_option("--policy", o->policy, "a trained policy (boogie train's policy.bin) that sets the CPG's amplitude and lags at 20 Hz; "
+                  "none: the CPG with fixed --mu and --theta-hk; default: the shipped policies/default.policy for the tripod CPG "
+                  "(not with another gait, --controller validation, --mu, --theta-hk or --preset thesis)")
       ->capture_default_str();
   add_walk_options(cmd, o);
 }
