@@ -10,6 +10,8 @@ packages=(
   build-essential cmake ninja-build pkg-config
   # libraries
   libeigen3-dev libode-dev liblcm-dev liblcm-bin libglib2.0-dev libcli11-dev nlohmann-json3-dev
+  # the training files' CRC-32
+  zlib1g-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev valgrind
   # the portable core's cross build (Cortex-M)

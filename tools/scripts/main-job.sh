@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Boogie's main job: build, then walk the simulated robot for 10 s in a tripod gait (the firmware
-# driving the ODE plant over CAN) and write the results to out/walk/.
+# driving the ODE plant over CAN, the shipped trained policy setting the CPG's amplitude and lags)
+# and write the results to out/walk/.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cmake --preset release >/dev/null
