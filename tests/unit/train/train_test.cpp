@@ -29,28 +29,20 @@ void check_gradients(Output output) {
   const Matrix dx = net.backward(y - t);
   const double h = 1e-6;
   double worst = 0.0;
+  // One parameter against its central difference.
+  const auto check = [&](double& p, double analytic) {
+    const double keep = p;
+    p = keep + h;
+    const double up = loss(net, x, t);
+    p = keep - h;
+    const double down = loss(net, x, t);
+    p = keep;
+    const double numeric = (up - down) / (2 * h);
+    worst = std::max(worst, std::abs(numeric - analytic) / std::max(1.0, std::abs(numeric)));
+  };
   for (std::size_t k = 0; k < net.layers(); ++k) {
-    for (Eigen::Index i = 0; i < net.weights()[k].size(); ++i) {
-      double& w = net.weights()[k].data()[i];
-      const double keep = w;
-      w = keep + h;
-      const double up = loss(net, x, t);
-      w = keep - h;
-      const double down = loss(net, x, t);
-      w = keep;
-      const double numeric = (up - down) / (2 * h);
-      worst = std::max(worst, std::abs(numeric - net.weight_grads()[k].data()[i]) / std::max(1.0, std::abs(numeric)));
-    }
-    for (Eigen::Index i = 0; i < net.biases()[k].size(); ++i) {
-      double& b = net.biases()[k][i];
-      const double keep = b;
-      b = keep + h;
-      const double up = loss(net, x, t);
-      b = keep - h;
-      const double down = loss(net, x, t);
-      b = keep;
-      worst = std::max(worst, std::abs((up - down) / (2 * h) - net.bias_grads()[k][i]));
-    }
+    for (Eigen::Index i = 0; i < net.weights()[k].size(); ++i) check(net.weights()[k].data()[i], net.weight_grads()[k].data()[i]);
+    for (Eigen::Index i = 0; i < net.biases()[k].size(); ++i) check(net.biases()[k][i], net.bias_grads()[k][i]);
   }
   for (Eigen::Index i = 0; i < x.size(); ++i) {  // and the input's gradient (the actor's path through the critic)
     Matrix xp = x, xm = x;
