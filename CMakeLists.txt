@@ -28,7 +28,13 @@ add_subdirectory(common)
 add_subdirectory(firmware)
 
 if(BOOGIE_CORE_ONLY)
+  # Every MCU image links with the heap entry points wrapped and none of the wrappers defined:
+  # a heap reference anywhere is an undefined symbol.
+  set(BOOGIE_HEAP_WRAP
+    "-Wl,--wrap=malloc,--wrap=free,--wrap=calloc,--wrap=realloc,--wrap=_malloc_r,--wrap=_free_r,--wrap=_sbrk,--wrap=_sbrk_r")
   add_subdirectory(tests/cross)
+  add_subdirectory(firmware/port/mps2)
+  add_subdirectory(tests/mcu)
   return()
 endif()
 

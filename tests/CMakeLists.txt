@@ -62,6 +62,7 @@ add_test(NAME repo.ci_runs_the_readme_test_command
 
 add_subdirectory(cli)
 add_subdirectory(bench)
+add_subdirectory(mcu)
 if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   add_subdirectory(hil)
 endif()

@@ -2,8 +2,7 @@
 # linked with every heap entry point wrapped and none of the wrappers defined. Any heap use in
 # common/ or firmware/core (or in what they pull from newlib) fails as an undefined
 # __wrap_* reference, so the build itself is the test.
-set(BOOGIE_HEAP_WRAP
-  "-Wl,--wrap=malloc,--wrap=free,--wrap=calloc,--wrap=realloc,--wrap=_malloc_r,--wrap=_free_r,--wrap=_sbrk,--wrap=_sbrk_r")
+# BOOGIE_HEAP_WRAP: the top-level CMakeLists.txt.
 
 add_executable(core_link_guard link_guard_main.cpp)
 target_link_libraries(core_link_guard PRIVATE boogie_core boogie_core_warnings)

@@ -14,8 +14,8 @@ packages=(
   zlib1g-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev valgrind
-  # the portable core's cross build (Cortex-M)
-  gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
+  # the portable core's cross build (Cortex-M), and the boards that run its images
+  gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
   # plots
   gnuplot-nox fonts-dejavu-core
   # CAN: python-can reads the candump logs in a test; can-utils (candump) for people and the VM

@@ -1,15 +1,18 @@
 #!/usr/bin/env bash
 # Builds and runs Boogie's whole test suite (run tools/scripts/install-deps.sh first):
-#   1. the portable core cross-compiled for Cortex-M4F, linked under the heap guard;
+#   1. the portable core and the MCU images cross-compiled for Cortex-M4F and Cortex-M7, linked
+#      under the heap guard (the host tests then run the images in QEMU, label mcu);
 #   2. every test under ASan + UBSan (debug-asan preset);
 #   3. every test in the release build, which also smoke-runs the benchmarks.
 # Exits non-zero at the first failure.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
-echo "== cross build of the portable core (arm-none-eabi, Cortex-M4F) with the heap link guard"
-cmake --preset cross-m4 >/dev/null
-cmake --build --preset cross-m4
+echo "== cross builds of the portable core and the MCU images (arm-none-eabi: Cortex-M4F, Cortex-M7) with the heap link guard"
+for preset in cross-m4 cross-m7; do
+  cmake --preset "$preset" >/dev/null
+  cmake --build --preset "$preset"
+done
 
 echo "== tests under ASan + UBSan"
 cmake --preset debug-asan >/dev/null

@@ -1,0 +1,79 @@
+// The same closed sequence on the host and on the MCU, hashed: servo feedback frames (angles from
+// a fixed integer pattern, as the servos would send them) go through the firmware's CAN node
+// (E2E, supervisor) into the float controller, whose six leg-command frames and joint targets
+// are hashed every tick; the fixed-point controller runs on the same angles. Integers and the
+// core only: no double, no libc, so the two builds must agree bit for bit.
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+
+#include "boogie/common/can/protocol.hpp"
+#include "boogie/core/controller.hpp"
+#include "boogie/core/firmware_node.hpp"
+
+namespace boogie::mcu_test {
+
+/// FNV-1a, 32 bit.
+struct Hash {
+  std::uint32_t h = 2166136261U;
+  void add(const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 16777619U;
+  }
+};
+
+/// The encoder angle of joint j at tick k [counts of can::kAngleLsb_rad]: near the standing
+/// pose, with a slow pattern that keeps every joint moving.
+inline std::int16_t angle_counts(std::size_t j, std::uint32_t k) {
+  static constexpr std::int16_t kPose[3] = {0, 1000, -15708};  // hip 0, knee 0.1 rad, ankle −π/2
+  const auto phase = static_cast<std::int32_t>((k * (7U + 3U * static_cast<std::uint32_t>(j))) % 2000U);
+  const std::int32_t wave = (phase < 1000 ? phase : 2000 - phase) - 500;  // a triangle, ±500 counts
+  return static_cast<std::int16_t>(kPose[j % 3] + wave);
+}
+
+struct Result {
+  std::uint32_t float_hash;
+  std::uint32_t fixed_hash;
+};
+
+/// `ticks` control ticks of both number types; `between` is called around the float ticks
+/// (for the MCU's timer).
+template <class Mark>
+Result run(std::uint32_t ticks, Mark&& mark) {
+  Hash fh, qh;
+  core::FirmwareNode<float> node;
+  core::Controller<float> controller(core::ControllerConfig{}, core::Gait::kTripod);
+  core::Controller<Q7_24> fixed(core::ControllerConfig{}, core::Gait::kTripod);
+  const core::CpgInput<float> input{1.0f, {-1.5707963f, -1.5707963f, -1.5707963f, -1.5707963f, -1.5707963f, -1.5707963f}};
+  core::CpgInput<Q7_24> qinput{};
+  qinput.mu = Q7_24::from_int(1);
+  for (auto& t : qinput.theta_hk_rad) t = -Q7_24::from_raw(26353589);  // π/2 in Q7.24
+  std::array<can::E2eSender, robot::kNumJoints> tx{};
+  core::JointSensors<Q7_24> qs{};
+  constexpr std::int32_t kAngleLsbRaw = 1678;  // 1e-4 rad in Q7.24, rounded
+  mark(true);
+  for (std::uint32_t k = 0; k < ticks; ++k) {
+    for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
+      const std::int16_t a = angle_counts(j, k);
+      node.on_frame(can::encode(can::ServoFeedback{static_cast<std::uint8_t>(j), can::kServoEnabled, a, 0, 0}, tx[j]), 0, k);
+      qs.q_rad[j] = Q7_24::from_raw(static_cast<std::int32_t>(a) * kAngleLsbRaw);
+    }
+    node.supervise(k);
+    const auto& out = controller.tick(node.sensors(), input);
+    for (const can::Frame& f : node.commands(out.tau_Nm)) {
+      fh.add(&f.id, sizeof f.id);
+      fh.add(f.data.data(), f.len);
+    }
+    fh.add(out.q_ref_rad.data(), sizeof out.q_ref_rad);
+    const auto& qo = fixed.tick(qs, qinput);
+    for (const Q7_24& t : qo.tau_Nm) {
+      const std::int32_t raw = t.raw();
+      qh.add(&raw, sizeof raw);
+    }
+  }
+  mark(false);
+  return {fh.h, qh.h};
+}
+
+}  // namespace boogie::mcu_test
