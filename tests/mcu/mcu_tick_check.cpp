@@ -1,24 +1,64 @@
 // The MCU side of the host/MCU comparison (QEMU mps2-an386 or -an500): runs the sequence and
-// prints its hashes and the instructions a tick took (QEMU -icount shift=0), then exits 0.
+// prints its hashes and the instructions a tick took (QEMU -icount shift=0), then what each part
+// of the tick costs alone, and exits 0.
 #include "boogie/mps2/semihosting.hpp"
 #include "boogie/mps2/timer.hpp"
 #include "tick_sequence.hpp"
 
+namespace {
+
+namespace mps2 = boogie::mps2;
+
+void print(const char* label, std::uint32_t value, bool hex = false) {
+  char buf[12];
+  mps2::write(label);
+  mps2::write(mps2::format(value, buf, hex));
+}
+
+/// Instructions per call of `f` over `n` calls.
+template <class F>
+std::uint32_t instructions_per_call(std::uint32_t n, F&& f) {
+  mps2::start_timer();
+  for (std::uint32_t k = 0; k < n; ++k) f(k);
+  return mps2::timer_counts() * mps2::kInstructionsPerTimerCount / n;
+}
+
+}  // namespace
+
 int main() {
+  using namespace boogie;
   constexpr std::uint32_t kTicks = 10000;  // 10 s at 1 kHz
   std::uint32_t counts = 0;
-  const auto result = boogie::mcu_test::run(kTicks, [&](bool begin) {
-    if (begin) boogie::mps2::start_timer();
-    else counts = boogie::mps2::timer_counts();
+  const auto result = mcu_test::run(kTicks, [&](bool begin) {
+    if (begin) mps2::start_timer();
+    else counts = mps2::timer_counts();
   });
-  char a[12], b[12], c[12];
-  boogie::mps2::write("float ");
-  boogie::mps2::write(boogie::mps2::format(result.float_hash, a, true));
-  boogie::mps2::write(" fixed ");
-  boogie::mps2::write(boogie::mps2::format(result.fixed_hash, b, true));
-  boogie::mps2::write(" instructions-per-tick ");
-  // Both controllers and the node tick inside the timed loop: the count is for the two.
-  boogie::mps2::write(boogie::mps2::format(counts * boogie::mps2::kInstructionsPerTimerCount / kTicks, c));
-  boogie::mps2::write("\n");
+  print("float ", result.float_hash, true);
+  print(" fixed ", result.fixed_hash, true);
+  // The node and both controllers tick inside the timed loop: the count is for all three.
+  print(" instructions-per-tick ", counts * mps2::kInstructionsPerTimerCount / kTicks);
+  mps2::write("\n");
+
+  // The parts alone, 1000 calls each.
+  core::Controller<float> controller(core::ControllerConfig{}, core::Gait::kTripod);
+  const core::CpgInput<float> input{1.0f, {-1.5707963f, -1.5707963f, -1.5707963f, -1.5707963f, -1.5707963f, -1.5707963f}};
+  core::JointSensors<float> sensors{};
+  print("float-controller ", instructions_per_call(1000, [&](std::uint32_t) { controller.tick(sensors, input); }));
+  core::Controller<Q7_24> fixed(core::ControllerConfig{}, core::Gait::kTripod);
+  core::CpgInput<Q7_24> qinput{};
+  qinput.mu = Q7_24::from_int(1);
+  core::JointSensors<Q7_24> qsensors{};
+  print(" fixed-controller ", instructions_per_call(1000, [&](std::uint32_t) { fixed.tick(qsensors, qinput); }));
+  core::FirmwareNode<float> node;
+  std::array<can::E2eSender, robot::kNumJoints> tx{};
+  std::array<float, robot::kNumJoints> tau{};
+  print(" node-18-frames-in-6-out ", instructions_per_call(1000, [&](std::uint32_t k) {
+          for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
+            node.on_frame(can::encode(can::ServoFeedback{static_cast<std::uint8_t>(j), can::kServoEnabled, 100, 0, 0}, tx[j]), 0, k);
+          }
+          node.supervise(k);
+          node.commands(tau);
+        }));
+  mps2::write("\n");
   return 0;
 }

@@ -17,7 +17,9 @@ if ! got=$(timeout 240 qemu-system-arm -machine "$machine" -display none -charde
 fi
 echo "host: $expected"
 echo "$machine: $got"
-if [[ "${got%% instructions-per-tick*}" != "$expected" ]]; then echo "mcu: the MCU's hashes differ from the host's" >&2; exit 1; fi
-echo "[figure] $machine: ${got##* instructions-per-tick } instructions per tick (firmware node + float controller + fixed-point controller), hashes equal to the host's"
+first=$(head -n 1 <<<"$got")
+if [[ "${first%% instructions-per-tick*}" != "$expected" ]]; then echo "mcu: the MCU's hashes differ from the host's" >&2; exit 1; fi
+echo "[figure] $machine: ${first##* instructions-per-tick } instructions per tick (firmware node + float controller + fixed-point controller), hashes equal to the host's"
+echo "[figure] $machine, instructions per call: $(sed -n 2p <<<"$got")"
 read -r text data bss _ < <(arm-none-eabi-size "$image" | tail -n 1)
 echo "[figure] $machine image: flash $((text + data)) B (text $text, data $data), RAM $((data + bss)) B static + the 4 KiB stack (budget 128 KiB flash, 32 KiB RAM)"
