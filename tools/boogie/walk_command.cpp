@@ -65,11 +65,7 @@ std::optional<std::string> policy_path(const WalkOptions& o) {
 walk::WalkSpec to_spec(const WalkOptions& o) {
   const ControlChoice control = resolve_control(o.control);
   walk::WalkSpec spec;
-  spec.controller = control.spec.controller;
-  spec.control = control.spec.control;
-  spec.gait = control.spec.gait;
-  spec.mu = control.spec.mu;
-  spec.theta_hk_rad = control.spec.theta_hk_rad;
+  static_cast<fw::ControlSpec&>(spec) = control.spec;
   spec.duration_s = control.duration_s;
   spec.plant.gravity_mps2 = control.gravity_mps2;
   spec.plant.terrain.seed = o.control.gait.seed;

@@ -25,8 +25,6 @@ std::optional<std::string> check_done(const DoneCriteria& c, const plant::PlantS
   return std::nullopt;
 }
 
-fw::ControlSpec control_spec(const WalkSpec& spec) { return {spec.controller, spec.control, spec.gait, spec.mu, spec.theta_hk_rad}; }
-
 double gait_cycle_s(const WalkSpec& spec) {
   if (spec.controller == ControllerKind::kValidation) return 2.0;  // sin(πt)
   const double swing_s = kPi / spec.control.cpg.omega_swing_rad_s;

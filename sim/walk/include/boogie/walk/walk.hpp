@@ -64,12 +64,9 @@ struct BusSetup {
   std::optional<std::string> log_dir;
 };
 
-struct WalkSpec {
-  ControllerKind controller = ControllerKind::kCpg;
-  core::ControllerConfig control{};
-  core::Gait gait = core::Gait::kTripod;
-  double mu = 1.0;
-  std::optional<double> theta_hk_rad;  ///< default: aligned with the gait (core::aligned_theta_hk_rad)
+/// What the firmware runs (fw::ControlSpec: controller, its configuration, gait, μ, θ_h^k) and
+/// the world it walks in.
+struct WalkSpec : fw::ControlSpec {
   double duration_s = 10.0;
   int substeps = 1;                    ///< physics steps per control tick
   plant::PlantConfig plant{};
@@ -84,7 +81,7 @@ struct WalkSpec {
 };
 
 /// The firmware's part of a walk spec: what its controller runs.
-fw::ControlSpec control_spec(const WalkSpec& spec);
+inline const fw::ControlSpec& control_spec(const WalkSpec& spec) { return spec; }
 
 /// One control tick of the record.
 struct WalkSample {
