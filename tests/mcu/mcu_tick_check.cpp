@@ -41,12 +41,11 @@ int main() {
 
   // The parts alone, 1000 calls each.
   core::Controller<float> controller(core::ControllerConfig{}, core::Gait::kTripod);
-  const core::CpgInput<float> input{1.0f, {-1.5707963f, -1.5707963f, -1.5707963f, -1.5707963f, -1.5707963f, -1.5707963f}};
+  constexpr core::CpgInput<float> input = mcu_test::tripod_input<float>();
   core::JointSensors<float> sensors{};
   print("float-controller ", instructions_per_call(1000, [&](std::uint32_t) { controller.tick(sensors, input); }));
   core::Controller<Q7_24> fixed(core::ControllerConfig{}, core::Gait::kTripod);
-  core::CpgInput<Q7_24> qinput{};
-  qinput.mu = Q7_24::from_int(1);
+  constexpr core::CpgInput<Q7_24> qinput = mcu_test::tripod_input<Q7_24>();
   core::JointSensors<Q7_24> qsensors{};
   print(" fixed-controller ", instructions_per_call(1000, [&](std::uint32_t) { fixed.tick(qsensors, qinput); }));
   core::FirmwareNode<float> node;

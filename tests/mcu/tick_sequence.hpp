@@ -32,6 +32,15 @@ inline std::int16_t angle_counts(std::size_t j, std::uint32_t k) {
   return static_cast<std::int16_t>(kPose[j % 3] + wave);
 }
 
+/// μ = 1 and the tripod's aligned lag −π/2 in T (made at compile time: no double at run time).
+template <class T>
+constexpr core::CpgInput<T> tripod_input() {
+  core::CpgInput<T> in{};
+  in.mu = lit<T>(1.0);
+  for (T& t : in.theta_hk_rad) t = lit<T>(-0.5 * robot::kPi);
+  return in;
+}
+
 struct Result {
   std::uint32_t float_hash;
   std::uint32_t fixed_hash;
@@ -45,13 +54,11 @@ Result run(std::uint32_t ticks, Mark&& mark) {
   core::FirmwareNode<float> node;
   core::Controller<float> controller(core::ControllerConfig{}, core::Gait::kTripod);
   core::Controller<Q7_24> fixed(core::ControllerConfig{}, core::Gait::kTripod);
-  const core::CpgInput<float> input{1.0f, {-1.5707963f, -1.5707963f, -1.5707963f, -1.5707963f, -1.5707963f, -1.5707963f}};
-  core::CpgInput<Q7_24> qinput{};
-  qinput.mu = Q7_24::from_int(1);
-  for (auto& t : qinput.theta_hk_rad) t = -Q7_24::from_raw(26353589);  // π/2 in Q7.24
+  const core::CpgInput<float> input = tripod_input<float>();
+  const core::CpgInput<Q7_24> qinput = tripod_input<Q7_24>();
   std::array<can::E2eSender, robot::kNumJoints> tx{};
   core::JointSensors<Q7_24> qs{};
-  constexpr std::int32_t kAngleLsbRaw = 1678;  // 1e-4 rad in Q7.24, rounded
+  constexpr std::int32_t kAngleLsbRaw = Q7_24::from_double(can::kAngleLsb_rad).raw();  // the wire's LSB in Q7.24
   mark(true);
   for (std::uint32_t k = 0; k < ticks; ++k) {
     for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
