@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <utility>
+
+#include "boogie/train/episode.hpp"
 
 namespace boogie::cli {
 
@@ -17,16 +20,8 @@ env::EnvConfig policy_env(const train::Policy& policy, const walk::WalkSpec& wor
 }
 
 PolicyRun run_policy(env::Env& env, const train::Policy& policy, std::uint64_t seed) {
-  PolicyRun run;
-  std::vector<double> obs = env.reset(seed);
-  for (;;) {
-    const env::StepResult r = env.step(policy.act(obs));
-    run.thesis_reward += r.thesis_reward;
-    obs = env.observation();
-    if (r.done) break;
-  }
-  run.result = env.finish();
-  return run;
+  train::EpisodeOutcome o = train::play_episode(env, policy.actor, seed);
+  return {o.thesis_reward, std::move(o.walk)};
 }
 
 }  // namespace boogie::cli

@@ -70,10 +70,7 @@ Agent::Agent(std::size_t obs_size, std::size_t action_size, const AgentConfig& c
   critic2_opt_ = Adam(critic2_, config.critic_lr);
 }
 
-std::vector<double> Agent::act(const std::vector<double>& obs) const {
-  const Matrix y = actor_.predict(Eigen::Map<const Matrix>(obs.data(), static_cast<Eigen::Index>(obs.size()), 1));
-  return std::vector<double>(y.data(), y.data() + y.size());
-}
+std::vector<double> Agent::act(const std::vector<double>& obs) const { return actor_.predict(obs); }
 
 std::vector<Mlp*> Agent::networks() { return {&actor_, &actor_target_, &critic1_, &critic1_target_, &critic2_, &critic2_target_}; }
 std::vector<Adam*> Agent::optimisers() { return {&actor_opt_, &critic1_opt_, &critic2_opt_}; }

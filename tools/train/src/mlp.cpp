@@ -47,6 +47,11 @@ Matrix Mlp::predict(const Matrix& x) const {
   return h;
 }
 
+std::vector<double> Mlp::predict(const std::vector<double>& x) const {
+  const Matrix y = predict(Eigen::Map<const Matrix>(x.data(), static_cast<Eigen::Index>(x.size()), 1));
+  return std::vector<double>(y.data(), y.data() + y.size());
+}
+
 Matrix Mlp::backward(const Matrix& dy, bool accumulate) {
   if (a_.size() != w_.size() + 1) throw std::logic_error("mlp: backward without forward");
   Matrix dz = dy;

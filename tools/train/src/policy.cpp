@@ -22,8 +22,7 @@ std::vector<double> Policy::act(const std::vector<double>& obs) const {
   if (obs.size() != observation_size()) {
     throw std::invalid_argument("policy: " + std::to_string(obs.size()) + " observations, the network takes " + std::to_string(observation_size()));
   }
-  const Matrix y = actor.predict(Eigen::Map<const Matrix>(obs.data(), static_cast<Eigen::Index>(obs.size()), 1));
-  return std::vector<double>(y.data(), y.data() + y.size());
+  return actor.predict(obs);
 }
 
 void save_policy(const Policy& p, const std::filesystem::path& path) {

@@ -9,6 +9,7 @@
 
 #include "boogie/io/atomic_file.hpp"
 #include "boogie/train/binary_io.hpp"
+#include "boogie/train/episode.hpp"
 
 namespace boogie::train {
 
@@ -37,35 +38,27 @@ struct Collected {
   int steps = 0;
 };
 
-/// One episode with `actor`; exploration noise unless `noise` is false.
+/// One episode with `actor`; exploration noise and its transitions unless `noise` is false.
 Collected run_episode(env::Env& e, const Mlp& actor, const AgentConfig& cfg, std::uint64_t seed, bool noise) {
   Collected c;
   std::mt19937_64 rng(seed);
   OuNoise ou(e.action_size(), cfg.ou_theta, cfg.ou_mu, cfg.ou_sigma, cfg.ou_dt_s);
   std::normal_distribution<double> gauss(0.0, cfg.gaussian_sigma);
-  std::vector<double> obs = e.reset(seed);
-  for (;;) {
-    const Matrix y = actor.predict(Eigen::Map<const Matrix>(obs.data(), static_cast<Eigen::Index>(obs.size()), 1));
-    std::vector<double> a(y.data(), y.data() + y.size());
-    if (noise) {
-      const std::vector<double>* n = cfg.ou_noise ? &ou.sample(rng) : nullptr;
-      for (std::size_t i = 0; i < a.size(); ++i) a[i] = std::clamp(a[i] + (n ? (*n)[i] : gauss(rng)), -1.0, 1.0);
-    }
-    const env::StepResult r = e.step(a);
-    c.total_reward += r.reward;
-    c.thesis_reward += r.thesis_reward;
-    ++c.steps;
-    if (noise) {
-      c.obs.push_back(obs);
-      c.action.push_back(a);
-      c.reward.push_back(r.reward);
-      c.next_obs.push_back(e.observation());
-      c.terminal.push_back(r.terminal);
-    }
-    obs = e.observation();
-    if (r.done) break;
-  }
-  e.finish();
+  const Perturb explore = [&](std::vector<double>& a) {
+    const std::vector<double>* n = cfg.ou_noise ? &ou.sample(rng) : nullptr;
+    for (std::size_t i = 0; i < a.size(); ++i) a[i] = std::clamp(a[i] + (n ? (*n)[i] : gauss(rng)), -1.0, 1.0);
+  };
+  const OnStep keep = [&](const std::vector<double>& obs, const std::vector<double>& a, const env::StepResult& r, const std::vector<double>& next) {
+    c.obs.push_back(obs);
+    c.action.push_back(a);
+    c.reward.push_back(r.reward);
+    c.next_obs.push_back(next);
+    c.terminal.push_back(r.terminal);
+  };
+  const EpisodeOutcome o = play_episode(e, actor, seed, noise ? explore : Perturb{}, noise ? keep : OnStep{});
+  c.total_reward = o.reward;
+  c.thesis_reward = o.thesis_reward;
+  c.steps = o.steps;
   return c;
 }
 

@@ -30,6 +30,8 @@ class Mlp {
   const Matrix& forward(const Matrix& x);
   /// y = f(x) without keeping anything (inference, targets).
   Matrix predict(const Matrix& x) const;
+  /// The same for one sample.
+  std::vector<double> predict(const std::vector<double>& x) const;
   /// Given dL/dy for the last forward(), adds dL/dθ to the gradients (if `accumulate`) and
   /// returns dL/dx.
   Matrix backward(const Matrix& dy, bool accumulate = true);
