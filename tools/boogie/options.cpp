@@ -55,6 +55,34 @@ void add_controller_options(CLI::App& cmd, ControlOptions& o) {
       ->capture_default_str();
 }
 
+double parse_gravity_option(const std::string& text) {
+  double g = 0.0;
+  if (!plant::parse_gravity(text, g)) throw std::runtime_error("unknown gravity '" + text + "' (earth, mars, moon, or m/s^2 in (0, 100])");
+  return g;
+}
+
+plant::TerrainConfig parse_terrain_option(const std::string& text, std::uint64_t seed) {
+  plant::TerrainConfig t;
+  t.seed = seed;
+  if (!plant::parse_terrain(text, t)) throw std::runtime_error("unknown terrain '" + text + "' (flat, rough or slope:DEG with |DEG| <= 30)");
+  return t;
+}
+
+core::ControllerConfig controller_for_gravity(const std::string& preset, core::ControllerConfig config, double gravity_mps2,
+                                              const std::string& gravity_text) {
+  // The default preset is tuned on earth and scaled to the world it walks in; the thesis preset
+  // keeps the thesis' numbers everywhere.
+  if (preset == "default") {
+    config = core::for_gravity(config, gravity_mps2);
+    if (const auto err = core::validate(config); err != core::ConfigError::kOk) {
+      throw std::runtime_error("gravity " + gravity_text + " m/s^2 scales the default controller out of range (" +
+                               core::config_error_field(err) + "); --preset thesis runs unscaled");
+    }
+  }
+  require_valid(config);
+  return config;
+}
+
 ControlChoice resolve_control(const ControlOptions& o) {
   const GaitChoice choice = resolve(o.gait);
   ControlChoice c{};
@@ -62,19 +90,8 @@ ControlChoice resolve_control(const ControlOptions& o) {
   c.spec.control = choice.config;
   if (o.controller == "validation") c.spec.controller = fw::ControllerKind::kValidation;
   else if (o.controller != "cpg") throw std::runtime_error("unknown controller '" + o.controller + "' (cpg or validation)");
-  if (!plant::parse_gravity(o.gravity, c.gravity_mps2)) {
-    throw std::runtime_error("unknown gravity '" + o.gravity + "' (earth, mars, moon, or m/s^2 in (0, 100])");
-  }
-  // The default preset is tuned on earth and scaled to the world it walks in; the thesis preset
-  // keeps the thesis' numbers everywhere.
-  if (o.gait.preset == "default") {
-    c.spec.control = core::for_gravity(c.spec.control, c.gravity_mps2);
-    if (const auto err = core::validate(c.spec.control); err != core::ConfigError::kOk) {
-      throw std::runtime_error("gravity " + o.gravity + " m/s^2 scales the default controller out of range (" +
-                               core::config_error_field(err) + "); --preset thesis runs unscaled");
-    }
-  }
-  require_valid(c.spec.control);
+  c.gravity_mps2 = parse_gravity_option(o.gravity);
+  c.spec.control = controller_for_gravity(o.gait.preset, c.spec.control, c.gravity_mps2, o.gravity);
   c.spec.mu = choice.mu;
   c.spec.theta_hk_rad = choice.theta_hk_rad;
   c.duration_s = choice.duration_s;

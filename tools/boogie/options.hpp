@@ -12,6 +12,7 @@
 #include "boogie/bus/topology.hpp"
 #include "boogie/core/controller.hpp"
 #include "boogie/fw/control.hpp"
+#include "boogie/plant/plant_config.hpp"
 
 namespace boogie::cli {
 
@@ -42,6 +43,15 @@ GaitChoice resolve(const GaitOptions& options);
 
 /// core::validate(), as an error naming the field.
 void require_valid(const core::ControllerConfig& config);
+
+/// "earth", "mars", "moon" or m/s² (plant::parse_gravity), or an error naming the option.
+double parse_gravity_option(const std::string& text);
+/// "flat", "rough" (bumps from `seed`) or "slope:DEG", or an error naming the option.
+plant::TerrainConfig parse_terrain_option(const std::string& text, std::uint64_t seed);
+/// The controller of `preset` for a world of `gravity_mps2`: the default preset scaled to it
+/// (core::for_gravity), the thesis preset as it is; an error if the result is out of range.
+core::ControllerConfig controller_for_gravity(const std::string& preset, core::ControllerConfig config, double gravity_mps2,
+                                              const std::string& gravity_text);
 
 /// What the firmware runs: the gait options, the controller and the gravity its gains are scaled to.
 struct ControlOptions {

@@ -15,9 +15,9 @@
 #include <thread>
 
 #include "boogie/io/atomic_file.hpp"
-#include "boogie/plant/plant_config.hpp"
 #include "boogie/train/trainer.hpp"
 #include "gnuplot.hpp"
+#include "options.hpp"
 #include "policy_run.hpp"
 
 namespace boogie::cli {
@@ -183,14 +183,12 @@ void run_eval(const EvalOptions& o) {
   if (o.episodes < 1 || o.episodes > 10000) throw std::runtime_error("--episodes must be in 1..10000");
   if (o.threads < 1 || o.threads > 64) throw std::runtime_error("--threads must be in 1..64");
   const train::Policy policy = train::load_policy(o.policy);
-  walk::WalkSpec world = train::env_preset(policy.preset).walk;
-  if (!plant::parse_gravity(o.gravity, world.plant.gravity_mps2)) {
-    throw std::runtime_error("unknown gravity '" + o.gravity + "' (earth, mars, moon, or m/s^2 in (0, 100])");
-  }
-  if (!plant::parse_terrain(o.terrain, world.plant.terrain)) throw std::runtime_error("unknown terrain '" + o.terrain + "'");
-  if (policy.preset == "default") world.control = core::for_gravity(world.control, world.plant.gravity_mps2);
-  if (core::validate(world.control) != core::ConfigError::kOk) throw std::runtime_error("gravity " + o.gravity + " scales the controller out of range");
-  world.duration_s = train::env_preset(policy.preset).steps * train::env_preset(policy.preset).sample_s;
+  const env::EnvConfig preset = train::env_preset(policy.preset);
+  walk::WalkSpec world = preset.walk;
+  world.plant.gravity_mps2 = parse_gravity_option(o.gravity);
+  world.plant.terrain = parse_terrain_option(o.terrain, o.seed);
+  world.control = controller_for_gravity(policy.preset, world.control, world.plant.gravity_mps2, o.gravity);
+  world.duration_s = preset.steps * preset.sample_s;
   const env::EnvConfig config = policy_env(policy, world, true);
   std::vector<EvalEpisode> episodes(static_cast<std::size_t>(o.episodes));
   std::atomic<int> next{0};
@@ -234,7 +232,7 @@ void run_eval(const EvalOptions& o) {
   const double v = mean_of(episodes, [](const EvalEpisode& e) { return e.s.mean_forward_velocity_mps; });
   const double heading = mean_of(episodes, [](const EvalEpisode& e) { return e.s.heading_change_rad; });
   const double drift = mean_of(episodes, [](const EvalEpisode& e) { return e.s.lateral_drift_m; });
-  const bool tripod = train::env_preset(policy.preset).walk.gait == core::Gait::kTripod;
+  const bool tripod = preset.walk.gait == core::Gait::kTripod;
   if (o.json) {
     std::printf("{\"policy\": \"%s\", \"preset\": \"%s\", \"gravity\": \"%s\", \"terrain\": \"%s\", \"episodes\": %d, \"first_seed\": %llu, "
                 "\"reward_mean\": %.6g, \"reward_std\": %.6g, \"falls\": %d, \"mean_forward_velocity_mps\": %.6g, "

@@ -68,10 +68,7 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   static_cast<fw::ControlSpec&>(spec) = control.spec;
   spec.duration_s = control.duration_s;
   spec.plant.gravity_mps2 = control.gravity_mps2;
-  spec.plant.terrain.seed = o.control.gait.seed;
-  if (!plant::parse_terrain(o.terrain, spec.plant.terrain)) {
-    throw std::runtime_error("unknown terrain '" + o.terrain + "' (flat, rough or slope:DEG with |DEG| <= 30)");
-  }
+  spec.plant.terrain = parse_terrain_option(o.terrain, o.control.gait.seed);
   if (o.foot == "cross") spec.plant.foot = plant::FootShape::kCross;
   else if (o.foot != "hemisphere") throw std::runtime_error("unknown foot '" + o.foot + "' (hemisphere or cross)");
   if (o.stepper == "quick") spec.plant.stepper = plant::Stepper::kQuickStep;
