@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cctype>
 #include <cerrno>
 #include <ctime>
 #include <chrono>
@@ -21,7 +20,6 @@
 #include "boogie/bus/port.hpp"
 #include "boogie/bus/virtual_bus.hpp"
 #include "boogie/common/can/quantize.hpp"
-#include "boogie/core/firmware_node.hpp"
 #include "boogie/nodes/plant_nodes.hpp"
 #include "boogie/fw/control.hpp"
 #include "boogie/fw/linux_firmware.hpp"
