@@ -22,7 +22,7 @@ WalkSpec bus_walk(double duration_s, bool real_time) {
 /// A tripod walk over the three default FD buses in real time; arg: its duration [ms].
 void BM_RealTimeLatency(benchmark::State& state) {
   const WalkSpec spec = bus_walk(static_cast<double>(state.range(0)) * 1e-3, true);
-  double p50 = 0, p99 = 0, max = 0, late = 0;
+  double p50 = 0, p99 = 0, max = 0, late = 0, overrun = 0;
   for (auto _ : state) {
     const boogie::walk::WalkResult w = boogie::walk::run_walk(spec);
     const boogie::walk::BusReport& r = *w.summary.bus;
@@ -30,11 +30,13 @@ void BM_RealTimeLatency(benchmark::State& state) {
     p99 = r.latency_p99_s.value_or(0) * 1e6;
     max = r.latency_max_s.value_or(0) * 1e6;
     late = 100.0 * r.deadline_misses / (spec.duration_s * spec.control.rate_hz);
+    overrun = 100.0 * r.plant_overruns / (spec.duration_s * spec.control.rate_hz);
   }
   state.counters["p50_us"] = p50;
   state.counters["p99_us"] = p99;
   state.counters["max_us"] = max;
   state.counters["late_pct"] = late;
+  state.counters["plant_overrun_pct"] = overrun;
 }
 
 /// The same walk lock-stepped: as fast as the machine allows.

@@ -49,7 +49,7 @@ std::string bus_json(const walk::BusReport& b) {
          fw_count([](const fw::FirmwareReport& r) { return r.node.rejected; }) + ", \"plant\": " + std::to_string(b.plant_rejected) +
          "}, \"safe_entries\": " + fw_count([](const fw::FirmwareReport& r) { return r.node.safe_entries; }) +
          ", \"servo_timeout_leg_ticks\": " + std::to_string(b.servo_timeout_leg_ticks) + ", \"deadline_misses\": " +
-         std::to_string(b.deadline_misses) + ", \"buses\": [" + buses + "], \"latency_s\": " +
+         std::to_string(b.deadline_misses) + ", \"plant_overruns\": " + std::to_string(b.plant_overruns) + ", \"buses\": [" + buses + "], \"latency_s\": " +
          (b.latency_p99_s ? "{\"p50\": " + num(*b.latency_p50_s) + ", \"p99\": " + num(*b.latency_p99_s) + ", \"max\": " + num(*b.latency_max_s) + "}" : std::string("null")) + "}";
 }
 
@@ -129,8 +129,8 @@ std::string summary_text(const walk::WalkSummary& s) {
                   loads.empty() ? "not measured" : loads.c_str(), firmware_side.c_str(), b.servo_timeout_leg_ticks);
     out += buf;
     if (b.latency_p99_s) {
-      std::snprintf(buf, sizeof buf, "  command latency p50 %.0f us, p99 %.0f us, max %.0f us; deadline misses %u\n", *b.latency_p50_s * 1e6,
-                    *b.latency_p99_s * 1e6, *b.latency_max_s * 1e6, b.deadline_misses);
+      std::snprintf(buf, sizeof buf, "  command latency p50 %.0f us, p99 %.0f us, max %.0f us; deadline misses %u, plant overruns %u\n",
+                    *b.latency_p50_s * 1e6, *b.latency_p99_s * 1e6, *b.latency_max_s * 1e6, b.deadline_misses, b.plant_overruns);
       out += buf;
     }
   }

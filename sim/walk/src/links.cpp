@@ -205,8 +205,13 @@ class BusLink final : public Link {
     // Lock-step: the plant waits for this tick's commands from every leg. Real time: until the
     // next tick starts; what has not come by then is a deadline miss (the servos keep their last
     // valid command until it times out).
+    // The firmware always has a whole period from its SYNC: a tick the plant started late (the
+    // simulation behind the wall clock) moves the deadline too. One started after its own
+    // deadline is the plant's overrun, not the firmware's miss.
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    const std::uint64_t deadline_ns = t0_ns_ + (static_cast<std::uint64_t>(tick) + 1) * period_ns_;
+    const std::uint64_t scheduled_deadline_ns = t0_ns_ + (static_cast<std::uint64_t>(tick) + 1) * period_ns_;
+    const std::uint64_t deadline_ns = std::max(scheduled_deadline_ns, tick_start_ns + period_ns_);
+    if (spec_.bus.real_time && tick_start_ns >= scheduled_deadline_ns) ++plant_overruns_;
     if (spec_.bus.real_time) pending_[tick & 7U] = {tick_start_ns, 0, 0};
     bus::Received rx;
     while (!nodes_.commands_complete(tick)) {
@@ -264,6 +269,7 @@ class BusLink final : public Link {
     b.path = path_;
     b.real_time = spec_.bus.real_time;
     b.deadline_misses = deadline_misses_;
+    b.plant_overruns = plant_overruns_;
     if (!latencies_ns_.empty()) {
       std::vector<std::uint64_t> l = latencies_ns_;
       std::sort(l.begin(), l.end());
@@ -387,6 +393,7 @@ class BusLink final : public Link {
   std::vector<std::uint64_t> sent_on_bus_;  // by the plant's nodes
   std::uint64_t t0_ns_ = 0;
   std::uint32_t deadline_misses_ = 0;
+  std::uint32_t plant_overruns_ = 0;
   struct Pending {
     std::uint64_t start_ns;  ///< when the tick's SYNC and feedback went out
     std::uint64_t last_ns;   ///< the latest of its commands' deliveries so far

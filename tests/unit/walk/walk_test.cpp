@@ -281,9 +281,11 @@ TEST(Walk, RealTimeModeKeepsTheWallClockAndTheWiresTimes) {
   EXPECT_GE(*r.latency_p99_s, *r.latency_p50_s);
   EXPECT_GE(*r.latency_max_s, *r.latency_p99_s);
   EXPECT_LE(r.deadline_misses, 1000U);
+  EXPECT_LE(r.plant_overruns, 1000U);
   EXPECT_GT(w.summary.distance_m, 0.0);
-  std::printf("[figure] real-time walk (virtual bus, 1 s): latency p50 %.0f us, p99 %.0f us, max %.0f us (floor %.0f us), %u deadline misses\n",
-              *r.latency_p50_s * 1e6, *r.latency_p99_s * 1e6, *r.latency_max_s * 1e6, floor_s * 1e6, r.deadline_misses);
+  std::printf("[figure] real-time walk (virtual bus, 1 s): latency p50 %.0f us, p99 %.0f us, max %.0f us (floor %.0f us), %u deadline misses, "
+              "%u plant overruns\n",
+              *r.latency_p50_s * 1e6, *r.latency_p99_s * 1e6, *r.latency_max_s * 1e6, floor_s * 1e6, r.deadline_misses, r.plant_overruns);
 }
 
 }  // namespace

@@ -98,7 +98,8 @@ struct WalkSample {
 struct BusReport {
   std::string path;  ///< "virtual" or "socketcan"
   bool real_time = false;
-  std::uint32_t deadline_misses = 0;  ///< real time: ticks whose commands came after the next tick began
+  std::uint32_t deadline_misses = 0;  ///< real time: ticks whose commands came more than a period after their SYNC
+  std::uint32_t plant_overruns = 0;   ///< real time: ticks the plant started late (the simulation behind the wall clock)
   std::uint64_t frames_sent_by_plant = 0;
   std::uint64_t frames_received_by_plant = 0;
   std::uint32_t plant_unexpected = 0;
