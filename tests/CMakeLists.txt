@@ -41,12 +41,16 @@ target_link_libraries(nodes_test PRIVATE boogie_nodes)
 
 boogie_unit_test(walk_test unit/walk/walk_test.cpp)
 target_link_libraries(walk_test PRIVATE boogie_walk)
+target_compile_definitions(walk_test PRIVATE BOOGIE_DEFAULT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.bqn")
 
 boogie_unit_test(env_test unit/env/env_test.cpp)
 target_link_libraries(env_test PRIVATE boogie_env)
 
 boogie_unit_test(train_test unit/train/train_test.cpp)
 target_link_libraries(train_test PRIVATE boogie_train)
+boogie_unit_test(export_test unit/train/export_test.cpp)
+find_package(ZLIB REQUIRED)
+target_link_libraries(export_test PRIVATE boogie_train ZLIB::ZLIB)
 
 # Counts heap use by replacing operator new and malloc in its own binary. Sanitizers replace the
 # allocator themselves, so this test runs in the unsanitized builds only.

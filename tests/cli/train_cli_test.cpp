@@ -6,7 +6,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -49,9 +51,23 @@ TEST(TrainCli, ASmokeRunWritesItsFilesAndRepeatsItself) {
                           "\"worst_duty_factor_error\"", "\"min_stance_3plus_fraction\"", "\"criteria\""}) {
     EXPECT_NE(e.out.find(key), std::string::npos) << key;
   }
-  const CliResult w = run_boogie("walk --policy " + (dir / "a" / "policy.bin").string() + " --duration 1 --no-plots --out " + (dir / "w").string());
+  // The firmware runs exported policies only: a trained one is refused with the way to export it.
+  const CliResult refused = run_boogie("walk --policy " + (dir / "a" / "policy.bin").string() + " --duration 1 --no-plots --out " + (dir / "w").string());
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_EQ(count_lines(refused.err), 1) << refused.err;
+  EXPECT_NE(refused.err.find("boogie export --policy"), std::string::npos) << refused.err;
+  const CliResult x = run_boogie("export --policy " + (dir / "a" / "policy.bin").string() + " --calibration-episodes 1 --check-episodes 1 --out " +
+                                 (dir / "x").string());
+  ASSERT_EQ(x.exit_code, 0) << x.err;
+  EXPECT_NE(x.out.find("max |action - float action| over 200 observations"), std::string::npos) << x.out;
+  EXPECT_NE(slurp(dir / "x" / "policy.hpp").find("static_assert(kNet.fits() && kNet.accumulators_bounded());"), std::string::npos);
+  const std::string bqn = (dir / "x" / "policy.bqn").string();
+  const CliResult w = run_boogie("walk --policy " + bqn + " --duration 1 --no-plots --out " + (dir / "w").string());
   ASSERT_EQ(w.exit_code, 0) << w.err;
   EXPECT_NE(slurp(dir / "w" / "summary.json").find("\"sim_time_s\": 1"), std::string::npos);
+  const CliResult fe = run_boogie("eval --policy " + bqn + " --episodes 2 --json");
+  ASSERT_EQ(fe.exit_code, 0) << fe.err;
+  EXPECT_NE(fe.out.find("\"reward_mean\""), std::string::npos) << fe.out;
   std::filesystem::remove_all(dir);
 }
 
@@ -135,21 +151,46 @@ TEST(TrainCli, BadFilesGetOneLineAndNothingIsOverwritten) {
   // walk --policy with a bad file: nothing written.
   std::filesystem::create_directories(dir / "walk");
   expect_rejected("walk --policy " + (dir / "garbage.bin").string() + " --out DIR", "DIR", dir / "walk", dir / "walk", dir / "walk" / "summary.json",
-                  "wrong magic number");
+                  "not an exported policy");
+  // A corrupt exported policy: the CRC names it.
+  std::string blob = slurp(BOOGIE_DEFAULT_POLICY);
+  blob[blob.size() / 3] = static_cast<char>(blob[blob.size() / 3] ^ 4);
+  { std::ofstream(dir / "corrupt.bqn", std::ios::binary) << blob; }
+  expect_rejected("walk --policy " + (dir / "corrupt.bqn").string() + " --out DIR", "DIR", dir / "walk", dir / "walk", dir / "walk" / "summary.json",
+                  "CRC-32 mismatch");
+  r = run_boogie("eval --policy " + (dir / "corrupt.bqn").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("corrupt.bqn: CRC-32 mismatch"), std::string::npos) << r.err;
   std::filesystem::remove_all(dir);
 }
 
 
+double json_number(const std::string& json, const std::string& key) {
+  const std::size_t at = json.find("\"" + key + "\": ");
+  return at == std::string::npos ? std::nan("") : std::stod(json.substr(at + key.size() + 4));
+}
+
 // The policy the repository ships, over 20 episodes on seeds it never trained on (training used
-// seeds derived from 1), flat ground, earth gravity: every acceptance point of the regular gait.
+// seeds derived from 1), flat ground, earth gravity: every acceptance point of the regular gait,
+// as the firmware runs it (exported, int16, 20 Hz inside the 1 kHz tick) and as trained (the
+// float network in the training environment), and the two within 5 % of each other.
 TEST(ShippedPolicy, WalksARegularTripodOnUnseenSeeds) {
   const CliResult r = run_boogie(std::string("eval --policy ") + BOOGIE_DEFAULT_POLICY + " --episodes 20 --seed 5000 --json");
+  const CliResult f = run_boogie(std::string("eval --policy ") + BOOGIE_SHIPPED_FLOAT_POLICY + " --episodes 20 --seed 5000 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(f.exit_code, 0) << f.err;
   for (const char* criterion : {"\"no_falls\": true", "\"reward_above_70_84\": true", "\"a_stride_per_cycle\": true", "\"duty_0_5_within_0_1\": true",
                                 "\"three_feet_95_percent\": true", "\"drift_under_10_percent\": true"}) {
     EXPECT_NE(r.out.find(criterion), std::string::npos) << criterion << " in " << r.out;
+    EXPECT_NE(f.out.find(criterion), std::string::npos) << criterion << " in " << f.out;
   }
-  std::printf("[figure] shipped policy, 20 unseen seeds: %s", r.out.c_str());
+  const double fixed_point = json_number(r.out, "reward_mean");
+  const double floating = json_number(f.out, "reward_mean");
+  EXPECT_LE(std::abs(fixed_point - floating), 0.05 * std::abs(floating)) << fixed_point << " vs " << floating;
+  std::printf("[figure] shipped policy, 20 unseen seeds, in the firmware (int16): %s", r.out.c_str());
+  std::printf("[figure] the same, float network in the training environment: %s", f.out.c_str());
+  std::printf("[figure] reward int16 %.3f vs float %.3f: %+.2f %%\n", fixed_point, floating, 100.0 * (fixed_point - floating) / floating);
   // `boogie walk` takes it by default for the tripod.
   const auto dir = fresh_dir("shipped");
   const CliResult w = run_boogie("walk --duration 1 --no-plots --out " + dir.string());
@@ -157,6 +198,30 @@ TEST(ShippedPolicy, WalksARegularTripodOnUnseenSeeds) {
   EXPECT_NE(w.out.find("policy " + std::string(BOOGIE_DEFAULT_POLICY)), std::string::npos) << w.out;
   const CliResult fixed = run_boogie("walk --duration 1 --policy none --no-plots --out " + dir.string());
   EXPECT_NE(fixed.out.find("fixed mu and lags"), std::string::npos) << fixed.out;
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace boogie::test
+
+namespace boogie::test {
+namespace {
+
+// `boogie export` of the shipped trained policy gives the shipped blob and header byte for byte,
+// and its int16 actions stay within 1e-2 of the float network's over 10,000 observations of
+// rollouts (50 episodes on seeds neither training nor calibration used).
+TEST(ShippedPolicy, ExportReproducesTheShippedFilesAndStaysWithin1e2) {
+  const auto dir = fresh_dir("export");
+  const CliResult x = run_boogie(std::string("export --policy ") + BOOGIE_SHIPPED_FLOAT_POLICY + " --check-episodes 50 --out " + dir.string());
+  ASSERT_EQ(x.exit_code, 0) << x.err;
+  EXPECT_EQ(slurp(dir / "policy.bqn"), slurp(BOOGIE_DEFAULT_POLICY));
+  EXPECT_EQ(slurp(dir / "policy.hpp"), slurp(BOOGIE_SHIPPED_POLICY_HEADER));
+  const std::string key = "over 10000 observations of rollouts: int16 (the firmware's inference) ";
+  const std::size_t at = x.out.find(key);
+  ASSERT_NE(at, std::string::npos) << x.out;
+  const double err = std::stod(x.out.substr(at + key.size()));
+  EXPECT_LE(err, 1e-2);
+  std::printf("[figure] %s", x.out.c_str());
   std::filesystem::remove_all(dir);
 }
 

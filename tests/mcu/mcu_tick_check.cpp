@@ -59,5 +59,32 @@ int main() {
           node.commands(tau);
         }));
   mps2::write("\n");
+  // The policy alone: a whole inference, and per multiply-accumulate.
+  core::PolicyNet<std::int16_t> net(policy_data::kNet);
+  float obs[core::kMaxObservation] = {};
+  for (std::size_t i = 0; i < core::kMaxObservation; ++i) obs[i] = 0.01f * static_cast<float>(i % 50) - 0.2f;
+  const std::uint32_t per_inference = instructions_per_call(100, [&](std::uint32_t) { net.infer(obs); });
+  print("policy-inference ", per_inference);
+  print(" begin ", instructions_per_call(100, [&](std::uint32_t) { net.begin(obs); }));
+  print(" macs ", static_cast<std::uint32_t>(policy_data::kNet.macs()));
+  print(" instructions-per-mac-x1000 ", static_cast<std::uint32_t>(1000ULL * per_inference / policy_data::kNet.macs()));
+  mps2::write("\n");
+  volatile float sink = 0;
+  float a = 0.1f;
+  print("sin_cos ", instructions_per_call(1000, [&](std::uint32_t) { auto r = math::sin_cos(a); sink = r.sin; a += 0.001f; }));
+  print(" atan2 ", instructions_per_call(1000, [&](std::uint32_t) { sink = math::atan2(a, 0.3f); a += 0.001f; }));
+  print(" sigmoid ", instructions_per_call(1000, [&](std::uint32_t) { sink = math::sigmoid(a); a += 0.001f; }));
+  print(" sqrt ", instructions_per_call(1000, [&](std::uint32_t) { sink = sqrt(a); a += 0.001f; }));
+  print(" div ", instructions_per_call(1000, [&](std::uint32_t) { sink = 1.0f / a; a += 0.001f; }));
+  print(" wrap_unit ", instructions_per_call(1000, [&](std::uint32_t) { sink = math::wrap_unit(a); a += 0.001f; }));
+  core::Cpg<float> cpg(core::CpgConfig{}, 1e-3, core::Gait::kTripod);
+  print(" cpg ", instructions_per_call(1000, [&](std::uint32_t) { cpg.step(input); }));
+  std::array<can::Frame, 1> fr{};
+  can::E2eSender txs{};
+  print(" encode ", instructions_per_call(1000, [&](std::uint32_t k) { fr[0] = can::encode(can::ServoFeedback{1, can::kServoEnabled, static_cast<std::int16_t>(k), 0, 0}, txs); }));
+  print(" on_frame ", instructions_per_call(1000, [&](std::uint32_t k) { node.on_frame(fr[0], 0, k); }));
+  print(" supervise ", instructions_per_call(1000, [&](std::uint32_t k) { node.supervise(k); }));
+  print(" commands ", instructions_per_call(1000, [&](std::uint32_t) { node.commands(tau); }));
+  mps2::write("\n");
   return 0;
 }

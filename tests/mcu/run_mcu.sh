@@ -19,7 +19,9 @@ echo "host: $expected"
 echo "$machine: $got"
 first=$(head -n 1 <<<"$got")
 if [[ "${first%% instructions-per-tick*}" != "$expected" ]]; then echo "mcu: the MCU's hashes differ from the host's" >&2; exit 1; fi
-echo "[figure] $machine: ${first##* instructions-per-tick } instructions per tick (firmware node + float controller + fixed-point controller), hashes equal to the host's"
+echo "[figure] $machine: ${first##* instructions-per-tick } instructions per tick (firmware node + policy slice + float controller + fixed-point controller), hashes equal to the host's"
 echo "[figure] $machine, instructions per call: $(sed -n 2p <<<"$got")"
+echo "[figure] $machine, policy: $(sed -n 3p <<<"$got")"
+echo "[figure] $machine, parts: $(sed -n 4p <<<"$got")"
 read -r text data bss _ < <(arm-none-eabi-size "$image" | tail -n 1)
 echo "[figure] $machine image: flash $((text + data)) B (text $text, data $data), RAM $((data + bss)) B static + the 4 KiB stack (budget 128 KiB flash, 32 KiB RAM)"

@@ -1,7 +1,8 @@
 // The same closed sequence on the host and on the MCU, hashed: servo feedback frames (angles from
 // a fixed integer pattern, as the servos would send them) go through the firmware's CAN node
-// (E2E, supervisor) into the float controller, whose six leg-command frames and joint targets
-// are hashed every tick; the fixed-point controller runs on the same angles. Integers and the
+// (E2E, supervisor) into the shipped policy (int16, policies/default_policy.hpp) and the float
+// controller, whose six leg-command frames, joint targets and the policy's actions are hashed
+// every tick; the fixed-point controller runs on the same angles. Integers and the
 // core only: no double, no libc, so the two builds must agree bit for bit.
 #pragma once
 
@@ -11,6 +12,8 @@
 #include "boogie/common/can/protocol.hpp"
 #include "boogie/core/controller.hpp"
 #include "boogie/core/firmware_node.hpp"
+#include "boogie/core/policy_runner.hpp"
+#include "default_policy.hpp"
 
 namespace boogie::mcu_test {
 
@@ -52,9 +55,9 @@ template <class Mark>
 Result run(std::uint32_t ticks, Mark&& mark) {
   Hash fh, qh;
   core::FirmwareNode<float> node;
+  core::PolicyRunner<std::int16_t, float> policy(policy_data::kNet, policy_data::kMapping);
   core::Controller<float> controller(core::ControllerConfig{}, core::Gait::kTripod);
   core::Controller<Q7_24> fixed(core::ControllerConfig{}, core::Gait::kTripod);
-  const core::CpgInput<float> input = tripod_input<float>();
   const core::CpgInput<Q7_24> qinput = tripod_input<Q7_24>();
   std::array<can::E2eSender, robot::kNumJoints> tx{};
   core::JointSensors<Q7_24> qs{};
@@ -67,7 +70,8 @@ Result run(std::uint32_t ticks, Mark&& mark) {
       qs.q_rad[j] = Q7_24::from_raw(static_cast<std::int32_t>(a) * kAngleLsbRaw);
     }
     node.supervise(k);
-    const auto& out = controller.tick(node.sensors(), input);
+    const auto& out = controller.tick(node.sensors(), policy.tick(k, node.sensors(), node.body()));
+    fh.add(policy.action().data(), sizeof policy.action());
     for (const can::Frame& f : node.commands(out.tau_Nm)) {
       fh.add(&f.id, sizeof f.id);
       fh.add(f.data.data(), f.len);

@@ -5,6 +5,7 @@ add_executable(boogie
   busload_command.cpp
   cpg_command.cpp
   cpg_trace.cpp
+  export_command.cpp
   fw_command.cpp
   gnuplot.cpp
   options.cpp
@@ -14,4 +15,4 @@ add_executable(boogie
   walk_output.cpp)
 target_link_libraries(boogie PRIVATE boogie_core boogie_bus boogie_walk boogie_train boogie_analysis boogie_io CLI11::CLI11 boogie_warnings)
 # The policy `boogie walk` uses by default (trained, recorded and shipped in policies/).
-target_compile_definitions(boogie PRIVATE BOOGIE_DEFAULT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.policy")
+target_compile_definitions(boogie PRIVATE BOOGIE_DEFAULT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.bqn")

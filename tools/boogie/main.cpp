@@ -7,6 +7,7 @@
 
 #include "busload_command.hpp"
 #include "cpg_command.hpp"
+#include "export_command.hpp"
 #include "fw_command.hpp"
 #include "train_command.hpp"
 #include "walk_command.hpp"
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
   boogie::cli::add_fw_command(app);
   boogie::cli::add_train_command(app);
   boogie::cli::add_eval_command(app);
+  boogie::cli::add_export_command(app);
   std::string known;
   bool is_known = false;
   for (const CLI::App* sub : app.get_subcommands({})) {

@@ -3,8 +3,11 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <string>
 
 #include "boogie/env/env.hpp"
+#include "boogie/fw/policy_blob.hpp"
 #include "boogie/train/policy.hpp"
 
 namespace boogie::cli {
@@ -21,5 +24,12 @@ struct PolicyRun {
 
 /// One episode of `policy` in `env`, the randomisation drawn from `seed`.
 PolicyRun run_policy(env::Env& env, const train::Policy& policy, std::uint64_t seed);
+/// One episode of `env` whose firmware runs its own (exported) policy.
+PolicyRun run_firmware_policy(env::Env& env, std::uint64_t seed);
+
+/// Whether `path` holds an exported policy (a blob of `boogie export`) rather than a trained one.
+bool is_exported_policy(const std::string& path);
+/// Loads an exported policy; a trained policy file gets a message saying how to export it.
+std::shared_ptr<const fw::QuantisedPolicy> load_exported_policy(const std::string& path);
 
 }  // namespace boogie::cli

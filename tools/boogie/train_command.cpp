@@ -182,13 +182,24 @@ double mean_of(const std::vector<EvalEpisode>& v, double (*get)(const EvalEpisod
 void run_eval(const EvalOptions& o) {
   if (o.episodes < 1 || o.episodes > 10000) throw std::runtime_error("--episodes must be in 1..10000");
   if (o.threads < 1 || o.threads > 64) throw std::runtime_error("--threads must be in 1..64");
-  const train::Policy policy = train::load_policy(o.policy);
+  // A trained policy runs as a float network in the training environment; an exported one in
+  // the firmware (its int16 inference, 20 Hz in the 1 kHz tick), in the same environment.
+  const bool exported = is_exported_policy(o.policy);
+  const std::shared_ptr<const fw::QuantisedPolicy> blob = exported ? load_exported_policy(o.policy) : nullptr;
+  train::Policy policy;
+  if (exported) {
+    policy.preset = "default";
+    policy.action_space = blob->mapping.space;
+  } else {
+    policy = train::load_policy(o.policy);
+  }
   const env::EnvConfig preset = train::env_preset(policy.preset);
   walk::WalkSpec world = preset.walk;
   world.plant.gravity_mps2 = parse_gravity_option(o.gravity);
   world.plant.terrain = parse_terrain_option(o.terrain, o.seed);
   world.control = controller_for_gravity(policy.preset, world.control, world.plant.gravity_mps2, o.gravity);
   world.duration_s = preset.steps * preset.sample_s;
+  world.policy = blob;
   const env::EnvConfig config = policy_env(policy, world, true);
   std::vector<EvalEpisode> episodes(static_cast<std::size_t>(o.episodes));
   std::atomic<int> next{0};
@@ -202,7 +213,7 @@ void run_eval(const EvalOptions& o) {
         for (int i = next++; i < o.episodes; i = next++) {
           EvalEpisode& e = episodes[static_cast<std::size_t>(i)];
           e.seed = o.seed + static_cast<std::uint64_t>(i);
-          const PolicyRun run = run_policy(env, policy, e.seed);
+          const PolicyRun run = exported ? run_firmware_policy(env, e.seed) : run_policy(env, policy, e.seed);
           e.reward = run.thesis_reward;
           e.s = run.result.summary;
         }
@@ -264,7 +275,9 @@ void add_eval_command(CLI::App& app) {
       "Score a trained policy: N noise-free episodes on seeds it has not trained on, eq. 4.1's\n"
       "reward (mean and standard deviation) and the walking metrics of `boogie walk`: falls,\n"
       "forward velocity, heading and lateral drift, duty factors, feet on the ground, strides.");
-  cmd->add_option("--policy", o->policy, "the policy file (policy.bin of `boogie train`)")->required();
+  cmd->add_option("--policy", o->policy,
+                  "the policy: trained (policy.bin of `boogie train`: its float network) or exported (policy.bqn of `boogie export`: "
+                  "run by the firmware, int16)")->required();
   cmd->add_option("--episodes", o->episodes, "episodes, 1..10000")->capture_default_str();
   cmd->add_option("--seed", o->seed, "seed of the first episode (episode i has seed + i)")->capture_default_str();
   cmd->add_option("--gravity", o->gravity, "earth, mars, moon or m/s^2 (the default preset's controller is scaled to it)")->capture_default_str();

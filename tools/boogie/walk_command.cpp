@@ -118,16 +118,17 @@ std::filesystem::path prepare_out(const std::string& out) {
 
 void run(const WalkOptions& input) {
   WalkOptions o = input;
-  std::optional<train::Policy> policy;
+  std::shared_ptr<const fw::QuantisedPolicy> policy;
   const std::optional<std::string> path = policy_path(o);
   if (path) {
-    policy = train::load_policy(*path);
-    if (o.preset_given && o.control.gait.preset != policy->preset) {
-      throw std::runtime_error("--preset " + o.control.gait.preset + " does not match the policy's preset " + policy->preset);
+    policy = load_exported_policy(*path);
+    if (o.preset_given && o.control.gait.preset != "default") {
+      throw std::runtime_error("--preset " + o.control.gait.preset + ": an exported policy runs on the default preset's controller, which it was trained with");
     }
-    o.control.gait.preset = policy->preset;  // the controller the policy was trained with
+    o.control.gait.preset = "default";
   }
-  const walk::WalkSpec spec = to_spec(o);  // every option checked before anything is written
+  walk::WalkSpec spec = to_spec(o);  // every option checked before anything is written
+  spec.policy = policy;  // the firmware runs it: 20 Hz inside its 1 kHz tick
   const std::filesystem::path dir = prepare_out(o.out);
   // Open every output first: an unwritable directory fails here, before the simulation.
   io::AtomicFile summary(dir / "summary.json");
@@ -146,13 +147,7 @@ void run(const WalkOptions& input) {
   };
   walk::WalkSpec run_spec = spec;
   if (run_spec.bus.path == walk::BusPath::kBus) run_spec.bus.log_dir = dir.string();  // candump logs, one per bus
-  walk::WalkResult result;
-  if (policy) {  // the policy sets the CPG's μ and lags every T_sample (20 Hz); the firmware ticks at 1 kHz
-    env::Env env(policy_env(*policy, run_spec, false));
-    result = run_policy(env, *policy, o.control.gait.seed).result;
-  } else {
-    result = walk::run_walk(run_spec, progress);
-  }
+  const walk::WalkResult result = walk::run_walk(run_spec, progress);
   if (tty) std::fprintf(stderr, "\r%30s\r", "");
 
   csv.write(trace_csv(result));

@@ -2,6 +2,6 @@
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
-add_library(boogie_train STATIC src/mlp.cpp src/agent.cpp src/binary_io.cpp src/episode.cpp src/policy.cpp src/trainer.cpp)
+add_library(boogie_train STATIC src/mlp.cpp src/agent.cpp src/binary_io.cpp src/episode.cpp src/policy.cpp src/trainer.cpp src/export.cpp)
 target_include_directories(boogie_train PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(boogie_train PUBLIC boogie_env Eigen3::Eigen PRIVATE boogie_io ZLIB::ZLIB Threads::Threads boogie_warnings)
+target_link_libraries(boogie_train PUBLIC boogie_env boogie_fw_linux Eigen3::Eigen PRIVATE boogie_io ZLIB::ZLIB Threads::Threads boogie_warnings)

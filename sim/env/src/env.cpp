@@ -17,16 +17,11 @@ constexpr double kPi = robot::kPi;
 constexpr double kPositionX_m = 5.0;     // 10 s at up to 0.5 m/s
 constexpr double kPositionZ_m = 0.1;     // about the start height
 constexpr double kVelocity_mps = 1.0;
-constexpr double kRate_rad_s = 5.0;      // trunk rates
-constexpr double kJointRate_rad_s = 10.0;
+constexpr double kJointRate_rad_s = 10.0;  // the joint-rate shaping's scale
 
 double clip1(double v) { return std::isfinite(v) ? std::clamp(v, -1.0, 1.0) : 0.0; }
 
-bool is_even_leg(std::size_t leg) { return leg % 2 == 1; }  // legs 2, 4, 6 (numbered from 1)
-
 }  // namespace
-
-std::size_t action_size(ActionSpace a) { return a == ActionSpace::kFull ? 1 + robot::kNumLegs : 3; }
 
 EnvConfig EnvConfig::thesis() {
   EnvConfig c;
@@ -39,6 +34,7 @@ EnvConfig EnvConfig::thesis() {
 EnvConfig EnvConfig::project_default() {
   EnvConfig c;
   c.walk.max_trace_samples = 0;
+  c.observation = Observation::kFirmware;  // so that the policy can run in the firmware
   c.residual.on = true;
   // μ in [0.75, 1.25] and the lags within ±15° of the aligned: measured with the fixed CPG,
   // μ = 1.25 walks 0.295 m/s with 3+ feet down 93.6 % of the time, μ = 1.5 0.362 m/s but only
@@ -67,30 +63,31 @@ Env::Env(const EnvConfig& config) : config_(config) {
   if (!(config_.episode_s > 0.0)) throw std::invalid_argument("env: episode_s must be positive");
   ticks_per_step_ = static_cast<int>(std::lround(ticks));
   config_.walk.duration_s = config_.steps * config_.sample_s;
-  // A lag acts through its sine and cosine: the aligned lag (3π/2 for the tripod) is −π/2, inside
-  // the thesis' ±2π/3.
-  theta_nominal_rad_ = std::remainder(
-      config_.walk.theta_hk_rad.value_or(core::aligned_theta_hk_rad(core::gait_pattern(config_.walk.gait).duty_factor, config_.walk.control.step.lift_fraction)),
-      2.0 * kPi);
+  map_ = core::ActionMap<double>::from(config_.action_mapping());
   obs_.assign(observation_size(), 0.0);
 }
 
 Env::~Env() = default;
 
-core::CpgInput<double> Env::to_cpg_input(std::span<const double> a) const {
-  core::CpgInput<double> in{};
-  const auto theta_of = [&](double v) {
-    const double theta = config_.residual.on ? theta_nominal_rad_ + v * config_.residual.theta_span_rad : v * config_.theta_max_rad;
-    return std::clamp(theta, -config_.theta_max_rad, config_.theta_max_rad);
-  };
-  const double mu = config_.residual.on ? config_.residual.mu_nominal + a[0] * config_.residual.mu_span : 0.5 * (a[0] + 1.0) * config_.mu_max;
-  in.mu = std::clamp(mu, 0.0, config_.mu_max);
-  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
-    const double v = config_.action_space == ActionSpace::kFull ? a[1 + leg] : (is_even_leg(leg) ? a[1] : a[2]);
-    in.theta_hk_rad[leg] = theta_of(v);
-  }
-  return in;
+core::ActionMapping EnvConfig::action_mapping() const {
+  core::ActionMapping m;
+  m.space = action_space;
+  m.residual = residual.on;
+  m.mu_nominal = residual.mu_nominal;
+  m.mu_span = residual.mu_span;
+  m.mu_max = mu_max;
+  // A lag acts through its sine and cosine: the aligned lag (3π/2 for the tripod) is −π/2, inside
+  // the thesis' ±2π/3.
+  m.theta_nominal_rad = std::remainder(
+      walk.theta_hk_rad.value_or(core::aligned_theta_hk_rad(core::gait_pattern(walk.gait).duty_factor, walk.control.step.lift_fraction)), 2.0 * kPi);
+  m.theta_span_rad = residual.theta_span_rad;
+  m.theta_max_rad = theta_max_rad;
+  m.smoothing = action_smoothing;
+  m.period_ticks = static_cast<std::uint16_t>(std::lround(sample_s * walk.control.rate_hz));
+  return m;
 }
+
+core::CpgInput<double> Env::to_cpg_input(std::span<const double> a) const { return map_.to_cpg_input(a.data()); }
 
 const std::vector<double>& Env::reset(std::uint64_t seed) {
   walk::WalkSpec spec = config_.walk;
@@ -121,18 +118,23 @@ const std::vector<double>& Env::reset(std::uint64_t seed) {
 
 StepResult Env::step(std::span<const double> action) {
   if (!walk_) throw std::logic_error("env: step before reset");
-  if (action.size() != action_size()) throw std::invalid_argument("env: the action has the wrong size");
-  StepResult result;
-  double rate_sq = 0.0;
-  std::vector<double> a(action.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    a[i] = clip1(action[i]);
-    rate_sq += (a[i] - action_prev_[i]) * (a[i] - action_prev_[i]);
-    action_state_[i] += config_.action_smoothing * (a[i] - action_state_[i]);
+  const bool firmware_acts = config_.walk.policy != nullptr;
+  if (firmware_acts ? !action.empty() : action.size() != action_size()) {
+    throw std::invalid_argument(firmware_acts ? "env: the firmware runs the policy: step with no action" : "env: the action has the wrong size");
   }
-  action_prev_ = a;
-  input_ = to_cpg_input(action_state_);
-  walk_->set_input(input_);
+  StepResult result;
+  double rate_sq = 0.0;  // the firmware's own actions are not seen here: no action-rate shaping then
+  if (!firmware_acts) {
+    std::vector<double> a(action.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      a[i] = clip1(action[i]);
+      rate_sq += (a[i] - action_prev_[i]) * (a[i] - action_prev_[i]);
+      action_state_[i] += config_.action_smoothing * (a[i] - action_state_[i]);
+    }
+    action_prev_ = a;
+    input_ = to_cpg_input(action_state_);
+    walk_->set_input(input_);
+  }
   const double x0 = walk_->state().position_m.x();
   int ticks = 0;
   double joint_rate_sq = 0.0;
@@ -165,24 +167,31 @@ StepResult Env::step(std::span<const double> action) {
 
 void Env::observe() {
   const plant::SensorReadings& r = walk_->reading();
-  const walk::DoneCriteria& d = config_.walk.done;
   std::size_t k = 0;
-  obs_[k++] = clip1((r.position_m.x() - start_m_.x()) / kPositionX_m);
-  obs_[k++] = clip1((r.position_m.y() - start_m_.y()) / d.max_lateral_m);
-  obs_[k++] = clip1((r.position_m.z() - start_m_.z()) / kPositionZ_m);
-  for (int i = 0; i < 3; ++i) obs_[k++] = clip1(r.velocity_mps[i] / kVelocity_mps);
-  for (double t : r.tau_Nm) obs_[k++] = clip1(t / robot::kServoTorqueLimit_Nm);
-  obs_[k++] = clip1(r.rpy_rad.x() / d.max_abs_roll_rad);
-  obs_[k++] = clip1(r.rpy_rad.y() / d.max_abs_pitch_rad);
-  obs_[k++] = clip1(r.rpy_rad.z() / d.max_abs_yaw_rad);
-  for (int i = 0; i < 3; ++i) obs_[k++] = clip1(r.angular_rate_rad_s[i] / kRate_rad_s);
-  for (bool c : r.foot_contact) obs_[k++] = c ? 1.0 : -1.0;
-  for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
-    const robot::JointRange range = robot::joint_range(static_cast<robot::Joint>(j % robot::kJointsPerLeg));
-    obs_[k++] = clip1((r.q_rad[j] - range.mid_rad()) / (0.5 * range.span_rad()));
+  if (config_.observation == Observation::kThesis) {
+    obs_[k++] = clip1((r.position_m.x() - start_m_.x()) / kPositionX_m);
+    obs_[k++] = clip1((r.position_m.y() - start_m_.y()) / config_.walk.done.max_lateral_m);
+    obs_[k++] = clip1((r.position_m.z() - start_m_.z()) / kPositionZ_m);
+    for (int i = 0; i < 3; ++i) obs_[k++] = clip1(r.velocity_mps[i] / kVelocity_mps);
+    // The rest as the firmware's, from the readings themselves (the thesis' had no wire).
+    core::JointSensors<double> joints;
+    core::BodySensors<double> body;
+    for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
+      joints.q_rad[j] = r.q_rad[j];
+      joints.qd_rad_s[j] = r.qd_rad_s[j];
+      body.tau_Nm[j] = r.tau_Nm[j];
+    }
+    for (int i = 0; i < 3; ++i) {
+      body.rpy_rad[static_cast<std::size_t>(i)] = r.rpy_rad[i];
+      body.rate_rad_s[static_cast<std::size_t>(i)] = r.angular_rate_rad_s[i];
+    }
+    body.contact = r.foot_contact;
+    core::observe(joints, body, config_.action_space, action_prev_.data(), obs_.data() + k);
+    return;
   }
-  for (double qd : r.qd_rad_s) obs_[k++] = clip1(qd / kJointRate_rad_s);
-  for (double a : action_prev_) obs_[k++] = a;
+  // What the firmware's policy sees: its view of the wire.
+  const walk::FirmwareView& v = walk_->firmware_view();
+  core::observe(v.joints, v.body, config_.action_space, action_prev_.data(), obs_.data());
 }
 
 walk::WalkResult Env::finish() {

@@ -28,21 +28,38 @@ namespace boogie::walk {
 
 namespace {
 
-/// The wire's rounding of what the servos report and of what the firmware commands.
-double wire_angle(double q) { return can::dequantize(can::quantize<std::int16_t>(q, can::kAngleLsb_rad), can::kAngleLsb_rad); }
-double wire_rate(double qd) { return can::dequantize(can::quantize<std::int16_t>(qd, can::kRateLsb_rad_s), can::kRateLsb_rad_s); }
+/// The wire's rounding of what the firmware commands.
 double wire_torque(double tau) { return can::dequantize(can::torque_command(tau), can::kTorqueLsb_Nm); }
+
+}  // namespace
+
+FirmwareView wire_view(const FirmwareView& last, std::uint32_t tick, const plant::SensorReadings& r) {
+  // As core::FirmwareNode decodes: counts times the LSB.
+  const auto wire = [](double v, double lsb) { return static_cast<double>(can::quantize<std::int16_t>(v, lsb)) * lsb; };
+  FirmwareView v = last;
+  for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
+    v.joints.q_rad[i] = wire(r.q_rad[i], can::kAngleLsb_rad);
+    v.joints.qd_rad_s[i] = wire(r.qd_rad_s[i], can::kRateLsb_rad_s);
+    v.body.tau_Nm[i] = wire(r.tau_Nm[i], can::kTorqueLsb_Nm);
+  }
+  v.body.contact = r.foot_contact;
+  if (tick % can::find_message(can::kIdImuAttitude)->period_ticks == 0) {
+    for (int k = 0; k < 3; ++k) {
+      v.body.rpy_rad[static_cast<std::size_t>(k)] = wire(r.rpy_rad[k], can::kAngleLsb_rad);
+      v.body.rate_rad_s[static_cast<std::size_t>(k)] = wire(r.angular_rate_rad_s[k], can::kRateLsb_rad_s);
+    }
+  }
+  return v;
+}
+
+namespace {
 
 class InprocLink final : public Link {
  public:
   explicit InprocLink(const WalkSpec& spec) : driver_(control_spec(spec)) {}
-  const plant::JointArray& exchange(std::uint32_t, const plant::SensorReadings& r) override {
-    core::JointSensors<double> s;
-    for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
-      s.q_rad[i] = wire_angle(r.q_rad[i]);
-      s.qd_rad_s[i] = wire_rate(r.qd_rad_s[i]);
-    }
-    const auto& out = driver_.tick(s);
+  const plant::JointArray& exchange(std::uint32_t tick, const plant::SensorReadings& r) override {
+    view_ = wire_view(view_, tick, r);
+    const auto& out = driver_.tick(tick, view_.joints, view_.body);
     for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
       tau_[i] = wire_torque(out.tau_Nm[i]);
       targets_[i] = out.q_ref_rad[i];
@@ -50,6 +67,7 @@ class InprocLink final : public Link {
     return tau_;
   }
   void set_input(const core::CpgInput<double>& input) override { driver_.set_input(input); }
+  const FirmwareView* view() const override { return &view_; }
   const plant::JointArray& targets() const override { return targets_; }
   plant::JointArray initial_targets() const override {
     plant::JointArray q{};
@@ -59,6 +77,7 @@ class InprocLink final : public Link {
 
  private:
   fw::Driver driver_;
+  FirmwareView view_{};
   plant::JointArray tau_{};
   plant::JointArray targets_{};
 };

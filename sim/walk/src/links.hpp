@@ -23,6 +23,8 @@ class Link {
   virtual void set_input(const core::CpgInput<double>& input) = 0;
   /// Bus figures for the summary (nothing for the direct call).
   virtual void report(WalkSummary&) {}
+  /// The firmware's view after the last exchange (the direct call only; else null).
+  virtual const FirmwareView* view() const { return nullptr; }
 };
 
 std::unique_ptr<Link> make_link(const WalkSpec& spec);

@@ -57,6 +57,36 @@ TEST(FirmwareNode, DecodesFeedbackIntoTheSensorsAndCommandsTheTorques) {
   EXPECT_EQ(fw.state(), FirmwareState::kOperational);
 }
 
+// The tick's inputs: the joints' and feet's frames every tick, the IMU's on its ticks; what the
+// policy observes comes from them (body()).
+TEST(FirmwareNode, ATicksInputsAreCompleteWithItsFeetAndOnImuTicksItsImu) {
+  for (std::uint32_t tick : {4U, 5U}) {
+    FirmwareNode<double> fw;
+    Servos servos;
+    can::E2eSender sync_tx, att_tx, rate_tx;
+    std::array<can::E2eSender, robot::kNumLegs> foot_tx{};
+    fw.on_frame(can::encode(can::Sync{tick}, sync_tx), 0, tick);
+    servos.report_all(fw, tick);
+    EXPECT_TRUE(fw.feedback_complete());
+    EXPECT_FALSE(fw.inputs_complete());
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+      fw.on_frame(can::encode(can::Foot{static_cast<std::uint8_t>(leg), leg % 2 == 0, 100}, foot_tx[leg]), 0, tick);
+    }
+    EXPECT_EQ(fw.inputs_complete(), tick % 4 != 0) << tick;  // tick 4 also waits for the IMU
+    can::ImuTriple att{{100, -200, 300}};
+    can::ImuTriple rate{{-5, 6, 7}};
+    fw.on_frame(can::encode(can::kIdImuAttitude, att, att_tx), 0, tick);
+    fw.on_frame(can::encode(can::kIdImuRate, rate, rate_tx), 0, tick);
+    EXPECT_TRUE(fw.inputs_complete());
+    EXPECT_TRUE(fw.body().contact[0]);
+    EXPECT_FALSE(fw.body().contact[1]);
+    EXPECT_DOUBLE_EQ(fw.body().rpy_rad[1], -200 * can::kAngleLsb_rad);
+    EXPECT_DOUBLE_EQ(fw.body().rate_rad_s[2], 7 * can::kRateLsb_rad_s);
+    fw.commands({});
+    EXPECT_FALSE(fw.inputs_complete());
+  }
+}
+
 TEST(FirmwareNode, StaleFeedbackMeansSafeWithinTheTimeoutAndFreshFeedbackRecovers) {
   FirmwareNodeConfig config;
   config.feedback_timeout_ticks = 3;

@@ -39,11 +39,31 @@ Episode run(Env& env, std::uint64_t seed, const std::vector<double>& action) {
 }
 
 TEST(Env, SizesFollowTheThesis) {
-  EXPECT_EQ(observation_size(ActionSpace::kFull), 72U + 7U);
-  EXPECT_EQ(observation_size(ActionSpace::kTripod), 72U + 3U);
+  EXPECT_EQ(observation_size(Observation::kThesis, ActionSpace::kFull), 72U + 7U);
+  EXPECT_EQ(observation_size(Observation::kThesis, ActionSpace::kTripod), 72U + 3U);
   Env env(EnvConfig::thesis());
   EXPECT_EQ(env.action_size(), 3U);
   EXPECT_EQ(env.reset(1).size(), 75U);
+  // The default observes what the firmware receives: no trunk position or velocity.
+  EXPECT_EQ(observation_size(Observation::kFirmware, ActionSpace::kTripod), 66U + 3U);
+  Env fw(EnvConfig::project_default());
+  EXPECT_EQ(fw.reset(1).size(), 69U);
+}
+
+// The firmware's observation (its layout; that its values are the node's is
+// Walk.TheFirmwareViewIsWhatTheNodeDecodes).
+TEST(Env, TheFirmwareObservationEndsWithThePreviousAction) {
+  Env env(EnvConfig::project_default());
+  env.reset(3);
+  for (int k = 0; k < 3; ++k) env.step(std::vector<double>{0.2, -0.1, 0.3});
+  const std::vector<double> obs = env.observation();
+  ASSERT_EQ(obs.size(), 69U);
+  for (std::size_t i = 0; i < 66; ++i) {
+    EXPECT_GE(obs[i], -1.0);
+    EXPECT_LE(obs[i], 1.0);
+  }
+  EXPECT_EQ(obs[66], 0.2);  // the previous action, as given
+  EXPECT_EQ(obs[68], 0.3);
 }
 
 TEST(Env, TheThesisActionMapping) {

@@ -122,7 +122,7 @@ TEST(Replay, KeepsTheNewestWhenFull) {
 TEST(PolicyFile, RoundTripsAndRejectsWhatIsNotOne) {
   const auto dir = std::filesystem::temp_directory_path() / ("boogie-policy-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  Agent agent(env::observation_size(env::ActionSpace::kTripod), 3, AgentConfig{}, 1);
+  Agent agent(env::observation_size(env::Observation::kFirmware, env::ActionSpace::kTripod), 3, AgentConfig{}, 1);
   Policy p{"default", env::ActionSpace::kTripod, agent.actor(), "test"};
   save_policy(p, dir / "p.bin");
   const Policy q = load_policy(dir / "p.bin");

@@ -7,6 +7,10 @@
 
 #include "boogie/bus/timing.hpp"
 #include "boogie/common/can/frame.hpp"
+#include "boogie/common/can/quantize.hpp"
+#include "boogie/core/firmware_node.hpp"
+#include "boogie/fw/policy_blob.hpp"
+#include "boogie/nodes/plant_nodes.hpp"
 #include "boogie/walk/walk.hpp"
 
 namespace boogie::walk {
@@ -258,6 +262,64 @@ TEST(Walk, TheBusPathGivesTheDirectCallsNumbers) {
               static_cast<unsigned long long>(f.frames_sent));
 }
 
+
+// With the shipped policy running in the firmware (20 Hz, int16), the bus path still gives the
+// direct call's numbers: the node ticks once every frame of the tick has come, so the policy
+// observes the same values on both paths.
+TEST(Walk, ThePolicyInTheFirmwareActsAlikeOnEveryPath) {
+  WalkSpec inproc;
+  inproc.duration_s = 2.0;
+  inproc.policy = std::make_shared<const fw::QuantisedPolicy>(fw::load_policy_blob(BOOGIE_DEFAULT_POLICY));
+  WalkSpec over_bus = inproc;
+  over_bus.bus.path = BusPath::kBus;
+  const WalkResult a = run_walk(inproc);
+  const WalkResult b = run_walk(over_bus);
+  EXPECT_EQ(a.summary.distance_m, b.summary.distance_m);
+  ASSERT_EQ(a.trace.size(), b.trace.size());
+  for (std::size_t i = 0; i < a.trace.size(); ++i) ASSERT_EQ(a.trace[i].q_ref_rad, b.trace[i].q_ref_rad) << "tick " << i;
+  // And the policy does act: its walk is not the fixed CPG's.
+  WalkSpec fixed = inproc;
+  fixed.policy.reset();
+  EXPECT_NE(run_walk(fixed).summary.distance_m, a.summary.distance_m);
+}
+
+// The in-process path's view of the sensors (and so the training environment's firmware
+// observation) is what the firmware node decodes from the plant nodes' frames, value for value,
+// IMU period included.
+TEST(Walk, TheFirmwareViewIsWhatTheNodeDecodes) {
+  nodes::PlantNodes plant_nodes(bus::Topology::default_fd());
+  core::FirmwareNode<double> node;
+  FirmwareView view{};
+  std::vector<nodes::BusFrame> frames;
+  for (std::uint32_t tick = 0; tick < 9; ++tick) {
+    plant::SensorReadings r{};
+    for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
+      r.q_rad[j] = 0.01 * static_cast<double>(j) + 0.123456 * tick;
+      r.qd_rad_s[j] = -0.3 * static_cast<double>(j) + 0.05 * tick;
+      r.tau_Nm[j] = 0.2 * static_cast<double>(j) - 1.7 + 0.01 * tick;
+    }
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) r.foot_contact[leg] = (leg + tick) % 3 != 0;
+    r.rpy_rad = Eigen::Vector3d(0.01 * tick, -0.02 * tick, 0.3 + 0.001 * tick);
+    r.angular_rate_rad_s = Eigen::Vector3d(0.5 - 0.1 * tick, 0.02 * tick, -0.7);
+    frames.clear();
+    plant_nodes.emit(tick, r, frames);
+    for (const nodes::BusFrame& f : frames) node.on_frame(f.second, f.first, tick);
+    view = wire_view(view, tick, r);
+    for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
+      EXPECT_EQ(view.joints.q_rad[j], node.sensors().q_rad[j]) << tick;
+      EXPECT_EQ(view.joints.qd_rad_s[j], node.sensors().qd_rad_s[j]) << tick;
+      EXPECT_EQ(view.body.tau_Nm[j], node.body().tau_Nm[j]) << tick;
+    }
+    EXPECT_EQ(view.body.contact, node.body().contact) << tick;
+    EXPECT_EQ(view.body.rpy_rad, node.body().rpy_rad) << tick;
+    EXPECT_EQ(view.body.rate_rad_s, node.body().rate_rad_s) << tick;
+    // The IMU is read every 4th tick: in between, the view keeps the last one.
+    if (tick % 4 != 0) {
+      EXPECT_NE(view.body.rpy_rad[0], can::dequantize(can::quantize<std::int16_t>(r.rpy_rad[0], can::kAngleLsb_rad), can::kAngleLsb_rad));
+    }
+  }
+  EXPECT_EQ(node.counters().rejected, 0U);
+}
 
 // Real time: the plant keeps the wall clock and the virtual bus the frames' transmission times,
 // so no tick's commands can come back sooner than the wire allows. Only that floor is asserted:

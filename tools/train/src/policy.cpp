@@ -46,9 +46,10 @@ Policy load_policy(const std::filesystem::path& path) {
   p.action_space = static_cast<env::ActionSpace>(a);
   p.provenance = r.get_string();
   p.actor = r.get_mlp();
-  if (p.observation_size() != env::observation_size(p.action_space) || p.action_size() != env::action_size(p.action_space)) {
+  const env::Observation o = env_preset(p.preset).observation;
+  if (p.observation_size() != env::observation_size(o, p.action_space) || p.action_size() != env::action_size(p.action_space)) {
     r.fail("has a network for " + std::to_string(p.observation_size()) + " observations and " + std::to_string(p.action_size()) +
-           " actions; its environment has " + std::to_string(env::observation_size(p.action_space)) + " and " +
+           " actions; its environment has " + std::to_string(env::observation_size(o, p.action_space)) + " and " +
            std::to_string(env::action_size(p.action_space)));
   }
   if (p.actor.output() != Output::kTanh) r.fail("has an actor without its tanh output");

@@ -108,7 +108,7 @@ struct Trainer::Impl {
     if (threads < 1 || threads > 64) throw std::invalid_argument("threads must be in 1..64");
     if (max_episodes < 1) throw std::invalid_argument("episodes must be at least 1");
     preset.agent.algo = a;
-    const std::size_t obs = env::observation_size(preset.env.action_space);
+    const std::size_t obs = env::observation_size(preset.env.observation, preset.env.action_space);
     const std::size_t act = env::action_size(preset.env.action_space);
     agent = std::make_unique<Agent>(obs, act, preset.agent, splitmix(seed ^ 0xA6E17ULL));
     replay = std::make_unique<ReplayBuffer>(obs, act, preset.agent.replay_capacity);

@@ -50,7 +50,7 @@ RunEnd LinuxFirmware::run(const std::atomic<bool>& stop, double idle_s, const Ti
           node_.on_frame(rx.frame, b, node_.last_sync_tick());
         }
       }
-      if (!node_.feedback_complete()) continue;
+      if (!node_.inputs_complete()) continue;
       const std::uint32_t tick = node_.last_sync_tick();
       node_.supervise(tick);
       {
@@ -58,7 +58,7 @@ RunEnd LinuxFirmware::run(const std::atomic<bool>& stop, double idle_s, const Ti
         if (next_input_) driver_.set_input(*next_input_);
         next_input_.reset();
       }
-      const core::TickOutput<double>& out = driver_.tick(node_.sensors());
+      const core::TickOutput<double>& out = driver_.tick(tick, node_.sensors(), node_.body());
       if (on_tick) on_tick(out);
       for (auto& burst : bursts_) burst.clear();
       for (const can::Frame& f : node_.commands(out.tau_Nm)) bursts_[bus_of_id_[f.id]].push_back(f);

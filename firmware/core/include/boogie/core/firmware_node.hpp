@@ -1,5 +1,5 @@
-// The firmware as a CAN node: servo feedback frames in, the control tick, leg command frames
-// out, with the E2E checks and the supervisor (OPERATIONAL, SAFE, E-STOPPED). Portable: the
+// The firmware as a CAN node: servo feedback, foot and IMU frames in, the control tick, leg
+// command frames out, with the E2E checks and the supervisor (OPERATIONAL, SAFE, E-STOPPED). Portable: the
 // port only moves frames between the bus and this class.
 //
 // SAFE and E-STOPPED command zero torque with the servos disabled (the enable bit cleared), so
@@ -15,6 +15,7 @@
 #include "boogie/common/can/protocol.hpp"
 #include "boogie/common/can/quantize.hpp"
 #include "boogie/core/controller.hpp"
+#include "boogie/core/policy_io.hpp"
 
 namespace boogie::core {
 
@@ -69,7 +70,30 @@ class FirmwareNode {
       if (!can::decode(f, fb)) return;
       sensors_.q_rad[j] = static_cast<T>(fb.angle) * kAngleLsb;
       sensors_.qd_rad_s[j] = static_cast<T>(fb.velocity) * kRateLsb;
+      body_.tau_Nm[j] = static_cast<T>(fb.torque) * kTorqueLsb;
       fresh_[j] = true;
+      return;
+    }
+    if (f.id >= can::kIdFoot && f.id < can::foot_id(robot::kNumLegs)) {
+      can::Foot m;
+      if (accept(foot_rx_[f.id - can::kIdFoot], f, now_tick) && can::decode(f, m)) {
+        body_.contact[m.leg] = m.contact;
+        foot_fresh_[m.leg] = true;
+      }
+      return;
+    }
+    if (f.id == can::kIdImuAttitude || f.id == can::kIdImuRate) {
+      const bool attitude = f.id == can::kIdImuAttitude;
+      can::ImuTriple m;
+      if (!accept(imu_rx_[attitude ? 0 : 1], f, now_tick) || !can::decode(f, m)) return;
+      imu_fresh_[attitude ? 0 : 1] = true;
+      for (std::size_t k = 0; k < 3; ++k) {
+        if (attitude) {
+          body_.rpy_rad[k] = static_cast<T>(m.v[k]) * kAngleLsb;
+        } else {
+          body_.rate_rad_s[k] = static_cast<T>(m.v[k]) * kRateLsb;
+        }
+      }
       return;
     }
     const bool own_command = f.id >= can::kIdLegCommand && f.id < can::leg_command_id(robot::kNumLegs);
@@ -83,6 +107,18 @@ class FirmwareNode {
     }
     return true;
   }
+
+  /// Every frame the current tick (the last SYNC's) brings has come: the joints', the feet's,
+  /// and on the IMU's ticks (every 4th) its attitude and rates. A lock-stepped port ticks on
+  /// this, so that what the policy observes never depends on the order frames arrive in.
+  bool inputs_complete() const {
+    if (!feedback_complete()) return false;
+    for (bool b : foot_fresh_) {
+      if (!b) return false;
+    }
+    return last_sync_tick_ % kImuPeriodTicks != 0 || (imu_fresh_[0] && imu_fresh_[1]);
+  }
+  static constexpr std::uint16_t kImuPeriodTicks = can::find_message(can::kIdImuAttitude)->period_ticks;
 
   /// The supervisor's step at the start of a tick (before the control law runs on sensors()).
   /// OPERATIONAL -> SAFE on stale feedback or too many E2E faults; SAFE -> OPERATIONAL once
@@ -102,7 +138,7 @@ class FirmwareNode {
   }
 
   /// The six command frames for the torques the control law computed (zero and disabled unless
-  /// OPERATIONAL); clears the feedback-complete flags for the next tick.
+  /// OPERATIONAL); clears the feedback- and inputs-complete flags for the next tick.
   const std::array<can::Frame, robot::kNumLegs>& commands(const std::array<T, robot::kNumJoints>& tau_Nm) {
     const bool enabled = state_ == FirmwareState::kOperational;
     for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
@@ -113,6 +149,8 @@ class FirmwareNode {
       commands_[leg] = can::encode(c, command_tx_[leg]);
     }
     fresh_ = {};
+    foot_fresh_ = {};
+    imu_fresh_ = {};
     return commands_;
   }
 
@@ -135,11 +173,14 @@ class FirmwareNode {
   }
   std::uint32_t last_sync_tick() const { return last_sync_tick_; }
   const JointSensors<T>& sensors() const { return sensors_; }
+  /// The latest measured torques, attitude, rates and foot contacts (what the policy observes).
+  const BodySensors<T>& body() const { return body_; }
 
  private:
   // The wire's LSBs in T, converted at compile time (no double arithmetic at run time on the MCU).
   static constexpr T kAngleLsb = static_cast<T>(can::kAngleLsb_rad);
   static constexpr T kRateLsb = static_cast<T>(can::kRateLsb_rad_s);
+  static constexpr T kTorqueLsb = static_cast<T>(can::kTorqueLsb_Nm);
 
   bool accept(can::E2eReceiver& rx, const can::Frame& f, std::uint32_t now_tick) {
     const can::E2eStatus st = rx.check(f, can::protection_id(f.id), now_tick);
@@ -152,10 +193,15 @@ class FirmwareNode {
   FirmwareNodeConfig config_;
   FirmwareState state_ = FirmwareState::kOperational;
   JointSensors<T> sensors_{};
+  BodySensors<T> body_{};
   std::array<bool, robot::kNumJoints> fresh_{};
+  std::array<bool, robot::kNumLegs> foot_fresh_{};
+  std::array<bool, 2> imu_fresh_{};
   std::array<can::E2eReceiver, robot::kNumJoints> feedback_rx_{};
   std::array<can::E2eReceiver, kMaxBuses> sync_rx_{};
   std::array<can::E2eReceiver, kMaxBuses> estop_rx_{};
+  std::array<can::E2eReceiver, robot::kNumLegs> foot_rx_{};
+  std::array<can::E2eReceiver, 2> imu_rx_{};  // attitude, rate
   std::array<can::E2eSender, robot::kNumLegs> command_tx_{};
   can::E2eSender heartbeat_tx_{};
   std::array<can::Frame, robot::kNumLegs> commands_{};

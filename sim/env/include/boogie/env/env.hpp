@@ -12,13 +12,21 @@
 #include <string>
 #include <vector>
 
+#include "boogie/core/policy_io.hpp"
 #include "boogie/walk/walk.hpp"
 
 namespace boogie::env {
 
-enum class ActionSpace : std::uint8_t {
-  kFull,    ///< 7: μ and θ_h^k of every leg (4.4.2)
-  kTripod,  ///< 3: μ, θ of the even legs (2, 4, 6), θ of the odd legs (1, 3, 5) (6.1)
+using core::action_size;
+using core::ActionSpace;
+
+/// What the observation holds.
+enum class Observation : std::uint8_t {
+  /// Thesis 4.4.1: also the trunk's position (from the start) and velocity, which only the
+  /// simulation knows. A policy that sees them can be trained and evaluated, not exported.
+  kThesis,
+  /// What the firmware receives (core::observe): the thesis' without position and velocity.
+  kFirmware,
 };
 
 /// Eq. 4.1: r = w_vx·v_x + w_Δt·T_sample/T_s − w_y·(y − y₀)² − w_z·(z − z₀)² − w_pitch·pitch².
@@ -64,6 +72,7 @@ struct EnvConfig {
   /// firmware (the presets: in-process, no trace); its duration is steps × sample_s.
   walk::WalkSpec walk{};
   ActionSpace action_space = ActionSpace::kTripod;
+  Observation observation = Observation::kThesis;
   int steps = 200;           ///< table 6.4 (10 s)
   double sample_s = 0.05;    ///< T_sample, table 6.3
   double episode_s = 10.0;   ///< T_s, table 6.2
@@ -81,14 +90,18 @@ struct EnvConfig {
   static EnvConfig thesis();
   /// The project's default: what made the thesis fail fixed (docs/ARCHITECTURE.md, "Learning").
   static EnvConfig project_default();
+
+  /// The action mapping as the firmware runs it (the nominal lag resolved for the gait).
+  core::ActionMapping action_mapping() const;
 };
 
-/// Observation 4.4.1, each element in [−1, 1]: trunk position (from the start) and velocity, the
-/// 18 joint torques, roll/pitch/yaw and their rates, 6 contacts, 18 joint angles, 18 joint rates,
-/// the previous action.
-inline constexpr std::size_t kObservationBase = 3 + 3 + 18 + 3 + 3 + 6 + 18 + 18;
-std::size_t action_size(ActionSpace a);
-inline std::size_t observation_size(ActionSpace a) { return kObservationBase + action_size(a); }
+/// Observation 4.4.1, each element in [−1, 1]: (kThesis only: trunk position from the start, 3,
+/// and velocity, 3), then core::observe's: the 18 joint torques, roll/pitch/yaw and their rates,
+/// 6 contacts, 18 joint angles, 18 joint rates, the previous action.
+inline constexpr std::size_t kTrunkObservations = 6;
+constexpr std::size_t observation_size(Observation o, ActionSpace a) {
+  return (o == Observation::kThesis ? kTrunkObservations : 0) + core::observation_size(a);
+}
 
 struct StepResult {
   double reward = 0.0;         ///< what training maximises: eq. 4.1 plus the shaping terms
@@ -105,14 +118,15 @@ class Env {
   Env(const Env&) = delete;
   Env& operator=(const Env&) = delete;
 
-  std::size_t observation_size() const { return env::observation_size(config_.action_space); }
+  std::size_t observation_size() const { return env::observation_size(config_.observation, config_.action_space); }
   std::size_t action_size() const { return env::action_size(config_.action_space); }
   const EnvConfig& config() const { return config_; }
 
   /// A new episode in the initial pose; `seed` draws the randomisation, the sensor noise and
   /// the terrain. Returns the first observation.
   const std::vector<double>& reset(std::uint64_t seed);
-  /// One step: `action` (action_size() values, clipped to [−1, 1]; non-finite counts as 0).
+  /// One step: `action` (action_size() values, clipped to [−1, 1]; non-finite counts as 0). With
+  /// walk.policy set the firmware runs that policy itself: `action` must be empty (evaluation).
   StepResult step(std::span<const double> action);
   const std::vector<double>& observation() const { return obs_; }
   /// The CPG input the last action gave.
@@ -133,7 +147,7 @@ class Env {
   std::vector<double> action_prev_;   // as given (clipped), for the observation and the shaping
   std::vector<double> action_state_;  // smoothed
   core::CpgInput<double> input_{};
-  double theta_nominal_rad_ = 0.0;
+  core::ActionMap<double> map_{};
   Eigen::Vector3d start_m_ = Eigen::Vector3d::Zero();
   int steps_ = 0;
   int ticks_per_step_ = 50;

@@ -80,6 +80,15 @@ struct WalkSpec : fw::ControlSpec {
   BusSetup bus{};
 };
 
+/// What the firmware knows after a tick's frames, on every path alike: the wire's quantisation,
+/// the servos' and feet's frames every tick, the IMU's every 4th (the protocol's periods).
+struct FirmwareView {
+  core::JointSensors<double> joints;
+  core::BodySensors<double> body;
+};
+/// `last` updated with the frames of tick `tick` carrying reading `r`.
+FirmwareView wire_view(const FirmwareView& last, std::uint32_t tick, const plant::SensorReadings& r);
+
 /// The firmware's part of a walk spec: what its controller runs.
 inline const fw::ControlSpec& control_spec(const WalkSpec& spec) { return spec; }
 
@@ -183,6 +192,9 @@ class Walk {
   const plant::PlantState& state() const;
   /// What the sensors read after the last tick (what the firmware gets next).
   const plant::SensorReadings& reading() const;
+  /// What the firmware will know at the next tick, once reading()'s frames have come (the
+  /// in-process path only: std::logic_error on a bus path).
+  FirmwareView firmware_view() const;
   double ground_height_m() const;  ///< under the CG
   const std::optional<std::string>& done_reason() const;
   /// The summary and the trace; call once, at the end.

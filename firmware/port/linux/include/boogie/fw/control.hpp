@@ -1,18 +1,22 @@
 // What the firmware runs each tick, chosen at start-up: the two-layer CPG with a fixed μ and
-// θ_h^k (no policy yet), or the thesis' scripted validation gait (section 5.3).
+// θ_h^k or with an exported policy setting them (core::PolicyRunner, 20 Hz), or the thesis'
+// scripted validation gait (section 5.3).
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 
 #include "boogie/common/kinematics.hpp"
 #include "boogie/core/controller.hpp"
+#include "boogie/core/policy_runner.hpp"
 #include "boogie/core/validation_gait.hpp"
+#include "boogie/fw/policy_blob.hpp"
 
 namespace boogie::fw {
 
 enum class ControllerKind : std::uint8_t {
-  kCpg,         ///< the two-layer CPG with fixed μ and θ_h^k (no policy yet)
+  kCpg,         ///< the two-layer CPG: fixed μ and θ_h^k, or a policy's
   kValidation,  ///< the thesis' scripted tripod (section 5.3)
 };
 
@@ -22,6 +26,9 @@ struct ControlSpec {
   core::Gait gait = core::Gait::kTripod;
   double mu = 1.0;
   std::optional<double> theta_hk_rad;  ///< default: aligned with the gait (core::aligned_theta_hk_rad)
+  /// The exported policy (kCpg only): it sets μ and θ_h^k from its first action on; until then
+  /// the CPG runs on its a = 0 input (mu and theta_hk_rad are not used).
+  std::shared_ptr<const QuantisedPolicy> policy;
 };
 
 /// Drives either controller through one interface.
@@ -35,6 +42,11 @@ class Driver {
       core::CpgInput<double> input{spec.mu, {}};
       const double theta = spec.theta_hk_rad.value_or(core::aligned_theta_hk_rad(core::gait_pattern(spec.gait).duty_factor, spec.control.step.lift_fraction));
       for (double& t : input.theta_hk_rad) t = theta;
+      if (spec.policy) {
+        policy_blob_ = spec.policy;
+        policy_.emplace(policy_blob_->view(), policy_blob_->mapping);
+        input = policy_->input();
+      }
       input_ = input;
       cpg_->reset(input_);
     }
@@ -50,14 +62,24 @@ class Driver {
   /// Before the first tick: the initial pose's targets (the robot is placed in it).
   const core::TickOutput<double>& output() const { return validation_ ? validation_->output() : cpg_->output(); }
 
-  /// The CPG's amplitude and lags from the next tick on (the validation gait has none).
+  /// The CPG's amplitude and lags from the next tick on (the validation gait has none; a policy
+  /// sets its own).
   void set_input(const core::CpgInput<double>& input) { input_ = input; }
 
-  const core::TickOutput<double>& tick(const core::JointSensors<double>& s) {
-    return validation_ ? validation_->tick(s) : cpg_->tick(s, input_);
+  /// Control tick `tick`: the policy's step (if any) on the sensors, then the controller's.
+  const core::TickOutput<double>& tick(std::uint32_t tick, const core::JointSensors<double>& s, const core::BodySensors<double>& body) {
+    if (validation_) return validation_->tick(s);
+    if (policy_) input_ = policy_->tick(tick, s, body);
+    return cpg_->tick(s, input_);
   }
 
+  bool has_policy() const { return policy_.has_value(); }
+  /// The policy's latest action (before smoothing), if it runs one.
+  const core::PolicyRunner<std::int16_t, double>* policy() const { return policy_ ? &*policy_ : nullptr; }
+
  private:
+  std::shared_ptr<const QuantisedPolicy> policy_blob_;
+  std::optional<core::PolicyRunner<std::int16_t, double>> policy_;
   std::optional<core::Controller<double>> cpg_;
   std::optional<core::ValidationGait<double>> validation_;
   core::CpgInput<double> input_{};

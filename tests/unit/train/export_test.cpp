@@ -1,0 +1,163 @@
+// The firmware's form of a policy: quantisation (boogie::train::quantise_policy), the int16
+// inference of the core (core::PolicyNet), the blob (fw::encode/decode_policy_blob) and what the
+// loader refuses.
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include <zlib.h>
+
+#include "boogie/core/policy_net.hpp"
+#include "boogie/core/policy_runner.hpp"
+#include "boogie/fw/policy_blob.hpp"
+#include "boogie/train/export.hpp"
+
+namespace boogie::train {
+namespace {
+
+/// A default-preset policy with random weights (hidden weights U(±1/√fan_in), outputs larger
+/// than training starts with so that the tanh is not flat) and random observations.
+Policy random_policy(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const int obs = static_cast<int>(core::observation_size(core::ActionSpace::kTripod));
+  return Policy{"default", env::ActionSpace::kTripod, Mlp({obs, 64, 64, 3}, Output::kTanh, rng, 0.3), "test"};
+}
+
+std::vector<std::vector<double>> random_observations(std::size_t n, std::size_t size, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<std::vector<double>> v(n, std::vector<double>(size));
+  for (auto& o : v) {
+    for (double& x : o) x = u(rng);
+  }
+  return v;
+}
+
+void fix_crc(std::vector<std::uint8_t>& b) {
+  const auto crc = static_cast<std::uint32_t>(::crc32(::crc32(0L, Z_NULL, 0), b.data(), static_cast<uInt>(b.size() - 4)));
+  std::memcpy(b.data() + b.size() - 4, &crc, 4);
+}
+
+std::string decode_error(const std::vector<std::uint8_t>& b) {
+  try {
+    fw::decode_policy_blob(b, "p.bqn");
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Export, TheInt16NetworkFollowsTheFloatOne) {
+  const Policy p = random_policy(1);
+  const auto calibration = random_observations(500, p.observation_size(), 2);
+  const fw::QuantisedPolicy q = quantise_policy(p, calibration);
+  EXPECT_EQ(q.check(), "");
+  const auto obs = random_observations(2000, p.observation_size(), 3);
+  const double err = max_action_error(p, q, obs);
+  EXPECT_LT(err, 1e-2);
+  EXPECT_GT(err, 0.0);  // it is quantised
+  // The simulation of the same scheme agrees with the real kernel's order of magnitude, and
+  // int8 is worse.
+  const double sim16 = simulated_max_action_error(p, calibration, obs, 16, 16);
+  const double sim8 = simulated_max_action_error(p, calibration, obs, 8, 8);
+  EXPECT_LT(sim16, 1e-2);
+  EXPECT_GT(sim8, 4 * sim16);
+  std::printf("[figure] random 69-64-64-3 policy, 2000 observations: max |da| int16 %.2e (simulated %.2e), int8 simulated %.2e\n", err, sim16, sim8);
+}
+
+TEST(Export, SplitAcrossTicksGivesTheSameActionBitForBit) {
+  const Policy p = random_policy(4);
+  const fw::QuantisedPolicy q = quantise_policy(p, random_observations(200, p.observation_size(), 5));
+  const auto obs = random_observations(20, p.observation_size(), 6);
+  core::PolicyNet<std::int16_t> whole(q.view());
+  core::PolicyNet<std::int16_t> split(q.view());
+  for (const auto& o : obs) {
+    const std::vector<float> f(o.begin(), o.end());
+    const auto a = whole.infer(f.data());
+    split.begin(f.data());
+    int calls = 1;
+    while (!split.run(5)) ++calls;
+    EXPECT_GE(calls, static_cast<int>(q.view().rows_total() / 8));  // 5 rows asked: two blocks of four at most
+    for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(a[i], split.output()[i]);
+  }
+}
+
+// The runner: one inference per period, the action applied once its last row is done, and
+// its CPG input is the environment's mapping of the smoothed action.
+TEST(Export, TheRunnerActsOncePerPeriodAfterItsRows) {
+  const Policy p = random_policy(7);
+  const fw::QuantisedPolicy q = quantise_policy(p, random_observations(200, p.observation_size(), 8));
+  core::PolicyRunner<std::int16_t, double> runner(q.view(), q.mapping);
+  const core::ActionMap<double> map = core::ActionMap<double>::from(q.mapping);
+  const double zero[3] = {0, 0, 0};
+  const core::CpgInput<double> nominal = map.to_cpg_input(zero);
+  core::JointSensors<double> joints{};
+  core::BodySensors<double> body{};
+  joints.q_rad[0] = 0.2;
+  const std::size_t ticks_to_act = (q.view().rows_total() + core::kPolicyRowsPerTick - 1) / core::kPolicyRowsPerTick;
+  for (std::uint32_t t = 0; t < 2 * q.mapping.period_ticks; ++t) {
+    const core::CpgInput<double> in = runner.tick(t, joints, body);
+    if (t + 1 < ticks_to_act) {
+      EXPECT_EQ(in.mu, nominal.mu) << t;
+    } else if (t + 1 == ticks_to_act) {
+      EXPECT_NE(in.mu, nominal.mu) << t;
+    }
+  }
+  EXPECT_EQ(runner.inferences(), 2U);
+  // After the first action the smoothed action is k·a.
+  core::PolicyRunner<std::int16_t, double> one(q.view(), q.mapping);
+  for (std::uint32_t t = 0; t < ticks_to_act; ++t) one.tick(t, joints, body);
+  double smoothed[3];
+  for (std::size_t i = 0; i < 3; ++i) smoothed[i] = q.mapping.smoothing * one.action()[i];
+  EXPECT_EQ(one.input().mu, map.to_cpg_input(smoothed).mu);
+  EXPECT_EQ(one.input().theta_hk_rad, map.to_cpg_input(smoothed).theta_hk_rad);
+}
+
+TEST(Export, TheBlobRoundTripsAndTheLoaderRefusesWhatIsWrong) {
+  const Policy p = random_policy(9);
+  const fw::QuantisedPolicy q = quantise_policy(p, random_observations(200, p.observation_size(), 10));
+  const std::vector<std::uint8_t> blob = fw::encode_policy_blob(q);
+  const fw::QuantisedPolicy back = fw::decode_policy_blob(blob, "p.bqn");
+  EXPECT_EQ(fw::encode_policy_blob(back), blob);
+  ASSERT_EQ(back.layers.size(), 3U);
+  EXPECT_EQ(back.layers[0].weights, q.layers[0].weights);
+  EXPECT_EQ(back.layers[2].out_scale, q.layers[2].out_scale);
+  EXPECT_EQ(back.mapping.period_ticks, 50);
+
+  std::vector<std::uint8_t> b = blob;
+  b[0] = 'X';
+  EXPECT_NE(decode_error(b).find("not an exported policy"), std::string::npos);
+  b = blob;
+  b[8] = 2;  // version 2
+  fix_crc(b);
+  EXPECT_NE(decode_error(b).find("version 2, this firmware reads version 1"), std::string::npos) << decode_error(b);
+  b = blob;
+  b[b.size() / 2] ^= 0x10;
+  EXPECT_NE(decode_error(b).find("CRC-32 mismatch"), std::string::npos);
+  b.assign(blob.begin(), blob.begin() + static_cast<std::ptrdiff_t>(blob.size() / 2));
+  EXPECT_NE(decode_error(b).find("p.bqn: "), std::string::npos);
+  b = blob;
+  b.insert(b.end() - 4, {0, 0, 0, 0});  // a longer file than its sizes say
+  fix_crc(b);
+  EXPECT_NE(decode_error(b).find("its layer sizes say"), std::string::npos) << decode_error(b);
+  // A network the firmware would overflow on: every weight of a row at full scale.
+  fw::QuantisedPolicy big = q;
+  for (std::size_t c = 0; c < big.layers[0].cols; ++c) big.layers[0].weights[c] = 32767;
+  EXPECT_NE(big.check().find("can overflow its 32-bit accumulator"), std::string::npos);
+  EXPECT_THROW(fw::encode_policy_blob(big), std::invalid_argument);
+  // And one for another observation.
+  fw::QuantisedPolicy wide = q;
+  wide.mapping.space = core::ActionSpace::kFull;
+  EXPECT_NE(wide.check().find("the firmware observes 73"), std::string::npos) << wide.check();
+}
+
+TEST(Export, AThesisPolicyIsRefused) {
+  std::mt19937_64 rng(1);
+  const Policy p{"thesis", env::ActionSpace::kTripod, Mlp({75, 8, 3}, Output::kTanh, rng), "test"};
+  EXPECT_THROW(quantise_policy(p, random_observations(10, 75, 1)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace boogie::train
