@@ -4,7 +4,8 @@
 #include "tick_sequence.hpp"
 
 int main() {
-  const auto r = boogie::mcu_test::run(10000, [](bool) {});
+  static boogie::mcu_test::Firmware fw;
+  const auto r = boogie::mcu_test::run(fw, 10000, [](bool) {});
   std::printf("float %x fixed %x\n", r.float_hash, r.fixed_hash);
   return 0;
 }

@@ -2,6 +2,7 @@
 // prints its hashes and the instructions a tick took (QEMU -icount shift=0), then what each part
 // of the tick costs alone, and exits 0.
 #include "boogie/mps2/semihosting.hpp"
+#include "boogie/mps2/stack.hpp"
 #include "boogie/mps2/timer.hpp"
 #include "tick_sequence.hpp"
 
@@ -23,13 +24,21 @@ std::uint32_t instructions_per_call(std::uint32_t n, F&& f) {
   return mps2::timer_counts() * mps2::kInstructionsPerTimerCount / n;
 }
 
+// Static storage, as in a firmware: the stack holds frames only.
+boogie::mcu_test::Firmware g_firmware;
+boogie::core::Controller<float> g_controller(boogie::core::ControllerConfig{}, boogie::core::Gait::kTripod);
+boogie::core::Controller<boogie::Q7_24> g_fixed(boogie::core::ControllerConfig{}, boogie::core::Gait::kTripod);
+boogie::core::FirmwareNode<float> g_node;
+boogie::core::PolicyNet<std::int16_t> g_net(boogie::policy_data::kNet);
+boogie::core::Cpg<float> g_cpg(boogie::core::CpgConfig{}, 1e-3, boogie::core::Gait::kTripod);
+
 }  // namespace
 
 int main() {
   using namespace boogie;
   constexpr std::uint32_t kTicks = 10000;  // 10 s at 1 kHz
   std::uint32_t counts = 0;
-  const auto result = mcu_test::run(kTicks, [&](bool begin) {
+  const auto result = mcu_test::run(g_firmware, kTicks, [&](bool begin) {
     if (begin) mps2::start_timer();
     else counts = mps2::timer_counts();
   });
@@ -37,18 +46,20 @@ int main() {
   print(" fixed ", result.fixed_hash, true);
   // The node and both controllers tick inside the timed loop: the count is for all three.
   print(" instructions-per-tick ", counts * mps2::kInstructionsPerTimerCount / kTicks);
+  // The deepest the stack went over the 10,000 ticks (the objects are static).
+  print(" stack-bytes ", mps2::stack_used_bytes());
   mps2::write("\n");
 
   // The parts alone, 1000 calls each.
-  core::Controller<float> controller(core::ControllerConfig{}, core::Gait::kTripod);
+  core::Controller<float>& controller = g_controller;
   constexpr core::CpgInput<float> input = mcu_test::tripod_input<float>();
   core::JointSensors<float> sensors{};
   print("float-controller ", instructions_per_call(1000, [&](std::uint32_t) { controller.tick(sensors, input); }));
-  core::Controller<Q7_24> fixed(core::ControllerConfig{}, core::Gait::kTripod);
+  core::Controller<Q7_24>& fixed = g_fixed;
   constexpr core::CpgInput<Q7_24> qinput = mcu_test::tripod_input<Q7_24>();
   core::JointSensors<Q7_24> qsensors{};
   print(" fixed-controller ", instructions_per_call(1000, [&](std::uint32_t) { fixed.tick(qsensors, qinput); }));
-  core::FirmwareNode<float> node;
+  core::FirmwareNode<float>& node = g_node;
   std::array<can::E2eSender, robot::kNumJoints> tx{};
   std::array<float, robot::kNumJoints> tau{};
   print(" node-18-frames-in-6-out ", instructions_per_call(1000, [&](std::uint32_t k) {
@@ -60,7 +71,7 @@ int main() {
         }));
   mps2::write("\n");
   // The policy alone: a whole inference, and per multiply-accumulate.
-  core::PolicyNet<std::int16_t> net(policy_data::kNet);
+  core::PolicyNet<std::int16_t>& net = g_net;
   float obs[core::kMaxObservation] = {};
   for (std::size_t i = 0; i < core::kMaxObservation; ++i) obs[i] = 0.01f * static_cast<float>(i % 50) - 0.2f;
   const std::uint32_t per_inference = instructions_per_call(100, [&](std::uint32_t) { net.infer(obs); });
@@ -77,7 +88,7 @@ int main() {
   print(" sqrt ", instructions_per_call(1000, [&](std::uint32_t) { sink = sqrt(a); a += 0.001f; }));
   print(" div ", instructions_per_call(1000, [&](std::uint32_t) { sink = 1.0f / a; a += 0.001f; }));
   print(" wrap_unit ", instructions_per_call(1000, [&](std::uint32_t) { sink = math::wrap_unit(a); a += 0.001f; }));
-  core::Cpg<float> cpg(core::CpgConfig{}, 1e-3, core::Gait::kTripod);
+  core::Cpg<float>& cpg = g_cpg;
   print(" cpg ", instructions_per_call(1000, [&](std::uint32_t) { cpg.step(input); }));
   std::array<can::Frame, 1> fr{};
   can::E2eSender txs{};

@@ -19,7 +19,10 @@ echo "host: $expected"
 echo "$machine: $got"
 first=$(head -n 1 <<<"$got")
 if [[ "${first%% instructions-per-tick*}" != "$expected" ]]; then echo "mcu: the MCU's hashes differ from the host's" >&2; exit 1; fi
-echo "[figure] $machine: ${first##* instructions-per-tick } instructions per tick (firmware node + policy slice + float controller + fixed-point controller), hashes equal to the host's"
+per_tick=${first##* instructions-per-tick }
+stack=${first##* stack-bytes }
+if (( stack > 4096 )); then echo "mcu: the stack reached $stack B, beyond its 4 KiB" >&2; exit 1; fi
+echo "[figure] $machine: ${per_tick%% *} instructions per tick (firmware node + policy slice + float controller + fixed-point controller), hashes equal to the host's; stack high-water mark ${first##* stack-bytes } B (painted; budget 4096)"
 echo "[figure] $machine, instructions per call: $(sed -n 2p <<<"$got")"
 echo "[figure] $machine, policy: $(sed -n 3p <<<"$got")"
 echo "[figure] $machine, parts: $(sed -n 4p <<<"$got")"

@@ -49,15 +49,20 @@ struct Result {
   std::uint32_t fixed_hash;
 };
 
-/// `ticks` control ticks of both number types; `between` is called around the float ticks
+/// The firmware's objects, in static storage as a firmware holds them (the stack keeps frames only).
+struct Firmware {
+  core::FirmwareNode<float> node{};
+  core::PolicyRunner<std::int16_t, float> policy{policy_data::kNet, policy_data::kMapping};
+  core::Controller<float> controller{core::ControllerConfig{}, core::Gait::kTripod};
+  core::Controller<Q7_24> fixed{core::ControllerConfig{}, core::Gait::kTripod};
+};
+
+/// `ticks` control ticks of both number types on `fw` (fresh); `mark` is called around them
 /// (for the MCU's timer).
 template <class Mark>
-Result run(std::uint32_t ticks, Mark&& mark) {
+Result run(Firmware& fw, std::uint32_t ticks, Mark&& mark) {
   Hash fh, qh;
-  core::FirmwareNode<float> node;
-  core::PolicyRunner<std::int16_t, float> policy(policy_data::kNet, policy_data::kMapping);
-  core::Controller<float> controller(core::ControllerConfig{}, core::Gait::kTripod);
-  core::Controller<Q7_24> fixed(core::ControllerConfig{}, core::Gait::kTripod);
+  auto& [node, policy, controller, fixed] = fw;
   const core::CpgInput<Q7_24> qinput = tripod_input<Q7_24>();
   std::array<can::E2eSender, robot::kNumJoints> tx{};
   core::JointSensors<Q7_24> qs{};

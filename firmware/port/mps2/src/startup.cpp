@@ -1,12 +1,14 @@
 // Start-up of the QEMU mps2 boards (AN386 Cortex-M4F, AN500 Cortex-M7): the vector table, the FPU
 // switched on, .data copied and .bss zeroed, static constructors, main(), and its return value as
-// QEMU's exit status (semihosting). A fault ends the run with status 99.
+// QEMU's exit status (semihosting). A fault ends the run with status 99. The free RAM below the
+// stack is painted first, so that stack.hpp can measure how deep the stack went.
 #include <cstdint>
 
 #include "boogie/mps2/semihosting.hpp"
+#include "boogie/mps2/stack.hpp"
 
 extern "C" {
-extern std::uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
+extern std::uint32_t _sidata, _sdata, _edata, _sbss;
 extern void (*__init_array_start[])();
 extern void (*__init_array_end[])();
 int main();
@@ -21,6 +23,10 @@ extern "C" [[noreturn]] void Reset_Handler() {
   const std::uint32_t* src = &_sidata;
   for (std::uint32_t* dst = &_sdata; dst < &_edata;) *dst++ = *src++;
   for (std::uint32_t* dst = &_sbss; dst < &_ebss;) *dst++ = 0;
+  // Paint the free RAM up to 64 bytes below this frame (the stack's high-water mark, stack.hpp).
+  std::uint32_t here = 0;
+  asm volatile("mov %0, sp" : "=r"(here));
+  for (std::uint32_t* dst = &_ebss; reinterpret_cast<std::uintptr_t>(dst) + 64 < here;) *dst++ = boogie::mps2::kStackPaint;
   for (void (**f)() = __init_array_start; f < __init_array_end; ++f) (*f)();
   boogie::mps2::exit(main());
 }
