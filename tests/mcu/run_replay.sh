@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Records a SIL run (`boogie walk --bus can`: 10 s, the shipped policy in the firmware thread, the
+# virtual bus lock-stepped, every bus logged), turns the frames the plant's nodes sent into a
+# stimulus (make_stimulus.py), replays it through the host build of the firmware and through the
+# MCU image in QEMU (the stimulus loaded into the board's PSRAM, -icount shift=0), and compares
+# commands and actions bit for bit.
+# Usage: run_replay.sh BOOGIE HOST_REPLAY MACHINE IMAGE
+set -euo pipefail
+boogie=$1 host=$2 machine=$3 image=$4
+here=$(cd "$(dirname "$0")" && pwd)
+if [[ ! -f $image ]]; then
+  echo "mcu: no image $image (build the cross presets first: tools/scripts/test-all.sh does)" >&2
+  exit 1
+fi
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+"$boogie" walk --duration 10 --bus can --no-plots --out "$work/sil" >/dev/null
+"$here/make_stimulus.py" "$work/sil" "$work/stimulus.bin" >/dev/null
+case $machine in
+  mps2-an386) addr=0x21000000 ;;
+  mps2-an500) addr=0x60000000 ;;
+  *) echo "mcu: no PSRAM address for $machine" >&2; exit 1 ;;
+esac
+expected=$("$host" "$work/stimulus.bin")
+if ! got=$(timeout 240 qemu-system-arm -machine "$machine" -display none -chardev stdio,id=semihost \
+  -semihosting-config enable=on,target=native,chardev=semihost -icount shift=0 \
+  -device loader,file="$work/stimulus.bin",addr=$addr -kernel "$image" </dev/null | tr -d '\r'); then
+  echo "mcu: QEMU failed on $image" >&2
+  exit 1
+fi
+echo "host: $expected"
+echo "$machine: $got"
+first=$(head -n 1 <<<"$got")
+if [[ "$first" != "$expected" ]]; then echo "mcu: the MCU's commands or actions differ from the host's" >&2; exit 1; fi
+ticks=$(sed -E 's/.* ticks ([0-9]+) .*/\1/' <<<"$first")
+if (( ticks < 10000 )); then echo "mcu: only $ticks ticks replayed (a 10 s run has 10,000)" >&2; exit 1; fi
+second=$(sed -n 2p <<<"$got")
+stack=${second##* stack-bytes }
+if (( stack > 4096 )); then echo "mcu: the stack reached $stack B, beyond its 4 KiB" >&2; exit 1; fi
+echo "[figure] $machine: a recorded 10 s SIL run ($first) replayed bit for bit as on the host; $second"
