@@ -22,7 +22,7 @@ template <class W, Scalar T>
 class PolicyRunner {
  public:
   /// `net` must fit() and have observation_size(mapping.space) inputs and action_size outputs
-  /// (the loader checks); `initial` is the CPG input before the first action (a = 0).
+  /// (the loader checks). Until the first action the CPG input is the mapping's a = 0.
   PolicyRunner(const NetView<W>& net, const ActionMapping& mapping)
       : net_(net), map_(ActionMap<T>::from(mapping)), period_(mapping.period_ticks == 0 ? 1 : mapping.period_ticks),
         actions_(action_size(mapping.space)) {
@@ -31,7 +31,7 @@ class PolicyRunner {
 
   /// Tick `tick` of the schedule, on this tick's sensors; returns the CPG input in force.
   const CpgInput<T>& tick(std::uint32_t tick, const JointSensors<T>& joints, const BodySensors<T>& body) {
-    if (tick % period_ == 0) {  // a new observation; an unfinished inference is dropped (cannot happen at 16 rows a tick)
+    if (tick % period_ == 0) {  // a new observation (an unfinished inference would be dropped: 131 rows take 9 of the 50 ticks)
       std::array<T, kMaxObservation> obs{};
       observe(joints, body, map_.space, previous_.data(), obs.data());
       std::array<float, kMaxObservation> obs_f{};
