@@ -1,6 +1,7 @@
 // The firmware's form of a policy: quantisation (boogie::train::quantise_policy), the int16
 // inference of the core (core::PolicyNet), the blob (fw::encode/decode_policy_blob) and what the
 // loader refuses.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -65,6 +66,36 @@ TEST(Export, TheInt16NetworkFollowsTheFloatOne) {
   EXPECT_LT(sim16, 1e-2);
   EXPECT_GT(sim8, 4 * sim16);
   std::printf("[figure] random 69-64-64-3 policy, 2000 observations: max |da| int16 %.2e (simulated %.2e), int8 simulated %.2e\n", err, sim16, sim8);
+}
+
+// The float variant of the same source: the trained network's weights as floats.
+TEST(Export, TheFloatNetworkIsTheTrainedOne) {
+  const Policy p = random_policy(11);
+  const Mlp& m = p.actor;
+  std::vector<std::vector<float>> weights(m.layers()), biases(m.layers());
+  core::NetView<float> view;
+  view.layers = static_cast<std::uint8_t>(m.layers());
+  for (std::size_t l = 0; l < m.layers(); ++l) {
+    const Matrix& w = m.weights()[l];
+    const std::size_t stride = (static_cast<std::size_t>(w.cols()) + 7) / 8 * 8;
+    weights[l].assign(static_cast<std::size_t>(w.rows()) * stride, 0.0f);
+    for (Eigen::Index r = 0; r < w.rows(); ++r) {
+      for (Eigen::Index c = 0; c < w.cols(); ++c) weights[l][static_cast<std::size_t>(r) * stride + static_cast<std::size_t>(c)] = static_cast<float>(w(r, c));
+      biases[l].push_back(static_cast<float>(m.biases()[l](r)));
+    }
+    view.layer[l] = {static_cast<std::uint16_t>(w.rows()), static_cast<std::uint16_t>(w.cols()), static_cast<std::uint16_t>(stride), weights[l].data(),
+                     biases[l].data(), nullptr, nullptr};
+  }
+  ASSERT_TRUE(view.fits());
+  core::PolicyNet<float> net(view);
+  double worst = 0.0;
+  for (const auto& o : random_observations(500, p.observation_size(), 12)) {
+    const std::vector<float> f(o.begin(), o.end());
+    const auto& a = net.infer(f.data());
+    const std::vector<double> ref = p.act(o);
+    for (std::size_t i = 0; i < ref.size(); ++i) worst = std::max(worst, std::abs(ref[i] - static_cast<double>(a[i])));
+  }
+  EXPECT_LT(worst, 1e-5);  // float rounding only
 }
 
 TEST(Export, SplitAcrossTicksGivesTheSameActionBitForBit) {
