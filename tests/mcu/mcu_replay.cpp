@@ -12,12 +12,6 @@ namespace {
 
 namespace mps2 = boogie::mps2;
 
-void print(const char* label, std::uint32_t value, bool hex = false) {
-  char buf[12];
-  mps2::write(label);
-  mps2::write(mps2::format(value, buf, hex));
-}
-
 boogie::mcu_test::Firmware g_firmware;
 
 }  // namespace
@@ -33,14 +27,14 @@ int main() {
     if (begin) mps2::start_timer();
     else counts = mps2::timer_counts();
   });
-  print("frames ", can.count());
-  print(" ticks ", r.ticks);
-  print(" commands ", can.sent());
-  print(" ", can.sent_hash(), true);
-  print(" actions ", r.action_hash, true);
+  mps2::print("frames ", can.count());
+  mps2::print(" ticks ", r.ticks);
+  mps2::print(" commands ", can.sent());
+  mps2::print(" ", can.sent_hash(), true);
+  mps2::print(" actions ", r.action_hash, true);
   mps2::write("\n");
-  print("instructions-per-tick ", r.ticks == 0 ? 0 : counts * mps2::kInstructionsPerTimerCount / r.ticks);
-  print(" stack-bytes ", mps2::stack_used_bytes());
+  mps2::print("instructions-per-tick ", r.ticks == 0 ? 0 : counts * mps2::kInstructionsPerTimerCount / r.ticks);
+  mps2::print(" stack-bytes ", mps2::stack_used_bytes());
   mps2::write("\n");
   return 0;
 }

@@ -10,12 +10,6 @@ namespace {
 
 namespace mps2 = boogie::mps2;
 
-void print(const char* label, std::uint32_t value, bool hex = false) {
-  char buf[12];
-  mps2::write(label);
-  mps2::write(mps2::format(value, buf, hex));
-}
-
 /// Instructions per call of `f` over `n` calls.
 template <class F>
 std::uint32_t instructions_per_call(std::uint32_t n, F&& f) {
@@ -42,27 +36,27 @@ int main() {
     if (begin) mps2::start_timer();
     else counts = mps2::timer_counts();
   });
-  print("float ", result.float_hash, true);
-  print(" fixed ", result.fixed_hash, true);
+  mps2::print("float ", result.float_hash, true);
+  mps2::print(" fixed ", result.fixed_hash, true);
   // The node and both controllers tick inside the timed loop: the count is for all three.
-  print(" instructions-per-tick ", counts * mps2::kInstructionsPerTimerCount / kTicks);
+  mps2::print(" instructions-per-tick ", counts * mps2::kInstructionsPerTimerCount / kTicks);
   // The deepest the stack went over the 10,000 ticks (the objects are static).
-  print(" stack-bytes ", mps2::stack_used_bytes());
+  mps2::print(" stack-bytes ", mps2::stack_used_bytes());
   mps2::write("\n");
 
   // The parts alone, 1000 calls each.
   core::Controller<float>& controller = g_controller;
   constexpr core::CpgInput<float> input = mcu_test::tripod_input<float>();
   core::JointSensors<float> sensors{};
-  print("float-controller ", instructions_per_call(1000, [&](std::uint32_t) { controller.tick(sensors, input); }));
+  mps2::print("float-controller ", instructions_per_call(1000, [&](std::uint32_t) { controller.tick(sensors, input); }));
   core::Controller<Q7_24>& fixed = g_fixed;
   constexpr core::CpgInput<Q7_24> qinput = mcu_test::tripod_input<Q7_24>();
   core::JointSensors<Q7_24> qsensors{};
-  print(" fixed-controller ", instructions_per_call(1000, [&](std::uint32_t) { fixed.tick(qsensors, qinput); }));
+  mps2::print(" fixed-controller ", instructions_per_call(1000, [&](std::uint32_t) { fixed.tick(qsensors, qinput); }));
   core::FirmwareNode<float>& node = g_node;
   std::array<can::E2eSender, robot::kNumJoints> tx{};
   std::array<float, robot::kNumJoints> tau{};
-  print(" node-18-frames-in-6-out ", instructions_per_call(1000, [&](std::uint32_t k) {
+  mps2::print(" node-18-frames-in-6-out ", instructions_per_call(1000, [&](std::uint32_t k) {
           for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
             node.on_frame(can::encode(can::ServoFeedback{static_cast<std::uint8_t>(j), can::kServoEnabled, 100, 0, 0}, tx[j]), 0, k);
           }
@@ -75,27 +69,27 @@ int main() {
   float obs[core::kMaxObservation] = {};
   for (std::size_t i = 0; i < core::kMaxObservation; ++i) obs[i] = 0.01f * static_cast<float>(i % 50) - 0.2f;
   const std::uint32_t per_inference = instructions_per_call(100, [&](std::uint32_t) { net.infer(obs); });
-  print("policy-inference ", per_inference);
-  print(" begin ", instructions_per_call(100, [&](std::uint32_t) { net.begin(obs); }));
-  print(" macs ", static_cast<std::uint32_t>(policy_data::kNet.macs()));
-  print(" instructions-per-mac-x1000 ", static_cast<std::uint32_t>(1000ULL * per_inference / policy_data::kNet.macs()));
+  mps2::print("policy-inference ", per_inference);
+  mps2::print(" begin ", instructions_per_call(100, [&](std::uint32_t) { net.begin(obs); }));
+  mps2::print(" macs ", static_cast<std::uint32_t>(policy_data::kNet.macs()));
+  mps2::print(" instructions-per-mac-x1000 ", static_cast<std::uint32_t>(1000ULL * per_inference / policy_data::kNet.macs()));
   mps2::write("\n");
   volatile float sink = 0;
   float a = 0.1f;
-  print("sin_cos ", instructions_per_call(1000, [&](std::uint32_t) { auto r = math::sin_cos(a); sink = r.sin; a += 0.001f; }));
-  print(" atan2 ", instructions_per_call(1000, [&](std::uint32_t) { sink = math::atan2(a, 0.3f); a += 0.001f; }));
-  print(" sigmoid ", instructions_per_call(1000, [&](std::uint32_t) { sink = math::sigmoid(a); a += 0.001f; }));
-  print(" sqrt ", instructions_per_call(1000, [&](std::uint32_t) { sink = sqrt(a); a += 0.001f; }));
-  print(" div ", instructions_per_call(1000, [&](std::uint32_t) { sink = 1.0f / a; a += 0.001f; }));
-  print(" wrap_unit ", instructions_per_call(1000, [&](std::uint32_t) { sink = math::wrap_unit(a); a += 0.001f; }));
+  mps2::print("sin_cos ", instructions_per_call(1000, [&](std::uint32_t) { auto r = math::sin_cos(a); sink = r.sin; a += 0.001f; }));
+  mps2::print(" atan2 ", instructions_per_call(1000, [&](std::uint32_t) { sink = math::atan2(a, 0.3f); a += 0.001f; }));
+  mps2::print(" sigmoid ", instructions_per_call(1000, [&](std::uint32_t) { sink = math::sigmoid(a); a += 0.001f; }));
+  mps2::print(" sqrt ", instructions_per_call(1000, [&](std::uint32_t) { sink = sqrt(a); a += 0.001f; }));
+  mps2::print(" div ", instructions_per_call(1000, [&](std::uint32_t) { sink = 1.0f / a; a += 0.001f; }));
+  mps2::print(" wrap_unit ", instructions_per_call(1000, [&](std::uint32_t) { sink = math::wrap_unit(a); a += 0.001f; }));
   core::Cpg<float>& cpg = g_cpg;
-  print(" cpg ", instructions_per_call(1000, [&](std::uint32_t) { cpg.step(input); }));
+  mps2::print(" cpg ", instructions_per_call(1000, [&](std::uint32_t) { cpg.step(input); }));
   std::array<can::Frame, 1> fr{};
   can::E2eSender txs{};
-  print(" encode ", instructions_per_call(1000, [&](std::uint32_t k) { fr[0] = can::encode(can::ServoFeedback{1, can::kServoEnabled, static_cast<std::int16_t>(k), 0, 0}, txs); }));
-  print(" on_frame ", instructions_per_call(1000, [&](std::uint32_t k) { node.on_frame(fr[0], 0, k); }));
-  print(" supervise ", instructions_per_call(1000, [&](std::uint32_t k) { node.supervise(k); }));
-  print(" commands ", instructions_per_call(1000, [&](std::uint32_t) { node.commands(tau); }));
+  mps2::print(" encode ", instructions_per_call(1000, [&](std::uint32_t k) { fr[0] = can::encode(can::ServoFeedback{1, can::kServoEnabled, static_cast<std::int16_t>(k), 0, 0}, txs); }));
+  mps2::print(" on_frame ", instructions_per_call(1000, [&](std::uint32_t k) { node.on_frame(fr[0], 0, k); }));
+  mps2::print(" supervise ", instructions_per_call(1000, [&](std::uint32_t k) { node.supervise(k); }));
+  mps2::print(" commands ", instructions_per_call(1000, [&](std::uint32_t) { node.commands(tau); }));
   mps2::write("\n");
   return 0;
 }

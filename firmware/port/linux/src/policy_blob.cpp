@@ -168,7 +168,6 @@ QuantisedPolicy decode_policy_blob(const std::vector<std::uint8_t>& bytes, const
   Reader r(bytes, bytes.size() - 4, what);
   r.get_array<std::uint8_t>(12);  // magic and version, checked above
   QuantisedPolicy p;
-  p.source = what;
   const auto layers = r.get<std::uint8_t>();
   const auto space = r.get<std::uint8_t>();
   const auto residual = r.get<std::uint8_t>();

@@ -192,7 +192,6 @@ template <class W>
 class PolicyNet {
  public:
   static_assert(std::is_same_v<W, float> || std::is_same_v<W, std::int16_t>, "float or int16 weights");
-  using Activation = W;
 
   /// `net` must fit() (the caller checks once: the blob loader, or a static_assert on the header).
   explicit PolicyNet(const NetView<W>& net) : net_(net) {}

@@ -73,9 +73,6 @@ class Driver {
     return cpg_->tick(s, input_);
   }
 
-  bool has_policy() const { return policy_.has_value(); }
-  /// The policy's latest action (before smoothing), if it runs one.
-  const core::PolicyRunner<std::int16_t, double>* policy() const { return policy_ ? &*policy_ : nullptr; }
 
  private:
   std::shared_ptr<const QuantisedPolicy> policy_blob_;

@@ -44,7 +44,6 @@ struct QuantisedLayer {
 struct QuantisedPolicy {
   core::ActionMapping mapping{};
   std::vector<QuantisedLayer> layers;
-  std::string source;  ///< where it came from (the file), for messages
 
   /// Views into this object's arrays (valid while it lives and is not changed).
   core::NetView<std::int16_t> view() const;

@@ -40,4 +40,11 @@ inline char* format(std::uint32_t v, char* buf, bool hex = false) {
   return buf;
 }
 
+/// Writes `label` and then `value` (decimal, or hexadecimal).
+inline void print(const char* label, std::uint32_t value, bool hex = false) {
+  char buf[12];
+  write(label);
+  write(format(value, buf, hex));
+}
+
 }  // namespace boogie::mps2
