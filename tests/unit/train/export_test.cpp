@@ -115,6 +115,51 @@ TEST(Export, SplitAcrossTicksGivesTheSameActionBitForBit) {
   }
 }
 
+/// The int16 inference written out plainly, row by row from q15_weight_index: the kernel's
+/// blocks of rows, its padding and its order of additions must not change a bit.
+std::vector<float> reference_int16(const fw::QuantisedPolicy& q, const std::vector<float>& obs) {
+  std::vector<std::int16_t> x;
+  for (float v : obs) x.push_back(core::to_q15(v));
+  std::vector<float> out;
+  for (std::size_t l = 0; l < q.layers.size(); ++l) {
+    const fw::QuantisedLayer& L = q.layers[l];
+    std::vector<std::int16_t> y;
+    for (std::size_t r = 0; r < L.rows; ++r) {
+      std::int64_t acc = L.bias[r];
+      for (std::size_t c = 0; c < L.cols; ++c) acc += std::int64_t{L.weights[core::q15_weight_index(L.stride, r, c)]} * x[c];
+      if (l + 1 == q.layers.size()) {
+        out.push_back(core::tanh(static_cast<float>(acc) * L.out_scale[r]));
+      } else {
+        y.push_back(core::detail::requantise_relu(static_cast<std::int32_t>(acc), L.shift[r]));
+      }
+    }
+    x = y;
+  }
+  return out;
+}
+
+// Layers whose rows are not a multiple of the kernel's block of 4 (nor their strides of 8), and
+// observations at and beyond the Q15 range's ends and NaN: the kernel gives the plain sums.
+TEST(Export, TheBlockedKernelGivesThePlainInferenceBitForBit) {
+  std::mt19937_64 rng(21);
+  const int obs_size = static_cast<int>(core::observation_size(core::ActionSpace::kTripod));
+  const Policy p{"default", env::ActionSpace::kTripod, Mlp({obs_size, 10, 7, 3}, Output::kTanh, rng, 0.3), "test"};
+  const fw::QuantisedPolicy q = quantise_policy(p, random_observations(200, p.observation_size(), 22));
+  ASSERT_EQ(q.check(), "");
+  EXPECT_EQ(q.layers[1].stride, 16);
+  EXPECT_EQ(q.layers[1].weights.size(), 8U * 16U);  // 7 rows: one padding row
+  core::PolicyNet<std::int16_t> net(q.view());
+  auto obs = random_observations(200, p.observation_size(), 23);
+  const float ends[] = {1.0f, -1.0f, 0.99997f, -0.99997f, 1.5f, -1.5f, 1e30f, -1e30f, 1e-40f, std::nanf(""), -0.0f, 3.0517578e-5f};
+  for (std::size_t i = 0; i < std::size(ends); ++i) obs[i % obs.size()][i] = ends[i];
+  for (const auto& o : obs) {
+    const std::vector<float> f(o.begin(), o.end());
+    const auto& a = net.infer(f.data());
+    const std::vector<float> ref = reference_int16(q, f);
+    for (std::size_t i = 0; i < ref.size(); ++i) EXPECT_EQ(a[i], ref[i]);
+  }
+}
+
 // The runner: one inference per period, the action applied once its last row is done, and
 // its CPG input is the environment's mapping of the smoothed action.
 TEST(Export, TheRunnerActsOncePerPeriodAfterItsRows) {
@@ -161,9 +206,9 @@ TEST(Export, TheBlobRoundTripsAndTheLoaderRefusesWhatIsWrong) {
   b[0] = 'X';
   EXPECT_NE(decode_error(b).find("not an exported policy"), std::string::npos);
   b = blob;
-  b[8] = 2;  // version 2
+  b[8] = 1;  // version 1: the weights row by row
   fix_crc(b);
-  EXPECT_NE(decode_error(b).find("version 2, this firmware reads version 1"), std::string::npos) << decode_error(b);
+  EXPECT_NE(decode_error(b).find("version 1, this firmware reads version 2"), std::string::npos) << decode_error(b);
   b = blob;
   b[b.size() / 2] ^= 0x10;
   EXPECT_NE(decode_error(b).find("CRC-32 mismatch"), std::string::npos);
@@ -175,9 +220,20 @@ TEST(Export, TheBlobRoundTripsAndTheLoaderRefusesWhatIsWrong) {
   EXPECT_NE(decode_error(b).find("its layer sizes say"), std::string::npos) << decode_error(b);
   // A network the firmware would overflow on: every weight of a row at full scale.
   fw::QuantisedPolicy big = q;
-  for (std::size_t c = 0; c < big.layers[0].cols; ++c) big.layers[0].weights[c] = 32767;
-  EXPECT_NE(big.check().find("can overflow its 32-bit accumulator"), std::string::npos);
+  for (std::size_t c = 0; c < big.layers[0].cols; ++c) big.layers[0].weights[core::q15_weight_index(big.layers[0].stride, 0, c)] = 32767;
+  EXPECT_NE(big.check().find("row 1 can overflow its 32-bit accumulator"), std::string::npos) << big.check();
   EXPECT_THROW(fw::encode_policy_blob(big), std::invalid_argument);
+  // Weights in the padding: of a row (the inputs past cols) and of the last block's padding row.
+  fw::QuantisedPolicy padded = q;
+  padded.layers[0].weights[core::q15_weight_index(padded.layers[0].stride, 5, padded.layers[0].cols)] = 1;
+  EXPECT_NE(padded.check().find("layer 1 has weights in its padding"), std::string::npos) << padded.check();
+  padded = q;
+  padded.layers[2].weights[core::q15_weight_index(padded.layers[2].stride, 3, 0)] = 1;  // 3 rows: row 4 pads
+  EXPECT_NE(padded.check().find("layer 3 has weights in its padding"), std::string::npos) << padded.check();
+  // And arrays of the wrong length (the row-by-row size of version 1).
+  padded = q;
+  padded.layers[2].weights.resize(std::size_t{3} * padded.layers[2].stride);
+  EXPECT_NE(padded.check().find("layer 3 has arrays of the wrong length"), std::string::npos) << padded.check();
   // And one for another observation.
   fw::QuantisedPolicy wide = q;
   wide.mapping.space = core::ActionSpace::kFull;

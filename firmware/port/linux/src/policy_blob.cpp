@@ -82,7 +82,7 @@ std::string QuantisedPolicy::check() const {
   for (std::size_t l = 0; l < layers.size(); ++l) {
     const QuantisedLayer& q = layers[l];
     const bool last = l + 1 == layers.size();
-    if (q.weights.size() != static_cast<std::size_t>(q.rows) * q.stride || q.bias.size() != q.rows ||
+    if (q.weights.size() != core::q15_weight_count(q.rows, q.stride) || q.bias.size() != q.rows ||
         (last ? q.out_scale.size() != q.rows : q.shift.size() != q.rows)) {
       return "layer " + std::to_string(l + 1) + " has arrays of the wrong length";
     }
@@ -95,14 +95,16 @@ std::string QuantisedPolicy::check() const {
   }
   for (std::size_t l = 0; l < layers.size(); ++l) {
     const QuantisedLayer& q = layers[l];
+    // The padding rows of the last block (the kernel computes them too) must be zero.
+    for (std::size_t r = 0; r < core::q15_weight_count(q.rows, 1); ++r) {
+      for (std::size_t c = 0; c < q.stride; ++c) {
+        if ((r >= q.rows || c >= q.cols) && q.weights[core::q15_weight_index(q.stride, r, c)] != 0) return "layer " + std::to_string(l + 1) + " has weights in its padding";
+      }
+    }
     for (std::size_t r = 0; r < q.rows; ++r) {
       // The accumulator's worst case: every input at full scale with the weight's sign.
       std::int64_t bound = std::abs(static_cast<std::int64_t>(q.bias[r]));
-      for (std::size_t c = 0; c < q.stride; ++c) {
-        const std::int16_t w = q.weights[r * q.stride + c];
-        if (c >= q.cols && w != 0) return "layer " + std::to_string(l + 1) + " has weights in its padding";
-        bound += std::abs(static_cast<std::int64_t>(w)) * 32767;
-      }
+      for (std::size_t c = 0; c < q.stride; ++c) bound += std::abs(static_cast<std::int64_t>(q.weights[core::q15_weight_index(q.stride, r, c)])) * 32767;
       if (bound >= (std::int64_t{1} << 31)) return "layer " + std::to_string(l + 1) + " row " + std::to_string(r + 1) + " can overflow its 32-bit accumulator";
       if (l + 1 < layers.size() && (q.shift[r] < -15 || q.shift[r] > 31)) return "layer " + std::to_string(l + 1) + " has a shift out of range";
       if (l + 1 == layers.size() && !(std::isfinite(q.out_scale[r]) && q.out_scale[r] > 0.0f)) return "has an output scale that is not a positive number";
@@ -202,7 +204,7 @@ QuantisedPolicy decode_policy_blob(const std::vector<std::uint8_t>& bytes, const
     } else {
       q.out_scale = r.get_array<float>(q.rows);
     }
-    q.weights = r.get_array<std::int16_t>(static_cast<std::size_t>(q.rows) * q.stride);
+    q.weights = r.get_array<std::int16_t>(core::q15_weight_count(q.rows, q.stride));
   }
   if (r.at() != bytes.size() - 4) r.fail("is " + std::to_string(bytes.size()) + " bytes, its layer sizes say " + std::to_string(r.at() + 4));
   if (const std::string fault = p.check(); !fault.empty()) r.fail(fault);

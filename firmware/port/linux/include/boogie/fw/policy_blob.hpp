@@ -10,7 +10,8 @@
 //   f32 ×7 μ nominal, μ span, μ max, θ nominal, θ span, θ max [rad], smoothing
 //   per layer: u16 rows, u16 cols, u16 stride, u16 reserved (0)
 //   per layer: i32 bias[rows]; hidden: i8 shift[rows]; output: f32 out_scale[rows];
-//              i16 weights[rows × stride] (each section zero-padded to 4 bytes)
+//              i16 weights[core::q15_weight_count(rows, stride)], in the int16 kernel's
+//              blocks of rows (core::q15_weight_index; each section zero-padded to 4 bytes)
 //   u32    CRC-32 (zlib) of every byte before it
 // The loader rejects a wrong magic, version, size or CRC, and a network that does not fit the
 // firmware's buffers, its observation and actions, or the no-overflow bound, with a one-line
@@ -28,14 +29,15 @@
 namespace boogie::fw {
 
 inline constexpr char kPolicyBlobMagic[9] = "BOOGIEQN";
-inline constexpr std::uint32_t kPolicyBlobVersion = 1;
+/// 2: the weights in blocks of rows (version 1 had them row by row).
+inline constexpr std::uint32_t kPolicyBlobVersion = 2;
 /// The observation the network takes: 1 = core::observe's.
 inline constexpr std::uint8_t kObservationLayout = 1;
 
 /// A quantised network that owns its arrays.
 struct QuantisedLayer {
   std::uint16_t rows = 0, cols = 0, stride = 0;
-  std::vector<std::int16_t> weights;  ///< rows × stride, padding zero
+  std::vector<std::int16_t> weights;  ///< core::q15_weight_index's layout, padding zero
   std::vector<std::int32_t> bias;
   std::vector<std::int8_t> shift;     ///< hidden layers
   std::vector<float> out_scale;       ///< the output layer
