@@ -53,7 +53,9 @@ std::string metrics(const std::filesystem::path& summary) {
 }
 
 // The firmware started first waits for the simulator's bus; the simulator waits for the
-// firmware's heartbeat; the walk then gives the direct call's numbers to the last digit.
+// firmware's heartbeat; the walk then gives the direct call's numbers to the last digit. Both
+// sides by default: the firmware runs the shipped policy (the simulator places the robot as it
+// starts), as `boogie walk` does.
 TEST(SimAndFw, TwoProcessesWalkExactlyLikeTheDirectCall) {
   const auto dir = fresh_dir("simfw");
   const std::string bus = "simfw-" + std::to_string(::getpid());
@@ -61,7 +63,11 @@ TEST(SimAndFw, TwoProcessesWalkExactlyLikeTheDirectCall) {
   const CliResult sim = run_boogie("sim --can virtual:" + bus + " --duration 2 --no-plots --out " + (dir / "sim").string());
   ASSERT_EQ(sim.exit_code, 0) << sim.err;
   ASSERT_EQ(fw.wait(), 0) << slurp(dir / "fw.json.err");
-  ASSERT_EQ(run_boogie("walk --bus inproc --policy none --duration 2 --no-plots --out " + (dir / "inproc").string()).exit_code, 0);
+  ASSERT_EQ(run_boogie("walk --bus inproc --duration 2 --no-plots --out " + (dir / "inproc").string()).exit_code, 0);
+  const CliResult fixed = run_boogie("walk --bus inproc --policy none --duration 2 --no-plots --out " + (dir / "fixed").string());
+  ASSERT_EQ(fixed.exit_code, 0);
+  EXPECT_NE(metrics(dir / "fixed" / "summary.json"), metrics(dir / "inproc" / "summary.json"))
+      << "the policy should make a difference, or the comparison shows nothing";
   EXPECT_EQ(metrics(dir / "sim" / "summary.json"), metrics(dir / "inproc" / "summary.json"));
 
   const std::string summary = slurp(dir / "sim" / "summary.json");
@@ -98,7 +104,11 @@ TEST(SimAndFw, FirmwareRejectsBadInputInOneLine) {
         {"fw --can virtual:nobody-" + std::to_string(::getpid()) + " --wait-bus 0", "no virtual bus 'nobody-"},
         {"fw --gait gallop", "gallop"},
         {"fw --idle-exit -1", "--idle-exit"},
-        {"fw --topology /nonexistent.json", "/nonexistent.json"}}) {
+        {"fw --topology /nonexistent.json", "/nonexistent.json"},
+        {"fw --policy /nonexistent.bqn", "/nonexistent.bqn: no such file"},
+        {"fw --policy " + std::string(BOOGIE_SHIPPED_FLOAT_POLICY), "boogie export --policy"},
+        {"fw --gait ripple --policy " + std::string(BOOGIE_DEFAULT_POLICY), "the tripod's lags"},
+        {"fw --mu 0.5 --policy " + std::string(BOOGIE_DEFAULT_POLICY), "--mu and --theta-hk"}}) {
     const CliResult r = run_boogie(args);
     EXPECT_NE(r.exit_code, 0) << args;
     EXPECT_EQ(count_lines(r.err), 1) << args << ": " << r.err;
@@ -113,7 +123,7 @@ TEST(SimAndFw, HelpExplainsTheHandshake) {
   EXPECT_NE(sim.out.find("--wait-firmware"), std::string::npos);
   const CliResult fw = run_boogie("fw --help");
   EXPECT_EQ(fw.exit_code, 0);
-  for (const char* option : {"--can", "--topology", "--gait", "--gravity", "--idle-exit", "--wait-bus", "heartbeat"}) {
+  for (const char* option : {"--can", "--topology", "--gait", "--gravity", "--idle-exit", "--wait-bus", "--policy", "heartbeat"}) {
     EXPECT_NE(fw.out.find(option), std::string::npos) << option;
   }
 }

@@ -14,6 +14,14 @@ if(BOOGIE_CORE_ONLY)
     target_include_directories(${image} PRIVATE ${PROJECT_SOURCE_DIR}/policies)
   endforeach()
   target_compile_definitions(mcu_replay PRIVATE BOOGIE_STIMULUS_ADDR=${stimulus_addr})
+  # The replay is the firmware's loop as it runs (node, policy, controller): on the M4F, which
+  # emulates double in software, none of it may call the soft-double library.
+  if(NOT BOOGIE_MCU_FLAGS MATCHES "cortex-m7")
+    add_custom_command(TARGET mcu_replay POST_BUILD
+      COMMAND ${CMAKE_COMMAND} -DOBJDUMP=${CMAKE_OBJDUMP} -DIMAGE=$<TARGET_FILE:mcu_replay>
+              -P ${PROJECT_SOURCE_DIR}/tests/cross/check_soft_double.cmake
+      COMMENT "Checking that the firmware loop uses no double arithmetic")
+  endif()
   return()
 endif()
 

@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   static boogie::mcu_test::Firmware fw;
-  const auto r = boogie::mcu_test::replay(fw, can, [](bool) {});
-  std::printf("frames %u ticks %u commands %u %x actions %x\n", can.count(), r.ticks, can.sent(), can.sent_hash(), r.action_hash);
+  const auto r = boogie::mcu_test::replay(fw, can, [] { return std::uint32_t{0}; });
+  std::printf("frames %u ticks %u commands %u %x actions %x dropped %u\n", can.count(), r.ticks, can.sent(), can.sent_hash(), r.action_hash,
+              r.dropped_frames);
   return 0;
 }

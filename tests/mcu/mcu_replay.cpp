@@ -1,7 +1,8 @@
 // The MCU side of the recorded-run replay: the stimulus QEMU loaded at BOOGIE_STIMULUS_ADDR (the
-// board's PSRAM) through the firmware; prints what host_replay prints, then the instructions per
-// tick (the node with all the tick's frames, the policy's slice, the float controller) and the
-// stack's high-water mark.
+// board's PSRAM) through the firmware; prints what host_replay prints, then the firmware's
+// instructions per tick, on average and in the worst tick: the whole tick (the node with the
+// tick's frames, the policy's slice, the float controller, the commands), the tick without the
+// policy's slice, the slice alone; and the stack's high-water mark.
 #include "boogie/mps2/semihosting.hpp"
 #include "boogie/mps2/stack.hpp"
 #include "boogie/mps2/stimulus_can.hpp"
@@ -22,18 +23,23 @@ int main() {
     mps2::write("no stimulus at the PSRAM (QEMU: -device loader,file=STIMULUS,addr=...)\n");
     return 1;
   }
-  std::uint32_t counts = 0;
-  const auto r = boogie::mcu_test::replay(g_firmware, can, [&](bool begin) {
-    if (begin) mps2::start_timer();
-    else counts = mps2::timer_counts();
-  });
+  mps2::start_timer();
+  const auto r = boogie::mcu_test::replay(g_firmware, can, [] { return mps2::timer_counts(); });
   mps2::print("frames ", can.count());
   mps2::print(" ticks ", r.ticks);
   mps2::print(" commands ", can.sent());
   mps2::print(" ", can.sent_hash(), true);
   mps2::print(" actions ", r.action_hash, true);
+  mps2::print(" dropped ", r.dropped_frames);
   mps2::write("\n");
-  mps2::print("instructions-per-tick ", r.ticks == 0 ? 0 : counts * mps2::kInstructionsPerTimerCount / r.ticks);
+  // Instructions (40 a timer count; the timer reads around the policy's slice included).
+  const auto per_tick = [&](const char* name, const boogie::mcu_test::TickCost& c) {
+    mps2::print(name, r.ticks == 0 ? 0 : c.sum * mps2::kInstructionsPerTimerCount / r.ticks);
+    mps2::print(" max ", c.max * mps2::kInstructionsPerTimerCount);
+  };
+  per_tick("instructions-per-tick ", r.tick);
+  per_tick(" control ", r.control);
+  per_tick(" policy ", r.policy);
   mps2::print(" stack-bytes ", mps2::stack_used_bytes());
   mps2::write("\n");
   return 0;

@@ -33,8 +33,9 @@ echo "$machine: $got"
 first=$(head -n 1 <<<"$got")
 if [[ "$first" != "$expected" ]]; then echo "mcu: the MCU's commands or actions differ from the host's" >&2; exit 1; fi
 ticks=$(sed -E 's/.* ticks ([0-9]+) .*/\1/' <<<"$first")
+if [[ "${first##* dropped }" != 0 ]]; then echo "mcu: frames dropped (more than a bus tick may bring): $first" >&2; exit 1; fi
 if (( ticks < 10000 )); then echo "mcu: only $ticks ticks replayed (a 10 s run has 10,000)" >&2; exit 1; fi
 second=$(sed -n 2p <<<"$got")
 stack=${second##* stack-bytes }
 if (( stack > 4096 )); then echo "mcu: the stack reached $stack B, beyond its 4 KiB" >&2; exit 1; fi
-echo "[figure] $machine: a recorded 10 s SIL run ($first) replayed bit for bit as on the host; $second"
+echo "[figure] $machine: a recorded 10 s SIL run ($first) replayed bit for bit as on the host; the firmware's own $second"

@@ -10,6 +10,7 @@
 #include "boogie/bus/port.hpp"
 #include "boogie/fw/linux_firmware.hpp"
 #include "options.hpp"
+#include "policy_run.hpp"
 #include "walk_output.hpp"
 
 namespace boogie::cli {
@@ -18,6 +19,9 @@ namespace {
 
 struct FwOptions {
   ControlOptions control;
+  std::string policy = "default";
+  bool fixed_cpg_asked = false;  ///< --mu or --theta-hk given
+  bool preset_given = false;
   BusOptions bus_options;
   double wait_bus_s = 10.0;
   double idle_exit_s = 2.0;
@@ -46,15 +50,21 @@ const char* state_name(core::FirmwareState s) {
   return "?";
 }
 
-void run(const FwOptions& o) {
-  const ControlChoice control = resolve_control(o.control);
+void run(const FwOptions& input) {
+  FwOptions o = input;
+  const FirmwarePolicy policy = firmware_policy(o.policy, o.control, o.fixed_cpg_asked, o.preset_given);
+  ControlChoice control = resolve_control(o.control);
+  control.spec.policy = policy.policy;
   const BusChoice buses = resolve_bus(o.bus_options);
   if (!(o.wait_bus_s >= 0.0 && o.wait_bus_s <= 3600.0)) throw std::runtime_error("--wait-bus must be in [0, 3600] s");
   if (!(o.idle_exit_s >= 0.0 && o.idle_exit_s <= 3600.0)) throw std::runtime_error("--idle-exit must be in [0, 3600] s");
   const std::string url = buses.can_url.empty() ? bus::default_can_url() : buses.can_url;
   const std::vector<std::string> urls = bus::bus_urls(url, buses.topology);
   fw::LinuxFirmware firmware(control.spec, core::FirmwareNodeConfig{}, buses.topology, bus::open_ports(urls, buses.topology, o.wait_bus_s));
-  if (!o.json) std::fprintf(stderr, "boogie fw: on %s (%zu buses), waiting for the simulator's SYNC\n", url.c_str(), urls.size());
+  if (!o.json) {
+    std::fprintf(stderr, "boogie fw: on %s (%zu buses), %s, waiting for the simulator's SYNC\n", url.c_str(), urls.size(),
+                 policy.policy ? ("policy " + policy.path).c_str() : "no policy (fixed mu and lags)");
+  }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const fw::RunEnd end = firmware.run(g_stop, o.idle_exit_s);
@@ -81,9 +91,10 @@ void add_fw_command(CLI::App& app) {
   auto o = std::make_shared<FwOptions>();
   CLI::App* cmd = app.add_subcommand(
       "fw",
-      "Run the firmware's Linux port: the same core as the MCU image (CPG, PD, supervisor, E2E),\n"
-      "talking only CAN. It announces itself with its heartbeat until the simulator (`boogie sim`)\n"
-      "starts ticking, then answers every tick's servo feedback with the six leg commands. It ends\n"
+      "Run the firmware's Linux port: the same core as the MCU image (CPG, PD, supervisor, E2E, and\n"
+      "the exported policy at 20 Hz), talking only CAN. It announces itself with its heartbeat\n"
+      "until the simulator (`boogie sim`) starts ticking, then answers every tick's servo feedback\n"
+      "with the six leg commands. It ends\n"
       "when the virtual bus closes, when no SYNC has come for --idle-exit seconds, or on SIGINT or\n"
       "SIGTERM, and prints what it heard, sent and rejected.");
   add_bus_options(*cmd, o->bus_options, "default: socketcan:vcan0 where it exists, else virtual:boogie");
@@ -93,8 +104,13 @@ void add_fw_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--idle-exit", o->idle_exit_s, "end once no SYNC has come for this long after the first [s]; 0: never")
       ->capture_default_str();
+  cmd->add_option("--policy", o->policy, firmware_policy_help())->capture_default_str();
   cmd->add_flag("--json", o->json, "print the report as one JSON object");
-  cmd->callback([o] { run(*o); });
+  cmd->callback([o, cmd] {
+    o->fixed_cpg_asked = cmd->count("--mu") + cmd->count("--theta-hk") > 0;
+    o->preset_given = cmd->count("--preset") > 0;
+    run(*o);
+  });
 }
 
 }  // namespace boogie::cli

@@ -43,25 +43,6 @@ struct WalkOptions {
   bool preset_given = false;
 };
 
-/// The policy a walk runs, if any: an explicit file, or (by default) the shipped one wherever it
-/// fits: the tripod CPG, without --mu/--theta-hk, with its preset. Throws for a file that
-/// cannot drive the walk asked for.
-std::optional<std::string> policy_path(const WalkOptions& o) {
-  if (o.policy == "none" || o.sim) return std::nullopt;
-  const bool explicit_file = o.policy != "default";
-  const std::string path = explicit_file ? o.policy : std::string(BOOGIE_DEFAULT_POLICY);
-  const auto refuse = [&](const std::string& why) -> std::optional<std::string> {
-    if (explicit_file) throw std::runtime_error("--policy " + o.policy + ": " + why);
-    return std::nullopt;  // the default policy steps aside
-  };
-  if (o.control.controller != "cpg") return refuse("a policy drives the CPG, not --controller " + o.control.controller);
-  if (o.control.gait.gait != "tripod") return refuse("the policy sets the tripod's lags, not the " + o.control.gait.gait + "'s");
-  if (o.fixed_cpg_asked) return refuse("--mu and --theta-hk are the policy's to set (--policy none fixes them)");
-  if (!explicit_file && o.preset_given && o.control.gait.preset != "default") return std::nullopt;
-  if (!explicit_file && !std::filesystem::exists(path)) return std::nullopt;
-  return path;
-}
-
 walk::WalkSpec to_spec(const WalkOptions& o) {
   const ControlChoice control = resolve_control(o.control);
   walk::WalkSpec spec;
@@ -118,17 +99,10 @@ std::filesystem::path prepare_out(const std::string& out) {
 
 void run(const WalkOptions& input) {
   WalkOptions o = input;
-  std::shared_ptr<const fw::QuantisedPolicy> policy;
-  const std::optional<std::string> path = policy_path(o);
-  if (path) {
-    policy = load_exported_policy(*path);
-    if (o.preset_given && o.control.gait.preset != "default") {
-      throw std::runtime_error("--preset " + o.control.gait.preset + ": an exported policy runs on the default preset's controller, which it was trained with");
-    }
-    o.control.gait.preset = "default";
-  }
+  // Under `boogie sim` the policy only places the robot in the pose the firmware's starts from.
+  const FirmwarePolicy policy = firmware_policy(o.policy, o.control, o.fixed_cpg_asked, o.preset_given);
   walk::WalkSpec spec = to_spec(o);  // every option checked before anything is written
-  spec.policy = policy;  // the firmware runs it: 20 Hz inside its 1 kHz tick
+  spec.policy = policy.policy;  // the firmware runs it: 20 Hz inside its 1 kHz tick
   const std::filesystem::path dir = prepare_out(o.out);
   // Open every output first: an unwritable directory fails here, before the simulation.
   io::AtomicFile summary(dir / "summary.json");
@@ -172,7 +146,7 @@ void run(const WalkOptions& input) {
     return;
   }
   const std::string what = o.control.controller == "validation" ? "validation gait"
-                           : path ? o.control.gait.gait + " gait (CPG, policy " + *path + ")"
+                           : policy.policy ? o.control.gait.gait + " gait (CPG, policy " + policy.path + ")"
                                   : o.control.gait.gait + " gait (CPG, fixed mu and lags)";
   std::printf("%s, %s gravity, %s terrain, %.1f s at %.0f Hz\n", what.c_str(), o.control.gravity.c_str(),
               o.terrain.c_str(), spec.duration_s, spec.control.rate_hz);
@@ -228,10 +202,7 @@ void add_walk_command(CLI::App& app) {
                   "inproc: the direct call, with the same quantisation")
       ->capture_default_str();
   add_bus_options(*cmd, o->bus_options, "default: socketcan:vcan0 where it exists, else a virtual bus served here");
-  cmd->add_option("--policy", o->policy, "a trained policy (boogie train's policy.bin) that sets the CPG's amplitude and lags at 20 Hz; "
-                  "none: the CPG with fixed --mu and --theta-hk; default: the shipped policies/default.policy for the tripod CPG "
-                  "(not with another gait, --controller validation, --mu, --theta-hk or --preset thesis)")
-      ->capture_default_str();
+  cmd->add_option("--policy", o->policy, firmware_policy_help())->capture_default_str();
   add_walk_options(cmd, o);
 }
 
@@ -245,11 +216,13 @@ void add_sim_command(CLI::App& app) {
       "buses, and the time master's SYNC every tick. The firmware is another process: start\n"
       "`boogie fw` with the same --can and --topology (either first; a virtual bus is served\n"
       "here). The first tick waits for the firmware's heartbeat on every bus. The controller\n"
-      "options only place the robot in the pose that controller starts from: give `boogie fw` the\n"
-      "same. Writes what `boogie walk` writes; the firmware's targets are not on the wire (NaN in\n"
+      "options and --policy only place the robot in the pose that firmware starts from: give\n"
+      "`boogie fw` the same. Writes what `boogie walk` writes; the firmware's targets are not on the wire (NaN in\n"
       "trace.csv) and its counters are in its own report.");
   add_bus_options(*cmd, o->bus_options, "default: socketcan:vcan0 where it exists, else virtual:boogie");
   cmd->add_option("--wait-firmware", o->wait_firmware_s, "how long the first tick waits for the firmware [s]")->capture_default_str();
+  cmd->add_option("--policy", o->policy, "the policy `boogie fw` runs (it only places the robot as that firmware starts): " + firmware_policy_help())
+      ->capture_default_str();
   add_walk_options(cmd, o);
 }
 

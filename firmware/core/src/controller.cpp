@@ -5,15 +5,18 @@ namespace boogie::core {
 namespace {
 
 constexpr bool in_range(double v, double lo, double hi) { return v >= lo && v <= hi; }  // false for NaN
+constexpr auto kJoints = static_cast<std::uint32_t>(robot::kNumJoints);
 
 }  // namespace
 
 ConfigError validate(const ControllerConfig& c) {
   if (!in_range(c.rate_hz, 100.0, 10000.0)) return ConfigError::kRate;
+  if (c.cpg_ticks_per_step < 1 || c.cpg_ticks_per_step > kMaxCpgTicksPerStep) return ConfigError::kCpgTicksPerStep;
+  const double cpg_rate_hz = c.rate_hz / c.cpg_ticks_per_step;
   if (!(c.cpg.alpha_per_s > 0.0 && c.cpg.alpha_per_s <= 10000.0)) return ConfigError::kAlpha;
   if (!(c.cpg.omega_swing_rad_s > 0.0 && c.cpg.omega_swing_rad_s <= 100.0)) return ConfigError::kOmega;
   // Per-step angles must stay small enough for one sin_cos and a sampled switch.
-  if (c.cpg.omega_swing_rad_s / c.rate_hz > 0.2) return ConfigError::kOmega;
+  if (c.cpg.omega_swing_rad_s / cpg_rate_hz > 0.2) return ConfigError::kOmega;
   if (!in_range(c.cpg.switch_sharpness, 0.0, 250.0)) return ConfigError::kSharpness;  // √a fits Q4.27
   if (!in_range(c.cpg.body_coupling_per_s, 0.0, 100.0) || !in_range(c.cpg.limb_coupling_per_s, 0.0, 100.0)) {
     return ConfigError::kCoupling;
@@ -66,6 +69,7 @@ const char* config_error_field(ConfigError error) {
     case ConfigError::kGains: return "pd gains (0..100)";
     case ConfigError::kTargetRate: return "max_target_rate_rad_s (0..1000]";
     case ConfigError::kMuMax: return "mu_max (0..3.5]";
+    case ConfigError::kCpgTicksPerStep: return "cpg_ticks_per_step (1..10)";
     case ConfigError::kStep:
       return "step (hip amplitudes in (0, 45 deg], splay_rad >= 0 with amplitude + splay <= 45 deg, "
              "knee_lift_rad in (0, 30 deg], lift_fraction in (0.05, 1])";
@@ -85,7 +89,12 @@ Controller<T>::Controller(const ControllerConfig& config, Gait gait)
       knee_lift_rad_(from_double<T>(config.step.knee_lift_rad)),
       lift_fraction_(from_double<T>(config.step.lift_fraction)),
       pd_(PdTable<T>::from(config.pd)),
-      cpg_(config.cpg, 1.0 / config.rate_hz, gait) {
+      cpg_(config.cpg, config.cpg_ticks_per_step / config.rate_hz, gait),
+      ticks_per_step_(config.cpg_ticks_per_step),
+      oscillators_per_tick_(config.cpg_ticks_per_step > 1
+                                ? (kJoints + config.cpg_ticks_per_step - 2) / (config.cpg_ticks_per_step - 1)
+                                : kJoints) {
+  for (std::uint32_t k = 0; k < ticks_per_step_; ++k) weight_[k] = from_double<T>(static_cast<double>(k) / ticks_per_step_);
   for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
     const robot::JointRange range = robot::joint_range(static_cast<robot::Joint>(j));
     q_min_rad_[j] = from_double<T>(range.min_rad);
@@ -107,7 +116,11 @@ void Controller<T>::reset(const CpgInput<T>& input) {
   accept_input(input);
   cpg_.reset_to_pattern(input_.mu, input_.theta_hk_rad);
   for (std::size_t i = 0; i < robot::kNumJoints; ++i) x_prev_[i] = scalar_cast<T>(cpg_.states()[i].x);
-  map_targets(false);
+  x_from_ = x_to_ = x_prev_;
+  phase_ = 0;
+  step_input_ = input_;
+  if (ticks_per_step_ > 1) cpg_.couple(step_input_);  // the first step's couplings: its first tick advances
+  map_targets(x_to_, false);
   out_.tau_Nm = {};
 }
 
@@ -129,43 +142,72 @@ void Controller<T>::accept_input(const CpgInput<T>& input) {
 }
 
 template <Scalar T>
-void Controller<T>::map_targets(bool rate_limit) {
+void Controller<T>::map_targets(const std::array<T, robot::kNumJoints>& cpg_x, bool rate_limit) {
   const T beta = scalar_cast<T>(cpg_.duty_factor());
   if (!(map_beta_ == beta)) {  // only while a gait change glides
     map_beta_ = beta;
     const T stride = hip_amplitude_for(map_beta_, tripod_hip_amplitude_rad_, hip_amplitude_rad_);
     map_ = joint_map_table(config_.mapping, map_beta_, stride, knee_lift_rad_, lift_fraction_);
   }
-  for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
-    const std::size_t j = i % robot::kJointsPerLeg;
-    const T x = scalar_cast<T>(cpg_.states()[i].x);
-    const T offset = j == 0 ? map_[j].offset_rad + hip_splay_rad_[i / robot::kJointsPerLeg] : map_[j].offset_rad;
-    const T raw = offset + map_[j].gain_rad * x;
-    const T lo = q_min_rad_[j];
-    const T hi = q_max_rad_[j];
-    T q_ref = clamp(raw, lo, hi);
-    T qd_ref = (raw < lo || hi < raw) ? T{} : map_[j].gain_rad * per_second(x - x_prev_[i]);
-    if (!map_[j].feeds_descent && qd_ref < T{}) qd_ref = T{};
-    if (rate_limit) {
-      const T prev = out_.q_ref_rad[i];
-      const T step = q_ref - prev;
-      if (max_step_rad_ < abs(step)) {
-        q_ref = prev + (step < T{} ? -max_step_rad_ : max_step_rad_);
-        qd_ref = per_second(step < T{} ? -max_step_rad_ : max_step_rad_);
-        ++counters_.target_rate_limited;
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
+      const std::size_t i = leg * robot::kJointsPerLeg + j;
+      const JointMap<T>& m = map_[j];
+      const T x = cpg_x[i];
+      const T offset = j == 0 ? m.offset_rad + hip_splay_rad_[leg] : m.offset_rad;
+      const T raw = offset + m.gain_rad * x;
+      const T lo = q_min_rad_[j];
+      const T hi = q_max_rad_[j];
+      const bool outside = raw < lo || hi < raw;
+      T q_ref = outside ? clamp(raw, lo, hi) : raw;
+      T qd_ref = outside ? T{} : m.gain_rad * per_second(x - x_prev_[i]);
+      if (!m.feeds_descent && qd_ref < T{}) qd_ref = T{};
+      if (rate_limit) {
+        const T prev = out_.q_ref_rad[i];
+        const T step = q_ref - prev;
+        if (max_step_rad_ < abs(step)) {
+          q_ref = prev + (step < T{} ? -max_step_rad_ : max_step_rad_);
+          qd_ref = per_second(step < T{} ? -max_step_rad_ : max_step_rad_);
+          ++counters_.target_rate_limited;
+        }
       }
+      out_.q_ref_rad[i] = q_ref;
+      out_.qd_ref_rad_s[i] = qd_ref;
+      x_prev_[i] = x;
     }
-    out_.q_ref_rad[i] = q_ref;
-    out_.qd_ref_rad_s[i] = qd_ref;
-    x_prev_[i] = x;
   }
 }
 
 template <Scalar T>
 const TickOutput<T>& Controller<T>::tick(const JointSensors<T>& sensors, const CpgInput<T>& input) {
   accept_input(input);
-  cpg_.step(input_);
-  map_targets(true);
+  if (ticks_per_step_ == 1) {
+    cpg_.step(input_);
+    for (std::size_t i = 0; i < robot::kNumJoints; ++i) x_to_[i] = scalar_cast<T>(cpg_.states()[i].x);
+    map_targets(x_to_, true);
+  } else {
+    // This tick's share of the CPG step: the oscillators in turn, then, in the last tick, the
+    // couplings of the next step from the whole state. (Started at tick 0, the couplings come on
+    // ticks ≡ 3 mod 4: never a tick with IMU frames or a new observation.)
+    const std::uint32_t phase = phase_;
+    if (phase + 1 < ticks_per_step_) {
+      cpg_.advance(phase * oscillators_per_tick_, oscillators_per_tick_, step_input_);
+      if (phase + 2 == ticks_per_step_) {  // the step is whole
+        x_from_ = x_to_;
+        for (std::size_t i = 0; i < robot::kNumJoints; ++i) x_to_[i] = scalar_cast<T>(cpg_.states()[i].x);
+      }
+    } else {
+      step_input_ = input_;
+      cpg_.begin_step(step_input_);
+    }
+    phase_ = phase + 1 == ticks_per_step_ ? 0 : phase + 1;
+    // The targets glide from x_from_ to x_to_ by 1/ticks_per_step_ a tick, from the tick the step
+    // became whole on.
+    const T w = weight_[(phase + 2) % ticks_per_step_];
+    std::array<T, robot::kNumJoints> x;  // every entry written
+    for (std::size_t i = 0; i < robot::kNumJoints; ++i) x[i] = x_from_[i] + (x_to_[i] - x_from_[i]) * w;
+    map_targets(x, true);
+  }
   counters_.non_finite_sensor +=
       pd_all_joints(pd_, out_.q_ref_rad, out_.qd_ref_rad_s, sensors.q_rad, sensors.qd_rad_s, out_.tau_Nm);
   return out_;

@@ -32,6 +32,7 @@ TEST(GaitSwitch, TargetsStayWithinThePerTickLimitAndTheNewPatternLocksWithinSixS
     controller.set_gait(gait);
     const CpgInput<float> input = aligned_input(gait);
     test::CpgRecording rec;
+    HopfState<float> last = controller.cpg().states()[0];
     const int steps = static_cast<int>(segment_s / dt);
     for (int n = 0; n < steps; ++n) {
       const auto before = controller.output().q_ref_rad;
@@ -40,7 +41,10 @@ TEST(GaitSwitch, TargetsStayWithinThePerTickLimitAndTheNewPatternLocksWithinSixS
         worst_step_rad = std::max(worst_step_rad, static_cast<double>(std::abs(out.q_ref_rad[i] - before[i])));
       }
       sensors.q_rad = out.q_ref_rad;  // perfect tracking: the PD plays no part here
-      rec.add((n + 1) * dt, controller.cpg());
+      // The CPG steps every cpg_ticks_per_step ticks: record each of its states once.
+      const HopfState<float> first = controller.cpg().states()[0];
+      if (first.x != last.x || first.y != last.y) rec.add((n + 1) * dt, controller.cpg());
+      last = first;
     }
     const auto lock = analysis::measure_lock(rec.hips(), test::wanted_offsets(gait), 6.0, 3.0);
     EXPECT_LT(lock.worst_error_deg, 3.0) << gait_name(sequence[k - 1]) << " -> " << gait_name(gait);

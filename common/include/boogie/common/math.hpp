@@ -46,6 +46,18 @@ constexpr SinCos<T> sin_cos(T theta_rad) {
   }
 }
 
+/// sin and cos of a small angle, |theta| <= 1/4 rad (a per-step phase advance), by the series to
+/// x^7 (sin) and x^8 (cos) with no reduction: series error < 1.1e-11. Larger angles go to sin_cos.
+template <Scalar T>
+constexpr SinCos<T> sin_cos_small(T theta_rad) {
+  if (lit<T>(0.25) < abs(theta_rad)) return sin_cos(theta_rad);
+  const T r = theta_rad;
+  const T r2 = r * r;
+  const T s = r * (lit<T>(1.0) + r2 * (lit<T>(-1.0 / 6) + r2 * (lit<T>(1.0 / 120) + r2 * lit<T>(-1.0 / 5040))));
+  const T c = lit<T>(1.0) + r2 * (lit<T>(-0.5) + r2 * (lit<T>(1.0 / 24) + r2 * (lit<T>(-1.0 / 720) + r2 * lit<T>(1.0 / 40320))));
+  return {s, c};
+}
+
 /// atan(t) for t in [0, 1]. Reduced to |u| <= tan(π/12) by atan(t) = π/6 + atan((√3t-1)/(t+√3)),
 /// then the odd series to u^11: series error < 3e-9.
 template <Scalar T>
@@ -98,42 +110,41 @@ constexpr T wrap_unit(T cycles) {
   return r;
 }
 
-/// e^-u for u >= 0 (negative u is taken as 0). u = n·ln2 + r with r in [0, ln2): 2^-n from a
-/// table, e^-r by its series to r^9: relative error < 1e-8. Returns 0 for u >= 23·ln2 (≈15.9), where e^-u < 1.2e-7.
+/// e^-u for u >= 0 (negative u is taken as 0). u = 2m·ln2 + k·ln2/4 + r with r in [0, ln2/4):
+/// 2^-2m and 2^-k/4 from tables, e^-r by its series to r^6: relative error < 1e-9. Returns 0 for
+/// u >= 23·ln2 (≈15.9), where e^-u < 1.2e-7. Every intermediate stays below 16 (fits Q4.27).
 template <Scalar T>
 constexpr T exp_neg(T u) {
   constexpr int kMaxHalvings = 23;  // 23·ln2 ≈ 15.9 fits Q4.27
   if (u < T{}) u = T{};
   if (lit<T>(kMaxHalvings * kLn2) <= u) return T{};
-  // n = floor(u/ln2) in two halves, so that u/ln2 (up to 23) need not fit a narrow format.
-  const int m = ScalarOps<T>::floor_to_int(u * lit<T>(0.5 / kLn2));
-  T r = u - from_int<T>(m) * lit<T>(2.0 * kLn2);
-  int n = 2 * m;
-  if (!(r < lit<T>(kLn2))) {
-    r -= lit<T>(kLn2);
-    ++n;
-  }
-  T series = lit<T>(-1.0 / 362880);
-  series = lit<T>(1.0 / 40320) + r * series;
-  series = lit<T>(-1.0 / 5040) + r * series;
-  series = lit<T>(1.0 / 720) + r * series;
+  const int m = ScalarOps<T>::floor_to_int(u * lit<T>(0.5 / kLn2));  // 0..11
+  T r = u - from_int<T>(m) * lit<T>(2.0 * kLn2);                     // [0, 2·ln2)
+  int k = ScalarOps<T>::floor_to_int(r * lit<T>(4.0 / kLn2));        // 0..7
+  k = k < 0 ? 0 : (k > 7 ? 7 : k);
+  r -= from_int<T>(k) * lit<T>(0.25 * kLn2);
+  T series = lit<T>(1.0 / 720);
   series = lit<T>(-1.0 / 120) + r * series;
   series = lit<T>(1.0 / 24) + r * series;
   series = lit<T>(-1.0 / 6) + r * series;
   series = lit<T>(0.5) + r * series;
   series = lit<T>(-1.0) + r * series;
   series = lit<T>(1.0) + r * series;
-  constexpr auto kPow2Neg = [] {
-    std::array<T, kMaxHalvings + 1> p{};
+  constexpr auto kPow4Neg = [] {  // 2^-2m
+    std::array<T, kMaxHalvings / 2 + 1> p{};
     double v = 1.0;
     for (auto& e : p) {
       e = from_double<T>(v);
-      v *= 0.5;
+      v *= 0.25;
     }
     return p;
   }();
-  const int idx = n < 0 ? 0 : (n > kMaxHalvings ? kMaxHalvings : n);
-  return series * kPow2Neg[static_cast<std::size_t>(idx)];
+  constexpr std::array<T, 8> kPowQuarterNeg{from_double<T>(1.0), from_double<T>(0.84089641525371454),
+                                            from_double<T>(0.70710678118654752), from_double<T>(0.59460355750136054),
+                                            from_double<T>(0.5), from_double<T>(0.42044820762685727),
+                                            from_double<T>(0.35355339059327376), from_double<T>(0.29730177875068027)};
+  const int idx = m < 0 ? 0 : (m > kMaxHalvings / 2 ? kMaxHalvings / 2 : m);
+  return series * kPowQuarterNeg[static_cast<std::size_t>(k)] * kPow4Neg[static_cast<std::size_t>(idx)];
 }
 
 /// Logistic function 1 / (1 + e^-z), computed without overflow for any z; error < 1.2e-7.

@@ -61,7 +61,13 @@ constexpr std::uint8_t e2e_crc(const Frame& f, std::uint16_t id16) {
   std::uint8_t crc = Crc8J1850::kInit;
   crc = Crc8J1850::update(crc, static_cast<std::uint8_t>(id16 & 0xFFU));
   crc = Crc8J1850::update(crc, static_cast<std::uint8_t>(id16 >> 8));
-  for (std::size_t i = 1; i < f.len && i < f.data.size(); ++i) crc = Crc8J1850::update(crc, f.data[i]);
+  if (f.len == kClassicMaxData) {  // every periodic message of the protocol: a fixed count, unrolled
+#pragma GCC unroll 7
+    for (std::size_t i = 1; i < kClassicMaxData; ++i) crc = Crc8J1850::update(crc, f.data[i]);
+  } else {
+    const std::size_t n = f.len < f.data.size() ? f.len : f.data.size();
+    for (std::size_t i = 1; i < n; ++i) crc = Crc8J1850::update(crc, f.data[i]);
+  }
   return static_cast<std::uint8_t>(crc ^ Crc8J1850::kXorOut);
 }
 

@@ -255,10 +255,20 @@ constexpr Frame encode(const Sync& m, E2eSender& e2e) {
   return f;
 }
 
-constexpr Frame encode(const LegCommand& m, E2eSender& e2e) {
-  Frame f = detail::start(leg_command_id(m.leg));
+/// Encodes into `f` in place, writing its id, length and the message's bytes only: for a frame
+/// whose bytes past the payload are already zero (a default Frame, or one this wrote before), as
+/// the firmware's six command frames every tick. Spares clearing and copying 64 bytes.
+constexpr void encode_into(Frame& f, const LegCommand& m, E2eSender& e2e) {
+  f.id = leg_command_id(m.leg);
+  const MessageSpec* spec = find_message(f.id);
+  f.len = spec != nullptr ? spec->len : 0;
   for (std::size_t j = 0; j < 3; ++j) detail::put_i16(f, 2 + 2 * j, m.tau[j]);
   e2e.protect(f, protection_id(f.id), static_cast<std::uint8_t>((m.enable ? 1U : 0U) | ((m.tick_mod8 & 7U) << 1)));
+}
+
+constexpr Frame encode(const LegCommand& m, E2eSender& e2e) {
+  Frame f = detail::start(leg_command_id(m.leg));
+  encode_into(f, m, e2e);
   return f;
 }
 

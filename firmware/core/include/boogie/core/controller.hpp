@@ -14,6 +14,8 @@
 
 namespace boogie::core {
 
+inline constexpr std::uint32_t kMaxCpgTicksPerStep = 10;
+
 struct ControllerConfig {
   double rate_hz = 1000.0;  ///< tick rate, in [100, 10000]
   CpgConfig cpg{};
@@ -25,12 +27,19 @@ struct ControllerConfig {
   /// it bounds what a gait change, a μ step or a fault can do to the targets.
   double max_target_rate_rad_s = 50.0;
   double mu_max = robot::kPi;  ///< amplitude inputs are clamped to [0, mu_max]; mu_max <= 3.5
+  /// The CPG takes one step every this many ticks (1..kMaxCpgTicksPerStep), its work spread over
+  /// them (the couplings in the first, the oscillators shared among the others), and the targets
+  /// follow it interpolated at the tick rate, one CPG step behind. 4 (a 250 Hz CPG for a ≈1 Hz
+  /// gait) keeps every tick within the MCU's budget; the thesis steps at the tick rate (1)
+  /// (docs/ARCHITECTURE.md, "MCU").
+  std::uint32_t cpg_ticks_per_step = 4;
 
   static constexpr ControllerConfig thesis() {
     ControllerConfig c;
     c.cpg = CpgConfig::thesis();
     c.mapping = JointMapping::kIdentity;
     c.pd = kThesisPdGains;
+    c.cpg_ticks_per_step = 1;
     return c;
   }
 };
@@ -47,6 +56,7 @@ enum class ConfigError : std::uint8_t {
   kTargetRate,
   kMuMax,
   kStep,
+  kCpgTicksPerStep,
 };
 
 /// The controller `config` (tuned under earth gravity) for gravity g [m/s²], by dynamic similarity
@@ -95,7 +105,8 @@ class Controller {
   void set_gait(Gait gait) { cpg_.set_gait(gait); }
 
   /// Advances one tick. Non-finite μ, and θ_h^k that is not finite or beyond ±4π, keep their
-  /// previous value; μ is clamped to [0, mu_max]. Cost: one Cpg::step plus 18 map/limit/PD evaluations.
+  /// previous value; μ is clamped to [0, mu_max]; the CPG reads them when it begins a step.
+  /// Cost: this tick's share of a Cpg step plus 18 map/limit/PD evaluations.
   const TickOutput<T>& tick(const JointSensors<T>& sensors, const CpgInput<T>& input);
 
   const Cpg<CpgT>& cpg() const { return cpg_; }
@@ -107,7 +118,8 @@ class Controller {
 
  private:
   void accept_input(const CpgInput<T>& input);
-  void map_targets(bool rate_limit);
+  /// Targets from the CPG outputs `x` (one per joint).
+  void map_targets(const std::array<T, robot::kNumJoints>& x, bool rate_limit);
 
   ControllerConfig config_;
   /// Per tick -> per second: multiply by √rate twice (the rate itself, 1000, does not fit Q7.24).
@@ -129,7 +141,14 @@ class Controller {
   CpgInput<CpgT> input_{};
   JointMapTable<T> map_{};
   T map_beta_{};  ///< β the map table was made for
-  std::array<T, robot::kNumJoints> x_prev_{};
+  std::array<T, robot::kNumJoints> x_prev_{};  ///< the outputs the targets followed last tick
+  std::uint32_t ticks_per_step_;
+  std::uint32_t oscillators_per_tick_;  ///< advanced in each tick after a step's first
+  std::uint32_t phase_ = 0;             ///< this tick's place in the CPG step, 0 .. ticks_per_step_ − 1
+  CpgInput<CpgT> step_input_{};         ///< what the step under way began with
+  std::array<T, robot::kNumJoints> x_from_{};  ///< outputs of the step before last ...
+  std::array<T, robot::kNumJoints> x_to_{};    ///< ... and of the last whole step: the targets glide between them
+  std::array<T, kMaxCpgTicksPerStep> weight_{};  ///< k / ticks_per_step_
   TickOutput<T> out_{};
   ControllerCounters counters_{};
 };

@@ -71,14 +71,14 @@ class FirmwareNode {
       sensors_.q_rad[j] = static_cast<T>(fb.angle) * kAngleLsb;
       sensors_.qd_rad_s[j] = static_cast<T>(fb.velocity) * kRateLsb;
       body_.tau_Nm[j] = static_cast<T>(fb.torque) * kTorqueLsb;
-      fresh_[j] = true;
+      fresh_joints_ |= 1U << j;
       return;
     }
     if (f.id >= can::kIdFoot && f.id < can::foot_id(robot::kNumLegs)) {
       can::Foot m;
       if (accept(foot_rx_[f.id - can::kIdFoot], f, now_tick) && can::decode(f, m)) {
         body_.contact[m.leg] = m.contact;
-        foot_fresh_[m.leg] = true;
+        fresh_feet_ |= 1U << m.leg;
       }
       return;
     }
@@ -86,7 +86,7 @@ class FirmwareNode {
       const bool attitude = f.id == can::kIdImuAttitude;
       can::ImuTriple m;
       if (!accept(imu_rx_[attitude ? 0 : 1], f, now_tick) || !can::decode(f, m)) return;
-      imu_fresh_[attitude ? 0 : 1] = true;
+      fresh_imu_ |= attitude ? 1U : 2U;
       for (std::size_t k = 0; k < 3; ++k) {
         if (attitude) {
           body_.rpy_rad[k] = static_cast<T>(m.v[k]) * kAngleLsb;
@@ -101,22 +101,14 @@ class FirmwareNode {
   }
 
   /// Every joint has reported since the last tick.
-  bool feedback_complete() const {
-    for (bool b : fresh_) {
-      if (!b) return false;
-    }
-    return true;
-  }
+  bool feedback_complete() const { return fresh_joints_ == kAllJoints; }
 
   /// Every frame the current tick (the last SYNC's) brings has come: the joints', the feet's,
   /// and on the IMU's ticks (every 4th) its attitude and rates. A lock-stepped port ticks on
   /// this, so that what the policy observes never depends on the order frames arrive in.
   bool inputs_complete() const {
-    if (!feedback_complete()) return false;
-    for (bool b : foot_fresh_) {
-      if (!b) return false;
-    }
-    return last_sync_tick_ % kImuPeriodTicks != 0 || (imu_fresh_[0] && imu_fresh_[1]);
+    if (!feedback_complete() || fresh_feet_ != kAllFeet) return false;
+    return last_sync_tick_ % kImuPeriodTicks != 0 || fresh_imu_ == 3U;
   }
   static constexpr std::uint16_t kImuPeriodTicks = can::find_message(can::kIdImuAttitude)->period_ticks;
 
@@ -146,11 +138,11 @@ class FirmwareNode {
       for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
         c.tau[j] = enabled ? can::torque_command(tau_Nm[leg * robot::kJointsPerLeg + j]) : std::int16_t{0};
       }
-      commands_[leg] = can::encode(c, command_tx_[leg]);
+      can::encode_into(commands_[leg], c, command_tx_[leg]);
     }
-    fresh_ = {};
-    foot_fresh_ = {};
-    imu_fresh_ = {};
+    fresh_joints_ = 0;
+    fresh_feet_ = 0;
+    fresh_imu_ = 0;
     return commands_;
   }
 
@@ -194,9 +186,13 @@ class FirmwareNode {
   FirmwareState state_ = FirmwareState::kOperational;
   JointSensors<T> sensors_{};
   BodySensors<T> body_{};
-  std::array<bool, robot::kNumJoints> fresh_{};
-  std::array<bool, robot::kNumLegs> foot_fresh_{};
-  std::array<bool, 2> imu_fresh_{};
+  // What has come since the last tick's commands, one bit each (so that the port's check after
+  // every frame is one comparison): joints, feet, IMU attitude (bit 0) and rates (bit 1).
+  static constexpr std::uint32_t kAllJoints = (1U << robot::kNumJoints) - 1U;
+  static constexpr std::uint32_t kAllFeet = (1U << robot::kNumLegs) - 1U;
+  std::uint32_t fresh_joints_ = 0;
+  std::uint32_t fresh_feet_ = 0;
+  std::uint32_t fresh_imu_ = 0;
   std::array<can::E2eReceiver, robot::kNumJoints> feedback_rx_{};
   std::array<can::E2eReceiver, kMaxBuses> sync_rx_{};
   std::array<can::E2eReceiver, kMaxBuses> estop_rx_{};

@@ -54,14 +54,28 @@ constexpr T clip_unit(T v) {
 /// Writes observation_size(a) values to `out`; `prev_action` holds action_size(a) values.
 template <Scalar T>
 constexpr void observe(const JointSensors<T>& joints, const BodySensors<T>& body, ActionSpace a, const T* prev_action, T* out) {
+  // The scales in T, made at compile time (at run time they would be double arithmetic, which
+  // the M4F emulates in software).
+  constexpr std::array<T, 3> kAttitudeScale{lit<T>(1.0 / ObservationScale::kAttitude_rad[0]), lit<T>(1.0 / ObservationScale::kAttitude_rad[1]),
+                                            lit<T>(1.0 / ObservationScale::kAttitude_rad[2])};
+  constexpr auto kMid = [] {  // the middle of each joint's range, and 2 / its span
+    std::array<T, robot::kJointsPerLeg> v{};
+    for (std::size_t j = 0; j < v.size(); ++j) v[j] = from_double<T>(robot::joint_range(static_cast<robot::Joint>(j)).mid_rad());
+    return v;
+  }();
+  constexpr auto kInverseHalfSpan = [] {
+    std::array<T, robot::kJointsPerLeg> v{};
+    for (std::size_t j = 0; j < v.size(); ++j) v[j] = from_double<T>(2.0 / robot::joint_range(static_cast<robot::Joint>(j)).span_rad());
+    return v;
+  }();
   std::size_t k = 0;
   for (T t : body.tau_Nm) out[k++] = clip_unit(t * lit<T>(1.0 / robot::kServoTorqueLimit_Nm));
-  for (std::size_t i = 0; i < 3; ++i) out[k++] = clip_unit(body.rpy_rad[i] * from_double<T>(1.0 / ObservationScale::kAttitude_rad[i]));
+  for (std::size_t i = 0; i < 3; ++i) out[k++] = clip_unit(body.rpy_rad[i] * kAttitudeScale[i]);
   for (T r : body.rate_rad_s) out[k++] = clip_unit(r * lit<T>(1.0 / ObservationScale::kTrunkRate_rad_s));
   for (bool c : body.contact) out[k++] = c ? lit<T>(1.0) : lit<T>(-1.0);
   for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
-    const robot::JointRange range = robot::joint_range(static_cast<robot::Joint>(j % robot::kJointsPerLeg));
-    out[k++] = clip_unit((joints.q_rad[j] - from_double<T>(range.mid_rad())) * from_double<T>(2.0 / range.span_rad()));
+    const std::size_t joint = j % robot::kJointsPerLeg;
+    out[k++] = clip_unit((joints.q_rad[j] - kMid[joint]) * kInverseHalfSpan[joint]);
   }
   for (T qd : joints.qd_rad_s) out[k++] = clip_unit(qd * lit<T>(1.0 / ObservationScale::kJointRate_rad_s));
   for (std::size_t i = 0; i < action_size(a); ++i) out[k++] = prev_action[i];

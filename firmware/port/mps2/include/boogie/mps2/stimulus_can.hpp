@@ -39,11 +39,13 @@ class StimulusCan final : public core::CanDriver {
     const std::uint8_t* r = bytes_ + kHeaderBytes + static_cast<std::size_t>(next_++) * kRecordBytes;
     std::uint16_t id = 0;
     std::memcpy(&id, r, 2);
-    f = can::Frame{};
     f.id = id;
+    f.fd = false;
     bus = r[2];
-    f.len = r[3] <= 8 ? r[3] : 8;
-    std::memcpy(f.data.data(), r + 4, f.len);
+    f.len = r[3] <= can::kClassicMaxData ? r[3] : can::kClassicMaxData;
+    // All eight record bytes (zero past the length), as a controller's mailbox is read whole;
+    // bytes 8.. of `f` are not touched: no frame of the stimulus reaches them.
+    std::memcpy(f.data.data(), r + 4, can::kClassicMaxData);
     return true;
   }
 
