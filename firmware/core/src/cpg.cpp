@@ -23,7 +23,12 @@ Cpg<T>::Cpg(const CpgConfig& config, double dt_s, Gait gait)
       swing_step_rad_(from_double<T>(config.omega_swing_rad_s * dt_s)),
       sqrt_sharpness_(from_double<T>(boogie::sqrt(config.switch_sharpness))),
       saturation_s_(from_double<T>(15.9 / (config.switch_sharpness > 1.0 ? config.switch_sharpness : 1.0))),
-      steady_s2_(saturation_s_ * lit<T>(1.0001) * (saturation_s_ * lit<T>(1.0001))),
+      // (1.0001 × the saturation)², at most 15.99, which Q4.27 holds: no s² reaches that anyway
+      // (y² <= r² on the unit circle, y² <= mu_max² < 12.3 off it).
+      steady_s2_(from_double<T>([&] {
+        const double s = 1.0001 * 15.9 / (config.switch_sharpness > 1.0 ? config.switch_sharpness : 1.0);
+        return s * s < 15.99 ? s * s : 15.99;
+      }())),
       k_body_dt_(from_double<T>(config.body_coupling_per_s * dt_s)),
       k_limb_dt_(from_double<T>(config.limb_coupling_per_s * dt_s)),
       transition_step_(from_double<T>(config.gait_transition_s > dt_s ? dt_s / config.gait_transition_s : 1.0)),
