@@ -1,4 +1,5 @@
 // The control tick: float and Q7.24 agree, fixed-point never wraps, bad inputs stay safe.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -159,6 +160,73 @@ TEST(Controller, RateIsConfigurable) {
   EXPECT_NEAR(c.cpg().states()[0].x, x0, 0.02f);
 }
 
+// The CPG spread over ticks is the CPG stepped whole at its own rate: after every block of
+// cpg_ticks_per_step ticks the controller's CPG holds, bit for bit, what a Cpg at dt = 4 ms gives
+// from the same start (gait transitions and input changes included), and the targets move
+// by a bounded step every tick, also across the blocks.
+TEST(Controller, TheCpgSpreadOverTicksIsTheCpgSteppedWholeAtItsRate) {
+  ControllerConfig config{};
+  ASSERT_EQ(config.cpg_ticks_per_step, 4U);
+  Controller<float> c(config, Gait::kTripod);
+  Cpg<float> whole(config.cpg, 4.0 / config.rate_hz, Gait::kTripod);
+  const CpgInput<float> start = convert<float>(Scenario::policy(0.0));
+  c.reset(start);
+  whole.reset_to_pattern(start.mu, start.theta_hk_rad);
+  double worst_step_rad = 0.0;
+  CpgInput<float> block_input = start;
+  for (int n = 0; n < 20000; ++n) {
+    const double t = n / config.rate_hz;
+    if (n == 8000) c.set_gait(Gait::kWave);  // the step under way (begun at 7999) is the old gait's
+    const CpgInput<float> in = convert<float>(Scenario::policy(t));
+    const auto before = c.output().q_ref_rad;
+    const auto& out = c.tick(JointSensors<float>{}, in);
+    for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
+      worst_step_rad = std::max(worst_step_rad, static_cast<double>(std::abs(out.q_ref_rad[i] - before[i])));
+    }
+    // A step begins on a block's last tick with the input of that tick, and is whole three ticks on.
+    if (n % 4 == 2) {
+      whole.step(block_input);
+      if (n == 8002) whole.set_gait(Gait::kWave);
+      for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
+        ASSERT_EQ(c.cpg().states()[i].x, whole.states()[i].x) << "tick " << n << " oscillator " << i;
+        ASSERT_EQ(c.cpg().states()[i].y, whole.states()[i].y) << "tick " << n << " oscillator " << i;
+      }
+    }
+    if (n % 4 == 3) block_input = in;
+  }
+  EXPECT_LT(worst_step_rad, c.max_target_step_rad());  // never the slew limit: the targets glide
+}
+
+// Outside the switch's window the CPG uses its cached steady steps: the numbers are the ones the
+// full switch gives (uncoupled oscillators, every phase, the tripod's and the wave's β).
+TEST(Cpg, TheSteadySwitchGivesTheFullSwitchsNumbers) {
+  for (Gait gait : {Gait::kTripod, Gait::kWave}) {
+    CpgConfig config{};
+    config.body_coupling_per_s = 0.0;
+    config.limb_coupling_per_s = 0.0;
+    const double dt = 0.004;
+    Cpg<float> cpg(config, dt, gait);
+    const float beta = static_cast<float>(gait_pattern(gait).duty_factor);
+    const float swing = static_cast<float>(config.omega_swing_rad_s * dt);
+    const float stance = (1.0f - beta) / beta * swing;
+    const float sqrt_a = static_cast<float>(std::sqrt(config.switch_sharpness));
+    const float saturation = static_cast<float>(15.9 / config.switch_sharpness);
+    const float alpha_dt = static_cast<float>(config.alpha_per_s * dt);
+    for (int k = 0; k < 3600; ++k) {
+      const float phase = static_cast<float>(k) * 0.1f * static_cast<float>(robot::kDegToRad);
+      const std::size_t i = static_cast<std::size_t>(k) % Cpg<float>::kNumOscillators;
+      const HopfState<float> s{0.9f * std::cos(phase), 0.9f * std::sin(phase)};
+      cpg.set_state(i, s);
+      cpg.step(CpgInput<float>{});
+      const float r = std::sqrt(s.x * s.x + s.y * s.y);
+      const HopfState<float> expected =
+          hopf_step(s, switched_step_rad(s.y / std::max(r, 1e-3f), sqrt_a, saturation, stance, swing), 1.0f, alpha_dt, HopfState<float>{});
+      ASSERT_EQ(cpg.states()[i].x, expected.x) << gait_name(gait) << " phase " << phase;
+      ASSERT_EQ(cpg.states()[i].y, expected.y) << gait_name(gait) << " phase " << phase;
+    }
+  }
+}
+
 TEST(Controller, ValidateNamesTheBadField) {
   ControllerConfig c{};
   c.rate_hz = 0.0;
@@ -169,6 +237,14 @@ TEST(Controller, ValidateNamesTheBadField) {
   c = ControllerConfig{};
   c.mu_max = 5.0;
   EXPECT_EQ(validate(c), ConfigError::kMuMax);
+  c = ControllerConfig{};
+  c.cpg_ticks_per_step = 0;
+  EXPECT_EQ(validate(c), ConfigError::kCpgTicksPerStep);
+  c.cpg_ticks_per_step = 11;
+  EXPECT_EQ(validate(c), ConfigError::kCpgTicksPerStep);
+  c.cpg_ticks_per_step = 10;
+  c.cpg.omega_swing_rad_s = 30.0;  // 0.3 rad a CPG step: too coarse for the switch
+  EXPECT_EQ(validate(c), ConfigError::kOmega);
   c = ControllerConfig{};
   c.step.tripod_hip_amplitude_rad = 0.0;
   EXPECT_EQ(validate(c), ConfigError::kStep);
