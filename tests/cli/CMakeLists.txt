@@ -1,9 +1,15 @@
 # The `boogie` executable, run as a user would: exit codes, messages, files on disk.
-add_executable(cli_test cpg_cli_test.cpp walk_cli_test.cpp sim_fw_cli_test.cpp train_cli_test.cpp busload_cli_test.cpp atomic_file_test.cpp)
-target_link_libraries(cli_test PRIVATE boogie_test_support boogie_io boogie_warnings)
+add_executable(cli_test cpg_cli_test.cpp walk_cli_test.cpp sim_fw_cli_test.cpp train_cli_test.cpp busload_cli_test.cpp atomic_file_test.cpp
+  telemetry_cli_test.cpp)
+target_link_libraries(cli_test PRIVATE boogie_test_support boogie_io boogie_telemetry boogie_warnings)
 target_compile_definitions(cli_test PRIVATE BOOGIE_EXE="$<TARGET_FILE:boogie>" BOOGIE_DEFAULT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.bqn"
-  BOOGIE_SHIPPED_FLOAT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.policy" BOOGIE_SHIPPED_POLICY_HEADER="${PROJECT_SOURCE_DIR}/policies/default_policy.hpp")
-add_dependencies(cli_test boogie)
+  BOOGIE_SHIPPED_FLOAT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.policy" BOOGIE_SHIPPED_POLICY_HEADER="${PROJECT_SOURCE_DIR}/policies/default_policy.hpp"
+  BOOGIE_LCM_COUNT="$<TARGET_FILE:lcm_count>")
+add_dependencies(cli_test boogie lcm_count)
+
+# A subscriber that counts LCM messages (the telemetry test runs it beside lcm-logplayer).
+add_executable(lcm_count lcm_count.cpp)
+target_link_libraries(lcm_count PRIVATE boogie_telemetry boogie_warnings)
 gtest_discover_tests(cli_test PROPERTIES TIMEOUT 120)
 
 # The candump logs read by an independent client: python-can from Debian (python3-can), run by

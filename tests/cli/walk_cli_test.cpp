@@ -29,6 +29,7 @@ TEST(WalkCli, WritesSummaryTraceAndPlotsAndRepeatsByteForByte) {
   }
   EXPECT_EQ(summary, slurp(b / "summary.json"));
   EXPECT_EQ(slurp(a / "trace.csv"), slurp(b / "trace.csv"));
+  EXPECT_EQ(slurp(a / "telemetry.lcmlog"), slurp(b / "telemetry.lcmlog"));  // stamped with simulated time
   std::ifstream csv(a / "trace.csv");
   std::string header;
   std::getline(csv, header);

@@ -12,7 +12,8 @@ add_executable(boogie
   policy_run.cpp
   train_command.cpp
   walk_command.cpp
-  walk_output.cpp)
-target_link_libraries(boogie PRIVATE boogie_core boogie_bus boogie_walk boogie_train boogie_analysis boogie_io CLI11::CLI11 boogie_warnings)
+  walk_output.cpp
+  walk_telemetry.cpp)
+target_link_libraries(boogie PRIVATE boogie_core boogie_bus boogie_walk boogie_train boogie_analysis boogie_io boogie_telemetry CLI11::CLI11 boogie_warnings)
 # The policy `boogie walk` uses by default (trained, recorded and shipped in policies/).
 target_compile_definitions(boogie PRIVATE BOOGIE_DEFAULT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.bqn")

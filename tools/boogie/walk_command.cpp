@@ -15,6 +15,7 @@
 #include "policy_run.hpp"
 #include "options.hpp"
 #include "walk_output.hpp"
+#include "walk_telemetry.hpp"
 #include "boogie/bus/port.hpp"
 #include "boogie/bus/topology.hpp"
 
@@ -108,6 +109,7 @@ void run(const WalkOptions& input) {
   io::AtomicFile summary(dir / "summary.json");
   io::AtomicFile timing(dir / "timing.json");
   io::AtomicFile csv(dir / "trace.csv");
+  telemetry::LcmLogWriter lcm_log(dir / "telemetry.lcmlog");
   std::unique_ptr<io::AtomicFile> cg, footfall, tracking;
   if (!o.no_plots) {
     cg = std::make_unique<io::AtomicFile>(dir / "cg.png");
@@ -126,6 +128,8 @@ void run(const WalkOptions& input) {
 
   csv.write(trace_csv(result));
   csv.commit();
+  publish_walk(result, lcm_log);
+  lcm_log.commit();
   summary.write(summary_json(result.summary, o.timing));
   summary.commit();
   char t[160];
@@ -196,8 +200,9 @@ void add_walk_command(CLI::App& app) {
       "Walk the simulated robot: the firmware and the ODE plant as two nodes on CAN buses (the\n"
       "firmware in a thread), or by direct call with --bus inproc; lock-stepped at the control\n"
       "rate (1 kHz) by default. The tripod walks with the shipped trained policy unless --policy\n"
-      "none. Writes DIR/summary.json, DIR/trace.csv, a candump log per bus and plots of the CG\n"
-      "path, the footfall pattern and leg 1's joint tracking.");
+      "none. Writes DIR/summary.json, DIR/trace.csv, DIR/telemetry.lcmlog (LCM: trunk, joints,\n"
+      "torques, bus statistics; lcm-logplayer and lcm-spy read it), a candump log per bus and\n"
+      "plots of the CG path, the footfall pattern and leg 1's joint tracking.");
   cmd->add_option("--bus", o->bus, "can: firmware and plant as two bus nodes (the firmware in its own thread); "
                   "inproc: the direct call, with the same quantisation")
       ->capture_default_str();
