@@ -20,8 +20,9 @@ packages=(
   gnuplot-nox fonts-dejavu-core
   # CAN: python-can reads the candump logs in a test; can-utils (candump) for people and the VM
   python3-can can-utils
-  # the hardware-in-the-loop VM: real SocketCAN vcan under QEMU (tests/hil)
-  qemu-system-x86 busybox-static iproute2 cpio
+  # the hardware-in-the-loop VM: real SocketCAN vcan under QEMU (tests/hil); unshare and ip for
+  # the telemetry test's private network namespace
+  qemu-system-x86 busybox-static iproute2 cpio util-linux
 )
 
 # The VM boots Debian's own kernel, unpacked from its package (not installed): kept here.
