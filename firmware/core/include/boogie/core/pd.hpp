@@ -39,8 +39,9 @@ constexpr T pd_torque_Nm(T kp, T kd, T q_ref_rad, T q_rad, T qd_ref_rad_s, T qd_
   constexpr T kLimit = lit<T>(robot::kServoTorqueLimit_Nm);
   if constexpr (std::is_floating_point_v<T>) {
     // The common case in one comparison: a torque within the limit. It is the one the full
-    // path below gives (scaling by 1/16 and 16 is exact in binary floating point), and it cannot
-    // come from a non-finite input (any makes the torque NaN or infinite).
+    // path below gives (scaling by 1/16 and 16 is exact in binary floating point, short of
+    // subnormal products), and it cannot come from a non-finite input (any makes the torque NaN
+    // or infinite).
     const T tau = kp * (q_ref_rad - q_rad) + kd * (qd_ref_rad_s - qd_rad_s);
     if (abs(tau) <= kLimit) return tau;
   }
