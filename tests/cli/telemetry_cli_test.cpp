@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <string>
@@ -81,14 +82,58 @@ TEST(Telemetry, TheWalksLcmLogReplaysEveryMessageToASubscriberInAPrivateNetwork)
   const std::string url = "udpm://239.255.76.67:7667?ttl=0";
   const std::string fifo = (dir / "ready").string();
   // The subscriber says "ready" once it listens (read from a fifo: no sleep), then the player
-  // plays the log; the subscriber ends when every message has come (or after 60 s).
+  // plays the log at a fifth of its speed (UDP drops what a receiver starved of the CPU cannot
+  // buffer: at full speed, with the whole suite beside it, 2 of 1,503 were lost once); the
+  // subscriber ends when every message has come (or after 30 s).
   const std::string script = "set -e; ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo; "
                              "mkfifo " + fifo + "; " + BOOGIE_LCM_COUNT + " \"" + url + "\" " + std::to_string(total) +
-                             " 60 > " + fifo + " & exec 3< " + fifo + "; read -r ready <&3; "
-                             "lcm-logplayer -l \"" + url + "\" " + log.string() + " > /dev/null; read -r got <&3; wait; echo $ready $got";
+                             " 30 > " + fifo + " & exec 3< " + fifo + "; read -r ready <&3; "
+                             "lcm-logplayer -s 0.2 -l \"" + url + "\" " + log.string() + " > /dev/null; read -r got <&3; wait; echo $ready $got";
   const std::string out = in_private_network(script);
   ASSERT_EQ(out, "ready " + std::to_string(total) + "\n") << "log holds " << total;
   std::printf("[figure] telemetry of a 0.5 s walk: %d LCM messages, all replayed by lcm-logplayer to a subscriber\n", total);
+  std::filesystem::remove_all(dir);
+}
+
+/// Lines in a file.
+std::size_t file_lines(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::size_t n = 0;
+  for (std::string line; std::getline(in, line);) ++n;
+  return n;
+}
+
+// `boogie log` turns a run's LCM log into a CSV per channel and its candump logs into a CSV
+// each: a row per message or frame, under a header.
+TEST(LogCli, ConvertsTheTelemetryAndTheCandumpLogsToCsv) {
+  const auto dir = fresh_dir("logcli");
+  ASSERT_EQ(run_boogie("walk --duration 0.5 --no-plots --out " + dir.string()).exit_code, 0);
+  const CliResult r = run_boogie("log " + (dir / "telemetry.lcmlog").string() + " " + (dir / "can0.log").string() + " --out " +
+                                 (dir / "csv").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(file_lines(dir / "csv" / "BOOGIE_TRUNK.csv"), 501U);  // header + 500 ticks
+  EXPECT_EQ(file_lines(dir / "csv" / "BOOGIE_JOINTS.csv"), 501U);
+  EXPECT_EQ(file_lines(dir / "csv" / "BOOGIE_BUS.csv"), 4U);
+  std::ifstream trunk(dir / "csv" / "BOOGIE_TRUNK.csv");
+  std::string header;
+  std::getline(trunk, header);
+  EXPECT_EQ(header.rfind("utime_us,x_m,y_m,z_m,roll_rad", 0), 0U) << header;
+  EXPECT_EQ(file_lines(dir / "csv" / "can0.csv"), file_lines(dir / "can0.log") + 1);
+  std::ifstream can0(dir / "csv" / "can0.csv");
+  std::getline(can0, header);
+  EXPECT_EQ(header, "time_s,interface,id_hex,fd,length,data_hex");
+
+  // Bad input: one line, a non-zero exit, nothing written.
+  std::ofstream(dir / "junk.log") << "not a log\n";
+  for (const auto& [args, names] : {std::pair<std::string, std::string>{"log /nonexistent.lcmlog", "/nonexistent.lcmlog"},
+                                    {"log " + (dir / "junk.log").string() + " --out " + (dir / "junk").string(), "not a candump log line"},
+                                    {"log " + (dir / "can0.log").string() + " --out " + (dir / "can0.log").string(), "not a directory"}}) {
+    const CliResult bad = run_boogie(args);
+    EXPECT_NE(bad.exit_code, 0) << args;
+    EXPECT_EQ(count_lines(bad.err), 1) << args << ": " << bad.err;
+    EXPECT_NE(bad.err.find(names), std::string::npos) << args << ": " << bad.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "junk" / "junk.csv"));
   std::filesystem::remove_all(dir);
 }
 

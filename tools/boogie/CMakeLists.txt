@@ -8,6 +8,7 @@ add_executable(boogie
   export_command.cpp
   fw_command.cpp
   gnuplot.cpp
+  log_command.cpp
   options.cpp
   policy_run.cpp
   train_command.cpp

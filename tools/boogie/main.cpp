@@ -9,6 +9,7 @@
 #include "cpg_command.hpp"
 #include "export_command.hpp"
 #include "fw_command.hpp"
+#include "log_command.hpp"
 #include "train_command.hpp"
 #include "walk_command.hpp"
 
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
   boogie::cli::add_train_command(app);
   boogie::cli::add_eval_command(app);
   boogie::cli::add_export_command(app);
+  boogie::cli::add_log_command(app);
   std::string known;
   bool is_known = false;
   for (const CLI::App* sub : app.get_subcommands({})) {
