@@ -19,9 +19,7 @@ namespace {
 
 struct FwOptions {
   ControlOptions control;
-  std::string policy = "default";
-  bool fixed_cpg_asked = false;  ///< --mu or --theta-hk given
-  bool preset_given = false;
+  FirmwarePolicyOptions policy;
   BusOptions bus_options;
   double wait_bus_s = 10.0;
   double idle_exit_s = 2.0;
@@ -52,7 +50,7 @@ const char* state_name(core::FirmwareState s) {
 
 void run(const FwOptions& input) {
   FwOptions o = input;
-  const FirmwarePolicy policy = firmware_policy(o.policy, o.control, o.fixed_cpg_asked, o.preset_given);
+  const FirmwarePolicy policy = firmware_policy(o.policy, o.control);
   ControlChoice control = resolve_control(o.control);
   control.spec.policy = policy.policy;
   const BusChoice buses = resolve_bus(o.bus_options);
@@ -104,13 +102,9 @@ void add_fw_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--idle-exit", o->idle_exit_s, "end once no SYNC has come for this long after the first [s]; 0: never")
       ->capture_default_str();
-  cmd->add_option("--policy", o->policy, firmware_policy_help())->capture_default_str();
+  add_firmware_policy_option(*cmd, o->policy);
   cmd->add_flag("--json", o->json, "print the report as one JSON object");
-  cmd->callback([o, cmd] {
-    o->fixed_cpg_asked = cmd->count("--mu") + cmd->count("--theta-hk") > 0;
-    o->preset_given = cmd->count("--preset") > 0;
-    run(*o);
-  });
+  cmd->callback([o] { run(*o); });
 }
 
 }  // namespace boogie::cli

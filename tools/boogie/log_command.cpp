@@ -12,6 +12,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "boogie/io/atomic_file.hpp"
+#include "options.hpp"
 #include "boogie/telemetry/lcm_log.hpp"
 #include "boogie_lcm/bus_stats_t.hpp"
 #include "boogie_lcm/commands_t.hpp"
@@ -176,13 +177,7 @@ void run(const LogOptions& o) {
   for (const std::string& f : o.files) {
     if (!std::filesystem::is_regular_file(f)) throw std::runtime_error("no such log file '" + f + "'");
   }
-  const std::filesystem::path out(o.out);
-  std::error_code ec;
-  if (std::filesystem::exists(out, ec) && !std::filesystem::is_directory(out, ec)) {
-    throw std::runtime_error("--out '" + o.out + "' exists and is not a directory");
-  }
-  std::filesystem::create_directories(out, ec);
-  if (ec) throw std::runtime_error("cannot create --out '" + o.out + "': " + ec.message());
+  const std::filesystem::path out = prepare_out(o.out);
   for (const std::string& f : o.files) {
     std::printf("%s\n", f.c_str());
     if (is_lcm_log(f)) {

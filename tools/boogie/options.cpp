@@ -115,4 +115,16 @@ BusChoice resolve_bus(const BusOptions& o) {
   return c;
 }
 
+std::filesystem::path prepare_out(const std::string& out) {
+  if (out.empty()) throw std::runtime_error("--out must name a directory");
+  const std::filesystem::path dir(out);
+  std::error_code ec;
+  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec)) {
+    throw std::runtime_error("--out '" + out + "' exists and is not a directory");
+  }
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create --out '" + out + "': " + ec.message());
+  return dir;
+}
+
 }  // namespace boogie::cli

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -88,5 +89,8 @@ struct BusChoice {
 };
 
 BusChoice resolve_bus(const BusOptions& options);
+
+/// --out DIR: the output directory, created if missing; a one-line error if it cannot be.
+std::filesystem::path prepare_out(const std::string& out);
 
 }  // namespace boogie::cli

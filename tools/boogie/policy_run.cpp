@@ -61,30 +61,36 @@ std::shared_ptr<const fw::QuantisedPolicy> load_exported_policy(const std::strin
   return std::make_shared<const fw::QuantisedPolicy>(fw::load_policy_blob(path));
 }
 
-FirmwarePolicy firmware_policy(const std::string& policy, ControlOptions& control, bool fixed_cpg_asked, bool preset_given) {
-  if (policy == "none") return {};
-  const bool explicit_file = policy != "default";
-  const std::string path = explicit_file ? policy : std::string(BOOGIE_DEFAULT_POLICY);
+void add_firmware_policy_option(CLI::App& cmd, FirmwarePolicyOptions& o, const std::string& help) {
+  cmd.add_option("--policy", o.policy,
+                 help + "an exported policy (boogie export's policy.bqn) that the firmware runs at 20 Hz to set the CPG's amplitude "
+                        "and lags; none: the CPG with fixed --mu and --theta-hk; default: the shipped " + std::string(BOOGIE_DEFAULT_POLICY) +
+                        " for the tripod CPG (not with another gait, --controller validation, --mu, --theta-hk or --preset thesis)")
+      ->capture_default_str();
+  cmd.parse_complete_callback([&cmd, &o] {
+    o.fixed_cpg_asked = cmd.count("--mu") + cmd.count("--theta-hk") > 0;
+    o.preset_given = cmd.count("--preset") > 0;
+  });
+}
+
+FirmwarePolicy firmware_policy(const FirmwarePolicyOptions& o, ControlOptions& control) {
+  if (o.policy == "none") return {};
+  const bool explicit_file = o.policy != "default";
+  const std::string path = explicit_file ? o.policy : std::string(BOOGIE_DEFAULT_POLICY);
   const auto refuse = [&](const std::string& why) -> FirmwarePolicy {
-    if (explicit_file) throw std::runtime_error("--policy " + policy + ": " + why);
+    if (explicit_file) throw std::runtime_error("--policy " + o.policy + ": " + why);
     return {};  // the default policy steps aside
   };
   if (control.controller != "cpg") return refuse("a policy drives the CPG, not --controller " + control.controller);
   if (control.gait.gait != "tripod") return refuse("the policy sets the tripod's lags, not the " + control.gait.gait + "'s");
-  if (fixed_cpg_asked) return refuse("--mu and --theta-hk are the policy's to set (--policy none fixes them)");
-  if (preset_given && control.gait.preset != "default") {
+  if (o.fixed_cpg_asked) return refuse("--mu and --theta-hk are the policy's to set (--policy none fixes them)");
+  if (o.preset_given && control.gait.preset != "default") {
     return refuse("--preset " + control.gait.preset + ": an exported policy runs on the default preset's controller, which it was trained with");
   }
   if (!explicit_file && !std::filesystem::exists(path)) return {};
   FirmwarePolicy chosen{load_exported_policy(path), path};
   control.gait.preset = "default";
   return chosen;
-}
-
-std::string firmware_policy_help() {
-  return "an exported policy (boogie export's policy.bqn) that the firmware runs at 20 Hz to set the CPG's amplitude and lags; "
-         "none: the CPG with fixed --mu and --theta-hk; default: the shipped " + std::string(BOOGIE_DEFAULT_POLICY) +
-         " for the tripod CPG (not with another gait, --controller validation, --mu, --theta-hk or --preset thesis)";
 }
 
 }  // namespace boogie::cli

@@ -7,6 +7,8 @@
 #include <string>
 
 #include "boogie/env/env.hpp"
+#include <CLI/CLI.hpp>
+
 #include "options.hpp"
 #include "boogie/fw/policy_blob.hpp"
 #include "boogie/train/policy.hpp"
@@ -33,20 +35,27 @@ bool is_exported_policy(const std::string& path);
 /// Loads an exported policy; a trained policy file gets a message saying how to export it.
 std::shared_ptr<const fw::QuantisedPolicy> load_exported_policy(const std::string& path);
 
-/// What a command that runs the firmware (`boogie walk`, `boogie fw`) does with --policy
-/// `policy`: an exported policy file, "none" (the CPG with fixed μ and lags), or "default": the
-/// shipped policies/default.bqn wherever it fits (the tripod CPG, without --mu or --theta-hk, on
-/// the default preset; elsewhere it steps aside). Returns the policy to run, or null; with one,
-/// `control`'s preset becomes the default one, which the policy was trained on. Throws for a
-/// file that cannot drive the walk asked for. `fixed_cpg_asked`: --mu or --theta-hk was given;
-/// `preset_given`: --preset was.
+/// --policy of a command that runs the firmware (`boogie walk`, `boogie sim`, `boogie fw`): an
+/// exported policy file, "none" (the CPG with fixed μ and lags), or "default": the shipped
+/// policies/default.bqn wherever it fits (the tripod CPG, without --mu or --theta-hk, on the
+/// default preset; elsewhere it steps aside).
+struct FirmwarePolicyOptions {
+  std::string policy = "default";
+  bool fixed_cpg_asked = false;  ///< --mu or --theta-hk was given
+  bool preset_given = false;     ///< --preset was given
+};
+
+/// Registers --policy on `cmd` (`help` before the common text), and before `cmd`'s callback
+/// runs notes in `options` which of --mu, --theta-hk and --preset were given.
+void add_firmware_policy_option(CLI::App& cmd, FirmwarePolicyOptions& options, const std::string& help = "");
+
 struct FirmwarePolicy {
   std::shared_ptr<const fw::QuantisedPolicy> policy;  ///< null: none
   std::string path;                                   ///< where it came from
 };
-FirmwarePolicy firmware_policy(const std::string& policy, ControlOptions& control, bool fixed_cpg_asked, bool preset_given);
 
-/// The help text of --policy for such a command.
-std::string firmware_policy_help();
+/// The policy `options` asks for, or null; with one, `control`'s preset becomes the default one,
+/// which the policy was trained on. Throws for a file that cannot drive the walk asked for.
+FirmwarePolicy firmware_policy(const FirmwarePolicyOptions& options, ControlOptions& control);
 
 }  // namespace boogie::cli

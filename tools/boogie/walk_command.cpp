@@ -39,9 +39,7 @@ struct WalkOptions {
   std::string bus = "can";
   std::string mode = "lock-step";
   double wait_firmware_s = 30.0;
-  std::string policy = "default";  ///< a policy file, none (the CPG with fixed μ and lags), or default
-  bool fixed_cpg_asked = false;     ///< --mu or --theta-hk given
-  bool preset_given = false;
+  FirmwarePolicyOptions policy;
 };
 
 walk::WalkSpec to_spec(const WalkOptions& o) {
@@ -85,23 +83,10 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   return spec;
 }
 
-/// The output directory, created if missing; a clear error if it cannot be.
-std::filesystem::path prepare_out(const std::string& out) {
-  if (out.empty()) throw std::runtime_error("--out must name a directory");
-  const std::filesystem::path dir(out);
-  std::error_code ec;
-  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec)) {
-    throw std::runtime_error("--out '" + out + "' exists and is not a directory");
-  }
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create --out '" + out + "': " + ec.message());
-  return dir;
-}
-
 void run(const WalkOptions& input) {
   WalkOptions o = input;
   // Under `boogie sim` the policy only places the robot in the pose the firmware's starts from.
-  const FirmwarePolicy policy = firmware_policy(o.policy, o.control, o.fixed_cpg_asked, o.preset_given);
+  const FirmwarePolicy policy = firmware_policy(o.policy, o.control);
   walk::WalkSpec spec = to_spec(o);  // every option checked before anything is written
   spec.policy = policy.policy;  // the firmware runs it: 20 Hz inside its 1 kHz tick
   const std::filesystem::path dir = prepare_out(o.out);
@@ -184,11 +169,7 @@ void add_walk_options(CLI::App* cmd, const std::shared_ptr<WalkOptions>& o) {
   cmd->add_flag("--json", o->json, "print the summary as JSON (with timing) instead of text");
   cmd->add_flag("--timing", o->timing, "also put wall time and real-time factor in summary.json (then not byte-reproducible)");
   cmd->add_flag("--no-plots", o->no_plots, "skip the PNGs");
-  cmd->callback([o, cmd] {
-    o->fixed_cpg_asked = cmd->count("--mu") + cmd->count("--theta-hk") > 0;
-    o->preset_given = cmd->count("--preset") > 0;
-    run(*o);
-  });
+  cmd->callback([o] { run(*o); });
 }
 
 }  // namespace
@@ -207,7 +188,7 @@ void add_walk_command(CLI::App& app) {
                   "inproc: the direct call, with the same quantisation")
       ->capture_default_str();
   add_bus_options(*cmd, o->bus_options, "default: socketcan:vcan0 where it exists, else a virtual bus served here");
-  cmd->add_option("--policy", o->policy, firmware_policy_help())->capture_default_str();
+  add_firmware_policy_option(*cmd, o->policy);
   add_walk_options(cmd, o);
 }
 
@@ -226,8 +207,7 @@ void add_sim_command(CLI::App& app) {
       "trace.csv) and its counters are in its own report.");
   add_bus_options(*cmd, o->bus_options, "default: socketcan:vcan0 where it exists, else virtual:boogie");
   cmd->add_option("--wait-firmware", o->wait_firmware_s, "how long the first tick waits for the firmware [s]")->capture_default_str();
-  cmd->add_option("--policy", o->policy, "the policy `boogie fw` runs (it only places the robot as that firmware starts): " + firmware_policy_help())
-      ->capture_default_str();
+  add_firmware_policy_option(*cmd, o->policy, "the policy `boogie fw` runs (it only places the robot as that firmware starts): ");
   add_walk_options(cmd, o);
 }
 

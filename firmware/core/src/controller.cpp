@@ -115,13 +115,19 @@ void Controller<T>::reset(const CpgInput<T>& input) {
   input_ = CpgInput<CpgT>{lit<CpgT>(1.0), {}};
   accept_input(input);
   cpg_.reset_to_pattern(input_.mu, input_.theta_hk_rad);
-  for (std::size_t i = 0; i < robot::kNumJoints; ++i) x_prev_[i] = scalar_cast<T>(cpg_.states()[i].x);
-  x_from_ = x_to_ = x_prev_;
+  x_prev_ = x_from_ = x_to_ = cpg_outputs();
   phase_ = 0;
   step_input_ = input_;
   if (ticks_per_step_ > 1) cpg_.couple(step_input_);  // the first step's couplings: its first tick advances
   map_targets(x_to_, false);
   out_.tau_Nm = {};
+}
+
+template <Scalar T>
+std::array<T, robot::kNumJoints> Controller<T>::cpg_outputs() const {
+  std::array<T, robot::kNumJoints> x;  // every entry written
+  for (std::size_t i = 0; i < robot::kNumJoints; ++i) x[i] = scalar_cast<T>(cpg_.states()[i].x);
+  return x;
 }
 
 template <Scalar T>
@@ -183,7 +189,7 @@ const TickOutput<T>& Controller<T>::tick(const JointSensors<T>& sensors, const C
   accept_input(input);
   if (ticks_per_step_ == 1) {
     cpg_.step(input_);
-    for (std::size_t i = 0; i < robot::kNumJoints; ++i) x_to_[i] = scalar_cast<T>(cpg_.states()[i].x);
+    x_to_ = cpg_outputs();
     map_targets(x_to_, true);
   } else {
     // This tick's share of the CPG step: the oscillators in turn, then, in the last tick, the
@@ -194,7 +200,7 @@ const TickOutput<T>& Controller<T>::tick(const JointSensors<T>& sensors, const C
       cpg_.advance(phase * oscillators_per_tick_, oscillators_per_tick_, step_input_);
       if (phase + 2 == ticks_per_step_) {  // the step is whole
         x_from_ = x_to_;
-        for (std::size_t i = 0; i < robot::kNumJoints; ++i) x_to_[i] = scalar_cast<T>(cpg_.states()[i].x);
+        x_to_ = cpg_outputs();
       }
     } else {
       step_input_ = input_;

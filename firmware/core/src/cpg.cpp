@@ -158,7 +158,7 @@ void Cpg<T>::advance(std::size_t first, std::size_t count, const CpgInput<T>& in
     const T r2 = o.x * o.x + y2;
     const bool steady = config_.switch_on_unit_circle ? (kSteadyMinR2 < r2 && steady_s2_ * r2 < y2) : steady_s2_ < y2;
     if (steady) {
-      osc_[i] = hopf_step(o, steady_[o.y > T{} ? 1 : 0].rot, mu2, alpha_dt_, coupling_[i]);
+      osc_[i] = hopf_step(o, steady_rotation_[o.y > T{} ? 1 : 0], mu2, alpha_dt_, coupling_[i]);
       continue;
     }
     const T s = config_.switch_on_unit_circle ? o.y / max(sqrt(r2), kMinRadius) : o.y;
@@ -177,8 +177,7 @@ void Cpg<T>::refresh_caches(const CpgInput<T>& input) {
     // ω_st = (1 − β)/β · ω_sw (eq. 3.8).
     stance_step_rad_ = (lit<T>(1.0) - pattern_.beta) / pattern_.beta * swing_step_rad_;
     for (std::size_t k = 0; k < 2; ++k) {
-      const T step = blended_step_rad(k == 0 ? T{} : lit<T>(1.0), stance_step_rad_, swing_step_rad_);
-      steady_[k] = {step, math::sin_cos_small(step)};
+      steady_rotation_[k] = math::sin_cos_small(blended_step_rad(k == 0 ? T{} : lit<T>(1.0), stance_step_rad_, swing_step_rad_));
     }
   }
   // A new θ_h^k changes two of a leg's four lags (the other two are half a period).

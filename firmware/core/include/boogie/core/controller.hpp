@@ -118,6 +118,8 @@ class Controller {
 
  private:
   void accept_input(const CpgInput<T>& input);
+  /// The CPG's outputs x, one per joint, in T.
+  std::array<T, robot::kNumJoints> cpg_outputs() const;
   /// Targets from the CPG outputs `x` (one per joint).
   void map_targets(const std::array<T, robot::kNumJoints>& x, bool rate_limit);
 

@@ -116,13 +116,9 @@ class Cpg {
     math::SinCos<T> rot;
   };
   std::array<PullRotation, kNumPulls> rotations_{};
-  /// A phase advance per step and its rotation.
-  struct SteadyStep {
-    T step_rad;
-    math::SinCos<T> rot;
-  };
-  T stance_step_rad_{};                 ///< ω_st·dt at the β in force
-  std::array<SteadyStep, 2> steady_{};  ///< outside the switch's window: [0] swing (σ = 0), [1] stance (σ = 1)
+  T stance_step_rad_{};  ///< ω_st·dt at the β in force
+  /// The rotation by the phase advance outside the switch's window: [0] swing (σ = 0), [1] stance (σ = 1).
+  std::array<math::SinCos<T>, 2> steady_rotation_{};
   bool caches_ready_ = false;
   std::uint32_t pattern_version_ = 0;  ///< counts the changes of pattern_
   std::uint32_t caches_pattern_ = 0;   ///< the pattern_version_ the caches were made for
