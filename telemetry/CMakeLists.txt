@@ -24,3 +24,7 @@ target_include_directories(boogie_telemetry PUBLIC include)
 # lcm-gen's code is not ours: its headers are system headers to our warnings.
 target_include_directories(boogie_telemetry SYSTEM PUBLIC ${generated_dir})
 target_link_libraries(boogie_telemetry PUBLIC PkgConfig::LCM PRIVATE boogie_warnings)
+# LCM 1.3's coretypes decode a double by storing through an int64_t pointer to it: under strict
+# aliasing GCC -O2 may read the double before the store (seen: every scalar double of a decoded
+# message read 0). Whoever includes the generated headers compiles without that assumption.
+target_compile_options(boogie_telemetry INTERFACE -fno-strict-aliasing)

@@ -52,6 +52,9 @@ boogie_unit_test(export_test unit/train/export_test.cpp)
 find_package(ZLIB REQUIRED)
 target_link_libraries(export_test PRIVATE boogie_train ZLIB::ZLIB)
 
+boogie_unit_test(replay_test unit/tools/replay_test.cpp)
+target_link_libraries(replay_test PRIVATE boogie_replay)
+
 # Counts heap use by replacing operator new and malloc in its own binary. Sanitizers replace the
 # allocator themselves, so this test runs in the unsanitized builds only.
 if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
@@ -65,6 +68,7 @@ add_test(NAME repo.ci_runs_the_readme_test_command
          COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/repo/check_ci_command.cmake)
 
 add_subdirectory(cli)
+add_subdirectory(browser)
 add_subdirectory(bench)
 add_subdirectory(mcu)
 if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")

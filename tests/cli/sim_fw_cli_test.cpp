@@ -5,8 +5,13 @@
 #include <filesystem>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include "boogie/telemetry/lcm_log.hpp"
 
 #include "cli_runner.hpp"
 
@@ -56,10 +61,20 @@ std::string metrics(const std::filesystem::path& summary) {
 // firmware's heartbeat; the walk then gives the direct call's numbers to the last digit. Both
 // sides by default: the firmware runs the shipped policy (the simulator places the robot as it
 // starts), as `boogie walk` does.
+/// A channel's events in an LCM log: (timestamp, payload) in order.
+std::vector<std::pair<std::int64_t, std::string>> channel_events(const std::filesystem::path& path, const std::string& channel) {
+  lcm::LogFile log(path.string(), "r");
+  std::vector<std::pair<std::int64_t, std::string>> events;
+  for (const lcm::LogEvent* e = log.good() ? log.readNextEvent() : nullptr; e != nullptr; e = log.readNextEvent()) {
+    if (e->channel == channel) events.emplace_back(e->timestamp, std::string(static_cast<const char*>(e->data), static_cast<std::size_t>(e->datalen)));
+  }
+  return events;
+}
+
 TEST(SimAndFw, TwoProcessesWalkExactlyLikeTheDirectCall) {
   const auto dir = fresh_dir("simfw");
   const std::string bus = "simfw-" + std::to_string(::getpid());
-  Background fw("fw --can virtual:" + bus + " --json", dir / "fw.json");
+  Background fw("fw --can virtual:" + bus + " --json --telemetry " + (dir / "fw.lcmlog").string(), dir / "fw.json");
   const CliResult sim = run_boogie("sim --can virtual:" + bus + " --duration 2 --no-plots --out " + (dir / "sim").string());
   ASSERT_EQ(sim.exit_code, 0) << sim.err;
   ASSERT_EQ(fw.wait(), 0) << slurp(dir / "fw.json.err");
@@ -85,6 +100,13 @@ TEST(SimAndFw, TwoProcessesWalkExactlyLikeTheDirectCall) {
   };
   EXPECT_EQ(field(summary, "frames_from_plant"), field(report, "frames_heard"));
   EXPECT_EQ(field(summary, "frames_to_plant"), field(report, "frames_sent"));
+  // The firmware process's telemetry: its CPG every tick and each policy action, message for
+  // message what the firmware of the direct call recorded.
+  for (const char* channel : {telemetry::kCpgChannel, telemetry::kPolicyChannel}) {
+    const auto from_fw = channel_events(dir / "fw.lcmlog", channel);
+    EXPECT_EQ(from_fw.size(), std::string(channel) == telemetry::kCpgChannel ? 2000U : 40U) << channel;
+    EXPECT_TRUE(from_fw == channel_events(dir / "inproc" / "telemetry.lcmlog", channel)) << channel;
+  }
   std::filesystem::remove_all(dir);
 }
 

@@ -1,6 +1,7 @@
 // The telemetry a walk writes: an LCM log (DIR/telemetry.lcmlog) that LCM's own tools read.
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -53,6 +54,9 @@ TEST(Telemetry, TheWalksLcmLogReplaysEveryMessageToASubscriberInAPrivateNetwork)
   EXPECT_EQ(n.at(telemetry::kJointsChannel), 500);
   EXPECT_EQ(n.at(telemetry::kCommandsChannel), 500);
   EXPECT_EQ(n.at(telemetry::kBusChannel), 3);  // the default topology's three buses
+  EXPECT_EQ(n.at(telemetry::kCpgChannel), 500);    // the firmware runs in this process: its CPG every tick
+  EXPECT_EQ(n.at(telemetry::kPolicyChannel), 10);  // the shipped policy, 20 Hz: an action at ticks 9, 59, ..., 459
+  EXPECT_EQ(n.at(telemetry::kRewardChannel), 9);   // eq. 4.1 every 50 ms of the trace after its first tick
   int total = 0;
   for (const auto& [channel, count] : n) total += count;
   EXPECT_FALSE(std::filesystem::exists(dir / "telemetry.lcmlog.tmp"));
@@ -92,6 +96,95 @@ TEST(Telemetry, TheWalksLcmLogReplaysEveryMessageToASubscriberInAPrivateNetwork)
   const std::string out = in_private_network(script);
   ASSERT_EQ(out, "ready " + std::to_string(total) + "\n") << "log holds " << total;
   std::printf("[figure] telemetry of a 0.5 s walk: %d LCM messages, all replayed by lcm-logplayer to a subscriber\n", total);
+  std::filesystem::remove_all(dir);
+}
+
+// Live telemetry: a walk paced by the wall clock sends every message as it is made to a subscriber
+// (both in a private network namespace), and the log it writes beside holds the same count. A URL
+// that could leave the host is refused before anything runs.
+TEST(Telemetry, AWalkSendsItLiveToASubscriberInAPrivateNetwork) {
+  const auto dir = fresh_dir("telemetry-live");
+  const std::string url = "udpm://239.255.76.67:7667?ttl=0";
+  const std::string fifo = (dir / "ready").string();
+  const std::string boogie = BOOGIE_EXE;
+  // 0.3 s in real time: 300 ticks of trunk, joints, commands and CPG (a tick whose commands miss
+  // their deadline has no CPG of its own), 6 policy actions, 5 reward steps; last, the three
+  // buses' statistics, which end the subscriber's count (or 30 s).
+  const std::string script = "set -e; ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo; "
+                             "mkfifo " + fifo + "; " + BOOGIE_LCM_COUNT + " \"" + url + "\" 3 30 " + telemetry::kBusChannel + " > " + fifo +
+                             " & exec 3< " + fifo + "; read -r ready <&3; " + boogie + " walk --mode real-time --duration 0.3 --no-plots --lcm-live \"" +
+                             url + "\" --out " + dir.string() + " > /dev/null; read -r got <&3; wait; echo $ready $got";
+  const std::string out = in_private_network(script);
+  const std::map<std::string, int> n = count_log(dir / "telemetry.lcmlog");
+  int total = 0;
+  for (const auto& [channel, count] : n) total += count;
+  EXPECT_EQ(n.at(telemetry::kTrunkChannel), 300);
+  EXPECT_GE(n.at(telemetry::kCpgChannel), 290);
+  EXPECT_EQ(n.at(telemetry::kBusChannel), 3);
+  ASSERT_EQ(out, "ready " + std::to_string(total) + "\n") << "the log holds " << total;
+  std::printf("[figure] live telemetry of a 0.3 s real-time walk: %d LCM messages, all received\n", total);
+
+  for (const char* bad : {"udpm://239.255.76.67:7667", "udpm://239.255.76.67:7667?ttl=1", "tcpq://127.0.0.1:7700"}) {
+    const CliResult r = run_boogie(std::string("walk --duration 0.1 --no-plots --lcm-live ") + bad + " --out " + (dir / "bad").string());
+    EXPECT_NE(r.exit_code, 0) << bad;
+    EXPECT_EQ(count_lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("--lcm-live"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "bad")) << bad;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+/// Whether a gnuplot SVG draws data: a curve of at least `at_least` segments, or as many point marks.
+bool svg_draws_data(const std::string& svg, std::size_t at_least = 20) {
+  std::size_t longest = 0;
+  for (std::size_t at = svg.find(" d='M"); at != std::string::npos; at = svg.find(" d='M", at + 1)) {
+    const std::size_t end = svg.find('\'', at + 4);
+    std::size_t segments = 0;
+    for (std::size_t k = at + 4; k < end; ++k) segments += svg[k] == 'L' ? 1U : 0U;
+    longest = std::max(longest, segments);
+  }
+  std::size_t marks = 0;
+  for (std::size_t at = svg.find("<use xlink:href='#gpPt"); at != std::string::npos; at = svg.find("<use xlink:href='#gpPt", at + 1)) ++marks;
+  return longest >= at_least || marks >= at_least;
+}
+
+// `boogie plot` on a training run: every figure, as PNG and SVG, each drawing data, and an
+// index.html linking them. On a wave walk the CPG figure is the wave's (thesis fig. 3.13).
+TEST(PlotCli, DrawsEveryFigureOfATrainingRunAndNoneIsEmpty) {
+  const auto dir = fresh_dir("plotcli");
+  const CliResult train = run_boogie("train --episodes 2 --out " + (dir / "train").string());
+  ASSERT_EQ(train.exit_code, 0) << train.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "train" / "training.svg"));  // train draws its curve itself
+  const CliResult r = run_boogie("plot " + (dir / "train").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string index = slurp(dir / "train" / "index.html");
+  for (const char* stem : {"cpg", "limb", "tracking", "cg", "footfall", "reward", "policy", "training"}) {
+    const std::filesystem::path png = dir / "train" / (std::string(stem) + ".png");
+    ASSERT_TRUE(std::filesystem::exists(png)) << stem;
+    EXPECT_GT(std::filesystem::file_size(png), 10000U) << stem;
+    // Time series of a 10 s episode, or one mark per training episode.
+    const std::size_t marks = std::string(stem) == "training" ? 2 : 20;
+    EXPECT_TRUE(svg_draws_data(slurp(dir / "train" / (std::string(stem) + ".svg")), marks)) << stem << ".svg draws no data";
+    EXPECT_NE(index.find("src=\"" + std::string(stem) + ".png\""), std::string::npos) << stem;
+  }
+  EXPECT_EQ(index.find("Not drawn"), std::string::npos);
+  EXPECT_NE(slurp(dir / "train" / "reward.svg").find("training reward"), std::string::npos);  // the environment's, with shaping
+
+  ASSERT_EQ(run_boogie("walk --gait wave --duration 2 --bus inproc --no-plots --out " + (dir / "wave").string()).exit_code, 0);
+  const CliResult wave = run_boogie("plot " + (dir / "wave" / "telemetry.lcmlog").string() + " --out " + (dir / "wave-plots").string());
+  ASSERT_EQ(wave.exit_code, 0) << wave.err;
+  const std::string cpg = slurp(dir / "wave-plots" / "cpg.svg");
+  EXPECT_NE(cpg.find("wave gait"), std::string::npos);
+  EXPECT_NE(cpg.find("3.13"), std::string::npos);
+  EXPECT_TRUE(svg_draws_data(cpg));
+  EXPECT_NE(wave.out.find("not drawn: training"), std::string::npos) << wave.out;  // a walk has no training curve
+  EXPECT_FALSE(std::filesystem::exists(dir / "wave-plots" / "policy.png"));       // nor, in the wave, a policy
+
+  for (const std::string& bad : {std::string("plot /nonexistent"), "plot " + (dir / "wave" / "summary.json").string()}) {
+    const CliResult b = run_boogie(bad);
+    EXPECT_NE(b.exit_code, 0) << bad;
+    EXPECT_EQ(count_lines(b.err), 1) << b.err;
+  }
   std::filesystem::remove_all(dir);
 }
 

@@ -39,7 +39,7 @@ TEST(TrainCli, ASmokeRunWritesItsFilesAndRepeatsItself) {
   ASSERT_EQ(a.exit_code, 0) << a.err;
   EXPECT_NE(a.out.find("budget done after 8 episodes"), std::string::npos) << a.out;
   EXPECT_EQ(rows(dir / "a" / "metrics.csv"), 8);
-  EXPECT_GT(std::filesystem::file_size(dir / "a" / "reward.png"), 10000U);
+  EXPECT_GT(std::filesystem::file_size(dir / "a" / "training.png"), 10000U);
   ASSERT_EQ(run_boogie(std::string(kSmoke) + " --out " + (dir / "b").string()).exit_code, 0);
   EXPECT_EQ(metrics_without_wall(dir / "a" / "metrics.csv"), metrics_without_wall(dir / "b" / "metrics.csv"));
   EXPECT_EQ(slurp(dir / "a" / "policy.bin"), slurp(dir / "b" / "policy.bin"));

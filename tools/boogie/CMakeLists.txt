@@ -1,4 +1,12 @@
 find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(nlohmann_json 3 REQUIRED)
+
+# A run's telemetry as the 3D replay (`boogie view`), apart so that its unit test links it.
+add_library(boogie_replay STATIC replay.cpp)
+target_include_directories(boogie_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(boogie_replay PUBLIC boogie_common boogie_telemetry nlohmann_json::nlohmann_json PRIVATE boogie_warnings)
 
 add_executable(boogie
   main.cpp
@@ -10,11 +18,17 @@ add_executable(boogie
   gnuplot.cpp
   log_command.cpp
   options.cpp
+  plot_command.cpp
   policy_run.cpp
   train_command.cpp
   walk_command.cpp
   walk_output.cpp
-  walk_telemetry.cpp)
+  walk_telemetry.cpp
+  view_command.cpp)
 target_link_libraries(boogie PRIVATE boogie_core boogie_bus boogie_walk boogie_train boogie_analysis boogie_io boogie_telemetry CLI11::CLI11 boogie_warnings)
 # The policy `boogie walk` uses by default (trained, recorded and shipped in policies/).
 target_compile_definitions(boogie PRIVATE BOOGIE_DEFAULT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.bqn")
+# `boogie view` serves the page web/viewer bundles into the build tree.
+target_link_libraries(boogie PRIVATE boogie_replay PkgConfig::HTTPLIB)
+target_compile_definitions(boogie PRIVATE BOOGIE_VIEWER_DIR="${BOOGIE_VIEWER_DIR}")
+add_dependencies(boogie boogie_viewer)

@@ -6,12 +6,14 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "boogie/bus/port.hpp"
 #include "boogie/fw/linux_firmware.hpp"
 #include "options.hpp"
 #include "policy_run.hpp"
 #include "walk_output.hpp"
+#include "walk_telemetry.hpp"
 
 namespace boogie::cli {
 
@@ -24,6 +26,8 @@ struct FwOptions {
   double wait_bus_s = 10.0;
   double idle_exit_s = 2.0;
   bool json = false;
+  std::string telemetry;  ///< an LCM log file; empty: none
+  std::string lcm_live;   ///< a live LCM URL; empty: none
 };
 
 std::atomic<bool> g_stop{false};  // set by SIGINT and SIGTERM
@@ -56,6 +60,24 @@ void run(const FwOptions& input) {
   const BusChoice buses = resolve_bus(o.bus_options);
   if (!(o.wait_bus_s >= 0.0 && o.wait_bus_s <= 3600.0)) throw std::runtime_error("--wait-bus must be in [0, 3600] s");
   if (!(o.idle_exit_s >= 0.0 && o.idle_exit_s <= 3600.0)) throw std::runtime_error("--idle-exit must be in [0, 3600] s");
+  if (const std::string problem = o.lcm_live.empty() ? "" : telemetry::live_url_problem(o.lcm_live); !problem.empty()) {
+    throw std::runtime_error("--lcm-live: " + problem);
+  }
+  std::unique_ptr<telemetry::LcmLogWriter> log;
+  std::unique_ptr<telemetry::LcmLive> live;
+  std::vector<telemetry::Publisher*> sinks;
+  if (!o.telemetry.empty()) sinks.push_back((log = std::make_unique<telemetry::LcmLogWriter>(o.telemetry)).get());
+  if (!o.lcm_live.empty()) sinks.push_back((live = std::make_unique<telemetry::LcmLive>(o.lcm_live)).get());
+  WalkTelemetry telemetry(sinks, WalkTelemetry::Reward::kFromEnv);
+  const double rate_hz = control.spec.control.rate_hz;
+  fw::LinuxFirmware::TickHook on_tick;
+  if (!sinks.empty()) {
+    on_tick = [&](std::uint32_t tick, const core::TickOutput<double>& out, const fw::Driver& driver) {
+      const double t_s = static_cast<double>(tick + 1) / rate_hz;  // the plant's time once this tick's torques have acted
+      telemetry.commands(t_s, out);
+      telemetry.control(t_s, driver.state());
+    };
+  }
   const std::string url = buses.can_url.empty() ? bus::default_can_url() : buses.can_url;
   const std::vector<std::string> urls = bus::bus_urls(url, buses.topology);
   fw::LinuxFirmware firmware(control.spec, core::FirmwareNodeConfig{}, buses.topology, bus::open_ports(urls, buses.topology, o.wait_bus_s));
@@ -65,7 +87,8 @@ void run(const FwOptions& input) {
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  const fw::RunEnd end = firmware.run(g_stop, o.idle_exit_s);
+  const fw::RunEnd end = firmware.run(g_stop, o.idle_exit_s, on_tick);
+  if (log) log->commit();
   const fw::FirmwareReport r = firmware.report();
   if (o.json) {
     std::printf("{\"end\": \"%s\", \"state\": \"%s\", \"ticks\": %u, \"frames_heard\": %u, \"frames_sent\": %llu, \"heartbeats_sent\": %llu, "
@@ -104,6 +127,10 @@ void add_fw_command(CLI::App& app) {
       ->capture_default_str();
   add_firmware_policy_option(*cmd, o->policy);
   cmd->add_flag("--json", o->json, "print the report as one JSON object");
+  cmd->add_option("--telemetry", o->telemetry,
+                  "write what the firmware knows as an LCM log FILE: per tick its CPG, joint targets and commanded torques, "
+                  "and each policy action (the simulator's DIR/telemetry.lcmlog has the robot)");
+  cmd->add_option("--lcm-live", o->lcm_live, "also send it live to an LCM URL on this host only: udpm://ADDR:PORT?ttl=0");
   cmd->callback([o] { run(*o); });
 }
 

@@ -10,7 +10,9 @@
 #include "export_command.hpp"
 #include "fw_command.hpp"
 #include "log_command.hpp"
+#include "plot_command.hpp"
 #include "train_command.hpp"
+#include "view_command.hpp"
 #include "walk_command.hpp"
 
 int main(int argc, char** argv) {
@@ -25,6 +27,8 @@ int main(int argc, char** argv) {
   boogie::cli::add_eval_command(app);
   boogie::cli::add_export_command(app);
   boogie::cli::add_log_command(app);
+  boogie::cli::add_plot_command(app);
+  boogie::cli::add_view_command(app);
   std::string known;
   bool is_known = false;
   for (const CLI::App* sub : app.get_subcommands({})) {

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "boogie/train/episode.hpp"
+#include "walk_telemetry.hpp"
 
 namespace boogie::cli {
 
@@ -36,6 +37,39 @@ PolicyRun run_firmware_policy(env::Env& env, std::uint64_t seed) {
   }
   run.result = env.finish();
   return run;
+}
+
+void record_policy_episode(const train::Policy& policy, std::uint64_t seed, telemetry::Publisher& log) {
+  env::EnvConfig c = train::env_preset(policy.preset);
+  c.walk.max_trace_samples = 200000;  // every tick
+  c.randomisation = {};
+  env::Env env(c);
+  struct Step {
+    double start_s;  // the action took effect then; the step's reward is at its end
+    env::StepResult result;
+    std::vector<double> action;
+    core::CpgInput<double> input;
+  };
+  std::vector<Step> steps;
+  const train::OnStep on_step = [&](const std::vector<double>&, const std::vector<double>& action, const env::StepResult& r,
+                                    const std::vector<double>&) {
+    steps.push_back({static_cast<double>(steps.size()) * c.sample_s, r, action, env.cpg_input()});
+  };
+  const walk::WalkResult result = train::play_episode(env, policy.actor, seed, {}, on_step).walk;
+  // In time order: each action as it takes effect, each step's reward once it ends.
+  WalkTelemetry t({&log}, WalkTelemetry::Reward::kFromEnv);
+  std::size_t next_action = 0, next_reward = 0;
+  for (const walk::WalkSample& s : result.trace) {
+    for (; next_action < steps.size() && steps[next_action].start_s <= s.t_s; ++next_action) {
+      t.policy_action(steps[next_action].start_s, steps[next_action].action, steps[next_action].input);
+    }
+    t.sample(s);
+    for (; next_reward < steps.size() && steps[next_reward].start_s + c.sample_s <= s.t_s + 1e-9; ++next_reward) {
+      t.step(steps[next_reward].start_s + c.sample_s, steps[next_reward].result);
+    }
+  }
+  for (; next_reward < steps.size(); ++next_reward) t.step(result.summary.sim_time_s, steps[next_reward].result);  // ended early
+  t.finish(result);
 }
 
 namespace {

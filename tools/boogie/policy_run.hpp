@@ -7,6 +7,7 @@
 #include <string>
 
 #include "boogie/env/env.hpp"
+#include "boogie/telemetry/lcm_log.hpp"
 #include <CLI/CLI.hpp>
 
 #include "options.hpp"
@@ -29,6 +30,11 @@ struct PolicyRun {
 PolicyRun run_policy(env::Env& env, const train::Policy& policy, std::uint64_t seed);
 /// One episode of `env` whose firmware runs its own (exported) policy.
 PolicyRun run_firmware_policy(env::Env& env, std::uint64_t seed);
+
+/// One noise-free episode of `policy` on its preset's environment (no randomisation, the episode
+/// drawn from `seed`), its whole record into `log`: every tick's trunk, joints, torques and CPG,
+/// each step's action and reward terms (not committed).
+void record_policy_episode(const train::Policy& policy, std::uint64_t seed, telemetry::Publisher& log);
 
 /// Whether `path` holds an exported policy (a blob of `boogie export`) rather than a trained one.
 bool is_exported_policy(const std::string& path);

@@ -16,7 +16,7 @@
 
 #include "boogie/io/atomic_file.hpp"
 #include "boogie/train/trainer.hpp"
-#include "gnuplot.hpp"
+#include "plot_command.hpp"
 #include "options.hpp"
 #include "policy_run.hpp"
 
@@ -48,18 +48,6 @@ std::string fmt_time(double s) {
   const long t = std::lround(std::max(0.0, s));
   std::snprintf(b, sizeof b, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
   return b;
-}
-
-std::string reward_plot_script(const std::string& csv, const std::string& png, const std::string& title, bool with_eval) {
-  const std::string d = gnuplot_quote(csv) + " every ::1 using ";
-  std::string s = "set datafile separator ','\nset grid\nset key outside right\n";
-  s += "set terminal pngcairo size 1200,600 font 'DejaVu Sans,10'\nset output " + gnuplot_quote(png) + "\n";
-  s += "set title '" + title + ": episode reward (cf. thesis fig. 6.1)'\nset xlabel 'episode'\nset ylabel 'reward'\n";
-  s += "plot " + d + "1:3 with points pt 7 ps 0.4 lc rgb '#9ecae1' title 'episode reward', " + d +
-       "1:5 with lines lw 2 lc rgb '#08519c' title 'mean of the last 100'";
-  if (with_eval) s += ", " + d + "1:6 with linespoints lw 2 pt 7 lc rgb '#d94801' title 'noise-free eq. 4.1 score'";
-  s += "\n";
-  return s;
 }
 
 void run_train(const TrainOptions& o) {
@@ -115,12 +103,13 @@ void run_train(const TrainOptions& o) {
   };
   const train::Trainer::End end = trainer->run(dir, g_stop, on_episode);
   if (tty) std::fprintf(stderr, "\n");
-  io::AtomicFile png(dir / "reward.png");
-  png.release_handle();
-  run_gnuplot(reward_plot_script((dir / "metrics.csv").string(), png.temp_path().string(),
-                                 "preset " + trainer->preset().name + ", " + (trainer->algo() == train::Algo::kTd3 ? "TD3" : "DDPG"),
-                                 trainer->preset().eval_every > 0 && trainer->episodes_done() >= trainer->preset().eval_every));
-  png.commit();
+  {  // the run's policy walking one noise-free episode (what `boogie plot` and `boogie view` show), and the training curve
+    telemetry::LcmLogWriter log(dir / "telemetry.lcmlog");
+    record_policy_episode(trainer->policy(), o.seed, log);
+    log.commit();
+    draw_run(dir / "telemetry.lcmlog", dir / "metrics.csv", dir,
+             "preset " + trainer->preset().name + ", " + (trainer->algo() == train::Algo::kTd3 ? "TD3" : "DDPG"), {"training"});
+  }
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%s after %d episodes (%llu environment steps, %.0f steps/s, %s this run)\n",
               end == train::Trainer::End::kInterrupted ? "interrupted"
@@ -128,7 +117,7 @@ void run_train(const TrainOptions& o) {
                                                       : "budget done",
               trainer->episodes_done(), static_cast<unsigned long long>(trainer->env_steps()),
               static_cast<double>(trainer->env_steps() - steps_at_start) / std::max(1e-9, elapsed), fmt_time(elapsed).c_str());
-  std::printf("  wrote %s/{policy.bin, checkpoint.bin, metrics.csv, reward.png}%s\n", dir.string().c_str(),
+  std::printf("  wrote %s/{policy.bin, checkpoint.bin, metrics.csv, training.{png, svg}, telemetry.lcmlog}%s\n", dir.string().c_str(),
               end == train::Trainer::End::kInterrupted ? ("; --resume " + dir.string() + " continues").c_str() : "");
   if (end == train::Trainer::End::kInterrupted) throw CLI::RuntimeError(130);
 }
@@ -142,7 +131,8 @@ void add_train_command(CLI::App& app) {
       "Train the policy that sets the CPG's amplitude and lags (thesis ch. 4 and 6) against the\n"
       "simulator: episodes of 200 steps of 0.05 s, in worker threads. Writes DIR/policy.bin (the\n"
       "best noise-free actor, or the last one for the thesis preset), DIR/checkpoint.bin (Ctrl-C\n"
-      "keeps it; --resume DIR continues the same run), DIR/metrics.csv and DIR/reward.png.\n"
+      "keeps it; --resume DIR continues the same run), DIR/metrics.csv, DIR/training.png and .svg (the\n"
+      "reward curve) and DIR/telemetry.lcmlog (the policy's noise-free episode; `boogie plot DIR` draws it).\n"
       "The same --seed and --threads give the same run.");
   cmd->add_option("--algo", o->algo, "ddpg or td3; default: ddpg for --preset thesis, td3 for default");
   cmd->add_option("--preset", o->preset, "thesis (every value of tables 6.1-6.4) or default (docs/ARCHITECTURE.md, \"Learning\")")

@@ -8,10 +8,11 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "boogie/io/atomic_file.hpp"
 #include "boogie/walk/walk.hpp"
-#include "gnuplot.hpp"
+#include "plot_command.hpp"
 #include "policy_run.hpp"
 #include "options.hpp"
 #include "walk_output.hpp"
@@ -39,6 +40,7 @@ struct WalkOptions {
   std::string bus = "can";
   std::string mode = "lock-step";
   double wait_firmware_s = 30.0;
+  std::string lcm_live;  ///< empty: the log file only
   FirmwarePolicyOptions policy;
 };
 
@@ -89,31 +91,32 @@ void run(const WalkOptions& input) {
   const FirmwarePolicy policy = firmware_policy(o.policy, o.control);
   walk::WalkSpec spec = to_spec(o);  // every option checked before anything is written
   spec.policy = policy.policy;  // the firmware runs it: 20 Hz inside its 1 kHz tick
+  if (const std::string problem = o.lcm_live.empty() ? "" : telemetry::live_url_problem(o.lcm_live); !problem.empty()) {
+    throw std::runtime_error("--lcm-live: " + problem);
+  }
   const std::filesystem::path dir = prepare_out(o.out);
   // Open every output first: an unwritable directory fails here, before the simulation.
   io::AtomicFile summary(dir / "summary.json");
   io::AtomicFile timing(dir / "timing.json");
   io::AtomicFile csv(dir / "trace.csv");
   telemetry::LcmLogWriter lcm_log(dir / "telemetry.lcmlog");
-  std::unique_ptr<io::AtomicFile> cg, footfall, tracking;
-  if (!o.no_plots) {
-    cg = std::make_unique<io::AtomicFile>(dir / "cg.png");
-    footfall = std::make_unique<io::AtomicFile>(dir / "footfall.png");
-    tracking = std::make_unique<io::AtomicFile>(dir / "tracking.png");
-  }
-
+  std::unique_ptr<telemetry::LcmLive> live;
+  if (!o.lcm_live.empty()) live = std::make_unique<telemetry::LcmLive>(o.lcm_live);
+  std::vector<telemetry::Publisher*> sinks{&lcm_log};
+  if (live) sinks.push_back(live.get());
+  WalkTelemetry telemetry(sinks, WalkTelemetry::Reward::kFromTrace);
   const bool tty = !o.json && ::isatty(::fileno(stderr));
   const auto progress = [&](double f) {
     if (tty) std::fprintf(stderr, "\r  simulating... %3.0f%%", 100.0 * f);
   };
   walk::WalkSpec run_spec = spec;
   if (run_spec.bus.path == walk::BusPath::kBus) run_spec.bus.log_dir = dir.string();  // candump logs, one per bus
-  const walk::WalkResult result = walk::run_walk(run_spec, progress);
+  const walk::WalkResult result = walk::run_walk(run_spec, progress, [&](const walk::WalkSample& s) { telemetry.sample(s); });
   if (tty) std::fprintf(stderr, "\r%30s\r", "");
 
   csv.write(trace_csv(result));
   csv.commit();
-  publish_walk(result, lcm_log);
+  telemetry.finish(result);
   lcm_log.commit();
   summary.write(summary_json(result.summary, o.timing));
   summary.commit();
@@ -122,12 +125,9 @@ void run(const WalkOptions& input) {
                 result.summary.sim_time_s, result.summary.wall_time_s, result.summary.real_time_factor);
   timing.write(t);
   timing.commit();
-  if (!o.no_plots) {
-    for (auto* f : {cg.get(), footfall.get(), tracking.get()}) f->release_handle();
+  if (!o.no_plots) {  // what `boogie plot DIR` draws of these, from the log just written
     const std::string title = o.control.controller == "validation" ? std::string("validation gait") : o.control.gait.gait + " gait";
-    run_gnuplot(walk_plot_script((dir / "trace.csv").string(), cg->temp_path().string(), footfall->temp_path().string(),
-                                 tracking->temp_path().string(), title + ", g = " + o.control.gravity + ", " + o.terrain));
-    for (auto* f : {cg.get(), footfall.get(), tracking.get()}) f->commit();
+    draw_run(dir / "telemetry.lcmlog", {}, dir, title + ", g = " + o.control.gravity + ", " + o.terrain, {"cg", "footfall", "tracking"});
   }
 
   if (o.json) {
@@ -145,7 +145,7 @@ void run(const WalkOptions& input) {
     for (const auto& b : result.summary.bus->buses) logs += ", " + b.name + ".log";
   }
   std::printf("  wrote %s/{summary.json, timing.json, trace.csv%s%s}\n", dir.string().c_str(),
-              o.no_plots ? "" : ", cg.png, footfall.png, tracking.png", logs.c_str());
+              o.no_plots ? "" : ", {cg, footfall, tracking}.{png, svg}", logs.c_str());
 }
 
 }  // namespace
@@ -169,6 +169,9 @@ void add_walk_options(CLI::App* cmd, const std::shared_ptr<WalkOptions>& o) {
   cmd->add_flag("--json", o->json, "print the summary as JSON (with timing) instead of text");
   cmd->add_flag("--timing", o->timing, "also put wall time and real-time factor in summary.json (then not byte-reproducible)");
   cmd->add_flag("--no-plots", o->no_plots, "skip the PNGs");
+  cmd->add_option("--lcm-live", o->lcm_live,
+                  "also send the telemetry live as it is made, to an LCM URL on this host only: udpm://ADDR:PORT?ttl=0 "
+                  "(e.g. udpm://239.255.76.67:7667?ttl=0; lcm-spy shows it)");
   cmd->callback([o] { run(*o); });
 }
 
@@ -182,8 +185,9 @@ void add_walk_command(CLI::App& app) {
       "firmware in a thread), or by direct call with --bus inproc; lock-stepped at the control\n"
       "rate (1 kHz) by default. The tripod walks with the shipped trained policy unless --policy\n"
       "none. Writes DIR/summary.json, DIR/trace.csv, DIR/telemetry.lcmlog (LCM: trunk, joints,\n"
-      "torques, bus statistics; lcm-logplayer and lcm-spy read it), a candump log per bus and\n"
-      "plots of the CG path, the footfall pattern and leg 1's joint tracking.");
+      "torques, CPG, policy actions, reward terms, bus statistics; lcm-logplayer and lcm-spy read\n"
+      "it; `boogie plot DIR` draws it), a candump log per bus and plots of the CG path, the\n"
+      "footfall pattern and leg 1's joint tracking.");
   cmd->add_option("--bus", o->bus, "can: firmware and plant as two bus nodes (the firmware in its own thread); "
                   "inproc: the direct call, with the same quantisation")
       ->capture_default_str();

@@ -3,7 +3,6 @@
 #include <cstdio>
 
 #include "cpg_trace.hpp"
-#include "gnuplot.hpp"
 
 namespace boogie::cli {
 
@@ -166,44 +165,6 @@ std::string trace_csv(const walk::WalkResult& r) {
     out += '\n';
   }
   return out;
-}
-
-std::string walk_plot_script(const std::string& csv, const std::string& cg_png, const std::string& footfall_png,
-                             const std::string& tracking_png, const std::string& title) {
-  const std::string d = gnuplot_quote(csv) + " every ::1 using ";
-  // Columns (1-based): 1 t, 2-4 x y z, 5-7 rpy, 8.. q (18), then q_ref (18), tau (18), contacts (6).
-  const auto q_col = [](std::size_t i) { return std::to_string(8 + i); };
-  const auto ref_col = [](std::size_t i) { return std::to_string(8 + 18 + i); };
-  const auto contact_col = [](std::size_t leg) { return std::to_string(8 + 54 + leg); };
-  std::string s = "set datafile separator ','\nset grid\nset key outside right\n";
-  s += "set terminal pngcairo size 1200,800 font 'DejaVu Sans,10'\nset output " + gnuplot_quote(cg_png) + "\n";
-  s += "set multiplot layout 2,1 title '" + title + ": trunk CG (cf. thesis fig. 6.2)'\n";
-  s += "set xlabel 't [s]'\nset ylabel 'position [m]'\n";
-  s += "plot " + d + "1:2 with lines lw 2 title 'x', " + d + "1:3 with lines lw 2 title 'y', " + d +
-       "1:4 with lines lw 2 title 'z'\n";
-  s += "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\n";
-  s += "plot " + d + "2:3 with lines lw 2 title 'CG path (top view)'\nset size noratio\nunset multiplot\n";
-
-  s += "set terminal pngcairo size 1200,500 font 'DejaVu Sans,10'\nset output " + gnuplot_quote(footfall_png) + "\n";
-  s += "set title '" + title + ": footfall diagram (bars: foot on the ground)'\n";
-  s += "set xlabel 't [s]'\nset ylabel ''\nset yrange [0.5:6.5]\nset ytics ('leg 1' 6, 'leg 2' 5, 'leg 3' 4, 'leg 4' 3, 'leg 5' 2, 'leg 6' 1)\n";
-  s += "unset key\nplot ";
-  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
-    s += (leg ? ", " : "") + d + "1:($" + contact_col(leg) + " > 0 ? " + std::to_string(6 - leg) +
-         " : 1/0) with points pt 5 ps 0.6 lc rgb '#1f4e79'";
-  }
-  s += "\nset key outside right\nset yrange [*:*]\nset ytics auto\nunset title\n";
-
-  s += "set terminal pngcairo size 1200,900 font 'DejaVu Sans,10'\nset output " + gnuplot_quote(tracking_png) + "\n";
-  s += "set multiplot layout 3,1 title '" + title + ": joint tracking of leg 1 (cf. thesis fig. 5.6)'\n";
-  const char* names[] = {"hip", "knee", "ankle"};
-  for (std::size_t j = 0; j < 3; ++j) {
-    s += "set xlabel 't [s]'\nset ylabel '" + std::string(names[j]) + " [deg]'\n";
-    s += "plot " + d + "1:($" + ref_col(j) + "*180/pi) with lines lw 2 title 'target', " + d + "1:($" + q_col(j) +
-         "*180/pi) with lines lw 1.5 title 'measured'\n";
-  }
-  s += "unset multiplot\n";
-  return s;
 }
 
 }  // namespace boogie::cli

@@ -1,4 +1,4 @@
-// What `boogie walk` writes: summary.json, trace.csv and the plots.
+// What `boogie walk` writes: summary.json and trace.csv (its plots are `boogie plot`'s).
 #pragma once
 
 #include <filesystem>
@@ -18,8 +18,5 @@ std::string summary_json(const walk::WalkSummary& s, bool with_timing);
 std::string summary_text(const walk::WalkSummary& s);
 /// One row per control tick: t_s, trunk pose, joint angles, targets, torques, contacts.
 std::string trace_csv(const walk::WalkResult& r);
-/// gnuplot script for the three figures from `csv` into the given PNG paths.
-std::string walk_plot_script(const std::string& csv, const std::string& cg_png, const std::string& footfall_png,
-                             const std::string& tracking_png, const std::string& title);
 
 }  // namespace boogie::cli

@@ -1,13 +1,55 @@
-// A walk's record as LCM telemetry (telemetry/lcm): per traced tick the trunk, the joints and
-// the applied torques, and at the end each bus's statistics.
+// A walk's record as LCM telemetry (telemetry/lcm), sent as the walk goes: per traced tick the
+// trunk, the joints, the applied torques and (where the firmware runs in this process) the CPG;
+// each policy action as it takes effect; eq. 4.1's reward terms every 50 ms; at the end each
+// bus's statistics.
 #pragma once
 
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "boogie/env/env.hpp"
 #include "boogie/telemetry/lcm_log.hpp"
 #include "boogie/walk/walk.hpp"
 
 namespace boogie::cli {
 
-/// Publishes `result` into `log` (not committed).
-void publish_walk(const walk::WalkResult& result, telemetry::LcmLogWriter& log);
+class WalkTelemetry {
+ public:
+  /// Where the reward terms come from: worked out here from the trace with the training
+  /// environment's weights and step (a walk; the shaping is then unknown: NaN), or given by the
+  /// environment itself (an episode of `boogie train` or `boogie eval`).
+  enum class Reward : std::uint8_t { kFromTrace, kFromEnv };
+
+  WalkTelemetry(std::vector<telemetry::Publisher*> sinks, Reward reward);
+
+  /// One traced tick.
+  void sample(const walk::WalkSample& s);
+  /// The controller's CPG state, and its policy's action if a new one took effect.
+  void control(double t_s, const fw::ControlState& c);
+  /// A policy's action `a` (in [-1, 1]) that took effect at `t_s`, and the CPG input it gave.
+  void policy_action(double t_s, std::span<const double> a, const core::CpgInput<double>& input);
+  /// What a firmware process knows of its joints (targets; the measured angles are the
+  /// simulator's: NaN) and the torques it commanded.
+  void commands(double t_s, const core::TickOutput<double>& out);
+  /// One environment step ending at `t_s` (Reward::kFromEnv).
+  void step(double t_s, const env::StepResult& r);
+  /// The bus statistics of the finished walk.
+  void finish(const walk::WalkResult& result);
+
+ private:
+  template <class Msg>
+  void publish(const char* channel, const Msg& msg, std::int64_t utime) {
+    for (telemetry::Publisher* p : sinks_) p->publish(channel, msg, utime);
+  }
+
+  std::vector<telemetry::Publisher*> sinks_;
+  Reward reward_;
+  env::EnvConfig env_{};                          // the weights and the step the reward is worked out with
+  std::optional<walk::WalkSample> start_;          // the first traced tick
+  std::optional<walk::WalkSample> step_start_;     // the tick the current reward step began at
+  std::uint32_t actions_published_ = 0;
+};
 
 }  // namespace boogie::cli

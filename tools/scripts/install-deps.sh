@@ -3,6 +3,9 @@
 # Idempotent and non-interactive: packages already present are skipped by apt-get, and
 # `apt-get update` runs only when a wanted package is missing.
 # Runs apt-get directly as root, or through sudo otherwise.
+# Then the 3D replay page's npm packages (web/viewer/package-lock.json: three.js, esbuild,
+# playwright-core, pngjs), as the invoking user, when web/viewer/node_modules is missing or older
+# than the lock.
 set -euo pipefail
 
 packages=(
@@ -23,7 +26,12 @@ packages=(
   # the hardware-in-the-loop VM: real SocketCAN vcan under QEMU (tests/hil); unshare and ip for
   # the telemetry test's private network namespace
   qemu-system-x86 busybox-static iproute2 cpio util-linux
+  # the 3D replay (`boogie view`): its HTTP server, and the browser its test drives
+  libcpp-httplib-dev chromium
 )
+# Node.js and npm bundle the replay page and run its browser test. Debian's, unless a Node.js with
+# its npm is already there (Debian's npm package would conflict with that npm).
+if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 
 # The VM boots Debian's own kernel, unpacked from its package (not installed): kept here.
 hil_cache=/var/cache/boogie-hil
@@ -37,8 +45,19 @@ done
 
 have_kernel() { ls "$hil_cache"/linux-image-*-amd64_*.deb >/dev/null 2>&1; }
 
+viewer="$(cd "$(dirname "$0")/../.." && pwd)/web/viewer"
+# npm writes node_modules/.package-lock.json at each install: older than the lock, or missing,
+# means the packages are not the locked ones.
+npm_packages() {
+  if [ ! -f "$viewer/node_modules/.package-lock.json" ] || [ "$viewer/package-lock.json" -nt "$viewer/node_modules/.package-lock.json" ]; then
+    echo "install-deps: npm ci in web/viewer (three.js, esbuild, playwright-core, pngjs)"
+    (cd "$viewer" && npm ci --no-audit --no-fund)
+  fi
+}
+
 if [ "${#missing[@]}" -eq 0 ] && have_kernel; then
   echo "install-deps: all ${#packages[@]} packages present, and the VM's kernel"
+  npm_packages
   exit 0
 fi
 
@@ -55,3 +74,4 @@ if ! have_kernel; then
   "${as_root[@]}" mkdir -p "$hil_cache"
   (cd "$hil_cache" && "${as_root[@]}" apt-get download -qq "$kernel")
 fi
+npm_packages

@@ -116,6 +116,11 @@ const std::vector<double>& Env::reset(std::uint64_t seed) {
   return obs_;
 }
 
+RewardTerms thesis_reward_terms(const RewardWeights& w, double sample_s, double episode_s, double vx_mps, double dy_m, double dz_m,
+                                double pitch_rad) {
+  return {w.vx * vx_mps, w.dt * sample_s / episode_s, -(w.y * dy_m * dy_m), -(w.z * dz_m * dz_m), -(w.pitch * pitch_rad * pitch_rad)};
+}
+
 StepResult Env::step(std::span<const double> action) {
   if (!walk_) throw std::logic_error("env: step before reset");
   const bool firmware_acts = config_.walk.policy != nullptr;
@@ -155,7 +160,8 @@ StepResult Env::step(std::span<const double> action) {
   const double dy = s.position_m.y() - start_m_.y();
   const double dz = s.position_m.z() - start_m_.z();
   const double pitch = s.rpy_rad.y();
-  result.thesis_reward = w.vx * vx + w.dt * config_.sample_s / config_.episode_s - w.y * dy * dy - w.z * dz * dz - w.pitch * pitch * pitch;
+  result.terms = thesis_reward_terms(w, config_.sample_s, config_.episode_s, vx, dy, dz, pitch);
+  result.thesis_reward = result.terms.sum();
   result.reward = result.thesis_reward - config_.shaping.action_rate * rate_sq -
                   config_.shaping.joint_rate * joint_rate_sq / static_cast<double>(robot::kNumJoints) -
                   config_.shaping.few_feet * static_cast<double>(few_feet_ticks) / std::max(1, ticks);

@@ -68,6 +68,7 @@ class InprocLink final : public Link {
   }
   void set_input(const core::CpgInput<double>& input) override { driver_.set_input(input); }
   const FirmwareView* view() const override { return &view_; }
+  std::optional<fw::ControlState> control() const override { return driver_.state(); }
   const plant::JointArray& targets() const override { return targets_; }
   plant::JointArray initial_targets() const override {
     plant::JointArray q{};
@@ -269,6 +270,7 @@ class BusLink final : public Link {
     {
       std::lock_guard<std::mutex> lock(targets_mutex_);
       targets_ = fw_targets_;
+      control_ = fw_control_;
     }
     return tau_;
   }
@@ -280,6 +282,7 @@ class BusLink final : public Link {
     firmware_->set_input(input);
   }
   const plant::JointArray& targets() const override { return targets_; }
+  std::optional<fw::ControlState> control() const override { return control_; }
   plant::JointArray initial_targets() const override { return initial_targets_; }
 
   void report(WalkSummary& s) override {
@@ -372,9 +375,11 @@ class BusLink final : public Link {
 
   void run_firmware() {
     try {
-      firmware_->run(stop_, 0.0, [this](const core::TickOutput<double>& out) {
+      firmware_->run(stop_, 0.0, [this](std::uint32_t, const core::TickOutput<double>& out, const fw::Driver& driver) {
+        const fw::ControlState control = driver.state();
         std::lock_guard<std::mutex> lock(targets_mutex_);
         for (std::size_t i = 0; i < robot::kNumJoints; ++i) fw_targets_[i] = out.q_ref_rad[i];
+        fw_control_ = control;
       });
     } catch (...) {
       firmware_error_ = std::current_exception();
@@ -403,8 +408,10 @@ class BusLink final : public Link {
   std::exception_ptr firmware_error_;  // set by the firmware thread before firmware_failed_
   std::atomic<bool> firmware_failed_{false};
   std::mutex targets_mutex_;
-  plant::JointArray fw_targets_{};
+  plant::JointArray fw_targets_{};           // guarded by targets_mutex_
+  std::optional<fw::ControlState> fw_control_;  // guarded by targets_mutex_
   plant::JointArray targets_{};
+  std::optional<fw::ControlState> control_;  // the last exchange's
   plant::JointArray tau_{};
   std::uint64_t frames_sent_ = 0;
   std::uint64_t frames_received_ = 0;

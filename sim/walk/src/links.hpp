@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 
 #include "boogie/plant/sensors.hpp"
 #include "boogie/walk/walk.hpp"
@@ -23,6 +24,8 @@ class Link {
   virtual void set_input(const core::CpgInput<double>& input) = 0;
   /// Bus figures for the summary (nothing for the direct call).
   virtual void report(WalkSummary&) {}
+  /// The controller's state after the last exchange, where the firmware runs in this process.
+  virtual std::optional<fw::ControlState> control() const { return std::nullopt; }
   /// The firmware's view after the last exchange (the direct call only; else null).
   virtual const FirmwareView* view() const { return nullptr; }
 };

@@ -70,7 +70,8 @@ struct Walk::Impl {
     if (trace_every > 0 && (n + 1) % trace_every == 0) {
       const double t = static_cast<double>(n + 1) / spec.control.rate_hz;
       result.trace.push_back({t, {st.position_m.x(), st.position_m.y(), st.position_m.z()}, {st.rpy_rad.x(), st.rpy_rad.y(), st.rpy_rad.z()},
-                              st.q_rad, link->targets(), st.tau_Nm, st.foot_contact});
+                              st.q_rad, link->targets(), st.tau_Nm, st.foot_contact, link->control()});
+      if (sample_hook) sample_hook(result.trace.back());
     }
 
     const double dyaw = std::remainder(st.rpy_rad.z() - yaw_prev, 2.0 * kPi);
@@ -142,6 +143,7 @@ struct Walk::Impl {
   }
 
   WalkSpec spec;
+  SampleHook sample_hook;
   plant::Plant plant;
   std::unique_ptr<Link> link;
   plant::Sensors sensor_model;
@@ -182,10 +184,12 @@ FirmwareView Walk::firmware_view() const {
 }
 double Walk::ground_height_m() const { return impl_->plant.ground_height_m(impl_->st.position_m.x(), impl_->st.position_m.y()); }
 const std::optional<std::string>& Walk::done_reason() const { return impl_->result.summary.done_reason; }
+void Walk::on_sample(SampleHook hook) { impl_->sample_hook = std::move(hook); }
 WalkResult Walk::finish() { return impl_->finish(); }
 
-WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& progress) {
+WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& progress, const SampleHook& on_sample) {
   Walk walk(spec);
+  walk.on_sample(on_sample);
   const long progress_every = std::max(1L, std::lround(spec.control.rate_hz));
   const auto ticks = static_cast<double>(std::llround(spec.duration_s * spec.control.rate_hz));
   while (walk.tick()) {

@@ -59,7 +59,7 @@ RunEnd LinuxFirmware::run(const std::atomic<bool>& stop, double idle_s, const Ti
         next_input_.reset();
       }
       const core::TickOutput<double>& out = driver_.tick(tick, node_.sensors(), node_.body());
-      if (on_tick) on_tick(out);
+      if (on_tick) on_tick(tick, out, driver_);  // before the commands go: the plant reads it once they have come
       for (auto& burst : bursts_) burst.clear();
       for (const can::Frame& f : node_.commands(out.tau_Nm)) bursts_[bus_of_id_[f.id]].push_back(f);
       const bool heartbeat = tick % core::FirmwareNode<double>::kHeartbeatPeriodTicks == 0;

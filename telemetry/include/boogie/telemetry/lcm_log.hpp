@@ -1,7 +1,8 @@
-// An LCM log file being written: messages of the boogie_lcm types (telemetry/lcm/*.lcm) on the
-// channels below, each event stamped with the run's simulated time. lcm-logplayer and lcm-spy
-// read it. Written to a temporary beside the target and renamed by commit(), so a run that
-// fails midway leaves no half-written log.
+// Telemetry's publishers: messages of the boogie_lcm types (telemetry/lcm/*.lcm) on the channels
+// below, each stamped with the run's simulated time. The default is an LCM log file, which
+// lcm-logplayer and lcm-spy read, written to a temporary beside the target and renamed at the
+// end, so a run that fails midway leaves no half-written log; live UDP multicast is an option,
+// on the host only.
 #pragma once
 
 #include <cstdint>
@@ -13,6 +14,9 @@
 
 namespace lcm {
 class LogFile;
+}
+extern "C" {
+struct _lcm_t;  // LCM's C handle (lcm/lcm.h)
 }
 
 namespace boogie::telemetry {
@@ -26,15 +30,15 @@ inline constexpr const char* kPolicyChannel = "BOOGIE_POLICY";      ///< boogie_
 inline constexpr const char* kRewardChannel = "BOOGIE_REWARD";      ///< boogie_lcm::reward_terms_t
 inline constexpr const char* kBusChannel = "BOOGIE_BUS";            ///< boogie_lcm::bus_stats_t
 
-class LcmLogWriter {
+/// Where telemetry goes: an LCM log file (the default) or a live LCM stream.
+class Publisher {
  public:
-  /// Opens `path`'s temporary (std::runtime_error naming the file if it cannot).
-  explicit LcmLogWriter(std::filesystem::path path);
-  ~LcmLogWriter();  ///< without commit(): the temporary is removed
-  LcmLogWriter(const LcmLogWriter&) = delete;
-  LcmLogWriter& operator=(const LcmLogWriter&) = delete;
+  virtual ~Publisher() = default;
+  Publisher() = default;
+  Publisher(const Publisher&) = delete;
+  Publisher& operator=(const Publisher&) = delete;
 
-  /// Appends `msg` (any lcm-gen type) on `channel` at simulated time `utime` [µs].
+  /// Sends `msg` (any lcm-gen type) on `channel`, stamped with simulated time `utime` [µs].
   template <class Msg>
   void publish(const std::string& channel, const Msg& msg, std::int64_t utime) {
     buffer_.resize(static_cast<std::size_t>(msg.getEncodedSize()));
@@ -42,20 +46,56 @@ class LcmLogWriter {
       throw std::runtime_error("cannot encode an LCM message for " + channel);
     }
     write(channel, utime);
+    ++events_;
   }
 
-  /// Closes the log and renames it to its path.
-  void commit();
+  /// The end of the run: a log is closed and renamed into place; a live stream has nothing to do.
+  virtual void commit() {}
   std::uint64_t events() const { return events_; }
 
+ protected:
+  /// Sends buffer_ (the encoded message).
+  virtual void write(const std::string& channel, std::int64_t utime) = 0;
+  std::vector<std::uint8_t> buffer_;
+
  private:
-  void write(const std::string& channel, std::int64_t utime);
+  std::uint64_t events_ = 0;
+};
+
+/// An LCM log file, written to a temporary beside the target and renamed by commit().
+class LcmLogWriter final : public Publisher {
+ public:
+  /// Opens `path`'s temporary (std::runtime_error naming the file if it cannot).
+  explicit LcmLogWriter(std::filesystem::path path);
+  ~LcmLogWriter() override;  ///< without commit(): the temporary is removed
+
+  void commit() override;
+
+ private:
+  void write(const std::string& channel, std::int64_t utime) override;
 
   std::filesystem::path path_;
   std::filesystem::path temp_;
   std::unique_ptr<lcm::LogFile> log_;
-  std::vector<std::uint8_t> buffer_;
-  std::uint64_t events_ = 0;
+};
+
+/// Why `url` may not carry live telemetry, or empty if it may: only udpm:// with ttl=0, whose
+/// datagrams never leave the host (the house's loopback rule; LCM's own default is ttl=0 too,
+/// but a URL must say so, so that nobody sends to the network by a typo).
+std::string live_url_problem(const std::string& url);
+
+/// Live telemetry: LCM's UDP multicast, messages sent as they are made.
+class LcmLive final : public Publisher {
+ public:
+  /// std::runtime_error for a URL that live_url_problem() refuses or LCM cannot open.
+  explicit LcmLive(const std::string& url);
+  ~LcmLive() override;
+
+ private:
+  void write(const std::string& channel, std::int64_t utime) override;
+
+  std::string url_;
+  ::_lcm_t* lcm_ = nullptr;
 };
 
 }  // namespace boogie::telemetry

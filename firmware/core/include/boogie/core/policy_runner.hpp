@@ -48,6 +48,7 @@ class PolicyRunner {
         smoothed_[i] += map_.smoothing * (previous_[i] - smoothed_[i]);
       }
       input_ = map_.to_cpg_input(smoothed_.data());
+      ++actions_done_;
     }
     return input_;
   }
@@ -56,6 +57,9 @@ class PolicyRunner {
   /// The latest action, as the network gave it (before smoothing).
   const std::array<T, kMaxPolicyActions>& action() const { return previous_; }
   std::uint32_t inferences() const { return inferences_; }
+  /// Actions that have taken effect so far (an inference's result arrives some ticks after it began).
+  std::uint32_t actions_done() const { return actions_done_; }
+  std::size_t action_count() const { return actions_; }
 
  private:
   PolicyNet<W> net_;
@@ -67,6 +71,7 @@ class PolicyRunner {
   CpgInput<T> input_{};
   bool running_ = false;
   std::uint32_t inferences_ = 0;
+  std::uint32_t actions_done_ = 0;
 };
 
 }  // namespace boogie::core

@@ -40,6 +40,21 @@ struct RewardWeights {
   double pitch = 1.0;
 };
 
+/// Eq. 4.1's five terms for one step, each already weighted (their sum is the thesis' reward).
+struct RewardTerms {
+  double forward = 0.0;  ///< w_vx · v_x
+  double alive = 0.0;    ///< w_Δt · T_sample / T_s
+  double lateral = 0.0;  ///< −w_y · (y − y₀)²
+  double height = 0.0;   ///< −w_z · (z − z₀)²
+  double pitch = 0.0;    ///< −w_pitch · pitch²
+  double sum() const { return forward + alive + lateral + height + pitch; }
+};
+
+/// Eq. 4.1 for a step of `sample_s` in an episode of `episode_s`: forward velocity over the step,
+/// lateral and vertical offset from the start, pitch.
+RewardTerms thesis_reward_terms(const RewardWeights& w, double sample_s, double episode_s, double vx_mps, double dy_m, double dz_m,
+                                double pitch_rad);
+
 /// Extra terms of the training reward (the default preset's fix for the thesis' "micro
 /// vibrations"): the reported reward is always eq. 4.1 alone.
 struct Shaping {
@@ -106,6 +121,7 @@ constexpr std::size_t observation_size(Observation o, ActionSpace a) {
 struct StepResult {
   double reward = 0.0;         ///< what training maximises: eq. 4.1 plus the shaping terms
   double thesis_reward = 0.0;  ///< eq. 4.1 alone
+  RewardTerms terms{};         ///< eq. 4.1's terms (they sum to thesis_reward)
   bool done = false;           ///< the episode ended: its steps, or isdone
   bool terminal = false;       ///< ended by isdone (not by time): no bootstrapping past it
 };

@@ -101,6 +101,9 @@ struct WalkSample {
   plant::JointArray q_ref_rad;
   plant::JointArray tau_Nm;
   std::array<bool, robot::kNumLegs> contact;
+  /// The controller's oscillators, CPG input and policy action, where the firmware runs in this
+  /// process (not for a firmware process: `boogie fw` records its own).
+  std::optional<fw::ControlState> control;
 };
 
 /// What the buses carried (bus paths only).
@@ -161,6 +164,9 @@ struct WalkSummary {
   std::optional<BusReport> bus;  ///< set on the bus path
 };
 
+/// Called with each sample as the trace records it (live telemetry).
+using SampleHook = std::function<void(const WalkSample&)>;
+
 struct WalkResult {
   WalkSummary summary;
   std::vector<WalkSample> trace;
@@ -197,6 +203,8 @@ class Walk {
   FirmwareView firmware_view() const;
   double ground_height_m() const;  ///< under the CG
   const std::optional<std::string>& done_reason() const;
+  /// Called with each sample as the trace records it.
+  void on_sample(SampleHook hook);
   /// The summary and the trace; call once, at the end.
   WalkResult finish();
 
@@ -205,7 +213,8 @@ class Walk {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Runs one walk. `progress(fraction)` is called about every simulated second, if given.
-WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& progress = {});
+/// Runs one walk. `progress(fraction)` is called about every simulated second, `on_sample` with
+/// each traced tick, if given.
+WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& progress = {}, const SampleHook& on_sample = {});
 
 }  // namespace boogie::walk

@@ -31,6 +31,19 @@ struct ControlSpec {
   std::shared_ptr<const QuantisedPolicy> policy;
 };
 
+/// What the controller holds after a tick, for telemetry on the desktop (the MCU core never sees
+/// it): the oscillators as the CPG holds them, the CPG input in force and the policy's latest action.
+struct ControlState {
+  bool cpg = false;  ///< false: the validation gait (no oscillators, no input)
+  std::array<double, robot::kNumJoints> x{};  ///< oscillator outputs [-], leg-major
+  std::array<double, robot::kNumJoints> y{};  ///< oscillator states [-]
+  core::CpgInput<double> input{};             ///< μ [-] and θ_h^k [rad] in force
+  double duty_factor = 0.0;                   ///< β in force [-]
+  std::uint32_t actions_done = 0;             ///< actions the policy has given so far (0: none yet, or no policy)
+  std::size_t action_size = 0;                ///< 0: no policy
+  std::array<double, core::kMaxPolicyActions> action{};  ///< the latest, as the network gave it, in [-1, 1]
+};
+
 /// Drives either controller through one interface.
 class Driver {
  public:
@@ -71,6 +84,25 @@ class Driver {
     if (validation_) return validation_->tick(s);
     if (policy_) input_ = policy_->tick(tick, s, body);
     return cpg_->tick(s, input_);
+  }
+
+  ControlState state() const {
+    ControlState c;
+    if (!cpg_) return c;
+    c.cpg = true;
+    const auto& osc = cpg_->cpg().states();
+    for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
+      c.x[i] = osc[i].x;
+      c.y[i] = osc[i].y;
+    }
+    c.input = input_;
+    c.duty_factor = cpg_->cpg().duty_factor();
+    if (policy_) {
+      c.actions_done = policy_->actions_done();
+      c.action_size = policy_->action_count();
+      c.action = policy_->action();
+    }
+    return c;
   }
 
 

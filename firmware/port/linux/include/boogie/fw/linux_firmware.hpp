@@ -41,8 +41,9 @@ enum class RunEnd : std::uint8_t {
 
 class LinuxFirmware {
  public:
-  /// Called after every control tick with the controller's output (targets and torques).
-  using TickHook = std::function<void(const core::TickOutput<double>&)>;
+  /// Called after every control tick `tick` with the controller's output (targets and torques)
+  /// and the driver, whose state() the telemetry reads.
+  using TickHook = std::function<void(std::uint32_t tick, const core::TickOutput<double>&, const Driver&)>;
 
   /// `ports[b]` is the node's port on bus b of `topology`.
   LinuxFirmware(const ControlSpec& control, const core::FirmwareNodeConfig& node, const bus::Topology& topology,

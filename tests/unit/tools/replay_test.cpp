@@ -1,0 +1,258 @@
+// The 3D replay's data (tools/boogie/replay.hpp): the points are common/'s kinematics placed on
+// the trunk's pose, the frames are at most 60 a simulated second, the log is read by time stamp.
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "boogie/common/kinematics.hpp"
+#include "boogie/common/robot.hpp"
+#include "boogie/telemetry/lcm_log.hpp"
+#include "boogie_lcm/bus_stats_t.hpp"
+#include "boogie_lcm/commands_t.hpp"
+#include "boogie_lcm/joint_states_t.hpp"
+#include "boogie_lcm/trunk_state_t.hpp"
+#include "replay.hpp"
+
+namespace boogie::cli {
+namespace {
+
+using Matrix3 = std::array<std::array<double, 3>, 3>;
+
+Matrix3 multiply(const Matrix3& a, const Matrix3& b) {
+  Matrix3 c{};
+  for (std::size_t i = 0; i < 3; ++i)
+    for (std::size_t j = 0; j < 3; ++j)
+      for (std::size_t k = 0; k < 3; ++k) c[i][j] += a[i][k] * b[k][j];
+  return c;
+}
+
+/// Rz(yaw)·Ry(pitch)·Rx(roll), from the three elementary rotations.
+Matrix3 zyx(const std::array<double, 3>& rpy) {
+  const auto [r, p, y] = rpy;
+  const Matrix3 rx{{{1, 0, 0}, {0, std::cos(r), -std::sin(r)}, {0, std::sin(r), std::cos(r)}}};
+  const Matrix3 ry{{{std::cos(p), 0, std::sin(p)}, {0, 1, 0}, {-std::sin(p), 0, std::cos(p)}}};
+  const Matrix3 rz{{{std::cos(y), -std::sin(y), 0}, {std::sin(y), std::cos(y), 0}, {0, 0, 1}}};
+  return multiply(rz, multiply(ry, rx));
+}
+
+Point3 apply(const Matrix3& m, const Point3& v) {
+  return {m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2], m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+          m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2]};
+}
+
+/// v rotated by the unit quaternion q (x, y, z, w): q v q*.
+Point3 rotate(const std::array<double, 4>& q, const Point3& v) {
+  const double x = q[0], y = q[1], z = q[2], w = q[3];
+  const Matrix3 m{{{1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)},
+                   {2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)},
+                   {2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)}}};
+  return apply(m, v);
+}
+
+double distance(const Point3& a, const Point3& b) { return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]); }
+
+#define EXPECT_POINT_NEAR(a, b, tol)     \
+  do {                                   \
+    EXPECT_NEAR((a)[0], (b)[0], tol);    \
+    EXPECT_NEAR((a)[1], (b)[1], tol);    \
+    EXPECT_NEAR((a)[2], (b)[2], tol);    \
+  } while (false)
+
+RunSample standing(double t_s) {
+  RunSample s;
+  s.t_s = t_s;
+  s.position_m = {0.0, 0.0, 0.1};
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    s.q_rad[robot::joint_index(leg, robot::Joint::kKnee)] = 10.0 * robot::kDegToRad;
+    s.q_rad[robot::joint_index(leg, robot::Joint::kAnkle)] = -90.0 * robot::kDegToRad;
+  }
+  return s;
+}
+
+// common/'s sin and cos are polynomials good to ~1e-11 (math.hpp): against std::sin and std::cos,
+// and against exact lengths, points agree to 1e-10 m.
+constexpr double kTrigTolerance_m = 1e-10;
+
+TEST(Replay, ZeroPoseHasTheHipsOnTheHexagonAndEachTibiaStraightDown) {
+  const double h = 0.2;
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    const ReplayLeg l = leg_in_world(leg, {0.0, 0.0, h}, {0.0, 0.0, 0.0}, 0.0, 0.0, -M_PI / 2);
+    const double m = robot::mount_angle_rad(leg);
+    const Point3 out{std::cos(m), std::sin(m), 0.0};  // radially outward
+    const double r = robot::kTrunkOuterRadius_m;
+    EXPECT_POINT_NEAR(l.hip_m, (Point3{r * out[0], r * out[1], h}), kTrigTolerance_m);
+    const double coxa_r = r + robot::kCoxaLength_m * std::cos(robot::kCoxaInclination_rad);
+    const double knee_z = h + robot::kCoxaLength_m * std::sin(robot::kCoxaInclination_rad);
+    EXPECT_POINT_NEAR(l.knee_m, (Point3{coxa_r * out[0], coxa_r * out[1], knee_z}), kTrigTolerance_m);
+    const double ankle_r = coxa_r + robot::kFemurLength_m;  // the femur horizontal
+    EXPECT_POINT_NEAR(l.ankle_m, (Point3{ankle_r * out[0], ankle_r * out[1], knee_z}), kTrigTolerance_m);
+    EXPECT_POINT_NEAR(l.foot_m, (Point3{ankle_r * out[0], ankle_r * out[1], knee_z - robot::kTibiaLength_m}), kTrigTolerance_m);
+  }
+}
+
+TEST(Replay, EveryPointIsTheKinematicsPlacedOnTheTrunksPose) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> angle(-0.4, 0.4), pos(-1.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    RunSample s;
+    s.t_s = 0.001;
+    s.position_m = {pos(rng), pos(rng), 0.1 + 0.05 * pos(rng)};
+    s.rpy_rad = {angle(rng), angle(rng), 4.0 * angle(rng)};
+    for (double& q : s.q_rad) q = angle(rng);
+    const std::vector<RunSample> one{s};
+    const Replay replay = make_replay(one);
+    ASSERT_EQ(replay.frames.size(), 1U);
+    const ReplayFrame& f = replay.frames[0];
+    const Matrix3 r = zyx(s.rpy_rad);
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+      const std::size_t i = robot::joint_index(leg, robot::Joint::kHip);
+      const auto p = kinematics::leg_points<double>(leg, s.q_rad[i], s.q_rad[i + 1], s.q_rad[i + 2]);
+      const auto world = [&](const kinematics::Vec3<double>& v) {
+        const auto b = kinematics::leg_to_body(leg, v);
+        const Point3 d = apply(r, {b.x, b.y, b.z});
+        return Point3{s.position_m[0] + d[0], s.position_m[1] + d[1], s.position_m[2] + d[2]};
+      };
+      const ReplayLeg& l = f.legs[leg];
+      EXPECT_POINT_NEAR(l.hip_m, world({}), 1e-12);
+      EXPECT_POINT_NEAR(l.knee_m, world(p.knee), 1e-12);
+      EXPECT_POINT_NEAR(l.ankle_m, world(p.ankle), 1e-12);
+      EXPECT_POINT_NEAR(l.foot_m, world(p.foot), 1e-12);
+      // A rigid leg: the segments keep their lengths in any pose.
+      EXPECT_NEAR(distance(l.hip_m, l.knee_m), robot::kCoxaLength_m, kTrigTolerance_m);
+      EXPECT_NEAR(distance(l.knee_m, l.ankle_m), robot::kFemurLength_m, kTrigTolerance_m);
+      EXPECT_NEAR(distance(l.ankle_m, l.foot_m), robot::kTibiaLength_m, kTrigTolerance_m);
+    }
+    // The quaternion is the same rotation, and the plant's reading of it gives back roll, pitch, yaw.
+    const Point3 v{0.3, -0.2, 0.7};
+    EXPECT_POINT_NEAR(rotate(f.quaternion_xyzw, v), apply(r, v), 1e-12);
+    const Matrix3 back = {{rotate(f.quaternion_xyzw, {1, 0, 0}), rotate(f.quaternion_xyzw, {0, 1, 0}), rotate(f.quaternion_xyzw, {0, 0, 1})}};
+    // back[c] is column c of the rotation matrix.
+    EXPECT_NEAR(std::atan2(back[1][2], back[2][2]), s.rpy_rad[0], 1e-12);
+    EXPECT_NEAR(std::asin(-back[0][2]), s.rpy_rad[1], 1e-12);
+    EXPECT_NEAR(std::atan2(back[0][1], back[0][0]), s.rpy_rad[2], 1e-12);
+    EXPECT_POINT_NEAR(f.position_m, s.position_m, 0.0);
+  }
+}
+
+TEST(Replay, KeepsAtMostSixtyFramesASimulatedSecond) {
+  std::vector<RunSample> samples;
+  for (int tick = 1; tick <= 2000; ++tick) samples.push_back(standing(tick * 1e-3));  // 2 s at 1 kHz
+  const Replay replay = make_replay(samples);
+  EXPECT_EQ(replay.samples, 2000U);
+  ASSERT_EQ(replay.frames.size(), 118U);  // every 17th tick: 1/60 s is 16.7 ms
+  EXPECT_DOUBLE_EQ(replay.frames.front().t_s, 1e-3);
+  for (std::size_t i = 1; i < replay.frames.size(); ++i) {
+    EXPECT_NEAR(replay.frames[i].t_s - replay.frames[i - 1].t_s, 0.017, 1e-9);
+  }
+  EXPECT_TRUE(make_replay({}).frames.empty());
+  // A sparse trace keeps every sample.
+  const std::vector<RunSample> sparse{standing(0.0), standing(0.05), standing(0.1)};
+  EXPECT_EQ(make_replay(sparse).frames.size(), 3U);
+}
+
+TEST(Replay, TorqueIsItsFractionOfTheServoLimitAndContactsPassThrough) {
+  RunSample s = standing(0.5);
+  s.tau_Nm[robot::joint_index(1, robot::Joint::kHip)] = -0.5 * robot::kServoTorqueLimit_Nm;
+  s.tau_Nm[robot::joint_index(1, robot::Joint::kKnee)] = 2.0 * robot::kServoTorqueLimit_Nm;
+  s.tau_Nm[robot::joint_index(1, robot::Joint::kAnkle)] = NAN;
+  s.contact[4] = true;
+  const std::vector<RunSample> one{s};
+  const ReplayFrame f = make_replay(one).frames.at(0);
+  EXPECT_DOUBLE_EQ(f.legs[1].torque_fraction[0], 0.5);
+  EXPECT_DOUBLE_EQ(f.legs[1].torque_fraction[1], 1.0);  // clamped
+  EXPECT_DOUBLE_EQ(f.legs[1].torque_fraction[2], 1.0);  // unknown: drawn at the limit
+  EXPECT_DOUBLE_EQ(f.legs[0].torque_fraction[0], 0.0);
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) EXPECT_EQ(f.legs[leg].contact, leg == 4);
+}
+
+TEST(Replay, SkipsSamplesItCannotDraw) {
+  RunSample no_angles = standing(0.0);
+  no_angles.q_rad[3] = NAN;  // as a firmware's own log has them
+  const std::vector<RunSample> samples{no_angles, standing(0.1)};
+  const Replay replay = make_replay(samples);
+  ASSERT_EQ(replay.frames.size(), 1U);
+  EXPECT_DOUBLE_EQ(replay.frames[0].t_s, 0.1);
+}
+
+TEST(Replay, JsonCarriesTheGeometryAndEveryFrame) {
+  const std::vector<RunSample> samples{standing(0.0), standing(0.5)};
+  const nlohmann::json j = to_json(make_replay(samples));
+  ASSERT_EQ(j.at("frames").size(), 2U);
+  EXPECT_EQ(j.at("samples"), 2);
+  const nlohmann::json& g = j.at("geometry");
+  ASSERT_EQ(g.at("trunk_vertices_m").size(), robot::kNumLegs);
+  for (const auto& v : g.at("trunk_vertices_m")) {
+    EXPECT_NEAR(std::hypot(v[0].get<double>(), v[1].get<double>()), robot::kTrunkOuterRadius_m, 1e-6);
+  }
+  EXPECT_DOUBLE_EQ(g.at("trunk_height_m"), robot::kTrunkHeight_m);
+  EXPECT_DOUBLE_EQ(g.at("foot_radius_m"), robot::kFootRadius_m);
+  EXPECT_DOUBLE_EQ(g.at("torque_limit_Nm"), robot::kServoTorqueLimit_Nm);
+  const nlohmann::json& f = j.at("frames")[1];
+  EXPECT_DOUBLE_EQ(f.at("t_s"), 0.5);
+  ASSERT_EQ(f.at("legs").size(), robot::kNumLegs);
+  const nlohmann::json& leg = f.at("legs")[2];
+  for (const char* key : {"hip_m", "knee_m", "ankle_m", "foot_m"}) EXPECT_EQ(leg.at(key).size(), 3U) << key;
+  EXPECT_TRUE(leg.at("contact").is_boolean());
+  EXPECT_EQ(leg.at("torque_fraction").size(), 3U);
+  EXPECT_EQ(f.at("quaternion_xyzw"), (nlohmann::json{0.0, 0.0, 0.0, 1.0}));
+}
+
+TEST(ReplayLog, ReadsTheTimeStampsThatCarryTrunkJointsAndTorques) {
+  const auto path = std::filesystem::temp_directory_path() / ("boogie-replay-" + std::to_string(::getpid()) + ".lcmlog");
+  {
+    telemetry::LcmLogWriter log(path);
+    for (std::int64_t utime : {1000, 2000}) {
+      boogie_lcm::trunk_state_t trunk{};
+      trunk.utime = utime;
+      trunk.position_m[2] = 0.08;
+      trunk.rpy_rad[2] = 0.25;
+      trunk.contact[3] = 1;
+      boogie_lcm::joint_states_t joints{};
+      joints.utime = utime;
+      joints.q_rad[robot::joint_index(3, robot::Joint::kAnkle)] = -1.5;
+      boogie_lcm::commands_t commands{};
+      commands.utime = utime;
+      commands.tau_Nm[7] = static_cast<double>(utime) * 1e-3;
+      log.publish(telemetry::kTrunkChannel, trunk, utime);
+      log.publish(telemetry::kJointsChannel, joints, utime);
+      log.publish(telemetry::kCommandsChannel, commands, utime);
+    }
+    boogie_lcm::trunk_state_t alone{};  // a trunk with no joints at its time: not a sample
+    alone.utime = 3000;
+    log.publish(telemetry::kTrunkChannel, alone, 3000);
+    boogie_lcm::bus_stats_t bus{};  // another channel: skipped
+    bus.utime = 3000;
+    bus.bus = "can0";
+    log.publish(telemetry::kBusChannel, bus, 3000);
+    log.commit();
+  }
+  const std::vector<RunSample> s = read_run_samples(path);
+  std::filesystem::remove(path);
+  ASSERT_EQ(s.size(), 2U);
+  EXPECT_DOUBLE_EQ(s[0].t_s, 1e-3);
+  EXPECT_DOUBLE_EQ(s[1].t_s, 2e-3);
+  EXPECT_DOUBLE_EQ(s[1].position_m[2], 0.08);
+  EXPECT_DOUBLE_EQ(s[1].rpy_rad[2], 0.25);
+  EXPECT_TRUE(s[1].contact[3]);
+  EXPECT_FALSE(s[1].contact[2]);
+  EXPECT_DOUBLE_EQ(s[1].q_rad[robot::joint_index(3, robot::Joint::kAnkle)], -1.5);
+  EXPECT_DOUBLE_EQ(s[1].tau_Nm[7], 2.0);
+}
+
+TEST(ReplayLog, RefusesAFileThatIsNoTelemetry) {
+  const auto path = std::filesystem::temp_directory_path() / ("boogie-replay-" + std::to_string(::getpid()) + ".txt");
+  { std::ofstream(path) << "not an LCM log\n"; }
+  EXPECT_THROW(read_run_samples(path), std::runtime_error);
+  std::filesystem::remove(path);
+  EXPECT_THROW(read_run_samples(path), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace boogie::cli

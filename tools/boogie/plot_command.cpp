@@ -1,0 +1,378 @@
+#include "plot_command.hpp"
+
+#include <stdlib.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "boogie/core/gait.hpp"
+#include "boogie/io/atomic_file.hpp"
+#include "boogie/telemetry/lcm_log.hpp"
+#include "boogie_lcm/cpg_state_t.hpp"
+#include "boogie_lcm/joint_states_t.hpp"
+#include "boogie_lcm/policy_action_t.hpp"
+#include "boogie_lcm/reward_terms_t.hpp"
+#include "boogie_lcm/trunk_state_t.hpp"
+#include "gnuplot.hpp"
+
+namespace boogie::cli {
+
+namespace {
+
+/// One CSV data file for gnuplot: rows of numbers under a header.
+struct Table {
+  std::string text;
+  std::size_t rows = 0;
+  void row(std::initializer_list<double> first, const double* more = nullptr, std::size_t n_more = 0, const double* more2 = nullptr,
+           std::size_t n_more2 = 0) {
+    char buf[32];
+    bool comma = false;
+    const auto add = [&](double v) {
+      std::snprintf(buf, sizeof buf, comma ? ",%.9g" : "%.9g", v);
+      text += buf;
+      comma = true;
+    };
+    for (double v : first) add(v);
+    for (std::size_t i = 0; i < n_more; ++i) add(more[i]);
+    for (std::size_t i = 0; i < n_more2; ++i) add(more2[i]);
+    text += '\n';
+    ++rows;
+  }
+};
+
+/// The log's messages as tables (the columns are listed where each figure uses them).
+struct RunData {
+  Table trunk;   // t, x y z, roll pitch yaw, contact 1..6
+  Table joints;  // t, q 1..18, q_ref 1..18
+  Table cpg;     // t, x 1..18, mu, beta
+  Table reward;  // t, forward alive lateral height pitch, thesis, shaping, reward
+  Table policy;  // t, mu, theta_hk 1..6
+  double beta = -1.0;           // the CPG's last duty factor
+  bool training_reward = false;  // the reward terms carry the training reward (not NaN)
+};
+
+template <class Msg>
+bool decode(const lcm::LogEvent& e, Msg& m) {
+  return m.decode(e.data, 0, e.datalen) == e.datalen;
+}
+
+RunData read_log(const std::filesystem::path& path) {
+  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error("no LCM log " + path.string());
+  lcm::LogFile log(path.string(), "r");
+  if (!log.good()) throw std::runtime_error("cannot read the LCM log " + path.string());
+  RunData d;
+  const auto t_of = [](std::int64_t utime) { return static_cast<double>(utime) * 1e-6; };
+  std::size_t events = 0;
+  for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) {
+    ++events;
+    const std::string& ch = e->channel;
+    bool ok = true;
+    if (ch == telemetry::kTrunkChannel) {
+      boogie_lcm::trunk_state_t m{};
+      if ((ok = decode(*e, m))) {
+        double c[robot::kNumLegs];
+        for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) c[leg] = m.contact[leg];
+        d.trunk.row({t_of(m.utime), m.position_m[0], m.position_m[1], m.position_m[2], m.rpy_rad[0], m.rpy_rad[1], m.rpy_rad[2]}, c,
+                    robot::kNumLegs);
+      }
+    } else if (ch == telemetry::kJointsChannel) {
+      boogie_lcm::joint_states_t m{};
+      if ((ok = decode(*e, m))) d.joints.row({t_of(m.utime)}, m.q_rad, robot::kNumJoints, m.q_ref_rad, robot::kNumJoints);
+    } else if (ch == telemetry::kCpgChannel) {
+      boogie_lcm::cpg_state_t m{};
+      if ((ok = decode(*e, m))) {
+        const double tail[2] = {m.mu, m.duty_factor};
+        d.cpg.row({t_of(m.utime)}, m.x, robot::kNumJoints, tail, 2);
+        d.beta = m.duty_factor;
+      }
+    } else if (ch == telemetry::kRewardChannel) {
+      boogie_lcm::reward_terms_t m{};
+      if ((ok = decode(*e, m))) {
+        d.reward.row({t_of(m.utime), m.forward, m.alive, m.lateral, m.height, m.pitch, m.thesis_reward, m.shaping, m.reward});
+        d.training_reward = d.training_reward || std::isfinite(m.reward);
+      }
+    } else if (ch == telemetry::kPolicyChannel) {
+      boogie_lcm::policy_action_t m{};
+      if ((ok = decode(*e, m))) d.policy.row({t_of(m.utime), m.mu}, m.theta_hk_rad, robot::kNumLegs);
+    }
+    if (!ok) throw std::runtime_error(path.string() + ": event " + std::to_string(events) + " on " + ch + " does not decode");
+  }
+  if (events == 0) throw std::runtime_error(path.string() + " holds no LCM events");
+  return d;
+}
+
+/// A temporary directory for the data files, removed with this object.
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = (std::filesystem::temp_directory_path() / "boogie-plot-XXXXXX").string();
+    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("cannot make a temporary directory in " + tmpl);
+    path_ = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  std::string file(const std::string& name, const std::string& text) const {
+    const std::filesystem::path p = path_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+/// The gait whose duty factor is nearest β.
+core::Gait gait_of(double beta) {
+  core::Gait best = core::Gait::kTripod;
+  for (core::Gait g : core::kAllGaits) {
+    if (std::abs(core::gait_pattern(g).duty_factor - beta) < std::abs(core::gait_pattern(best).duty_factor - beta)) best = g;
+  }
+  return best;
+}
+
+std::string col(std::size_t c) { return std::to_string(c); }
+
+struct Figure {
+  FigureInfo info;
+  int width, height;
+  /// Why it cannot be drawn from this run, or empty.
+  std::function<std::string()> missing;
+  /// The gnuplot commands after the terminal is set.
+  std::function<std::string()> body;
+};
+
+constexpr const char* kLegNames[] = {"leg 1", "leg 2", "leg 3", "leg 4", "leg 5", "leg 6"};
+
+}  // namespace
+
+const std::vector<FigureInfo>& plot_figures() {
+  static const std::vector<FigureInfo> figures{
+      {"cpg", "CPG body layer: the six coxa oscillators' outputs, stacked (cf. thesis figs. 3.11-3.13, one per gait)"},
+      {"limb", "CPG limb layer of leg 1: coxa, femur and tibia oscillators (cf. thesis fig. 3.15)"},
+      {"tracking", "Joint tracking of leg 1: the CPG's target against the measured angle (cf. thesis fig. 5.6)"},
+      {"cg", "The trunk's CG in time and in space (cf. thesis fig. 6.2)"},
+      {"footfall", "Footfall diagram: when each foot is on the ground"},
+      {"reward", "Reward terms of eq. 4.1 per 50 ms step over the episode (cf. thesis fig. 6.3)"},
+      {"policy", "The policy's actions: the CPG amplitude and hip-knee lags it set"},
+      {"training", "Training: episode reward over the run (cf. thesis fig. 6.1)"},
+  };
+  return figures;
+}
+
+PlotReport draw_run(const std::filesystem::path& log, const std::filesystem::path& metrics_csv, const std::filesystem::path& out_dir,
+                    const std::string& title, const std::vector<std::string>& only) {
+  const RunData d = read_log(log);
+  const bool have_metrics = !metrics_csv.empty() && std::filesystem::is_regular_file(metrics_csv);
+  bool have_eval = false;  // a noise-free score in metrics.csv's 6th column
+  std::size_t episodes = 0;
+  if (have_metrics) {
+    std::ifstream in(metrics_csv);
+    std::string line;
+    std::getline(in, line);  // the header
+    while (std::getline(in, line)) {
+      ++episodes;
+      std::size_t at = 0;
+      for (int field = 0; field < 5 && at != std::string::npos; ++field) at = line.find(',', at + (field ? 1 : 0));
+      have_eval = have_eval || (at != std::string::npos && at + 1 < line.size() && line[at + 1] != ',');
+    }
+  }
+  TempDir tmp;
+  const std::string trunk = gnuplot_quote(tmp.file("trunk.csv", d.trunk.text)) + " using ";
+  const std::string joints = gnuplot_quote(tmp.file("joints.csv", d.joints.text)) + " using ";
+  const std::string cpg = gnuplot_quote(tmp.file("cpg.csv", d.cpg.text)) + " using ";
+  const std::string reward = gnuplot_quote(tmp.file("reward.csv", d.reward.text)) + " using ";
+  const std::string policy = gnuplot_quote(tmp.file("policy.csv", d.policy.text)) + " using ";
+  const std::string metrics = have_metrics ? gnuplot_quote(metrics_csv.string()) + " every ::1 using " : "";
+  const auto need = [](const Table& t, const char* what) {
+    return [&t, what] { return t.rows >= 2 ? std::string() : std::string("the log holds no ") + what; };
+  };
+  const std::string head = "set datafile separator ','\nset grid\nset key outside right\n";
+  const auto fig_title = [&](const std::string& what) {  // a gnuplot string: ' doubled
+    std::string q = "'";
+    for (char c : title + ": " + what) q += c == '\'' ? std::string("''") : std::string(1, c);
+    return q + "'";
+  };
+
+  std::vector<Figure> figures;
+  figures.push_back({plot_figures()[0], 1200, 700, need(d.cpg, "CPG state (a firmware in another process records its own: boogie fw --telemetry)"), [&] {
+    const core::Gait g = gait_of(d.beta);
+    const char* number = g == core::Gait::kTripod ? "3.11" : g == core::Gait::kRipple ? "3.12" : "3.13";
+    char beta[16];
+    std::snprintf(beta, sizeof beta, "%.2f", d.beta);
+    std::string s = head + "set title " + fig_title("CPG body layer, " + std::string(core::gait_name(g)) + " gait, beta = " + beta +
+                                                   " (cf. thesis fig. " + number + ")") +
+                    "\nset xlabel 't [s]'\nset ylabel 'coxa x_i (offset per leg)'\nset ytics (";
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) s += (leg ? ", '" : "'") + std::string(kLegNames[leg]) + "' " + col(5 * (5 - leg)) + "/2.0";
+    s += ")\nplot ";
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+      s += (leg ? ", " : "") + cpg + "1:($" + col(2 + robot::joint_index(leg, robot::Joint::kHip)) + "+" + col(5 * (5 - leg)) + "/2.0" + ") with lines lw 1.5 title 'coxa " + col(leg + 1) + "'";
+    }
+    return s + "\n";
+  }});
+  figures.push_back({plot_figures()[1], 1200, 500, need(d.cpg, "CPG state"), [&] {
+    std::string s = head + "set title " + fig_title("limb layer of leg 1 (cf. thesis fig. 3.15)") + "\nset xlabel 't [s]'\nset ylabel 'x [-]'\nplot ";
+    const char* names[] = {"coxa (hip)", "femur (knee)", "tibia (ankle)"};
+    for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) s += (j ? ", " : "") + cpg + "1:" + col(2 + j) + " with lines lw 1.5 title '" + names[j] + "'";
+    return s + "\n";
+  }});
+  figures.push_back({plot_figures()[2], 1200, 900, need(d.joints, "joint states"), [&] {
+    std::string s = head + "set multiplot layout 3,1 title " + fig_title("joint tracking of leg 1 (cf. thesis fig. 5.6)") + "\n";
+    const char* names[] = {"hip", "knee", "ankle"};
+    for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
+      s += "set xlabel 't [s]'\nset ylabel '" + std::string(names[j]) + " [deg]'\nplot " + joints + "1:($" + col(2 + robot::kNumJoints + j) +
+           "*180/pi) with lines lw 2 title 'target', " + joints + "1:($" + col(2 + j) + "*180/pi) with lines lw 1.5 title 'measured'\n";
+    }
+    return s + "unset multiplot\n";
+  }});
+  figures.push_back({plot_figures()[3], 1400, 600, need(d.trunk, "trunk states"), [&] {
+    return head + "set multiplot layout 1,2 title " + fig_title("trunk CG (cf. thesis fig. 6.2)") + "\n" +
+           "set xlabel 't [s]'\nset ylabel 'position [m]'\nplot " + trunk + "1:2 with lines lw 2 title 'x', " + trunk +
+           "1:3 with lines lw 2 title 'y', " + trunk + "1:4 with lines lw 2 title 'z'\n" +
+           "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset zlabel 'z [m]' rotate parallel\nset view 60,30\nset ticslevel 0\n"
+           "splot " + trunk + "2:3:4 with lines lw 2 title 'CG path'\nunset multiplot\n";
+  }});
+  figures.push_back({plot_figures()[4], 1200, 450, need(d.trunk, "trunk states"), [&] {
+    std::string s = head + "set title " + fig_title("footfall diagram (a mark: foot on the ground)") +
+                    "\nset xlabel 't [s]'\nset yrange [0.5:6.5]\nset ytics (";
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) s += (leg ? ", '" : "'") + std::string(kLegNames[leg]) + "' " + col(6 - leg);
+    s += ")\nunset key\nplot ";
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+      s += (leg ? ", " : "") + trunk + "1:($" + col(8 + leg) + " > 0 ? " + col(6 - leg) + " : 1/0) with points pt 5 ps 0.5 lc rgb '#1f4e79'";
+    }
+    return s + "\n";
+  }});
+  figures.push_back({plot_figures()[5], 1200, 600, need(d.reward, "reward terms"), [&] {
+    std::string s = head + "set title " + fig_title("reward terms per step (eq. 4.1; cf. thesis fig. 6.3)") +
+                    "\nset xlabel 't [s]'\nset ylabel 'reward per step [-]'\nplot ";
+    const char* names[] = {"w_vx v_x", "w_dt T_sample/T_s", "-w_y dy^2", "-w_z dz^2", "-w_pitch pitch^2"};
+    for (std::size_t k = 0; k < 5; ++k) s += (k ? ", " : "") + reward + "1:" + col(2 + k) + " with lines lw 1.5 title '" + names[k] + "' noenhanced";
+    s += ", " + reward + "1:7 with lines lw 3 lc rgb 'black' title 'eq. 4.1 (sum)'";
+    if (d.training_reward) s += ", " + reward + "1:9 with lines lw 2 dt 2 lc rgb '#d94801' title 'training reward (with shaping)'";
+    return s + "\n";
+  }});
+  figures.push_back({plot_figures()[6], 1200, 700, need(d.policy, "policy actions (the run had no policy)"), [&] {
+    std::string s = head + "set multiplot layout 2,1 title " + fig_title("the policy's actions") + "\n";
+    s += "set xlabel 't [s]'\nset ylabel 'mu [-]'\nplot " + policy + "1:2 with steps lw 2 title 'amplitude mu'\n";
+    s += "set ylabel 'theta_h^k [deg]'\nplot ";
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+      s += (leg ? ", " : "") + policy + "1:($" + col(3 + leg) + "*180/pi) with steps lw 1.5 title '" + kLegNames[leg] + "'";
+    }
+    return s + "\nunset multiplot\n";
+  }});
+  figures.push_back({plot_figures()[7], 1200, 600, [&] {
+    return !have_metrics ? "no metrics.csv (not a boogie train run)" : episodes == 0 ? "metrics.csv holds no episode yet" : std::string();
+  }, [&] {
+    return head + "set title " + fig_title("episode reward (cf. thesis fig. 6.1)") + "\nset xlabel 'episode'\nset ylabel 'reward'\nplot " + metrics +
+           "1:3 with points pt 7 ps 0.4 lc rgb '#9ecae1' title 'episode reward', " + metrics +
+           "1:5 with lines lw 2 lc rgb '#08519c' title 'mean of the last 100'" +
+           (have_eval ? ", " + metrics + "1:6 with linespoints lw 2 pt 7 lc rgb '#d94801' title 'noise-free eq. 4.1 score'" : std::string()) + "\n";
+  }});
+
+  PlotReport report;
+  std::vector<std::unique_ptr<io::AtomicFile>> files;
+  std::string script;
+  for (const Figure& f : figures) {
+    if (!only.empty() && std::find(only.begin(), only.end(), f.info.stem) == only.end()) continue;
+    if (const std::string why = f.missing(); !why.empty()) {
+      report.skipped.emplace_back(f.info.stem, why);
+      continue;
+    }
+    const std::string body = f.body();
+    for (const char* ext : {"png", "svg"}) {
+      files.push_back(std::make_unique<io::AtomicFile>(out_dir / (std::string(f.info.stem) + "." + ext)));
+      files.back()->release_handle();
+      const std::string size = col(static_cast<std::size_t>(f.width)) + "," + col(static_cast<std::size_t>(f.height));
+      script += std::string(ext[0] == 'p' ? "set terminal pngcairo size " : "set terminal svg dynamic size ") + size +
+                " font 'DejaVu Sans,10'\nset output " + gnuplot_quote(files.back()->temp_path().string()) + "\n" + body +
+                "unset output\nreset\n";
+    }
+    report.drawn.emplace_back(f.info.stem);
+  }
+  if (!script.empty()) run_gnuplot(script);
+  for (auto& f : files) f->commit();
+  return report;
+}
+
+namespace {
+
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else out += c;
+  }
+  return out;
+}
+
+struct PlotOptions {
+  std::string run;
+  std::string out;  ///< empty: the run's directory
+  std::string title;
+};
+
+void run_plot(const PlotOptions& o) {
+  const std::filesystem::path run = o.run;
+  if (!std::filesystem::exists(run)) throw std::runtime_error("no run at '" + o.run + "'");
+  const bool is_dir = std::filesystem::is_directory(run);
+  const std::filesystem::path dir = is_dir ? run : run.parent_path().empty() ? std::filesystem::path(".") : run.parent_path();
+  const std::filesystem::path log = is_dir ? run / "telemetry.lcmlog" : run;
+  if (!std::filesystem::exists(log)) throw std::runtime_error("'" + o.run + "' holds no telemetry.lcmlog (a run of boogie walk, sim or train)");
+  const std::filesystem::path out = o.out.empty() ? dir : std::filesystem::path(o.out);
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec || !std::filesystem::is_directory(out)) throw std::runtime_error("--out '" + out.string() + "' is not a directory");
+  const std::string title = o.title.empty() ? std::filesystem::absolute(dir).lexically_normal().filename().string() : o.title;
+  const PlotReport r = draw_run(log, is_dir ? dir / "metrics.csv" : std::filesystem::path(), out, title);
+
+  std::string html = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Boogie: " + html_escape(title) +
+                     "</title>\n<style>body{font-family:sans-serif;max-width:1450px;margin:auto}img{max-width:100%;border:1px solid #ccc}"
+                     "</style></head>\n<body><h1>Boogie run: " + html_escape(title) + "</h1>\n<p>From " + html_escape(log.string()) +
+                     ". Each figure links its SVG.</p>\n";
+  for (const FigureInfo& f : plot_figures()) {
+    const std::string stem = f.stem;
+    if (std::find(r.drawn.begin(), r.drawn.end(), stem) == r.drawn.end()) continue;
+    html += "<h2>" + html_escape(f.caption) + "</h2>\n<a href=\"" + stem + ".svg\"><img src=\"" + stem + ".png\" alt=\"" + stem + "\"></a>\n";
+  }
+  if (!r.skipped.empty()) {
+    html += "<h2>Not drawn</h2><ul>\n";
+    for (const auto& [stem, why] : r.skipped) html += "<li>" + stem + ": " + html_escape(why) + "</li>\n";
+    html += "</ul>\n";
+  }
+  html += "</body></html>\n";
+  io::AtomicFile index(out / "index.html");
+  index.write(html);
+  index.commit();
+  std::printf("plotted %zu figures of %s into %s (PNG and SVG; index.html)\n", r.drawn.size(), title.c_str(), out.string().c_str());
+  for (const auto& [stem, why] : r.skipped) std::printf("  not drawn: %s (%s)\n", stem.c_str(), why.c_str());
+}
+
+}  // namespace
+
+void add_plot_command(CLI::App& app) {
+  auto o = std::make_shared<PlotOptions>();
+  std::string list;
+  for (const FigureInfo& f : plot_figures()) list += std::string("\n  ") + f.stem + ": " + f.caption;
+  CLI::App* cmd = app.add_subcommand("plot",
+                                     "Draw a run's figures in the thesis' style from its LCM log (DIR/telemetry.lcmlog of boogie walk,\n"
+                                     "sim or train) and, for a training run, DIR/metrics.csv; each as PNG and SVG, with an\n"
+                                     "index.html linking them. A figure whose data the run lacks is listed as not drawn:" + list);
+  cmd->add_option("RUN", o->run, "a run's directory, or an LCM log file")->required();
+  cmd->add_option("--out", o->out, "where the figures go (default: the run's directory)");
+  cmd->add_option("--title", o->title, "heads every figure (default: the run directory's name)");
+  cmd->callback([o] { run_plot(*o); });
+}
+
+}  // namespace boogie::cli

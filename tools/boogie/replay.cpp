@@ -1,0 +1,192 @@
+#include "replay.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <stdexcept>
+#include <string>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "boogie/common/kinematics.hpp"
+#include "boogie/telemetry/lcm_log.hpp"
+#include "boogie_lcm/commands_t.hpp"
+#include "boogie_lcm/joint_states_t.hpp"
+#include "boogie_lcm/trunk_state_t.hpp"
+
+namespace boogie::cli {
+
+namespace {
+
+using Matrix3 = std::array<std::array<double, 3>, 3>;
+
+/// R = Rz(yaw)·Ry(pitch)·Rx(roll), body to world.
+Matrix3 rotation(const std::array<double, 3>& rpy_rad) {
+  const double cr = std::cos(rpy_rad[0]), sr = std::sin(rpy_rad[0]);
+  const double cp = std::cos(rpy_rad[1]), sp = std::sin(rpy_rad[1]);
+  const double cy = std::cos(rpy_rad[2]), sy = std::sin(rpy_rad[2]);
+  return {{{cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr},
+           {sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr},
+           {-sp, cp * sr, cp * cr}}};
+}
+
+/// The same rotation as a unit quaternion x, y, z, w.
+std::array<double, 4> quaternion(const std::array<double, 3>& rpy_rad) {
+  const double cr = std::cos(0.5 * rpy_rad[0]), sr = std::sin(0.5 * rpy_rad[0]);
+  const double cp = std::cos(0.5 * rpy_rad[1]), sp = std::sin(0.5 * rpy_rad[1]);
+  const double cy = std::cos(0.5 * rpy_rad[2]), sy = std::sin(0.5 * rpy_rad[2]);
+  return {sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy};
+}
+
+Point3 to_world(const Point3& origin, const Matrix3& r, const kinematics::Vec3<double>& leg_point, std::size_t leg) {
+  const kinematics::Vec3<double> b = kinematics::leg_to_body(leg, leg_point);
+  Point3 w{};
+  for (std::size_t i = 0; i < 3; ++i) w[i] = origin[i] + r[i][0] * b.x + r[i][1] * b.y + r[i][2] * b.z;
+  return w;
+}
+
+/// A sample the page can draw: a `boogie fw` log, for one, has no measured joint angles (NaN).
+bool drawable(const RunSample& s) {
+  const auto finite = [](const auto& values) {
+    return std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); });
+  };
+  return std::isfinite(s.t_s) && finite(s.position_m) && finite(s.rpy_rad) && finite(s.q_rad);
+}
+
+/// Six decimals: a micrometre, a millionth of the torque limit; keeps the JSON small.
+double rounded(double v) { return std::round(v * 1e6) / 1e6; }
+
+template <std::size_t N>
+nlohmann::json rounded(const std::array<double, N>& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (double x : v) a.push_back(rounded(x));
+  return a;
+}
+
+}  // namespace
+
+ReplayLeg leg_in_world(std::size_t leg, const Point3& position_m, const std::array<double, 3>& rpy_rad, double hip_rad,
+                       double knee_rad, double ankle_rad) {
+  const Matrix3 r = rotation(rpy_rad);
+  const kinematics::LegPoints<double> p = kinematics::leg_points<double>(leg, hip_rad, knee_rad, ankle_rad);
+  ReplayLeg out;
+  out.hip_m = to_world(position_m, r, {0.0, 0.0, 0.0}, leg);
+  out.knee_m = to_world(position_m, r, p.knee, leg);
+  out.ankle_m = to_world(position_m, r, p.ankle, leg);
+  out.foot_m = to_world(position_m, r, p.foot, leg);
+  return out;
+}
+
+Replay make_replay(std::span<const RunSample> samples) {
+  Replay replay;
+  replay.samples = samples.size();
+  // A nanosecond of slack, so that a 1 kHz trace keeps every 17th tick and not every 18th
+  // through rounding of the time stamps.
+  const double min_gap_s = 1.0 / kReplayMaxFramesPerSecond - 1e-9;
+  for (const RunSample& s : samples) {
+    if (!drawable(s)) continue;
+    if (!replay.frames.empty() && s.t_s < replay.frames.back().t_s + min_gap_s) continue;
+    ReplayFrame f;
+    f.t_s = s.t_s;
+    f.position_m = s.position_m;
+    f.quaternion_xyzw = quaternion(s.rpy_rad);
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+      const auto q = [&](robot::Joint j) { return s.q_rad[robot::joint_index(leg, j)]; };
+      ReplayLeg l = leg_in_world(leg, s.position_m, s.rpy_rad, q(robot::Joint::kHip), q(robot::Joint::kKnee), q(robot::Joint::kAnkle));
+      l.contact = s.contact[leg];
+      for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
+        const double tau = s.tau_Nm[leg * robot::kJointsPerLeg + j];
+        l.torque_fraction[j] = std::isfinite(tau) ? std::min(std::abs(tau) / robot::kServoTorqueLimit_Nm, 1.0) : 1.0;
+      }
+      f.legs[leg] = l;
+    }
+    replay.frames.push_back(f);
+  }
+  return replay;
+}
+
+nlohmann::json to_json(const Replay& replay) {
+  nlohmann::json vertices = nlohmann::json::array();
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    const kinematics::Vec3<double> v = kinematics::leg_to_body(leg, {0.0, 0.0, 0.0});  // each hip sits on its vertex
+    vertices.push_back(rounded(std::array<double, 3>{v.x, v.y, v.z}));
+  }
+  nlohmann::json frames = nlohmann::json::array();
+  for (const ReplayFrame& f : replay.frames) {
+    nlohmann::json legs = nlohmann::json::array();
+    for (const ReplayLeg& l : f.legs) {
+      legs.push_back({{"hip_m", rounded(l.hip_m)},
+                      {"knee_m", rounded(l.knee_m)},
+                      {"ankle_m", rounded(l.ankle_m)},
+                      {"foot_m", rounded(l.foot_m)},
+                      {"contact", l.contact},
+                      {"torque_fraction", rounded(l.torque_fraction)}});
+    }
+    frames.push_back({{"t_s", rounded(f.t_s)},
+                      {"position_m", rounded(f.position_m)},
+                      {"quaternion_xyzw", rounded(f.quaternion_xyzw)},
+                      {"legs", std::move(legs)}});
+  }
+  return {{"geometry",
+           {{"trunk_vertices_m", std::move(vertices)},
+            {"trunk_height_m", robot::kTrunkHeight_m},
+            {"foot_radius_m", robot::kFootRadius_m},
+            {"segment_radius_m", robot::kSegmentRadius_m},
+            {"torque_limit_Nm", robot::kServoTorqueLimit_Nm}}},
+          {"samples", replay.samples},
+          {"max_frames_per_s", kReplayMaxFramesPerSecond},
+          {"frames", std::move(frames)}};
+}
+
+std::vector<RunSample> read_run_samples(const std::filesystem::path& lcmlog) {
+  lcm::LogFile log(lcmlog.string(), "r");
+  if (!log.good()) throw std::runtime_error("cannot read the LCM log '" + lcmlog.string() + "'");
+  struct Partial {
+    RunSample sample;
+    unsigned parts = 0;  // bit 0 trunk, 1 joints, 2 commands
+  };
+  std::map<std::int64_t, Partial> by_utime;
+  const auto decode = [&](const lcm::LogEvent& e, auto& m) {
+    if (m.decode(e.data, 0, e.datalen) < 0) {
+      throw std::runtime_error("a message on " + e.channel + " in '" + lcmlog.string() + "' does not decode");
+    }
+  };
+  for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) {
+    if (e->channel == telemetry::kTrunkChannel) {
+      boogie_lcm::trunk_state_t m{};
+      decode(*e, m);
+      Partial& p = by_utime[m.utime];
+      for (std::size_t k = 0; k < 3; ++k) {
+        p.sample.position_m[k] = m.position_m[k];
+        p.sample.rpy_rad[k] = m.rpy_rad[k];
+      }
+      for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) p.sample.contact[leg] = m.contact[leg] != 0;
+      p.parts |= 1U;
+    } else if (e->channel == telemetry::kJointsChannel) {
+      boogie_lcm::joint_states_t m{};
+      decode(*e, m);
+      Partial& p = by_utime[m.utime];
+      for (std::size_t j = 0; j < robot::kNumJoints; ++j) p.sample.q_rad[j] = m.q_rad[j];
+      p.parts |= 2U;
+    } else if (e->channel == telemetry::kCommandsChannel) {
+      boogie_lcm::commands_t m{};
+      decode(*e, m);
+      Partial& p = by_utime[m.utime];
+      for (std::size_t j = 0; j < robot::kNumJoints; ++j) p.sample.tau_Nm[j] = m.tau_Nm[j];
+      p.parts |= 4U;
+    }
+  }
+  std::vector<RunSample> samples;
+  for (auto& [utime, p] : by_utime) {
+    if (p.parts != 7U) continue;
+    p.sample.t_s = static_cast<double>(utime) * 1e-6;
+    samples.push_back(p.sample);
+  }
+  if (samples.empty()) {
+    throw std::runtime_error("'" + lcmlog.string() + "' holds no trunk, joint and torque telemetry of one time");
+  }
+  return samples;
+}
+
+}  // namespace boogie::cli

@@ -1,0 +1,85 @@
+// The 3D replay of a run (`boogie view`): a run's telemetry turned into what the page draws —
+// per frame the trunk's pose, every leg's joint points in the world, foot contacts and the
+// joints' torque as a fraction of the servo limit. Every point is computed here, from
+// common/'s kinematics, so the page holds no geometry of its own (docs/ARCHITECTURE.md,
+// "The 3D replay").
+//
+// World frame: the plant's, z up (trunk_state_t). Trunk attitude: roll, pitch, yaw about x, y, z
+// applied as R = Rz(yaw)·Ry(pitch)·Rx(roll), the plant's reading of its quaternion.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <filesystem>
+#include <span>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "boogie/common/robot.hpp"
+
+namespace boogie::cli {
+
+using Point3 = std::array<double, 3>;  ///< x, y, z [m]
+
+/// One control tick of a run's telemetry: BOOGIE_TRUNK, BOOGIE_JOINTS and BOOGIE_COMMANDS of
+/// one time stamp.
+struct RunSample {
+  double t_s = 0.0;
+  Point3 position_m{};                                ///< the trunk's centre of mass, world
+  std::array<double, 3> rpy_rad{};                    ///< roll, pitch, yaw
+  std::array<bool, robot::kNumLegs> contact{};
+  std::array<double, robot::kNumJoints> q_rad{};
+  std::array<double, robot::kNumJoints> tau_Nm{};
+};
+
+struct ReplayLeg {
+  Point3 hip_m{};    ///< world
+  Point3 knee_m{};
+  Point3 ankle_m{};
+  Point3 foot_m{};   ///< the foot sphere's centre
+  bool contact = false;
+  /// |τ| / robot::kServoTorqueLimit_Nm of hip, knee, ankle, in [0, 1]: the colour of the coxa,
+  /// the femur and the tibia (each link is coloured by the joint that drives it).
+  std::array<double, robot::kJointsPerLeg> torque_fraction{};
+};
+
+struct ReplayFrame {
+  double t_s = 0.0;
+  /// The trunk's centre of mass, world: the "CG" of the walk's metrics, and the trail's point.
+  Point3 position_m{};
+  std::array<double, 4> quaternion_xyzw{};  ///< the trunk's attitude, body to world
+  std::array<ReplayLeg, robot::kNumLegs> legs{};
+};
+
+struct Replay {
+  std::vector<ReplayFrame> frames;  ///< in time order
+  std::size_t samples = 0;          ///< the run's samples they were taken from
+};
+
+/// At most this many frames per simulated second: the page's refresh rate, no more.
+inline constexpr double kReplayMaxFramesPerSecond = 60.0;
+
+/// The world points of one leg for trunk pose (position_m, rpy_rad) and joint angles
+/// hip, knee, ankle [rad] (forward kinematics of common/, placed on the trunk).
+ReplayLeg leg_in_world(std::size_t leg, const Point3& position_m, const std::array<double, 3>& rpy_rad, double hip_rad,
+                       double knee_rad, double ankle_rad);
+
+/// The replay of `samples` (in time order): the first sample, then each sample at least
+/// 1 / kReplayMaxFramesPerSecond after the last one kept; samples with a non-finite time, pose or
+/// joint angle are skipped. A torque that is not finite is drawn at the limit. Pure; no samples,
+/// no frames.
+Replay make_replay(std::span<const RunSample> samples);
+
+/// The replay as the page reads it (`/replay.json`): {"geometry": {...}, "frames": [...]}, the
+/// geometry being the trunk's hexagon vertices in the body frame, its height, the foot and
+/// segment radii and the torque limit.
+nlohmann::json to_json(const Replay& replay);
+
+/// The samples of an LCM log (a run's telemetry.lcmlog): the time stamps that carry all three of
+/// BOOGIE_TRUNK, BOOGIE_JOINTS and BOOGIE_COMMANDS, in time order; other channels are skipped.
+/// std::runtime_error naming the file if it cannot be read, a message does not decode, or no
+/// time stamp carries all three.
+std::vector<RunSample> read_run_samples(const std::filesystem::path& lcmlog);
+
+}  // namespace boogie::cli
