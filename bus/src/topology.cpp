@@ -1,6 +1,9 @@
 #include "boogie/bus/topology.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <iterator>
+#include <map>
 #include <fstream>
 #include <stdexcept>
 
@@ -92,42 +95,177 @@ bool parse_node(std::string_view text, Node& n) {
   return false;
 }
 
+namespace {
+
+/// A char iterator that reports how far the JSON lexer has read.
+struct CountingIterator {
+  using iterator_category = std::input_iterator_tag;
+  using value_type = char;
+  using difference_type = std::ptrdiff_t;
+  using pointer = const char*;
+  using reference = const char&;
+  const char* p;
+  std::size_t* read;
+  reference operator*() const { return *p; }
+  CountingIterator& operator++() {
+    ++p;
+    ++*read;
+    return *this;
+  }
+  CountingIterator operator++(int) {
+    CountingIterator old = *this;
+    ++*this;
+    return old;
+  }
+  bool operator==(const CountingIterator& o) const { return p == o.p; }
+  bool operator!=(const CountingIterator& o) const { return p != o.p; }
+};
+
+/// SAX events that only note the line of every key and array element, by its path
+/// ("buses[1].nominal_bps"): nlohmann's DOM keeps no positions.
+class LineIndex : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  LineIndex(const std::string& text, const std::size_t& read) : text_(text), read_(read) {}
+  int line(const std::string& path) const {
+    const auto it = lines_.find(path);
+    return it == lines_.end() ? 0 : it->second;
+  }
+
+  bool null() override { return scalar(); }
+  bool boolean(bool) override { return scalar(); }
+  bool number_integer(number_integer_t) override { return scalar(); }
+  bool number_unsigned(number_unsigned_t) override { return scalar(); }
+  bool number_float(number_float_t, const string_t&) override { return scalar(); }
+  bool string(string_t&) override { return scalar(); }
+  bool binary(binary_t&) override { return scalar(); }
+  bool start_object(std::size_t) override { return open(false); }
+  bool key(string_t& k) override {
+    stack_.back().key = k;
+    lines_[path()] = current_line();
+    return true;
+  }
+  bool end_object() override { return close(); }
+  bool start_array(std::size_t) override { return open(true); }
+  bool end_array() override { return close(); }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override { return false; }
+
+ private:
+  struct Level {
+    std::string prefix;
+    bool array;
+    std::size_t index;
+    std::string key;
+  };
+  std::string path() const {
+    if (stack_.empty()) return "";
+    const Level& l = stack_.back();
+    if (l.array) return l.prefix + "[" + std::to_string(l.index) + "]";
+    return l.prefix.empty() ? l.key : l.prefix + "." + l.key;
+  }
+  bool in_array() const { return !stack_.empty() && stack_.back().array; }
+  /// An array element's line is where it starts; the array's index moves on once it ends.
+  bool scalar() {
+    if (in_array()) {
+      lines_[path()] = current_line();
+      ++stack_.back().index;
+    }
+    return true;
+  }
+  bool open(bool array) {
+    const std::string p = path();
+    if (in_array()) lines_[p] = current_line();
+    stack_.push_back({p, array, 0, {}});
+    return true;
+  }
+  bool close() {
+    stack_.pop_back();
+    if (in_array()) ++stack_.back().index;
+    return true;
+  }
+  int current_line() const {
+    const std::size_t end = std::min(read_, text_.size());
+    return 1 + static_cast<int>(std::count(text_.begin(), text_.begin() + static_cast<std::ptrdiff_t>(end), '\n'));
+  }
+
+  const std::string& text_;
+  const std::size_t& read_;
+  std::vector<Level> stack_;
+  std::map<std::string, int> lines_;
+};
+
+}  // namespace
+
 Topology load_topology(const std::string& spec) {
   if (spec == "default") return Topology::default_fd();
   if (spec == "classic-per-leg") return Topology::classic_per_leg();
   std::ifstream in(spec);
   if (!in) throw std::runtime_error("topology '" + spec + "' is neither default, classic-per-leg nor a readable file");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   nlohmann::json j;
   try {
-    in >> j;
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error("topology " + spec + ": not JSON (" + std::string(e.what()) + ")");
+    throw std::runtime_error(spec + ": not JSON (" + std::string(e.what()) + ")");
   }
-  Topology t;
-  try {
-    t.rate_hz = j.value("rate_hz", 1000.0);
-    if (!(t.rate_hz >= 1.0 && t.rate_hz <= 10000.0)) throw std::runtime_error("rate_hz must be in [1, 10000]");
-    for (const auto& jb : j.at("buses")) {
-      BusSpec b;
-      b.name = jb.at("name").get<std::string>();
-      const std::string kind = jb.value("kind", std::string("fd"));
-      if (kind == "classic") b.kind = BusKind::kClassic;
-      else if (kind != "fd") throw std::runtime_error("bus " + b.name + ": kind must be classic or fd, got " + kind);
-      b.nominal_bps = jb.value("nominal_bps", 1e6);
-      b.data_bps = jb.value("data_bps", b.kind == BusKind::kFd ? 5e6 : b.nominal_bps);
-      if (!(b.nominal_bps >= 1e4 && b.nominal_bps <= 1e6)) throw std::runtime_error("bus " + b.name + ": nominal_bps must be in [1e4, 1e6]");
-      if (!(b.data_bps >= b.nominal_bps && b.data_bps <= 1.2e7)) throw std::runtime_error("bus " + b.name + ": data_bps must be in [nominal_bps, 1.2e7]");
-      for (const auto& jn : jb.at("nodes")) {
-        const std::string name = jn.get<std::string>();
-        Node n{};
-        if (!parse_node(name, n)) throw std::runtime_error("bus " + b.name + ": unknown node '" + name + "'");
-        if (on_every_bus(n)) throw std::runtime_error("bus " + b.name + ": " + name + " sits on every bus; do not list it");
-        b.nodes.push_back(n);
-      }
-      t.buses.push_back(b);
+  std::size_t read = 0;
+  LineIndex lines(text, read);
+  nlohmann::json::sax_parse(CountingIterator{text.data(), &read}, CountingIterator{text.data() + text.size(), &read}, &lines);
+  // Every error names the file, the line and the field.
+  const auto fail = [&](const std::string& field, const std::string& what) -> void {
+    const int line = lines.line(field);
+    throw std::runtime_error(spec + ":" + (line > 0 ? std::to_string(line) : std::string("?")) + ": " + field + ": " + what);
+  };
+  const auto number = [&](const nlohmann::json& obj, const std::string& prefix, const char* key, double fallback, double lo, double hi) {
+    const std::string field = prefix.empty() ? key : prefix + "." + key;
+    if (!obj.contains(key)) return fallback;
+    if (!obj[key].is_number()) fail(field, "must be a number");
+    const double v = obj[key].get<double>();
+    if (!(v >= lo && v <= hi)) {
+      char range[96];
+      std::snprintf(range, sizeof range, "must be in [%g, %g], got %g", lo, hi, v);
+      fail(field, range);
     }
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error("topology " + spec + ": " + std::string(e.what()));
+    return v;
+  };
+  const auto only_keys = [&](const nlohmann::json& obj, const std::string& prefix, std::initializer_list<const char*> known) {
+    for (const auto& [key, value] : obj.items()) {
+      if (std::none_of(known.begin(), known.end(), [&](const char* k) { return key == k; })) {
+        fail(prefix.empty() ? key : prefix + "." + key, "unknown field");
+      }
+    }
+  };
+  if (!j.is_object()) fail("", "the topology is a JSON object with \"buses\"");
+  only_keys(j, "", {"rate_hz", "buses"});
+  Topology t;
+  t.rate_hz = number(j, "", "rate_hz", 1000.0, 1.0, 10000.0);
+  if (!j.contains("buses") || !j["buses"].is_array() || j["buses"].empty()) fail("buses", "must be a non-empty array of buses");
+  for (std::size_t i = 0; i < j["buses"].size(); ++i) {
+    const nlohmann::json& jb = j["buses"][i];
+    const std::string at = "buses[" + std::to_string(i) + "]";
+    if (!jb.is_object()) fail(at, "must be an object with name, kind, nominal_bps, data_bps and nodes");
+    only_keys(jb, at, {"name", "kind", "nominal_bps", "data_bps", "nodes"});
+    BusSpec b;
+    if (!jb.contains("name") || !jb["name"].is_string() || jb["name"].get<std::string>().empty()) fail(at + ".name", "must be a non-empty string");
+    b.name = jb["name"].get<std::string>();
+    for (const BusSpec& other : t.buses) {
+      if (other.name == b.name) fail(at + ".name", "'" + b.name + "' names two buses");
+    }
+    const std::string kind = jb.contains("kind") && jb["kind"].is_string() ? jb["kind"].get<std::string>() : jb.contains("kind") ? "?" : "fd";
+    if (kind == "classic") b.kind = BusKind::kClassic;
+    else if (kind != "fd") fail(at + ".kind", "kind must be classic or fd, got " + kind);
+    b.nominal_bps = number(jb, at, "nominal_bps", 1e6, 1e4, 1e6);
+    b.data_bps = number(jb, at, "data_bps", b.kind == BusKind::kFd ? 5e6 : b.nominal_bps, b.nominal_bps, 1.2e7);
+    if (!jb.contains("nodes") || !jb["nodes"].is_array()) fail(at + ".nodes", "must be an array of node names");
+    for (std::size_t k = 0; k < jb["nodes"].size(); ++k) {
+      const std::string field = at + ".nodes[" + std::to_string(k) + "]";
+      if (!jb["nodes"][k].is_string()) fail(field, "must be a node name");
+      const std::string name = jb["nodes"][k].get<std::string>();
+      Node n{};
+      if (!parse_node(name, n)) fail(field, "unknown node '" + name + "'");
+      if (on_every_bus(n)) fail(field, name + " sits on every bus; do not list it");
+      b.nodes.push_back(n);
+    }
+    t.buses.push_back(b);
   }
   return t;
 }

@@ -10,7 +10,8 @@ add_dependencies(cli_test boogie lcm_count)
 # A subscriber that counts LCM messages (the telemetry test runs it beside lcm-logplayer).
 add_executable(lcm_count lcm_count.cpp)
 target_link_libraries(lcm_count PRIVATE boogie_telemetry boogie_warnings)
-gtest_discover_tests(cli_test PROPERTIES TIMEOUT 120)
+# Under ASan, beside another test (ctest -j2), a training smoke run takes up to twice its 65 s alone.
+gtest_discover_tests(cli_test PROPERTIES TIMEOUT 300)
 
 # The candump logs read by an independent client: python-can from Debian (python3-can), run by
 # Debian's own interpreter.

@@ -1,12 +1,18 @@
 // `boogie walk` as a user runs it.
+#include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <sys/socket.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
 
 #include "cli_runner.hpp"
 
@@ -92,6 +98,74 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"walk --controller magic --out DIR", "magic"},
                       BadInput{"walk --duration 1 --out DIR/summary.json", "not a directory"},
                       BadInput{"walk --duration 1 --out /proc/boogie-cannot-be-here", "/proc/boogie-cannot-be-here"}));
+
+}  // namespace
+}  // namespace boogie::test
+
+namespace boogie::test {
+namespace {
+
+/// Lines of a text file.
+std::vector<std::string> lines_of(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// SIGTERM (or SIGINT) ends a walk after the tick it is in, with every output complete up to it:
+// the summary says so, the trace, the LCM log and each bus's candump log hold the same ticks and
+// read to their ends, no temporary is left, and the exit is 128 + the signal.
+TEST(WalkCli, ASignalEndsTheWalkWithEveryLogCompleteUpToItsLastTick) {
+  for (const int sig : {SIGTERM, SIGINT}) {
+    const auto dir = fresh_dir("walksignal");
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const std::string cmd = std::string("exec ") + BOOGIE_EXE + " walk --duration 100 --out " + dir.string() + " >/dev/null 2>&1";
+      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    // The walk is under way once its telemetry has reached the temporary log (buffered: 4 KiB at a time).
+    const auto log_tmp = dir / "telemetry.lcmlog.tmp";
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    const auto logged = [&] {
+      std::error_code ec;
+      const auto size = std::filesystem::file_size(log_tmp, ec);
+      return ec ? 0 : size;
+    };
+    while (logged() < 100000 && std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ASSERT_EQ(::kill(pid, sig), 0);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 128 + sig);
+
+    EXPECT_NE(slurp(dir / "summary.json").find("\"done_reason\": \"interrupted\""), std::string::npos);
+    const std::size_t ticks = lines_of(dir / "trace.csv").size() - 1;
+    EXPECT_GT(ticks, 50U);
+    EXPECT_LT(ticks, 100000U);
+    lcm::LogFile log((dir / "telemetry.lcmlog").string(), "r");
+    ASSERT_TRUE(log.good());
+    std::size_t trunk = 0;
+    for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) trunk += e->channel == "BOOGIE_TRUNK" ? 1U : 0U;
+    EXPECT_EQ(trunk, ticks);
+    for (const char* bus : {"can0.log", "can1.log", "can2.log"}) {
+      const std::vector<std::string> frames = lines_of(dir / bus);
+      EXPECT_GT(frames.size(), ticks) << bus;  // at least a SYNC a tick
+      for (const std::string& line : frames) {
+        ASSERT_TRUE(line.size() > 20 && line[0] == '(' && line.find(") can") != std::string::npos && line.find('#') != std::string::npos)
+            << bus << ": '" << line << "'";
+      }
+    }
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+      EXPECT_NE(entry.path().extension(), ".tmp") << entry.path();
+    }
+    std::filesystem::remove_all(dir);
+  }
+}
 
 }  // namespace
 }  // namespace boogie::test

@@ -20,6 +20,7 @@ add_executable(boogie
   options.cpp
   plot_command.cpp
   policy_run.cpp
+  stop_signal.cpp
   train_command.cpp
   walk_command.cpp
   walk_output.cpp

@@ -1,7 +1,6 @@
 #include "fw_command.hpp"
 
 #include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
@@ -12,6 +11,7 @@
 #include "boogie/fw/linux_firmware.hpp"
 #include "options.hpp"
 #include "policy_run.hpp"
+#include "stop_signal.hpp"
 #include "walk_output.hpp"
 #include "walk_telemetry.hpp"
 
@@ -29,10 +29,6 @@ struct FwOptions {
   std::string telemetry;  ///< an LCM log file; empty: none
   std::string lcm_live;   ///< a live LCM URL; empty: none
 };
-
-std::atomic<bool> g_stop{false};  // set by SIGINT and SIGTERM
-
-extern "C" void on_signal(int) { g_stop = true; }
 
 const char* end_name(fw::RunEnd e) {
   switch (e) {
@@ -85,9 +81,8 @@ void run(const FwOptions& input) {
     std::fprintf(stderr, "boogie fw: on %s (%zu buses), %s, waiting for the simulator's SYNC\n", url.c_str(), urls.size(),
                  policy.policy ? ("policy " + policy.path).c_str() : "no policy (fixed mu and lags)");
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  const fw::RunEnd end = firmware.run(g_stop, o.idle_exit_s, on_tick);
+  const std::atomic<bool>& stop = catch_stop_signals();
+  const fw::RunEnd end = firmware.run(stop, o.idle_exit_s, on_tick);
   if (log) log->commit();
   const fw::FirmwareReport r = firmware.report();
   if (o.json) {

@@ -4,7 +4,6 @@
 
 #include <atomic>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -19,13 +18,11 @@
 #include "plot_command.hpp"
 #include "options.hpp"
 #include "policy_run.hpp"
+#include "stop_signal.hpp"
 
 namespace boogie::cli {
 
 namespace {
-
-std::atomic<bool> g_stop{false};
-extern "C" void on_interrupt(int) { g_stop = true; }
 
 struct TrainOptions {
   std::string algo;  ///< empty: ddpg for the thesis preset, td3 for the default
@@ -73,8 +70,7 @@ void run_train(const TrainOptions& o) {
     trainer->set_provenance("boogie train --preset " + o.preset + " --algo " + algo_name + " --seed " + std::to_string(o.seed) +
                             " --threads " + std::to_string(o.threads) + " --episodes " + std::to_string(trainer->max_episodes()));
   }
-  std::signal(SIGINT, on_interrupt);
-  std::signal(SIGTERM, on_interrupt);
+  const std::atomic<bool>& stop = catch_stop_signals();
   const bool tty = ::isatty(::fileno(stderr)) != 0;
   const int total = trainer->max_episodes();
   const int first = trainer->episodes_done();
@@ -101,7 +97,7 @@ void run_train(const TrainOptions& o) {
                    e.mean_reward_100, eval, fmt_time(per_episode * (total - e.episode)).c_str());
     }
   };
-  const train::Trainer::End end = trainer->run(dir, g_stop, on_episode);
+  const train::Trainer::End end = trainer->run(dir, stop, on_episode);
   if (tty) std::fprintf(stderr, "\n");
   {  // the run's policy walking one noise-free episode (what `boogie plot` and `boogie view` show), and the training curve
     telemetry::LcmLogWriter log(dir / "telemetry.lcmlog");
@@ -119,7 +115,7 @@ void run_train(const TrainOptions& o) {
               static_cast<double>(trainer->env_steps() - steps_at_start) / std::max(1e-9, elapsed), fmt_time(elapsed).c_str());
   std::printf("  wrote %s/{policy.bin, checkpoint.bin, metrics.csv, training.{png, svg}, telemetry.lcmlog}%s\n", dir.string().c_str(),
               end == train::Trainer::End::kInterrupted ? ("; --resume " + dir.string() + " continues").c_str() : "");
-  if (end == train::Trainer::End::kInterrupted) throw CLI::RuntimeError(130);
+  if (end == train::Trainer::End::kInterrupted) throw CLI::RuntimeError(128 + stop_signal());
 }
 
 }  // namespace

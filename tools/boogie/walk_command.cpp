@@ -16,6 +16,7 @@
 #include "policy_run.hpp"
 #include "options.hpp"
 #include "walk_output.hpp"
+#include "stop_signal.hpp"
 #include "walk_telemetry.hpp"
 #include "boogie/bus/port.hpp"
 #include "boogie/bus/topology.hpp"
@@ -111,7 +112,9 @@ void run(const WalkOptions& input) {
   };
   walk::WalkSpec run_spec = spec;
   if (run_spec.bus.path == walk::BusPath::kBus) run_spec.bus.log_dir = dir.string();  // candump logs, one per bus
-  const walk::WalkResult result = walk::run_walk(run_spec, progress, [&](const walk::WalkSample& s) { telemetry.sample(s); });
+  // SIGINT or SIGTERM: the walk ends after the tick it is in and everything up to it is written.
+  const std::atomic<bool>& stop = catch_stop_signals();
+  const walk::WalkResult result = walk::run_walk(run_spec, progress, [&](const walk::WalkSample& s) { telemetry.sample(s); }, &stop);
   if (tty) std::fprintf(stderr, "\r%30s\r", "");
 
   csv.write(trace_csv(result));
@@ -130,8 +133,13 @@ void run(const WalkOptions& input) {
     draw_run(dir / "telemetry.lcmlog", {}, dir, title + ", g = " + o.control.gravity + ", " + o.terrain, {"cg", "footfall", "tracking"});
   }
 
+  // A signal ended it: everything up to the last tick is written; the exit says why it stopped.
+  const auto interrupted_exit = [] {
+    if (stop_signal() != 0) throw CLI::RuntimeError(128 + stop_signal());
+  };
   if (o.json) {
     std::fputs(summary_json(result.summary, true).c_str(), stdout);
+    interrupted_exit();
     return;
   }
   const std::string what = o.control.controller == "validation" ? "validation gait"
@@ -146,6 +154,7 @@ void run(const WalkOptions& input) {
   }
   std::printf("  wrote %s/{summary.json, timing.json, trace.csv%s%s}\n", dir.string().c_str(),
               o.no_plots ? "" : ", {cg, footfall, tracking}.{png, svg}", logs.c_str());
+  interrupted_exit();
 }
 
 }  // namespace

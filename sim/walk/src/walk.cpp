@@ -185,15 +185,22 @@ FirmwareView Walk::firmware_view() const {
 double Walk::ground_height_m() const { return impl_->plant.ground_height_m(impl_->st.position_m.x(), impl_->st.position_m.y()); }
 const std::optional<std::string>& Walk::done_reason() const { return impl_->result.summary.done_reason; }
 void Walk::on_sample(SampleHook hook) { impl_->sample_hook = std::move(hook); }
+void Walk::stop() {
+  if (impl_->ended) return;
+  impl_->ended = true;
+  impl_->result.summary.done_reason = "interrupted";
+}
 WalkResult Walk::finish() { return impl_->finish(); }
 
-WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& progress, const SampleHook& on_sample) {
+WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& progress, const SampleHook& on_sample,
+                    const std::atomic<bool>* stop) {
   Walk walk(spec);
   walk.on_sample(on_sample);
   const long progress_every = std::max(1L, std::lround(spec.control.rate_hz));
   const auto ticks = static_cast<double>(std::llround(spec.duration_s * spec.control.rate_hz));
   while (walk.tick()) {
     if (progress && walk.ticks_done() % progress_every == 0) progress(static_cast<double>(walk.ticks_done()) / ticks);
+    if (stop != nullptr && stop->load()) walk.stop();
   }
   return walk.finish();
 }

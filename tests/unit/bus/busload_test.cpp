@@ -109,5 +109,28 @@ TEST(Topology, RefusesWhatCannotBe) {
   EXPECT_THROW(load_topology("/nonexistent/topology.json"), std::runtime_error);
 }
 
+// A malformed configuration is reported with its file, its line and the field, for a value out
+// of range, a misspelt field, a value of the wrong type and a node that does not exist.
+TEST(Topology, AnErrorNamesTheFileTheLineAndTheField) {
+  const auto expect_error = [](const std::string& json, const std::string& where) {
+    const auto p = write_temp("boogie-topology-lines.json", json);
+    try {
+      load_topology(p.string());
+      ADD_FAILURE() << "accepted: " << json;
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(p.string() + ":" + where, 0), 0U) << e.what();
+    }
+    std::filesystem::remove(p);
+  };
+  const std::string head = "{\n  \"rate_hz\": 1000,\n  \"buses\": [\n    {\"name\": \"a\", \"nodes\": [\"servo1\", \"foot1\"]},\n    {\n      \"name\": \"b\",\n";
+  expect_error(head + "      \"nominal_bps\": 2e6,\n      \"nodes\": []\n    }\n  ]\n}\n",
+               "7: buses[1].nominal_bps: must be in [10000, 1e+06], got 2e+06");
+  expect_error(head + "      \"nominal_bsp\": 5e5,\n      \"nodes\": []\n    }\n  ]\n}\n", "7: buses[1].nominal_bsp: unknown field");
+  expect_error(head + "      \"data_bps\": \"fast\",\n      \"nodes\": []\n    }\n  ]\n}\n", "7: buses[1].data_bps: must be a number");
+  expect_error(head + "      \"nodes\": [\n        \"servo2\",\n        \"servo7\"\n      ]\n    }\n  ]\n}\n",
+               "9: buses[1].nodes[1]: unknown node 'servo7'");
+  expect_error("{\"rate_hz\": 0, \"buses\": []}", "1: rate_hz: must be in [1, 10000], got 0");
+}
+
 }  // namespace
 }  // namespace boogie::bus

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -205,6 +206,9 @@ class Walk {
   const std::optional<std::string>& done_reason() const;
   /// Called with each sample as the trace records it.
   void on_sample(SampleHook hook);
+  /// Ends the walk now (the summary's done_reason: "interrupted"; not a fall); the record holds
+  /// every tick done.
+  void stop();
   /// The summary and the trace; call once, at the end.
   WalkResult finish();
 
@@ -214,7 +218,9 @@ class Walk {
 };
 
 /// Runs one walk. `progress(fraction)` is called about every simulated second, `on_sample` with
-/// each traced tick, if given.
-WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& progress = {}, const SampleHook& on_sample = {});
+/// each traced tick, if given; once `*stop` is set (a signal) the walk ends after the tick it is
+/// in, as Walk::stop() says.
+WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& progress = {}, const SampleHook& on_sample = {},
+                    const std::atomic<bool>* stop = nullptr);
 
 }  // namespace boogie::walk
