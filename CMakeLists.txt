@@ -4,6 +4,8 @@ project(boogie VERSION 0.1.0 LANGUAGES CXX)
 # BOOGIE_CORE_ONLY builds just the portable core (common/ + firmware/core), as the cross
 # build for Cortex-M does; the desktop tools, the simulator and the tests need the host.
 option(BOOGIE_CORE_ONLY "Build only the portable core (cross builds)" OFF)
+# BOOGIE_FUZZ adds the libFuzzer targets of every decoder (tests/fuzz; clang only: the `fuzz` preset).
+option(BOOGIE_FUZZ "Build the libFuzzer targets (tests/fuzz, clang)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

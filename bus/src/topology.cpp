@@ -228,7 +228,9 @@ Topology load_topology(const std::string& spec) {
     return v;
   };
   const auto only_keys = [&](const nlohmann::json& obj, const std::string& prefix, std::initializer_list<const char*> known) {
-    for (const auto& [key, value] : obj.items()) {
+    for (const auto& item : obj.items()) {
+      // A named key, not a structured binding: clang 14 cannot capture bindings in a lambda (C++20).
+      const std::string& key = item.key();
       if (std::none_of(known.begin(), known.end(), [&](const char* k) { return key == k; })) {
         fail(prefix.empty() ? key : prefix + "." + key, "unknown field");
       }

@@ -218,8 +218,11 @@ TEST(LogCli, ConvertsTheTelemetryAndTheCandumpLogsToCsv) {
 
   // Bad input: one line, a non-zero exit, nothing written.
   std::ofstream(dir / "junk.log") << "not a log\n";
+  // An FD frame without its flags digit (found by tests/fuzz/fuzz_candump: std::out_of_range escaped).
+  std::ofstream(dir / "noflags.log") << "(1.000000) can0 010##\n";
   for (const auto& [args, names] : {std::pair<std::string, std::string>{"log /nonexistent.lcmlog", "/nonexistent.lcmlog"},
                                     {"log " + (dir / "junk.log").string() + " --out " + (dir / "junk").string(), "not a candump log line"},
+                                    {"log " + (dir / "noflags.log").string() + " --out " + (dir / "junk").string(), "line 1 has no ID#DATA"},
                                     {"log " + (dir / "can0.log").string() + " --out " + (dir / "can0.log").string(), "not a directory"}}) {
     const CliResult bad = run_boogie(args);
     EXPECT_NE(bad.exit_code, 0) << args;

@@ -13,6 +13,7 @@
 
 #include "boogie/io/atomic_file.hpp"
 #include "options.hpp"
+#include "boogie/telemetry/lcm_decode.hpp"
 #include "boogie/telemetry/lcm_log.hpp"
 #include "boogie_lcm/bus_stats_t.hpp"
 #include "boogie_lcm/commands_t.hpp"
@@ -52,7 +53,7 @@ void values(std::ostringstream& o, const T (&v)[N]) {
 /// The row of one message of a known channel (its utime first), or false for an unknown channel.
 bool row(const lcm::LogEvent& e, std::map<std::string, Table>& tables) {
   const auto decode = [&](auto& m) {
-    if (m.decode(e.data, 0, e.datalen) < 0) throw std::runtime_error("a message on " + e.channel + " does not decode");
+    if (telemetry::decode_checked(m, e.data, e.datalen) < 0) throw std::runtime_error("a message on " + e.channel + " does not decode");
   };
   Table& t = tables[e.channel];
   std::ostringstream& o = t.rows;
@@ -129,27 +130,26 @@ void write_table(const std::filesystem::path& path, const std::string& header, c
   f.commit();
 }
 
-void convert_lcm(const std::string& path, const std::filesystem::path& out) {
+}  // namespace
+
+std::map<std::string, CsvTable> lcm_log_tables(const std::string& path, std::size_t& unknown) {
   lcm::LogFile log(path, "r");
   if (!log.good()) throw std::runtime_error("cannot read the LCM log '" + path + "'");
   std::map<std::string, Table> tables;
-  std::size_t unknown = 0;
+  unknown = 0;
   for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) unknown += row(*e, tables) ? 0U : 1U;
   if (tables.empty()) throw std::runtime_error("'" + path + "' holds no Boogie telemetry");
-  for (const auto& [channel, t] : tables) {
-    write_table(out / (channel + ".csv"), t.header, t.rows.str());
-    std::printf("  %s: %zu messages -> %s\n", channel.c_str(), t.count, (out / (channel + ".csv")).string().c_str());
-  }
-  if (unknown > 0) std::printf("  (%zu messages on other channels skipped)\n", unknown);
+  std::map<std::string, CsvTable> csv;
+  for (const auto& [channel, t] : tables) csv[channel] = {t.header, t.rows.str(), t.count};
+  return csv;
 }
 
 /// A candump log line "(SECONDS) IFACE ID#DATA" (classic) or "ID##F DATA" (FD, F its flags).
-void convert_candump(const std::string& path, const std::filesystem::path& out) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read '" + path + "'");
+std::string candump_rows(std::istream& in, const std::string& path, std::size_t& n) {
   std::ostringstream rows;
   std::string line;
-  std::size_t n = 0, line_no = 0;
+  std::size_t line_no = 0;
+  n = 0;
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty()) continue;
@@ -163,13 +163,36 @@ void convert_candump(const std::string& path, const std::filesystem::path& out) 
       throw std::runtime_error("'" + path + "' line " + std::to_string(line_no) + " has no ID#DATA: " + line);
     }
     const bool fd = frame.size() > hash + 1 && frame[hash + 1] == '#';
+    // "ID##" without its flags digit: substr past the end would throw std::out_of_range.
+    if (fd && frame.size() < hash + 3) {
+      throw std::runtime_error("'" + path + "' line " + std::to_string(line_no) + " has no ID#DATA: " + line);
+    }
     const std::string data = frame.substr(hash + (fd ? 3 : 1));
     rows << stamp.substr(1, stamp.size() - 2) << ',' << iface << ',' << frame.substr(0, hash) << ',' << (fd ? 1 : 0) << ','
          << data.size() / 2 << ',' << data << '\n';
     ++n;
   }
+  return rows.str();
+}
+
+namespace {
+
+void convert_lcm(const std::string& path, const std::filesystem::path& out) {
+  std::size_t unknown = 0;
+  for (const auto& [channel, t] : lcm_log_tables(path, unknown)) {
+    write_table(out / (channel + ".csv"), t.header, t.rows);
+    std::printf("  %s: %zu messages -> %s\n", channel.c_str(), t.count, (out / (channel + ".csv")).string().c_str());
+  }
+  if (unknown > 0) std::printf("  (%zu messages on other channels skipped)\n", unknown);
+}
+
+void convert_candump(const std::string& path, const std::filesystem::path& out) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read '" + path + "'");
+  std::size_t n = 0;
+  const std::string rows = candump_rows(in, path, n);
   const std::filesystem::path csv = out / (std::filesystem::path(path).stem().string() + ".csv");
-  write_table(csv, "time_s,interface,id_hex,fd,length,data_hex", rows.str());
+  write_table(csv, "time_s,interface,id_hex,fd,length,data_hex", rows);
   std::printf("  %zu frames -> %s\n", n, csv.string().c_str());
 }
 

@@ -14,6 +14,7 @@
 
 #include "boogie/core/gait.hpp"
 #include "boogie/io/atomic_file.hpp"
+#include "boogie/telemetry/lcm_decode.hpp"
 #include "boogie/telemetry/lcm_log.hpp"
 #include "boogie_lcm/cpg_state_t.hpp"
 #include "boogie_lcm/joint_states_t.hpp"
@@ -60,7 +61,7 @@ struct RunData {
 
 template <class Msg>
 bool decode(const lcm::LogEvent& e, Msg& m) {
-  return m.decode(e.data, 0, e.datalen) == e.datalen;
+  return telemetry::decode_checked(m, e.data, e.datalen) == e.datalen;
 }
 
 RunData read_log(const std::filesystem::path& path) {
@@ -360,6 +361,11 @@ void run_plot(const PlotOptions& o) {
 }
 
 }  // namespace
+
+PlotLogRows read_plot_log(const std::filesystem::path& log) {
+  const RunData d = read_log(log);
+  return {d.trunk.rows, d.joints.rows, d.cpg.rows, d.reward.rows, d.policy.rows};
+}
 
 void add_plot_command(CLI::App& app) {
   auto o = std::make_shared<PlotOptions>();

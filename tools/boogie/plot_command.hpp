@@ -31,4 +31,12 @@ PlotReport draw_run(const std::filesystem::path& log, const std::filesystem::pat
 
 void add_plot_command(CLI::App& app);
 
+/// How many rows of each kind draw_run reads from `log`, with the same checks: std::runtime_error
+/// naming the file if it is not a readable LCM log, holds no events, or an event of a telemetry
+/// channel does not decode to its whole length (the fuzz target's entry to the reader).
+struct PlotLogRows {
+  std::size_t trunk = 0, joints = 0, cpg = 0, reward = 0, policy = 0;
+};
+PlotLogRows read_plot_log(const std::filesystem::path& log);
+
 }  // namespace boogie::cli

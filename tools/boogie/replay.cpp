@@ -10,6 +10,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "boogie/common/kinematics.hpp"
+#include "boogie/telemetry/lcm_decode.hpp"
 #include "boogie/telemetry/lcm_log.hpp"
 #include "boogie_lcm/commands_t.hpp"
 #include "boogie_lcm/joint_states_t.hpp"
@@ -148,7 +149,7 @@ std::vector<RunSample> read_run_samples(const std::filesystem::path& lcmlog) {
   };
   std::map<std::int64_t, Partial> by_utime;
   const auto decode = [&](const lcm::LogEvent& e, auto& m) {
-    if (m.decode(e.data, 0, e.datalen) < 0) {
+    if (telemetry::decode_checked(m, e.data, e.datalen) < 0) {
       throw std::runtime_error("a message on " + e.channel + " in '" + lcmlog.string() + "' does not decode");
     }
   };

@@ -17,6 +17,8 @@ packages=(
   zlib1g-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev valgrind
+  # the fuzz targets (tests/fuzz, tools/scripts/fuzz.sh): clang-14 and its libFuzzer runtime
+  clang libclang-rt-14-dev
   # the portable core's cross build (Cortex-M), and the boards that run its images
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
   # plots

@@ -3,7 +3,8 @@
 #   1. the portable core and the MCU images cross-compiled for Cortex-M4F and Cortex-M7, linked
 #      under the heap guard (the host tests then run the images in QEMU, label mcu);
 #   2. every test under ASan + UBSan (debug-asan preset);
-#   3. every test in the release build, which also smoke-runs the benchmarks.
+#   3. the libFuzzer target of every decoder, bounded and deterministic (fuzz preset, clang);
+#   4. every test in the release build, which also smoke-runs the benchmarks.
 # Exits non-zero at the first failure.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -18,6 +19,9 @@ echo "== tests under ASan + UBSan"
 cmake --preset debug-asan >/dev/null
 cmake --build --preset debug-asan
 ctest --preset debug-asan
+
+echo "== fuzz targets of every decoder, smoke run (clang, libFuzzer with ASan + UBSan)"
+bash tools/scripts/fuzz.sh smoke
 
 echo "== tests, release build"
 cmake --preset release >/dev/null

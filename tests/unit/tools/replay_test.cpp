@@ -13,10 +13,12 @@
 
 #include "boogie/common/kinematics.hpp"
 #include "boogie/common/robot.hpp"
+#include "boogie/telemetry/lcm_decode.hpp"
 #include "boogie/telemetry/lcm_log.hpp"
 #include "boogie_lcm/bus_stats_t.hpp"
 #include "boogie_lcm/commands_t.hpp"
 #include "boogie_lcm/joint_states_t.hpp"
+#include "boogie_lcm/policy_action_t.hpp"
 #include "boogie_lcm/trunk_state_t.hpp"
 #include "replay.hpp"
 
@@ -252,6 +254,43 @@ TEST(ReplayLog, RefusesAFileThatIsNoTelemetry) {
   EXPECT_THROW(read_run_samples(path), std::runtime_error);
   std::filesystem::remove(path);
   EXPECT_THROW(read_run_samples(path), std::runtime_error);
+}
+
+// Found by tests/fuzz/fuzz_lcm_log: lcm-gen's decoders size a string or array from the length
+// in the message before checking it against the bytes (a string length of 0 threw
+// std::length_error out of `boogie log`; n = 2^31 − 1 asked for 16 GiB). decode_checked refuses
+// both as a message that does not decode, and decodes what is whole as before.
+TEST(LcmDecode, RefusesLengthsTheMessageDoesNotHold) {
+  const auto encoded = [](const auto& m) {
+    std::vector<std::uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
+    EXPECT_EQ(m.encode(b.data(), 0, static_cast<int>(b.size())), static_cast<int>(b.size()));
+    return b;
+  };
+  const auto set_int32_at_16 = [](std::vector<std::uint8_t> b, std::uint32_t v) {  // after the type hash and utime
+    for (std::size_t i = 0; i < 4; ++i) b[16 + i] = static_cast<std::uint8_t>(v >> (24 - 8 * i));
+    return b;
+  };
+  boogie_lcm::policy_action_t action{};
+  action.n = 3;
+  action.action = {0.1, -0.2, 0.3};
+  const std::vector<std::uint8_t> good_action = encoded(action);
+  boogie_lcm::policy_action_t a{};
+  EXPECT_EQ(telemetry::decode_checked(a, good_action.data(), static_cast<int>(good_action.size())), static_cast<int>(good_action.size()));
+  EXPECT_EQ(a.action, action.action);
+  for (std::uint32_t n : {0xFFFFFFFFU, 0x7FFFFFFFU, 4U}) {
+    const std::vector<std::uint8_t> bad = set_int32_at_16(good_action, n);
+    EXPECT_EQ(telemetry::decode_checked(a, bad.data(), static_cast<int>(bad.size())), -1) << n;
+  }
+  boogie_lcm::bus_stats_t stats{};
+  stats.bus = "can0";
+  const std::vector<std::uint8_t> good_stats = encoded(stats);
+  boogie_lcm::bus_stats_t s{};
+  EXPECT_EQ(telemetry::decode_checked(s, good_stats.data(), static_cast<int>(good_stats.size())), static_cast<int>(good_stats.size()));
+  EXPECT_EQ(s.bus, "can0");
+  for (std::uint32_t len : {0U, 0xFFFFFFFFU, 0x7FFFFFFFU}) {
+    const std::vector<std::uint8_t> bad = set_int32_at_16(good_stats, len);
+    EXPECT_EQ(telemetry::decode_checked(s, bad.data(), static_cast<int>(bad.size())), -1) << len;
+  }
 }
 
 }  // namespace

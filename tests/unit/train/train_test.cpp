@@ -1,6 +1,8 @@
 // The learning machinery: gradients against finite differences, Adam, DDPG and TD3 on a problem
 // with a known answer, the replay buffer, the policy and checkpoint files.
+#include <atomic>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -9,8 +11,10 @@
 #include <gtest/gtest.h>
 
 #include "boogie/train/agent.hpp"
+#include "boogie/train/binary_io.hpp"
 #include "boogie/train/mlp.hpp"
 #include "boogie/train/policy.hpp"
+#include "boogie/train/trainer.hpp"
 
 namespace boogie::train {
 namespace {
@@ -157,6 +161,62 @@ TEST(PolicyFile, RoundTripsAndRejectsWhatIsNotOne) {
   Agent wrong(10, 3, AgentConfig{}, 1);
   save_policy(Policy{"default", env::ActionSpace::kTripod, wrong.actor(), ""}, dir / "wrong.bin");
   EXPECT_NE(error_of(dir / "wrong.bin").find("network for 10 observations"), std::string::npos) << error_of(dir / "wrong.bin");
+  std::filesystem::remove_all(dir);
+}
+
+// Found by tests/fuzz/fuzz_policy_file: a valid header naming layers of 100000 units built the
+// network (80 GB) before finding that the file holds none of its weights; and an empty array
+// was copied with memcpy from a null pointer (undefined, though of 0 bytes).
+TEST(PolicyFile, RefusesLayersItsBytesDoNotHoldBeforeBuildingThem) {
+  const auto header = [](const std::vector<int>& sizes) {
+    BinaryWriter w("BOOGIEPL", 1);
+    w.put_string("default");
+    w.put<std::uint8_t>(static_cast<std::uint8_t>(env::ActionSpace::kTripod));
+    w.put_string("");
+    w.put_vector(sizes);
+    w.put<std::uint8_t>(static_cast<std::uint8_t>(Output::kTanh));
+    return w.finish();
+  };
+  const auto error_of = [](std::string bytes) {
+    try {
+      parse_policy(std::move(bytes), "p.bin");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error_of(header({100000, 100000, 3})), "policy 'p.bin' truncated");
+  EXPECT_EQ(error_of(header({})), "policy 'p.bin' has a network with 0 layer sizes");
+}
+
+// A checkpoint whose replay buffer has its next row (head) past the rows it holds: resumed, the
+// next add() wrote past the buffer. Refused now, as any inconsistent replay buffer.
+TEST(Checkpoint, RefusesAReplayHeadPastItsRows) {
+  const auto dir = std::filesystem::temp_directory_path() / ("boogie-checkpoint-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  {
+    Trainer t(train_preset("default", Algo::kTd3), Algo::kTd3, 1, 7, 1);
+    const std::atomic<bool> stop{true};
+    t.run(dir, stop, {});  // stops at once: writes the checkpoint of an empty run
+  }
+  std::string bytes;
+  {
+    std::ifstream in(dir / "checkpoint.bin", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  EXPECT_EQ(Trainer::resume_from_bytes(bytes, "c.bin")->episodes_done(), 0);
+  // The file ends: head, fill, the replay rows (none: their count), the history's count, CRC-32.
+  const std::size_t head_at = bytes.size() - 4 - 4 * sizeof(std::uint64_t);
+  const std::uint64_t head = 5000;
+  std::memcpy(bytes.data() + head_at, &head, sizeof head);
+  const std::uint32_t crc = crc32_of(bytes.data(), bytes.size() - 4);
+  std::memcpy(bytes.data() + bytes.size() - 4, &crc, sizeof crc);
+  try {
+    Trainer::resume_from_bytes(bytes, "c.bin");
+    ADD_FAILURE() << "a replay head past its rows was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "checkpoint 'c.bin' has an inconsistent replay buffer");
+  }
   std::filesystem::remove_all(dir);
 }
 

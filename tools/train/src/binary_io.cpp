@@ -49,6 +49,17 @@ BinaryReader::BinaryReader(const std::filesystem::path& path, const char (&magic
   std::ifstream in(path, std::ios::binary);
   if (!in) fail("cannot be read");
   bytes_.assign(std::istreambuf_iterator<char>(in), {});
+  check(magic, version);
+}
+
+BinaryReader BinaryReader::from_bytes(std::string bytes, const char (&magic)[9], std::uint32_t version, const std::string& label) {
+  BinaryReader r(label);
+  r.bytes_ = std::move(bytes);
+  r.check(magic, version);
+  return r;
+}
+
+void BinaryReader::check(const char (&magic)[9], std::uint32_t version) {
   if (bytes_.size() < 8 + 4 + 4) fail("is too short to be one");
   if (bytes_.compare(0, 8, magic, 8) != 0) fail("is not one (wrong magic number)");
   std::uint32_t stored = 0;
@@ -77,7 +88,7 @@ Matrix BinaryReader::get_matrix() {
   const auto n = static_cast<std::size_t>(rows * cols);
   need(n * sizeof(double));
   Matrix m(rows, cols);
-  std::memcpy(m.data(), bytes_.data() + at_, n * sizeof(double));
+  if (n > 0) std::memcpy(m.data(), bytes_.data() + at_, n * sizeof(double));  // an empty matrix's data() is null: memcpy(null, .., 0) is UB
   at_ += n * sizeof(double);
   return m;
 }
@@ -89,6 +100,14 @@ Mlp BinaryReader::get_mlp() {
   for (int s : sizes) {
     if (s < 1 || s > 100000) fail("has a layer of size " + std::to_string(s));
   }
+  // The layers' matrices must be there before the network is built: sizes of 100000 would
+  // otherwise allocate 80 GB for a file of a few bytes (found by tests/fuzz/fuzz_policy_file).
+  std::size_t bytes = 0;
+  for (std::size_t k = 0; k + 1 < sizes.size(); ++k) {
+    const auto in = static_cast<std::size_t>(sizes[k]), out = static_cast<std::size_t>(sizes[k + 1]);
+    bytes += 4 * sizeof(std::int64_t) + (out * in + out) * sizeof(double);  // rows and cols of W and b, then their values
+  }
+  need(bytes);
   std::mt19937_64 unused(0);
   Mlp net(sizes, output, unused);
   for (std::size_t k = 0; k < net.layers(); ++k) {

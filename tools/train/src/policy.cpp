@@ -1,6 +1,7 @@
 #include "boogie/train/policy.hpp"
 
 #include <stdexcept>
+#include <utility>
 
 #include "boogie/io/atomic_file.hpp"
 #include "boogie/train/binary_io.hpp"
@@ -36,8 +37,9 @@ void save_policy(const Policy& p, const std::filesystem::path& path) {
   f.commit();
 }
 
-Policy load_policy(const std::filesystem::path& path) {
-  BinaryReader r(path, kMagic, kVersion, "policy");
+namespace {
+
+Policy read_policy(BinaryReader& r) {
   Policy p;
   p.preset = r.get_string();
   if (p.preset != "thesis" && p.preset != "default") r.fail("names an unknown preset '" + p.preset + "'");
@@ -54,6 +56,18 @@ Policy load_policy(const std::filesystem::path& path) {
   }
   if (p.actor.output() != Output::kTanh) r.fail("has an actor without its tanh output");
   return p;
+}
+
+}  // namespace
+
+Policy load_policy(const std::filesystem::path& path) {
+  BinaryReader r(path, kMagic, kVersion, "policy");
+  return read_policy(r);
+}
+
+Policy parse_policy(std::string bytes, const std::string& name) {
+  BinaryReader r = BinaryReader::from_bytes(std::move(bytes), kMagic, kVersion, "policy '" + name + "'");
+  return read_policy(r);
 }
 
 }  // namespace boogie::train

@@ -104,7 +104,10 @@ struct Trainer::Impl {
   double wall_before_s = 0.0;  // of earlier runs, when resumed
   std::string provenance;
 
-  Impl(const TrainPreset& p, Algo a, int t, std::uint64_t s, int max) : preset(p), algo(a), threads(t), seed(s), max_episodes(max) {
+  /// `with_envs` false leaves the environments to make_envs() (a resume builds them once the
+  /// whole checkpoint has been read and checked).
+  Impl(const TrainPreset& p, Algo a, int t, std::uint64_t s, int max, bool with_envs = true)
+      : preset(p), algo(a), threads(t), seed(s), max_episodes(max) {
     if (threads < 1 || threads > 64) throw std::invalid_argument("threads must be in 1..64");
     if (max_episodes < 1) throw std::invalid_argument("episodes must be at least 1");
     preset.agent.algo = a;
@@ -112,6 +115,10 @@ struct Trainer::Impl {
     const std::size_t act = env::action_size(preset.env.action_space);
     agent = std::make_unique<Agent>(obs, act, preset.agent, splitmix(seed ^ 0xA6E17ULL));
     replay = std::make_unique<ReplayBuffer>(obs, act, preset.agent.replay_capacity);
+    if (with_envs) make_envs();
+  }
+
+  void make_envs() {
     for (int i = 0; i < threads; ++i) envs.push_back(std::make_unique<env::Env>(preset.env));
   }
 
@@ -222,6 +229,15 @@ Trainer::~Trainer() = default;
 
 std::unique_ptr<Trainer> Trainer::resume(const std::filesystem::path& dir, int max_episodes) {
   BinaryReader r(dir / "checkpoint.bin", kMagic, kVersion, "checkpoint");
+  return resume(r, max_episodes);
+}
+
+std::unique_ptr<Trainer> Trainer::resume_from_bytes(std::string bytes, const std::string& name, int max_episodes) {
+  BinaryReader r = BinaryReader::from_bytes(std::move(bytes), kMagic, kVersion, "checkpoint '" + name + "'");
+  return resume(r, max_episodes);
+}
+
+std::unique_ptr<Trainer> Trainer::resume(BinaryReader& r, int max_episodes) {
   const std::string name = r.get_string();
   if (name != "thesis" && name != "default") r.fail("names an unknown preset '" + name + "'");
   const auto algo_byte = r.get<std::uint8_t>();
@@ -230,7 +246,7 @@ std::unique_ptr<Trainer> Trainer::resume(const std::filesystem::path& dir, int m
   const auto threads = r.get<std::int32_t>();
   const auto seed = r.get<std::uint64_t>();
   const auto stored_max = r.get<std::int32_t>();
-  auto impl = std::make_unique<Impl>(train_preset(name, algo), algo, threads, seed, max_episodes > 0 ? max_episodes : stored_max);
+  auto impl = std::make_unique<Impl>(train_preset(name, algo), algo, threads, seed, max_episodes > 0 ? max_episodes : stored_max, false);
   impl->update_credit = r.get<double>();
   impl->env_steps = r.get<std::uint64_t>();
   impl->best_score = r.get<double>();
@@ -257,7 +273,10 @@ std::unique_ptr<Trainer> Trainer::resume(const std::filesystem::path& dir, int m
   const auto head = r.get<std::uint64_t>();
   const auto fill = r.get<std::uint64_t>();
   std::vector<float> data = r.get_vector<float>();
-  if (fill > impl->replay->capacity() || head >= impl->replay->capacity() || data.size() < fill * impl->replay->row_size()) {
+  // Until the ring is full the next row goes at `fill`: another head would make the next add()
+  // write past the rows `data` holds (found reviewing the checkpoint reader for the fuzz target).
+  const bool head_in_ring = fill == impl->replay->capacity() || head == fill;
+  if (fill > impl->replay->capacity() || head >= impl->replay->capacity() || !head_in_ring || data.size() < fill * impl->replay->row_size()) {
     r.fail("has an inconsistent replay buffer");
   }
   impl->replay->data() = std::move(data);
@@ -279,6 +298,7 @@ std::unique_ptr<Trainer> Trainer::resume(const std::filesystem::path& dir, int m
     impl->history.push_back(e);
   }
   impl->wall_before_s = impl->history.empty() ? 0.0 : impl->history.back().wall_s;
+  impl->make_envs();
   return std::unique_ptr<Trainer>(new Trainer(std::move(impl)));
 }
 

@@ -45,7 +45,7 @@ class Reader {
   std::vector<T> get_array(std::size_t n) {
     if ((end_ - at_) / sizeof(T) < n) fail("is shorter than its layer sizes say (truncated?)");
     std::vector<T> v(n);
-    std::memcpy(v.data(), bytes_.data() + at_, n * sizeof(T));
+    if (n > 0) std::memcpy(v.data(), bytes_.data() + at_, n * sizeof(T));  // an empty vector's data() may be null: memcpy(null, .., 0) is UB
     at_ += n * sizeof(T);
     at_ = std::min(end_, (at_ + 3) / 4 * 4);
     return v;

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "boogie/train/mlp.hpp"
@@ -44,6 +45,9 @@ class BinaryReader {
  public:
   /// Reads `path` whole and checks its magic, version and CRC.
   BinaryReader(const std::filesystem::path& path, const char (&magic)[9], std::uint32_t version, const std::string& what);
+  /// The same checks on a file's bytes already in memory; `label` heads every message (the path
+  /// constructor's is "WHAT 'PATH'").
+  static BinaryReader from_bytes(std::string bytes, const char (&magic)[9], std::uint32_t version, const std::string& label);
   template <class T>
   T get() {
     static_assert(std::is_trivially_copyable_v<T>);
@@ -59,7 +63,7 @@ class BinaryReader {
     const auto n = get<std::uint64_t>();
     if (n > (bytes_.size() - at_) / sizeof(T)) fail("an array runs past the end");
     std::vector<T> v(n);
-    std::memcpy(v.data(), bytes_.data() + at_, n * sizeof(T));
+    if (n > 0) std::memcpy(v.data(), bytes_.data() + at_, n * sizeof(T));  // an empty vector's data() may be null: memcpy(null, .., 0) is UB
     at_ += n * sizeof(T);
     return v;
   }
@@ -70,6 +74,9 @@ class BinaryReader {
   [[noreturn]] void fail(const std::string& why) const;
 
  private:
+  explicit BinaryReader(std::string label) : label_(std::move(label)) {}
+  /// Checks the magic, version and CRC of bytes_ and strips the CRC.
+  void check(const char (&magic)[9], std::uint32_t version);
   void need(std::size_t n) const {
     if (bytes_.size() - at_ < n) fail("truncated");
   }

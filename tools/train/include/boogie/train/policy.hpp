@@ -33,5 +33,7 @@ void save_policy(const Policy& p, const std::filesystem::path& path);
 /// Reads and checks it: magic, version, CRC, the preset, and that the network's sizes are the
 /// environment's observation and action sizes.
 Policy load_policy(const std::filesystem::path& path);
+/// The same from a policy file's bytes; `name` stands for its path in the messages.
+Policy parse_policy(std::string bytes, const std::string& name);
 
 }  // namespace boogie::train

@@ -23,6 +23,8 @@
 
 namespace boogie::train {
 
+class BinaryReader;
+
 struct TrainPreset {
   std::string name;  ///< "thesis" or "default"
   env::EnvConfig env;
@@ -59,6 +61,8 @@ class Trainer {
   /// Continues the run checkpointed in `dir` (its checkpoint.bin); `max_episodes` > 0 replaces
   /// the budget.
   static std::unique_ptr<Trainer> resume(const std::filesystem::path& dir, int max_episodes = 0);
+  /// The same from a checkpoint's bytes; `name` stands for its path in the messages.
+  static std::unique_ptr<Trainer> resume_from_bytes(std::string bytes, const std::string& name, int max_episodes = 0);
 
   enum class End { kBudget, kStopRule, kInterrupted };
   /// Trains until the budget, the stopping rule or `stop`; `on_episode` sees every episode in
@@ -80,6 +84,7 @@ class Trainer {
  private:
   struct Impl;
   explicit Trainer(std::unique_ptr<Impl> impl);
+  static std::unique_ptr<Trainer> resume(BinaryReader& r, int max_episodes);
   std::unique_ptr<Impl> impl_;
 };
 
