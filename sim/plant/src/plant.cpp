@@ -37,7 +37,8 @@ void init_ode_for_this_thread() {
   std::call_once(once, [] {
     if (dInitODE2(0) == 0) throw std::runtime_error("ODE failed to initialise");
   });
-  thread_local const bool allocated = dAllocateODEDataForThread(dAllocateMaskAll) != 0;
+  // dAllocateMaskAll is an enum of all ones; the call takes it as unsigned.
+  thread_local const bool allocated = dAllocateODEDataForThread(static_cast<unsigned>(dAllocateMaskAll)) != 0;
   if (!allocated) throw std::runtime_error("ODE could not allocate its data for this thread");
 }
 
