@@ -15,77 +15,13 @@ namespace {
 
 using namespace boogie;
 using namespace boogie::can;
-using Signals = std::map<std::string, double>;  // physical values by DBC signal name
+using Signals = test::DbcSignals;
 
-const char* const kJoint[3] = {"Hip", "Knee", "Ankle"};
-const char* const kImuNames[3][3] = {{"Roll", "Pitch", "Yaw"}, {"RateX", "RateY", "RateZ"}, {"AccelX", "AccelY", "AccelZ"}};
-
-/// The codec's reading of `f` (message `m`) by DBC signal name, CRC and counter apart.
+/// The codec's reading of `f` (message `m`); refusing a frame of its own id and length is a finding.
 Signals decode_by_codec(const MessageSpec& m, const Frame& f) {
-  Signals out;
-  bool ok = false;
-  switch (m.kind) {
-    case Kind::kEStop: {
-      EStop s;
-      ok = decode(f, s);
-      out = {{"Reason", s.reason}, {"Source", static_cast<double>(s.source)}};
-      break;
-    }
-    case Kind::kSync: {
-      Sync s;
-      ok = decode(f, s);
-      out = {{"Tick", static_cast<double>(s.tick)}};
-      break;
-    }
-    case Kind::kLegCommand: {
-      LegCommand c;
-      ok = decode(f, c);
-      out = {{"Enable", c.enable ? 1.0 : 0.0}, {"TickMod8", c.tick_mod8}};
-      for (std::size_t j = 0; j < 3; ++j) out[std::string("Tau_") + kJoint[j]] = c.tau[j] * kTorqueLsb_Nm;
-      break;
-    }
-    case Kind::kHostMode: {
-      HostMode h;
-      ok = decode(f, h);
-      out = {{"Mode", static_cast<double>(h.mode)}, {"Gait", h.gait}, {"Mu", h.mu * kAmplitudeLsb}, {"ThetaHk", h.theta_hk * kLagLsb_rad}};
-      break;
-    }
-    case Kind::kHostParameter: {
-      HostParameter h;
-      ok = decode(f, h);
-      out = {{"ParameterId", h.parameter}, {"Value", h.value * kParameterLsb}};
-      break;
-    }
-    case Kind::kServoFeedback: {
-      ServoFeedback s;
-      ok = decode(f, s);
-      out = {{"Status", s.status}, {"Angle", s.angle * kAngleLsb_rad}, {"Velocity", s.velocity * kRateLsb_rad_s}, {"Torque", s.torque * kTorqueLsb_Nm}};
-      break;
-    }
-    case Kind::kFoot: {
-      Foot s;
-      ok = decode(f, s);
-      out = {{"Contact", s.contact ? 1.0 : 0.0}, {"Force", s.force * kForceLsb_N}};
-      break;
-    }
-    case Kind::kImuAttitude:
-    case Kind::kImuRate:
-    case Kind::kImuAccel: {
-      const std::size_t k = m.id - kIdImuAttitude;
-      const double lsb = k == 0 ? kAngleLsb_rad : (k == 1 ? kRateLsb_rad_s : kAccelLsb_mps2);
-      ImuTriple t;
-      ok = decode(f, t);
-      for (std::size_t a = 0; a < 3; ++a) out[kImuNames[k][a]] = t.v[a] * lsb;
-      break;
-    }
-    case Kind::kHeartbeat: {
-      Heartbeat h;
-      ok = decode(f, h);
-      out = {{"State", static_cast<double>(h.state)}, {"NodeId", static_cast<double>(h.node)}, {"Flags", h.flags}};
-      break;
-    }
-  }
-  if (!ok) boogie::fuzz::finding("the codec refuses a frame of the message's id and length");
+  bool decoded = false;
+  Signals out = test::codec_signals(m, f, decoded);
+  if (!decoded) boogie::fuzz::finding("the codec refuses a frame of the message's id and length");
   return out;
 }
 

@@ -62,14 +62,14 @@ void WalkTelemetry::sample(const walk::WalkSample& s) {
   if (reward_ != Reward::kFromTrace) return;
   // Eq. 4.1 over each 50 ms of the trace, as the training environment works it out (v_x over the
   // step; y, z against the start: the first traced tick, a tick after the start).
-  if (!start_) start_ = step_start_ = s;
+  if (!start_) start_ = step_start_ = Mark{s.t_s, s.position_m};
   if (s.t_s - step_start_->t_s < env_.sample_s - 1e-9) return;
   const double vx = (s.position_m[0] - step_start_->position_m[0]) / (s.t_s - step_start_->t_s);
   const env::RewardTerms terms = env::thesis_reward_terms(env_.reward, env_.sample_s, env_.episode_s, vx, s.position_m[1] - start_->position_m[1],
                                                           s.position_m[2] - start_->position_m[2], s.rpy_rad[1]);
   // The shaping needs the training environment: NaN, and so is the training reward.
   publish(telemetry::kRewardChannel, reward_message(s.t_s, terms, std::numeric_limits<double>::quiet_NaN()), utime);
-  step_start_ = s;
+  step_start_ = Mark{s.t_s, s.position_m};
 }
 
 void WalkTelemetry::control(double t_s, const fw::ControlState& c) {

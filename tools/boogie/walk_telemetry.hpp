@@ -4,6 +4,7 @@
 // bus's statistics.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -46,9 +47,14 @@ class WalkTelemetry {
 
   std::vector<telemetry::Publisher*> sinks_;
   Reward reward_;
-  env::EnvConfig env_{};                          // the weights and the step the reward is worked out with
-  std::optional<walk::WalkSample> start_;          // the first traced tick
-  std::optional<walk::WalkSample> step_start_;     // the tick the current reward step began at
+  /// Where the trunk was at a traced tick.
+  struct Mark {
+    double t_s;
+    std::array<double, 3> position_m;
+  };
+  const env::EnvConfig env_ = env::EnvConfig{};  // the training environment: its weights, T_sample and T_s
+  std::optional<Mark> start_;                    // the first traced tick
+  std::optional<Mark> step_start_;               // the tick the current reward step began at
   std::uint32_t actions_published_ = 0;
 };
 

@@ -15,15 +15,15 @@
 namespace boogie::can {
 namespace {
 
-using Signals = std::map<std::string, double>;  // physical values by DBC signal name
+using Signals = test::DbcSignals;
 
 const std::map<std::uint32_t, test::DbcMessage>& dbc() {
   static const auto messages = test::read_dbc(BOOGIE_DBC_PATH);
   return messages;
 }
 
-const char* const kJoint[3] = {"Hip", "Knee", "Ankle"};
-const char* const kImuNames[3][3] = {{"Roll", "Pitch", "Yaw"}, {"RateX", "RateY", "RateZ"}, {"AccelX", "AccelY", "AccelZ"}};
+constexpr auto& kJoint = test::kDbcJointNames;
+constexpr auto& kImuNames = test::kDbcImuNames;
 
 /// Random contents for the message with table entry `m`, encoded by the codec, and the physical
 /// values its signals must show (without CRC and counter, checked separately).
@@ -97,68 +97,9 @@ Frame encode_random(const MessageSpec& m, std::mt19937& rng, E2eSender& e2e, Sig
 
 /// The codec's reading of a frame, by DBC signal name (the inverse of encode_random's `expect`).
 Signals decode_by_codec(const MessageSpec& m, const Frame& f) {
-  Signals out;
-  switch (m.kind) {
-    case Kind::kEStop: {
-      EStop s;
-      EXPECT_TRUE(decode(f, s));
-      out = {{"Reason", s.reason}, {"Source", static_cast<double>(s.source)}};
-      break;
-    }
-    case Kind::kSync: {
-      Sync s;
-      EXPECT_TRUE(decode(f, s));
-      out = {{"Tick", static_cast<double>(s.tick)}};
-      break;
-    }
-    case Kind::kLegCommand: {
-      LegCommand c;
-      EXPECT_TRUE(decode(f, c));
-      out = {{"Enable", c.enable ? 1.0 : 0.0}, {"TickMod8", c.tick_mod8}};
-      for (std::size_t j = 0; j < 3; ++j) out[std::string("Tau_") + kJoint[j]] = c.tau[j] * kTorqueLsb_Nm;
-      break;
-    }
-    case Kind::kHostMode: {
-      HostMode h;
-      EXPECT_TRUE(decode(f, h));
-      out = {{"Mode", static_cast<double>(h.mode)}, {"Gait", h.gait}, {"Mu", h.mu * kAmplitudeLsb}, {"ThetaHk", h.theta_hk * kLagLsb_rad}};
-      break;
-    }
-    case Kind::kHostParameter: {
-      HostParameter h;
-      EXPECT_TRUE(decode(f, h));
-      out = {{"ParameterId", h.parameter}, {"Value", h.value * kParameterLsb}};
-      break;
-    }
-    case Kind::kServoFeedback: {
-      ServoFeedback s;
-      EXPECT_TRUE(decode(f, s));
-      out = {{"Status", s.status}, {"Angle", s.angle * kAngleLsb_rad}, {"Velocity", s.velocity * kRateLsb_rad_s}, {"Torque", s.torque * kTorqueLsb_Nm}};
-      break;
-    }
-    case Kind::kFoot: {
-      Foot s;
-      EXPECT_TRUE(decode(f, s));
-      out = {{"Contact", s.contact ? 1.0 : 0.0}, {"Force", s.force * kForceLsb_N}};
-      break;
-    }
-    case Kind::kImuAttitude:
-    case Kind::kImuRate:
-    case Kind::kImuAccel: {
-      const std::size_t k = m.id - kIdImuAttitude;
-      const double lsb = k == 0 ? kAngleLsb_rad : (k == 1 ? kRateLsb_rad_s : kAccelLsb_mps2);
-      ImuTriple t;
-      EXPECT_TRUE(decode(f, t));
-      for (std::size_t a = 0; a < 3; ++a) out[kImuNames[k][a]] = t.v[a] * lsb;
-      break;
-    }
-    case Kind::kHeartbeat: {
-      Heartbeat h;
-      EXPECT_TRUE(decode(f, h));
-      out = {{"State", static_cast<double>(h.state)}, {"NodeId", static_cast<double>(h.node)}, {"Flags", h.flags}};
-      break;
-    }
-  }
+  bool decoded = false;
+  Signals out = test::codec_signals(m, f, decoded);
+  EXPECT_TRUE(decoded) << "message 0x" << std::hex << m.id;
   return out;
 }
 
