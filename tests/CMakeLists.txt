@@ -43,6 +43,10 @@ boogie_unit_test(walk_test unit/walk/walk_test.cpp)
 target_link_libraries(walk_test PRIVATE boogie_walk)
 target_compile_definitions(walk_test PRIVATE BOOGIE_DEFAULT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.bqn")
 
+# The fault-injection campaign on the lock-step virtual bus (issue 8).
+boogie_unit_test(fault_test unit/walk/fault_test.cpp)
+target_link_libraries(fault_test PRIVATE boogie_walk)
+
 boogie_unit_test(env_test unit/env/env_test.cpp)
 target_link_libraries(env_test PRIVATE boogie_env)
 

@@ -86,6 +86,8 @@ class SocketCanPort final : public Port {
     r.frame.fd = n == static_cast<ssize_t>(CANFD_MTU);
     std::memcpy(r.frame.data.data(), c.data, c.len);
     r.t_ns = monotonic_ns();
+    r.withheld = false;
+    r.late = false;
     return true;
   }
 

@@ -9,6 +9,10 @@
 namespace boogie::bus {
 
 inline constexpr std::uint8_t kWireFd = 0x1;
+/// A withheld notice (faults.hpp): the frame of this id due now is not coming; no data.
+inline constexpr std::uint8_t kWireWithheld = 0x2;
+/// A frame delivered past the deadline of the tick it arrives in (faults.hpp).
+inline constexpr std::uint8_t kWireLate = 0x4;
 
 struct WireFrame {
   std::uint16_t id;

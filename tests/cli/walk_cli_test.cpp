@@ -97,7 +97,32 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"walk --duration -3 --out DIR", "duration"},
                       BadInput{"walk --controller magic --out DIR", "magic"},
                       BadInput{"walk --duration 1 --out DIR/summary.json", "not a directory"},
-                      BadInput{"walk --duration 1 --out /proc/boogie-cannot-be-here", "/proc/boogie-cannot-be-here"}));
+                      BadInput{"walk --duration 1 --out /proc/boogie-cannot-be-here", "/proc/boogie-cannot-be-here"},
+                      BadInput{"walk --faults loss=1.5 --out DIR", "--faults loss: must be in [0, 1], got 1.5"},
+                      BadInput{"walk --faults drop=0.1 --out DIR", "unknown fault 'drop'"},
+                      BadInput{"walk --faults bus-off=can9@1+0.1 --out DIR", "--faults bus-off"},
+                      BadInput{"walk --faults loss=0.1 --bus inproc --out DIR", "--faults needs --bus can in lock-step"},
+                      BadInput{"walk --faults loss=0.1 --mode real-time --out DIR", "--faults needs --bus can in lock-step"}));
+
+// `--faults` on the command line: the summary counts what each bus injected and lists the
+// firmware's state changes; the same command gives the same file.
+TEST(WalkCli, FaultsAreInjectedAndCountedInTheSummary) {
+  const auto a = fresh_dir("walkfaults-a");
+  const auto b = fresh_dir("walkfaults-b");
+  const std::string args = "walk --duration 1.5 --no-plots --faults loss=0.05,corrupt=0.01,bus-off=can2@1+0.05,seed=4 --out ";
+  const auto r = run_boogie(args + a.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(run_boogie(args + b.string()).exit_code, 0);
+  const std::string summary = slurp(a / "summary.json");
+  EXPECT_EQ(summary, slurp(b / "summary.json"));
+  EXPECT_NE(summary.find("\"faults\": {\"lost\": "), std::string::npos);
+  EXPECT_EQ(summary.find("\"lost\": 0,"), std::string::npos) << "every bus lost frames";
+  EXPECT_NE(summary.find("\"firmware_states\": [["), std::string::npos);
+  EXPECT_NE(summary.find("\"safe\"]"), std::string::npos) << "the bus-off made it SAFE";
+  EXPECT_NE(r.out.find("faults injected"), std::string::npos) << r.out;
+  std::filesystem::remove_all(a);
+  std::filesystem::remove_all(b);
+}
 
 }  // namespace
 }  // namespace boogie::test

@@ -39,15 +39,6 @@ const char* end_name(fw::RunEnd e) {
   return "?";
 }
 
-const char* state_name(core::FirmwareState s) {
-  switch (s) {
-    case core::FirmwareState::kOperational: return "operational";
-    case core::FirmwareState::kSafe: return "safe";
-    case core::FirmwareState::kEStopped: return "e-stopped";
-  }
-  return "?";
-}
-
 void run(const FwOptions& input) {
   FwOptions o = input;
   const FirmwarePolicy policy = firmware_policy(o.policy, o.control);

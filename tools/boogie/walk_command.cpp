@@ -42,6 +42,7 @@ struct WalkOptions {
   std::string mode = "lock-step";
   double wait_firmware_s = 30.0;
   std::string lcm_live;  ///< empty: the log file only
+  std::string faults;    ///< empty: none
   FirmwarePolicyOptions policy;
 };
 
@@ -76,6 +77,17 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   // No --can: SocketCAN vcan0 where it exists; otherwise `walk` serves a virtual bus of its own
   // and `sim` the one `boogie fw` looks for by default.
   if (spec.bus.can_url.empty() && (o.sim || bus::default_can_url().rfind("socketcan:", 0) == 0)) spec.bus.can_url = bus::default_can_url();
+  if (!o.faults.empty()) {
+    if (o.bus != "can" || spec.bus.real_time) throw std::runtime_error("--faults needs --bus can in lock-step");
+    if (spec.bus.can_url.rfind("socketcan:", 0) == 0) throw std::runtime_error("--faults runs on a virtual bus: give --can virtual:NAME");
+    std::vector<std::string> names;
+    for (const bus::BusSpec& b : spec.bus.topology.buses) names.push_back(b.name);
+    try {
+      spec.bus.faults = bus::parse_faults(o.faults, names);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(e.what());
+    }
+  }
   if (o.sim) {
     if (!(o.wait_firmware_s > 0.0 && o.wait_firmware_s <= 3600.0)) {
       throw std::runtime_error("--wait-firmware must be in (0, 3600] s, got " + std::to_string(o.wait_firmware_s));
@@ -178,6 +190,10 @@ void add_walk_options(CLI::App* cmd, const std::shared_ptr<WalkOptions>& o) {
   cmd->add_flag("--json", o->json, "print the summary as JSON (with timing) instead of text");
   cmd->add_flag("--timing", o->timing, "also put wall time and real-time factor in summary.json (then not byte-reproducible)");
   cmd->add_flag("--no-plots", o->no_plots, "skip the PNGs");
+  cmd->add_option("--faults", o->faults,
+                  "inject bus faults (lock-step virtual bus), KEY=VALUE,...: loss=P, burst=P with burst-frames=N, delay=MS, "
+                  "jitter=MS, duplicate=P, reorder=P, corrupt=P with corrupt-bits=N (1-8, default 2), bus-off=BUS@FROM+FOR, "
+                  "babble=BUS@FROM+FOR, servo-stop=LEG@FROM+FOR (seconds), seed=N; e.g. loss=0.05,seed=3");
   cmd->add_option("--lcm-live", o->lcm_live,
                   "also send the telemetry live as it is made, to an LCM URL on this host only: udpm://ADDR:PORT?ttl=0 "
                   "(e.g. udpm://239.255.76.67:7667?ttl=0; lcm-spy shows it)");

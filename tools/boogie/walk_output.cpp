@@ -21,6 +21,32 @@ std::string e2e_json(const can::E2eCounters& c) {
          std::to_string(c.lost) + ", \"wrong_sequence\": " + std::to_string(c.wrong_sequence) + ", \"stale\": " + std::to_string(c.stale) + "}";
 }
 
+std::string faults_json(const bus::FaultCounters& c) {
+  std::string j;
+  const auto add = [&](const char* name, std::uint64_t v) { j += (j.empty() ? "{\"" : ", \"") + std::string(name) + "\": " + std::to_string(v); };
+  add("lost", c.lost);
+  add("off", c.off);
+  add("starved", c.starved);
+  add("silenced", c.silenced);
+  add("delayed", c.delayed);
+  add("late", c.late);
+  add("duplicated", c.duplicated);
+  add("reordered", c.reordered);
+  add("corrupted", c.corrupted);
+  add("babble_frames", c.babble_frames);
+  add("notices", c.notices);
+  return j + "}";
+}
+
+const char* state_name(core::FirmwareState s) {
+  switch (s) {
+    case core::FirmwareState::kOperational: return "operational";
+    case core::FirmwareState::kSafe: return "safe";
+    case core::FirmwareState::kEStopped: return "e-stopped";
+  }
+  return "?";
+}
+
 std::string bus_json(const walk::BusReport& b) {
   std::string buses;
   for (const auto& x : b.buses) {
@@ -31,7 +57,16 @@ std::string bus_json(const walk::BusReport& b) {
       ids += (ids.empty() ? "" : ", ") + std::string(key) + std::to_string(n);
     }
     buses += (buses.empty() ? "" : ", ") + std::string("{\"name\": \"") + x.name + "\", \"frames\": " + std::to_string(x.frames) +
-             ", \"logged\": " + std::to_string(x.logged) + ", \"load\": " + num(x.load) + ", \"frames_by_id\": {" + ids + "}}";
+             ", \"logged\": " + std::to_string(x.logged) + ", \"load\": " + num(x.load) + ", \"frames_by_id\": {" + ids +
+             "}, \"faults\": " + faults_json(x.faults) + "}";
+  }
+  std::string states = "null";
+  if (b.firmware) {
+    states = "[";
+    for (const auto& c : b.firmware->state_changes) {
+      states += (states.size() > 1 ? ", " : "") + std::string("[") + std::to_string(c.tick) + ", \"" + state_name(c.state) + "\"]";
+    }
+    states += "]";
   }
   // The firmware's own counters are known when it ran here (a thread); a firmware process
   // (`boogie fw`) prints its own, and these are null.
@@ -46,7 +81,9 @@ std::string bus_json(const walk::BusReport& b) {
          "}, \"unexpected_frames\": {\"firmware\": " + fw_count([](const fw::FirmwareReport& r) { return r.node.unexpected; }) +
          ", \"plant\": " + std::to_string(b.plant_unexpected) + "}, \"rejected_frames\": {\"firmware\": " +
          fw_count([](const fw::FirmwareReport& r) { return r.node.rejected; }) + ", \"plant\": " + std::to_string(b.plant_rejected) +
-         "}, \"safe_entries\": " + fw_count([](const fw::FirmwareReport& r) { return r.node.safe_entries; }) +
+         "}, \"e2e_crc_errors\": {\"firmware\": " + fw_count([](const fw::FirmwareReport& r) { return r.node.e2e.crc_errors; }) +
+         ", \"plant\": " + std::to_string(b.plant_e2e.crc_errors) + "}, \"safe_entries\": " +
+         fw_count([](const fw::FirmwareReport& r) { return r.node.safe_entries; }) + ", \"firmware_states\": " + states +
          ", \"servo_timeout_leg_ticks\": " + std::to_string(b.servo_timeout_leg_ticks) + ", \"deadline_misses\": " +
          std::to_string(b.deadline_misses) + ", \"plant_overruns\": " + std::to_string(b.plant_overruns) + ", \"buses\": [" + buses + "], \"latency_s\": " +
          (b.latency_p99_s ? "{\"p50\": " + num(*b.latency_p50_s) + ", \"p99\": " + num(*b.latency_p99_s) + ", \"max\": " + num(*b.latency_max_s) + "}" : std::string("null")) + "}";
@@ -127,6 +164,19 @@ std::string summary_text(const walk::WalkSummary& s) {
                   static_cast<unsigned long long>(b.frames_sent_by_plant + b.frames_received_by_plant),
                   loads.empty() ? "not measured" : loads.c_str(), firmware_side.c_str(), b.servo_timeout_leg_ticks);
     out += buf;
+    bus::FaultCounters injected{};
+    for (const auto& x : b.buses) injected += x.faults;
+    if (injected.notices + injected.corrupted + injected.duplicated + injected.reordered + injected.delayed > 0) {
+      std::snprintf(buf, sizeof buf,
+                    "  faults injected: %llu lost, %llu off, %llu starved by a babbler, %llu of stopped servos, %llu late, %llu duplicated, "
+                    "%llu reordered, %llu corrupted; CRC errors caught %s at the firmware, %u at the servos\n",
+                    static_cast<unsigned long long>(injected.lost), static_cast<unsigned long long>(injected.off),
+                    static_cast<unsigned long long>(injected.starved), static_cast<unsigned long long>(injected.silenced),
+                    static_cast<unsigned long long>(injected.late), static_cast<unsigned long long>(injected.duplicated),
+                    static_cast<unsigned long long>(injected.reordered), static_cast<unsigned long long>(injected.corrupted),
+                    b.firmware ? std::to_string(b.firmware->node.e2e.crc_errors).c_str() : "(its own report)", b.plant_e2e.crc_errors);
+      out += buf;
+    }
     if (b.latency_p99_s) {
       std::snprintf(buf, sizeof buf, "  command latency p50 %.0f us, p99 %.0f us, max %.0f us; deadline misses %u, plant overruns %u\n",
                     *b.latency_p50_s * 1e6, *b.latency_p99_s * 1e6, *b.latency_max_s * 1e6, b.deadline_misses, b.plant_overruns);

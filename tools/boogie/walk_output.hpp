@@ -8,11 +8,15 @@
 
 namespace boogie::cli {
 
-/// The summary as JSON. Wall-clock fields are written only with `with_timing`, so that the same
-/// command gives a byte-identical file (docs/ARCHITECTURE.md, "Determinism").
 /// E2E fault counters as a JSON object.
 std::string e2e_json(const can::E2eCounters& c);
+/// The firmware supervisor's state as the summaries write it: operational, safe, e-stopped.
+const char* state_name(core::FirmwareState s);
+/// What a bus's fault injection did, as a JSON object.
+std::string faults_json(const bus::FaultCounters& c);
 
+/// The summary as JSON. Wall-clock fields are written only with `with_timing`, so that the same
+/// command gives a byte-identical file (docs/ARCHITECTURE.md, "Determinism").
 std::string summary_json(const walk::WalkSummary& s, bool with_timing);
 /// A person's reading of the summary, several lines.
 std::string summary_text(const walk::WalkSummary& s);

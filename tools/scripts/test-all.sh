@@ -3,8 +3,10 @@
 #   1. the portable core and the MCU images cross-compiled for Cortex-M4F and Cortex-M7, linked
 #      under the heap guard (the host tests then run the images in QEMU, label mcu);
 #   2. every test under ASan + UBSan (debug-asan preset);
-#   3. the libFuzzer target of every decoder, bounded and deterministic (fuzz preset, clang);
-#   4. every test in the release build, which also smoke-runs the benchmarks.
+#   3. the tests of the threaded parts under TSan (debug-tsan preset: the bus, the walk over it,
+#      the fault campaign);
+#   4. the libFuzzer target of every decoder, bounded and deterministic (fuzz preset, clang);
+#   5. every test in the release build, which also smoke-runs the benchmarks.
 # Exits non-zero at the first failure.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -19,6 +21,11 @@ echo "== tests under ASan + UBSan"
 cmake --preset debug-asan >/dev/null
 cmake --build --preset debug-asan
 ctest --preset debug-asan
+
+echo "== the threaded parts under ThreadSanitizer: the virtual bus's server, the firmware's thread, the fault campaign"
+cmake --preset debug-tsan >/dev/null
+cmake --build --preset debug-tsan
+ctest --preset debug-tsan
 
 echo "== fuzz targets of every decoder, smoke run (clang, libFuzzer with ASan + UBSan)"
 bash tools/scripts/fuzz.sh smoke

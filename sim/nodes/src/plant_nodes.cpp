@@ -1,5 +1,6 @@
 #include "boogie/nodes/plant_nodes.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "boogie/common/can/quantize.hpp"
@@ -14,14 +15,34 @@ bool due(std::uint16_t id, std::uint32_t tick) { return tick % can::find_message
 }  // namespace
 
 PlantNodes::PlantNodes(const bus::Topology& topology, const PlantNodesConfig& config)
-    : buses_(topology.buses.size()), config_(config) {
+    : buses_(topology.buses.size()), rate_hz_(topology.rate_hz), config_(config) {
   bus::validate(topology);
   bus_of_id_ = bus::bus_by_id(topology);
 }
 
 std::size_t PlantNodes::bus_of(std::uint16_t id) const { return bus_of_id_.at(id); }
 
+void PlantNodes::power(std::uint32_t tick) {
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    Leg& l = legs_[leg];
+    const double t_s = static_cast<double>(tick) / rate_hz_;
+    const bool off = std::any_of(config_.servo_stop.begin(), config_.servo_stop.end(),
+                                 [&](const bus::FaultWindow& w) { return w.target == leg && w.covers(t_s); });
+    if (l.off && !off) {  // back on: a node at power-up
+      const can::E2eCounters kept = l.rx.counters();
+      l = Leg{};
+      restarted_e2e_ += kept;
+      for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) tx(can::servo_feedback_id(leg * robot::kJointsPerLeg + j)) = {};
+      tx(can::heartbeat_id(can::servo_node(leg))) = {};
+      ++counters_.restarts;
+    }
+    l.off = off;
+    if (off) ++counters_.off_ticks;
+  }
+}
+
 void PlantNodes::emit(std::uint32_t tick, const plant::SensorReadings& r, std::vector<BusFrame>& out) {
+  if (!config_.servo_stop.empty()) power(tick);
   const auto send = [&](can::Frame f) { out.emplace_back(bus_of(f.id), f); };
   // SYNC on every bus (one alive counter per bus would be the real master's; the frame is the same).
   const can::Frame sync = can::encode(can::Sync{tick}, tx(can::kIdSync));
@@ -66,8 +87,15 @@ void PlantNodes::emit(std::uint32_t tick, const plant::SensorReadings& r, std::v
   }
 }
 
-void PlantNodes::on_frame(const can::Frame& f, std::uint32_t tick) {
+void PlantNodes::on_frame(const can::Frame& f, std::uint32_t tick, std::size_t bus) {
   ++counters_.frames;
+  if (f.id == can::heartbeat_id(can::Node::kFirmware) || f.id == can::heartbeat_id(can::Node::kHost)) {
+    can::E2eReceiver& rx = f.id == can::heartbeat_id(can::Node::kHost) ? host_heartbeat_rx_ : firmware_heartbeat_rx_[std::min<std::size_t>(bus, 7)];
+    const can::E2eStatus st = rx.check(f, can::protection_id(f.id), tick);
+    if (st != can::E2eStatus::kOk && st != can::E2eStatus::kFirst) ++counters_.rejected;
+    if (f.id == can::heartbeat_id(can::Node::kFirmware)) firmware_heartbeats_seen_ |= 1U << std::min<std::size_t>(bus, 31);
+    return;
+  }
   if (f.id == can::kIdEStop) {
     if (estop_rx_.check(f, can::protection_id(f.id), tick) == can::E2eStatus::kCrcError) {
       ++counters_.rejected;
@@ -78,9 +106,14 @@ void PlantNodes::on_frame(const can::Frame& f, std::uint32_t tick) {
   }
   if (f.id >= can::kIdLegCommand && f.id < can::leg_command_id(robot::kNumLegs)) {
     Leg& l = legs_[f.id - can::kIdLegCommand];
+    if (l.off) return;  // a node without power hears nothing
     const can::E2eStatus st = l.rx.check(f, can::protection_id(f.id), tick);
     can::LegCommand c;
-    if ((st != can::E2eStatus::kOk && st != can::E2eStatus::kFirst) || !can::decode(f, c)) {
+    const bool readable = can::decode(f, c);
+    // This tick's command, usable or not: unreadable (corrupted: no copy of it comes late), or
+    // naming this tick (a late or repeated copy names an earlier one).
+    if (st == can::E2eStatus::kCrcError || (readable && c.tick_mod8 == (tick & 7U))) l.accounted = true;
+    if ((st != can::E2eStatus::kOk && st != can::E2eStatus::kFirst) || !readable) {
       ++counters_.rejected;
       return;
     }
@@ -95,6 +128,18 @@ void PlantNodes::on_frame(const can::Frame& f, std::uint32_t tick) {
   const bool heard = m != nullptr && (m->kind == can::Kind::kHeartbeat || m->kind == can::Kind::kHostMode ||
                                       m->kind == can::Kind::kHostParameter || m->kind == can::Kind::kSync);
   if (!heard) ++counters_.unexpected;  // the plant's own frames come back on no bus; others are not for it
+}
+
+void PlantNodes::on_withheld(std::uint16_t id, std::size_t bus) {
+  if (id >= can::kIdLegCommand && id < can::leg_command_id(robot::kNumLegs)) legs_[id - can::kIdLegCommand].accounted = true;
+  if (id == can::heartbeat_id(can::Node::kFirmware)) firmware_heartbeats_seen_ |= 1U << std::min<std::size_t>(bus, 31);
+}
+
+bool PlantNodes::commands_accounted(std::uint32_t tick) const {
+  for (const Leg& l : legs_) {
+    if (!l.off && !l.accounted && (!l.fresh || l.answered_mod8 != (tick & 7U))) return false;
+  }
+  return !due(can::heartbeat_id(can::Node::kFirmware), tick) || firmware_heartbeats_seen_ == (1U << buses_) - 1U;
 }
 
 bool PlantNodes::commands_complete(std::uint32_t tick) const {
@@ -113,13 +158,19 @@ plant::JointArray PlantNodes::torques(std::uint32_t tick) {
       for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) tau[leg * robot::kJointsPerLeg + j] = can::dequantize(l.command.tau[j], can::kTorqueLsb_Nm);
     }
     l.fresh = false;
+    l.accounted = false;
   }
+  firmware_heartbeats_seen_ = 0;
   return tau;
 }
 
 const PlantNodesCounters& PlantNodes::counters() {
-  counters_.command_e2e = {};
+  counters_.command_e2e = restarted_e2e_;
   for (const Leg& l : legs_) counters_.command_e2e += l.rx.counters();
+  counters_.e2e = counters_.command_e2e;
+  counters_.e2e += estop_rx_.counters();
+  counters_.e2e += host_heartbeat_rx_.counters();
+  for (const can::E2eReceiver& r : firmware_heartbeat_rx_) counters_.e2e += r.counters();
   return counters_;
 }
 

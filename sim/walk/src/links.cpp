@@ -153,6 +153,12 @@ class BusLogger {
   std::thread thread_;
 };
 
+nodes::PlantNodesConfig nodes_config(const BusSetup& bus) {
+  nodes::PlantNodesConfig c = bus.nodes;
+  c.servo_stop = bus.faults.servo_stop;
+  return c;
+}
+
 void sleep_until_ns(std::uint64_t t_ns) {
   timespec ts{static_cast<time_t>(t_ns / 1'000'000'000ULL), static_cast<long>(t_ns % 1'000'000'000ULL)};
   while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
@@ -163,7 +169,10 @@ void sleep_until_ns(std::uint64_t t_ns) {
 class BusLink final : public Link {
  public:
   explicit BusLink(const WalkSpec& spec)
-      : spec_(spec), period_ns_(static_cast<std::uint64_t>(1e9 / spec.control.rate_hz + 0.5)), nodes_(spec.bus.topology, spec.bus.nodes) {
+      : spec_(spec), period_ns_(static_cast<std::uint64_t>(1e9 / spec.control.rate_hz + 0.5)), nodes_(spec.bus.topology, nodes_config(spec.bus)) {
+    if (spec.bus.faults.any() && (spec.bus.real_time || spec.bus.can_url.rfind("socketcan:", 0) == 0)) {
+      throw std::invalid_argument("fault injection runs on the lock-step virtual bus (not with real time or SocketCAN)");
+    }
     const std::string url = spec.bus.can_url.empty() ? "virtual:walk-" + std::to_string(::getpid()) : spec.bus.can_url;
     const std::vector<std::string> urls = bus::bus_urls(url, spec.bus.topology);
     const bool virtual_bus = url.rfind("virtual:", 0) == 0;
@@ -173,7 +182,7 @@ class BusLink final : public Link {
       for (const std::string& u : urls) names.push_back(u.substr(8));
       server_ = std::make_unique<bus::VirtualBusServer>(names, spec.bus.topology.buses,
                                                         spec.bus.real_time ? bus::BusClock::kRealTime : bus::BusClock::kVirtual,
-                                                        spec.bus.real_time ? 0 : period_ns_);
+                                                        spec.bus.real_time ? 0 : period_ns_, spec.bus.faults);
     }
     sim_ports_ = bus::open_ports(urls, spec.bus.topology);
     if (spec.bus.log_dir) {
@@ -234,7 +243,8 @@ class BusLink final : public Link {
     if (spec_.bus.real_time && tick_start_ns >= scheduled_deadline_ns) ++plant_overruns_;
     if (spec_.bus.real_time) pending_[tick & 7U] = {tick_start_ns, 0, 0};
     bus::Received rx;
-    while (!nodes_.commands_complete(tick)) {
+    const auto all_answered = [&] { return spec_.bus.real_time ? nodes_.commands_complete(tick) : nodes_.commands_accounted(tick); };
+    while (!all_answered()) {
       if (firmware_failed_) std::rethrow_exception(firmware_error_);
       if (spec_.bus.real_time) {
         const std::uint64_t now = bus::monotonic_ns();
@@ -248,9 +258,17 @@ class BusLink final : public Link {
         if (std::chrono::steady_clock::now() > give_up) throw std::runtime_error("the firmware did not answer tick " + std::to_string(tick) + " within 10 s");
         if (!bus::wait_any(sim_ports_, 100)) continue;
       }
-      for (auto& p : sim_ports_) {
-        while (p->receive(rx, 0)) {
-          nodes_.on_frame(rx.frame, tick);
+      for (std::size_t b = 0; b < sim_ports_.size(); ++b) {
+        while (sim_ports_[b]->receive(rx, 0)) {
+          if (rx.withheld) {  // lock-step under faults: that command is not coming this tick
+            nodes_.on_withheld(rx.frame.id, b);
+            continue;
+          }
+          if (rx.late) {  // past this tick's deadline: heard after the servos applied the tick's torques
+            late_.emplace_back(rx.frame, b);
+            continue;
+          }
+          nodes_.on_frame(rx.frame, tick, b);
           ++frames_received_;
           can::LegCommand c;
           if (spec_.bus.real_time && can::decode(rx.frame, c)) {
@@ -267,6 +285,8 @@ class BusLink final : public Link {
 
     ++ticks_;
     tau_ = nodes_.torques(tick);
+    for (const auto& [f, b] : late_) nodes_.on_frame(f, tick, b);
+    late_.clear();
     {
       std::lock_guard<std::mutex> lock(targets_mutex_);
       targets_ = fw_targets_;
@@ -310,6 +330,7 @@ class BusLink final : public Link {
     b.plant_rejected = pc.rejected;
     b.servo_timeout_leg_ticks = pc.timeout_ticks;
     b.command_e2e = pc.command_e2e;
+    b.plant_e2e = pc.e2e;
     std::vector<std::uint64_t> logged = logger_ ? logger_->finish() : std::vector<std::uint64_t>{};
     logger_.reset();
     // The virtual buses may still be carrying the last tick's low-priority frames: wait until
@@ -337,6 +358,7 @@ class BusLink final : public Link {
         x.frames = st.frames;
         x.load = span_s > 0 ? static_cast<double>(st.busy_ns) * 1e-9 / span_s : 0.0;
         x.frames_by_id = st.frames_by_id;
+        x.faults = server_->fault_counters(i);
       } else {
         x.frames = x.logged;  // SocketCAN: what the logger heard
       }
@@ -365,7 +387,8 @@ class BusLink final : public Link {
       if (!bus::wait_any(sim_ports_, 20)) continue;
       for (std::size_t b = 0; b < sim_ports_.size(); ++b) {
         while (sim_ports_[b]->receive(rx, 0)) {
-          nodes_.on_frame(rx.frame, 0);
+          if (rx.withheld) continue;
+          nodes_.on_frame(rx.frame, 0, b);
           ++frames_received_;
           if (rx.frame.id == can::heartbeat_id(can::Node::kFirmware)) heard[b] = true;
         }
@@ -402,6 +425,7 @@ class BusLink final : public Link {
   std::unique_ptr<BusLogger> logger_;
   std::vector<nodes::BusFrame> frames_;
   std::vector<can::Frame> burst_;  // one bus's share of frames_
+  std::vector<std::pair<can::Frame, std::size_t>> late_;  // late commands (faults) and their bus, heard after the tick
   std::unique_ptr<fw::LinuxFirmware> firmware_;  // null when the firmware is another process
   std::thread firmware_thread_;
   std::atomic<bool> stop_{false};

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -190,6 +191,63 @@ TEST(OpenPort, SaysClearlyWhatIsWrong) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("already served"), std::string::npos) << e.what();
   }
+}
+
+// Fault injection (faults.hpp): a lost frame reaches the other nodes as a withheld notice — its
+// id, no data — and a corrupted one with one or two bits flipped; the same seed hits the same
+// frames; the plan needs the lock-step bus.
+TEST(VirtualBus, InjectsLossAsWithheldNoticesAndCorruptionAsFlippedBits) {
+  FaultPlan lossy;
+  lossy.loss = 0.5;
+  lossy.seed = 11;
+  const auto run = [](const FaultPlan& plan, const std::string& name) {
+    VirtualBusServer server(std::vector<std::string>{name}, std::vector<BusSpec>{fd_spec()}, BusClock::kVirtual, 1'000'000, plan);
+    auto a = open_port("virtual:" + name, true);
+    auto b = open_port("virtual:" + name, true);
+    std::vector<can::Frame> sent;
+    for (std::uint16_t i = 0; i < 200; ++i) sent.push_back(frame(static_cast<std::uint16_t>(0x300 + i % 16), 8, true));
+    a->send(sent.data(), sent.size());
+    std::vector<Received> got;
+    Received r;
+    while (got.size() < sent.size() && b->receive(r, kWaitMs)) got.push_back(r);
+    EXPECT_EQ(got.size(), sent.size()) << "one frame or one notice for each";
+    return std::make_pair(got, server.fault_counters());
+  };
+  const auto [first, counters] = run(lossy, unique("loss-a"));
+  std::size_t notices = 0;
+  for (const Received& x : first) {
+    if (x.withheld) {
+      ++notices;
+      EXPECT_EQ(x.frame.len, 0);
+      EXPECT_GE(x.frame.id, 0x300);
+    }
+  }
+  EXPECT_EQ(notices, counters.lost);
+  EXPECT_EQ(counters.notices, counters.lost);
+  EXPECT_GT(notices, 60U);
+  EXPECT_LT(notices, 140U);
+  // The same seed: the same frames — each id's k-th frame has the same fate (the order in which
+  // ids reach the wire follows the threads, what happens to each frame does not).
+  const auto fates = [](const std::vector<Received>& got) {
+    std::map<std::uint16_t, std::vector<bool>> by_id;
+    for (const Received& x : got) by_id[x.frame.id].push_back(x.withheld);
+    return by_id;
+  };
+  EXPECT_EQ(fates(first), fates(run(lossy, unique("loss-b")).first));
+
+  FaultPlan corrupt;
+  corrupt.corrupt = 1.0;
+  const auto [bad, c] = run(corrupt, unique("corrupt"));
+  EXPECT_EQ(c.corrupted, bad.size());
+  for (const Received& x : bad) {
+    const can::Frame ok = frame(x.frame.id, 8, true);
+    int flipped = 0;
+    for (std::size_t k = 0; k < 8; ++k) flipped += __builtin_popcount(static_cast<unsigned>(ok.data[k] ^ x.frame.data[k]));
+    EXPECT_GE(flipped, 1);
+    EXPECT_LE(flipped, 2);
+  }
+  EXPECT_THROW(VirtualBusServer(std::vector<std::string>{unique("rt")}, std::vector<BusSpec>{fd_spec()}, BusClock::kRealTime, 0, lossy),
+               std::invalid_argument);
 }
 
 }  // namespace

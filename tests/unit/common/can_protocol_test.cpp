@@ -216,6 +216,38 @@ TEST(E2e, EverySingleBitCorruptionIsDetected) {
   std::printf("[figure] E2E: %ld single-bit corruptions of %zu messages x 20 random payloads, all detected\n", flips, kMessageCount);
 }
 
+// What the fault campaign's corruption relies on (issue 8): CRC-8 SAE J1850 over these frames has
+// Hamming distance 3 — every 2-bit corruption is caught — and not 4: some 3-bit ones pass.
+TEST(E2e, EveryTwoBitCorruptionIsDetectedSomeThreeBitOnesAreNot) {
+  std::mt19937 rng(12);
+  long pairs = 0, triples = 0, passed = 0;
+  for (const Frame& good : random_frames(rng)) {
+    const std::uint16_t pid = protection_id(good.id);
+    const std::size_t bits = 8U * good.len;
+    const auto flip = [](Frame& f, std::size_t bit) { f.data[bit / 8] = static_cast<std::uint8_t>(f.data[bit / 8] ^ (1U << (bit % 8))); };
+    for (std::size_t a = 0; a < bits; ++a) {
+      for (std::size_t b = a + 1; b < bits; ++b) {
+        Frame bad = good;
+        flip(bad, a);
+        flip(bad, b);
+        EXPECT_NE(bad.data[0], e2e_crc(bad, pid)) << "id " << good.id << " bits " << a << ", " << b;
+        ++pairs;
+        if (good.len != kClassicMaxData) continue;
+        for (std::size_t c = b + 1; c < bits; ++c) {  // 8-byte frames only: 41,664 patterns each
+          Frame worse = bad;
+          flip(worse, c);
+          ++triples;
+          if (worse.data[0] == e2e_crc(worse, pid)) ++passed;
+        }
+      }
+    }
+  }
+  EXPECT_GT(passed, 0);
+  EXPECT_LT(static_cast<double>(passed) / static_cast<double>(triples), 0.01);
+  std::printf("[figure] E2E: %ld two-bit corruptions all detected; %ld of %ld three-bit ones pass the CRC (%.2f%%)\n", pairs, passed, triples,
+              100.0 * static_cast<double>(passed) / static_cast<double>(triples));
+}
+
 /// A stream of sync frames with counters 0, 1, 2, ...
 std::vector<Frame> sync_stream(int n) {
   E2eSender e2e;

@@ -206,3 +206,82 @@ TEST(FirmwareNode, IgnoresAndCountsFramesItDoesNotRead) {
 
 }  // namespace
 }  // namespace boogie::core
+
+namespace boogie::core {
+namespace {
+
+/// Tick `t`'s frames on bus 0, SYNC first, except the ids `withheld` picks, which come as
+/// withheld notices (a lock-step bus injecting faults).
+struct Tick {
+  can::E2eSender sync_tx;
+  Servos servos;
+  std::array<can::E2eSender, robot::kNumLegs> foot_tx{};
+  template <class Pick>
+  void send(FirmwareNode<double>& fw, std::uint32_t t, Pick withheld, bool sync_lost = false) {
+    if (sync_lost) {
+      fw.on_withheld(can::kIdSync, 0);
+    } else {
+      fw.on_frame(can::encode(can::Sync{t}, sync_tx), 0, t);
+    }
+    for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
+      const can::Frame f = servos.frame(j, 7);
+      if (withheld(f.id)) {
+        fw.on_withheld(f.id, 0);
+      } else {
+        fw.on_frame(f, 0, t);
+      }
+    }
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+      fw.on_frame(can::encode(can::Foot{static_cast<std::uint8_t>(leg), true, 100}, foot_tx[leg]), 0, t);
+    }
+  }
+};
+
+// Under faults a lock-stepped port ticks once each frame has come or been withheld; the notice
+// never becomes data; a tick whose SYNC was lost keeps the node's own count; and what a bus
+// brings before its next SYNC (a late or repeated copy) does not count for the new tick.
+TEST(FirmwareNode, AccountsForWithheldFramesWithoutTakingThemForData) {
+  FirmwareNode<double> fw;
+  Tick tk;
+  const auto none = [](std::uint16_t) { return false; };
+  const auto joint5 = [](std::uint16_t id) { return id == can::servo_feedback_id(5); };
+  tk.send(fw, 1, none);  // tick 1 (not an IMU tick)
+  ASSERT_TRUE(fw.inputs_accounted());
+  EXPECT_EQ(fw.begin_tick(), 1U);
+  EXPECT_TRUE(tick(fw, 1));
+  tk.send(fw, 2, joint5);
+  EXPECT_TRUE(fw.inputs_accounted());
+  EXPECT_FALSE(fw.inputs_complete());  // joint 5 told nothing
+  EXPECT_EQ(fw.begin_tick(), 2U);
+  EXPECT_TRUE(tick(fw, 2));
+  // A repeated copy of joint 3's frame after the tick, before the next SYNC: the old tick's.
+  can::Frame copy = tk.servos.frame(3, 7);
+  fw.on_frame(copy, 0, 2);
+  fw.on_frame(copy, 0, 2);  // and its duplicate
+  tk.send(fw, 3, joint5, /*sync_lost=*/true);  // every SYNC of tick 3 lost: the node counts on
+  EXPECT_TRUE(fw.inputs_accounted());
+  EXPECT_EQ(fw.begin_tick(), 3U);
+  EXPECT_TRUE(tick(fw, 3));
+  // A late SYNC of tick 3 after its tick has run turns nothing back.
+  can::E2eSender late;
+  fw.on_frame(can::encode(can::Sync{3}, late), 1, 3);
+  EXPECT_EQ(fw.next_tick(), 4U);
+  // Joint 5 goes on missing: stale after the timeout, SAFE.
+  std::uint32_t t = 4;
+  for (; t < 4 + FirmwareNodeConfig{}.feedback_timeout_ticks + 1 && fw.state() == FirmwareState::kOperational; ++t) {
+    tk.send(fw, t, joint5);
+    ASSERT_TRUE(fw.inputs_accounted() || t % 4 == 0) << t;  // IMU ticks wait for the IMU too
+    if (t % 4 == 0) {  // the IMU's three frames, lost
+      for (const std::uint16_t id : {can::kIdImuAttitude, can::kIdImuRate, can::kIdImuAccel}) fw.on_withheld(id, 0);
+    }
+    ASSERT_TRUE(fw.inputs_accounted());
+    fw.begin_tick();
+    tick(fw, t);
+  }
+  EXPECT_EQ(fw.state(), FirmwareState::kSafe);
+  // Joint 5 last accepted at tick 1: SAFE on the first tick more than the timeout later.
+  EXPECT_EQ(t - 1, 1U + FirmwareNodeConfig{}.feedback_timeout_ticks + 1);
+}
+
+}  // namespace
+}  // namespace boogie::core

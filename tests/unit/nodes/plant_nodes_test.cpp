@@ -96,5 +96,51 @@ TEST(PlantNodes, DisabledCommandsCorruptFramesAndEStop) {
   EXPECT_TRUE(nodes.estopped());
 }
 
+// Lock-step under faults: a leg's command counts for the tick when it came (usable or not) or
+// was withheld; a late copy naming an earlier tick does not. A stopped servo node applies no
+// torque and hears nothing; restarted, it starts afresh (E2E counters from 0, no command yet).
+TEST(PlantNodes, AccountForWithheldCommandsAndRestartAStoppedServoNode) {
+  PlantNodesConfig config;
+  config.servo_stop.push_back({2, 0.005, 0.003});  // leg 2 off for ticks 5-7 at 1 kHz
+  PlantNodes nodes(bus::Topology::default_fd(), config);
+  Firmware fw;
+  std::vector<BusFrame> out;
+  const plant::SensorReadings r{};
+  const auto counter_of = [&](std::uint16_t id) {
+    for (const BusFrame& f : out) {
+      if (f.second.id == id) return static_cast<int>(can::e2e_counter(f.second));
+    }
+    return -1;
+  };
+  const std::uint16_t joint6 = can::servo_feedback_id(6);  // leg 2's first joint
+  for (std::uint32_t t = 1; t < 10; ++t) {  // tick 0 also waits for the firmware's heartbeats
+    out.clear();
+    nodes.emit(t, r, out);
+    if (t == 8) {
+      EXPECT_EQ(counter_of(joint6), 0) << "a restarted node counts from 0";
+    }
+    if (t == 4) {  // leg 0's command withheld, a stale copy of tick 3's for leg 1
+      can::E2eSender old;
+      nodes.on_frame(can::encode(can::LegCommand{1, true, {2000, 2000, 2000}, 3}, old), t);
+      for (std::size_t leg = 2; leg < robot::kNumLegs; ++leg) {
+        nodes.on_frame(can::encode(can::LegCommand{static_cast<std::uint8_t>(leg), true, {2000, 2000, 2000}, 4}, fw.tx[leg]), t);
+      }
+      nodes.on_withheld(can::leg_command_id(0), 0);
+      EXPECT_FALSE(nodes.commands_accounted(t)) << "leg 1's copy names tick 3";
+      nodes.on_withheld(can::leg_command_id(1), 0);
+      EXPECT_TRUE(nodes.commands_accounted(t));
+      EXPECT_FALSE(nodes.commands_complete(t));
+    } else {
+      fw.command_all(nodes, t);
+      EXPECT_TRUE(nodes.commands_accounted(t));
+    }
+    const plant::JointArray tau = nodes.torques(t);
+    const bool off = t >= 5 && t < 8;  // back on at 8, the first valid command applies at once
+    EXPECT_EQ(tau[6], off ? 0.0 : 2.0) << t;
+  }
+  EXPECT_EQ(nodes.counters().restarts, 1U);
+  EXPECT_EQ(nodes.counters().off_ticks, 3U);
+}
+
 }  // namespace
 }  // namespace boogie::nodes

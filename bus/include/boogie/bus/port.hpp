@@ -20,6 +20,14 @@ namespace boogie::bus {
 struct Received {
   can::Frame frame;
   std::uint64_t t_ns = 0;
+  /// A withheld notice from a lock-step virtual bus that injects faults (faults.hpp): the frame
+  /// of `frame.id` due now is not coming. It carries no data (len 0) and is no frame: a node's
+  /// protocol logic must ignore it; only the lock-step wait for a tick's frames reads it.
+  bool withheld = false;
+  /// From the same bus: this frame arrives past the deadline of the tick it lands in (a fault
+  /// delayed it). A lock-stepped node reads it after that tick, as a real node would have
+  /// computed before it came.
+  bool late = false;
 };
 
 class Port {

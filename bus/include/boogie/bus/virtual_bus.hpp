@@ -22,9 +22,12 @@
 #include <thread>
 #include <vector>
 
+#include "boogie/bus/faults.hpp"
 #include "boogie/bus/topology.hpp"
 
 namespace boogie::bus {
+
+struct WireFrame;  // virtual_wire.hpp: the message between a node and the server
 
 struct VirtualBusStats {
   std::uint64_t frames = 0;
@@ -51,14 +54,18 @@ class VirtualBusServer {
   /// Serves several buses from one thread: bus i is `names[i]` with `specs[i]`. Each has its own
   /// wire and clock; one thread waking for all of them costs fewer context switches than a
   /// thread per bus (they are expensive on this machine, see ARCHITECTURE.md).
+  /// `faults` (faults.hpp) are injected into every bus; they need the virtual clock and a tick
+  /// period (std::invalid_argument otherwise).
   VirtualBusServer(const std::vector<std::string>& names, const std::vector<BusSpec>& specs, BusClock clock,
-                   std::uint64_t tick_period_ns = 0);
+                   std::uint64_t tick_period_ns = 0, const FaultPlan& faults = {});
   ~VirtualBusServer();
   VirtualBusServer(const VirtualBusServer&) = delete;
   VirtualBusServer& operator=(const VirtualBusServer&) = delete;
 
   std::size_t size() const { return buses_.size(); }
   VirtualBusStats stats(std::size_t bus = 0) const;
+  /// What the fault injection did on bus `bus`.
+  FaultCounters fault_counters(std::size_t bus = 0) const;
   const std::string& name(std::size_t bus = 0) const;
 
   /// From now on every frame bus `bus` carries is also written to `path` in candump log format
@@ -71,11 +78,17 @@ class VirtualBusServer {
   struct Bus;
   void serve();
   void finish_frame(Bus& b);
+  /// The faults' verdict on the frame that just left the wire: delivered (perhaps late,
+  /// corrupted or twice), withheld, or held back behind the next (true).
+  bool fault_frame(Bus& b);
   void start_frame(Bus& b) const;
+  void deliver(Bus& b, const WireFrame& w, int from);
+  void withhold(Bus& b, const WireFrame& w, int from, std::uint64_t t_ns);
   void close_all();
 
   BusClock clock_;
   std::uint64_t tick_period_ns_;
+  FaultPlan faults_;
   int wake_fd_[2] = {-1, -1};  // self-pipe to stop the thread
   mutable std::mutex stats_mutex_;  // guards every bus's stats and log
   std::vector<std::unique_ptr<Bus>> buses_;

@@ -16,6 +16,7 @@ LinuxFirmware::LinuxFirmware(const ControlSpec& control, const core::FirmwareNod
                              std::vector<std::unique_ptr<bus::Port>> ports)
     : driver_(control), node_(node), bus_of_id_(bus::bus_by_id(topology)), ports_(std::move(ports)), bursts_(ports_.size()) {
   report_.sent_on_bus.assign(ports_.size(), 0);
+  node_.set_bus_count(ports_.size());
 }
 
 void LinuxFirmware::send_on_every_bus(const can::Frame& f) {
@@ -43,6 +44,14 @@ RunEnd LinuxFirmware::run(const std::atomic<bool>& stop, double idle_s, const Ti
       }
       for (std::size_t b = 0; b < ports_.size(); ++b) {
         while (ports_[b]->receive(rx, 0)) {
+          if (rx.withheld) {  // lock-step under faults: that frame is not coming this tick
+            node_.on_withheld(rx.frame.id, b);
+            continue;
+          }
+          if (rx.late) {  // past this tick's deadline: read after the tick
+            late_.emplace_back(rx.frame, b);
+            continue;
+          }
           if (rx.frame.id == can::kIdSync) {
             synced = true;
             last_sync = Clock::now();
@@ -50,9 +59,13 @@ RunEnd LinuxFirmware::run(const std::atomic<bool>& stop, double idle_s, const Ti
           node_.on_frame(rx.frame, b, node_.last_sync_tick());
         }
       }
-      if (!node_.inputs_complete()) continue;
-      const std::uint32_t tick = node_.last_sync_tick();
+      if (!node_.inputs_accounted()) continue;
+      const std::uint32_t tick = node_.begin_tick();
       node_.supervise(tick);
+      if (report_.state_changes.empty() ? node_.state() != core::FirmwareState::kOperational
+                                        : node_.state() != report_.state_changes.back().state) {
+        report_.state_changes.push_back({tick, node_.state()});
+      }
       {
         std::lock_guard<std::mutex> lock(input_mutex_);
         if (next_input_) driver_.set_input(*next_input_);
@@ -73,6 +86,8 @@ RunEnd LinuxFirmware::run(const std::atomic<bool>& stop, double idle_s, const Ti
         report_.frames_sent += bursts_[b].size();
         report_.sent_on_bus[b] += bursts_[b].size();
       }
+      for (const auto& [f, b] : late_) node_.on_frame(f, b, node_.last_sync_tick());
+      late_.clear();
     }
   } catch (const bus::BusClosed&) {
     return RunEnd::kBusClosed;

@@ -36,6 +36,7 @@ struct FirmwareNodeCounters {
   std::uint32_t ticks = 0;
   std::uint32_t safe_entries = 0;
   can::E2eCounters feedback_e2e{};  ///< summed over the 18 feedback streams
+  can::E2eCounters e2e{};           ///< summed over every stream it checks (feedback, SYNC, e-stop, feet, IMU, heartbeats)
 };
 
 inline constexpr std::size_t kMaxBuses = 8;
@@ -53,9 +54,21 @@ class FirmwareNode {
       if (accept(estop_rx_[b], f, now_tick)) state_ = FirmwareState::kEStopped;
       return;
     }
+    if (f.id != can::kIdSync) account(f.id, b);
     if (f.id == can::kIdSync) {
       can::Sync s;
-      if (accept(sync_rx_[b], f, now_tick) && can::decode(f, s)) last_sync_tick_ = s.tick;
+      const can::E2eStatus st = check(sync_rx_[b], f, now_tick);
+      const bool readable = can::decode(f, s);
+      const bool newer = !ticked_ || s.tick > last_tick_;
+      // What comes on this bus from here is the new tick's: after its SYNC, or after a SYNC the
+      // CRC refused (a corrupted frame is its tick's own); not after a late one of an old tick.
+      if (st == can::E2eStatus::kCrcError || (readable && newer)) open_buses_ |= 1U << b;
+      if (!accepted(st)) return;
+      // A late SYNC of a tick already run (its own clock ran on) never turns the count back.
+      if (readable && newer) {
+        last_sync_tick_ = s.tick;
+        sync_since_tick_ = true;
+      }
       return;
     }
     if (f.id >= can::kIdServoFeedback && f.id < can::servo_feedback_id(robot::kNumJoints)) {
@@ -96,9 +109,35 @@ class FirmwareNode {
       }
       return;
     }
+    if (f.id == can::kIdImuAccel) {  // not read by the control law, but checked like every stream
+      accept(imu_rx_[2], f, now_tick);
+      return;
+    }
+    const can::MessageSpec* m = can::find_message(f.id);
+    if (m != nullptr && m->kind == can::Kind::kHeartbeat) {  // the other nodes' states: checked, not acted on
+      // The time master's goes out on every bus with one counter: one receiver per bus, as SYNC.
+      const std::size_t i = heartbeat_index(f.id);
+      if (f.id == can::heartbeat_id(can::Node::kSimulator)) {
+        accept(master_heartbeat_rx_[b], f, now_tick);
+      } else if (i < heartbeat_rx_.size()) {
+        accept(heartbeat_rx_[i], f, now_tick);
+      }
+      return;
+    }
     const bool own_command = f.id >= can::kIdLegCommand && f.id < can::leg_command_id(robot::kNumLegs);
-    if (can::find_message(f.id) == nullptr || own_command) ++counters_.unexpected;  // not the protocol's, or its own kind
+    if (m == nullptr || own_command) ++counters_.unexpected;  // not the protocol's, or its own kind
   }
+
+  /// Lock-step with fault injection only (bus/faults.hpp): the frame of `id` due now on bus
+  /// `bus` will not come. It counts towards inputs_accounted(), never towards what the firmware knows.
+  void on_withheld(std::uint16_t id, std::size_t bus) {
+    const std::size_t b = bus < kMaxBuses ? bus : kMaxBuses - 1;
+    if (id == can::kIdSync) open_buses_ |= 1U << b;
+    account(id, b);
+  }
+
+  /// Lock-step: the number of buses the node sits on (the time master's heartbeat comes on each).
+  void set_bus_count(std::size_t n) { buses_ = n < kMaxBuses ? n : kMaxBuses; }
 
   /// Every joint has reported since the last tick.
   bool feedback_complete() const { return fresh_joints_ == kAllJoints; }
@@ -111,6 +150,30 @@ class FirmwareNode {
     return last_sync_tick_ % kImuPeriodTicks != 0 || fresh_imu_ == 3U;
   }
   static constexpr std::uint16_t kImuPeriodTicks = can::find_message(can::kIdImuAttitude)->period_ticks;
+
+  /// Every frame the current tick brings has come or will not come — the joints', the feet's,
+  /// on its ticks the IMU's three and the heartbeats of the time master (on each bus), the servo
+  /// nodes and the IMU: each either arrived, usable or not, or was withheld (on_withheld) after
+  /// its bus's SYNC (or the SYNC's notice). What a bus brings between the last tick and its next
+  /// SYNC — a repeated copy, or a late frame the port reads after its tick — is the old tick's.
+  /// A lock-stepped port ticks on this; without faults it holds once inputs_complete() does and
+  /// the tick's other frames (IMU acceleration, heartbeats) are in.
+  bool inputs_accounted() const {
+    if (seen_joints_ != kAllJoints || seen_feet_ != kAllFeet) return false;
+    const std::uint32_t t = next_tick();
+    if (t % kImuPeriodTicks == 0 && seen_imu_ != 7U) return false;
+    const std::uint32_t all_heartbeats = kDeviceHeartbeats | (((1U << buses_) - 1U) << 8);
+    return t % kHeartbeatPeriodTicks != 0 || seen_heartbeats_ == all_heartbeats;
+  }
+
+  /// The tick about to run: the last SYNC's, or — when no SYNC has come on any bus since the
+  /// last tick (every one lost) — the one after the last tick's, as the node's own clock runs on.
+  std::uint32_t begin_tick() {
+    last_sync_tick_ = next_tick();
+    return last_sync_tick_;
+  }
+  /// The tick the frames now arriving belong to (what begin_tick() will return).
+  std::uint32_t next_tick() const { return sync_since_tick_ || !ticked_ ? last_sync_tick_ : last_tick_ + 1; }
 
   /// The supervisor's step at the start of a tick (before the control law runs on sensors()).
   /// OPERATIONAL -> SAFE on stale feedback or too many E2E faults; SAFE -> OPERATIONAL once
@@ -143,6 +206,14 @@ class FirmwareNode {
     fresh_joints_ = 0;
     fresh_feet_ = 0;
     fresh_imu_ = 0;
+    seen_joints_ = 0;
+    seen_feet_ = 0;
+    seen_imu_ = 0;
+    seen_heartbeats_ = 0;
+    sync_since_tick_ = false;
+    open_buses_ = 0;
+    ticked_ = true;
+    last_tick_ = last_sync_tick_;
     return commands_;
   }
 
@@ -161,6 +232,13 @@ class FirmwareNode {
   const FirmwareNodeCounters& counters() {
     counters_.feedback_e2e = {};
     for (const can::E2eReceiver& r : feedback_rx_) counters_.feedback_e2e += r.counters();
+    counters_.e2e = counters_.feedback_e2e;
+    for (const can::E2eReceiver& r : sync_rx_) counters_.e2e += r.counters();
+    for (const can::E2eReceiver& r : estop_rx_) counters_.e2e += r.counters();
+    for (const can::E2eReceiver& r : foot_rx_) counters_.e2e += r.counters();
+    for (const can::E2eReceiver& r : imu_rx_) counters_.e2e += r.counters();
+    for (const can::E2eReceiver& r : heartbeat_rx_) counters_.e2e += r.counters();
+    for (const can::E2eReceiver& r : master_heartbeat_rx_) counters_.e2e += r.counters();
     return counters_;
   }
   std::uint32_t last_sync_tick() const { return last_sync_tick_; }
@@ -174,12 +252,15 @@ class FirmwareNode {
   static constexpr T kRateLsb = static_cast<T>(can::kRateLsb_rad_s);
   static constexpr T kTorqueLsb = static_cast<T>(can::kTorqueLsb_Nm);
 
-  bool accept(can::E2eReceiver& rx, const can::Frame& f, std::uint32_t now_tick) {
+  static constexpr bool accepted(can::E2eStatus st) { return st == can::E2eStatus::kOk || st == can::E2eStatus::kFirst; }
+
+  /// The E2E verdict on `f`; a rejection is counted.
+  can::E2eStatus check(can::E2eReceiver& rx, const can::Frame& f, std::uint32_t now_tick) {
     const can::E2eStatus st = rx.check(f, can::protection_id(f.id), now_tick);
-    if (st == can::E2eStatus::kOk || st == can::E2eStatus::kFirst) return true;
-    ++counters_.rejected;
-    return false;
+    if (!accepted(st)) ++counters_.rejected;
+    return st;
   }
+  bool accept(can::E2eReceiver& rx, const can::Frame& f, std::uint32_t now_tick) { return accepted(check(rx, f, now_tick)); }
 
 
   FirmwareNodeConfig config_;
@@ -193,11 +274,46 @@ class FirmwareNode {
   std::uint32_t fresh_joints_ = 0;
   std::uint32_t fresh_feet_ = 0;
   std::uint32_t fresh_imu_ = 0;
+  // What has come or been withheld since the last tick (inputs_accounted()), the same bits.
+  std::uint32_t seen_joints_ = 0;
+  std::uint32_t seen_feet_ = 0;
+  std::uint32_t seen_imu_ = 0;         // attitude, rate, acceleration
+  std::uint32_t seen_heartbeats_ = 0;  // servo nodes (bits 0-5), IMU (6), the time master's on each bus (8+)
+  static constexpr std::uint32_t kDeviceHeartbeats = 0x7FU;
+  std::size_t buses_ = 1;
+  /// Notes that the frame of `id` on open bus `b` has come (or will not): every frame the time
+  /// master's schedule sends in a tick, needed by the control law or not, so that a lock-stepped
+  /// tick ends only when its frames are all off the wire (the bus's clock then never depends on
+  /// which node answered first).
+  void account(std::uint16_t id, std::size_t b) {
+    if (!open(b)) return;
+    if (id >= can::kIdServoFeedback && id < can::servo_feedback_id(robot::kNumJoints)) seen_joints_ |= 1U << (id - can::kIdServoFeedback);
+    if (id >= can::kIdFoot && id < can::foot_id(robot::kNumLegs)) seen_feet_ |= 1U << (id - can::kIdFoot);
+    if (id >= can::kIdImuAttitude && id <= can::kIdImuAccel) seen_imu_ |= 1U << (id - can::kIdImuAttitude);
+    if (id >= can::heartbeat_id(can::servo_node(0)) && id < can::heartbeat_id(can::servo_node(robot::kNumLegs))) {
+      seen_heartbeats_ |= 1U << (id - can::heartbeat_id(can::servo_node(0)));
+    }
+    if (id == can::heartbeat_id(can::Node::kImu)) seen_heartbeats_ |= 1U << 6;
+    if (id == can::heartbeat_id(can::Node::kSimulator)) seen_heartbeats_ |= 1U << (8 + b);
+  }
+  bool sync_since_tick_ = false;
+  std::uint32_t open_buses_ = 0;  // buses whose SYNC (or its notice) has come since the last tick
+  bool open(std::size_t b) const { return (open_buses_ & (1U << b)) != 0; }
+  bool ticked_ = false;
+  std::uint32_t last_tick_ = 0;  // the tick the last commands answered
   std::array<can::E2eReceiver, robot::kNumJoints> feedback_rx_{};
   std::array<can::E2eReceiver, kMaxBuses> sync_rx_{};
   std::array<can::E2eReceiver, kMaxBuses> estop_rx_{};
   std::array<can::E2eReceiver, robot::kNumLegs> foot_rx_{};
-  std::array<can::E2eReceiver, 2> imu_rx_{};  // attitude, rate
+  std::array<can::E2eReceiver, 3> imu_rx_{};  // attitude, rate, acceleration
+  static constexpr std::size_t heartbeat_index(std::uint16_t id) {
+    for (std::size_t i = 0; i < can::kHeartbeatNodes.size(); ++i) {
+      if (can::heartbeat_id(can::kHeartbeatNodes[i]) == id) return i;
+    }
+    return can::kHeartbeatNodes.size();
+  }
+  std::array<can::E2eReceiver, can::kHeartbeatNodes.size()> heartbeat_rx_{};
+  std::array<can::E2eReceiver, kMaxBuses> master_heartbeat_rx_{};
   std::array<can::E2eSender, robot::kNumLegs> command_tx_{};
   can::E2eSender heartbeat_tx_{};
   std::array<can::Frame, robot::kNumLegs> commands_{};

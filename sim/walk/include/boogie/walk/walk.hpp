@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "boogie/bus/faults.hpp"
 #include "boogie/bus/topology.hpp"
 #include "boogie/common/can/e2e.hpp"
 #include "boogie/core/controller.hpp"
@@ -63,6 +64,9 @@ struct BusSetup {
   /// If set, every frame of every bus is logged there in candump log format, one file per bus
   /// (<bus>.log), written to a temporary and renamed when the walk ends.
   std::optional<std::string> log_dir;
+  /// Faults the virtual buses inject (bus/faults.hpp; lock-step only), and the servo nodes that
+  /// stop and restart.
+  bus::FaultPlan faults{};
 };
 
 /// What the firmware runs (fw::ControlSpec: controller, its configuration, gait, μ, θ_h^k) and
@@ -119,6 +123,7 @@ struct BusReport {
   std::uint32_t plant_rejected = 0;
   std::uint32_t servo_timeout_leg_ticks = 0;
   can::E2eCounters command_e2e{};   ///< at the servos
+  can::E2eCounters plant_e2e{};     ///< every stream the plant's nodes check (commands, e-stop, heartbeats)
   /// The firmware's side (frames sent and heard, E2E at the firmware, SAFE entries), when it ran
   /// in this process; another process (`boogie fw`) reports its own.
   std::optional<fw::FirmwareReport> firmware;
@@ -128,6 +133,7 @@ struct BusReport {
     double load = 0.0;  ///< measured: busy time over the walk's time (virtual bus)
     std::uint64_t logged = 0;  ///< frames written to its candump log
     std::map<std::uint16_t, std::uint64_t> frames_by_id;  ///< as the bus counted them (virtual bus)
+    bus::FaultCounters faults{};  ///< what its fault injection did (virtual bus)
   };
   std::vector<Bus> buses;
   /// Command latency, real time only: from the start of a tick (SYNC and feedback sent) to the

@@ -2,6 +2,9 @@
 // robot's CAN buses, reached through bus ports (SocketCAN or the virtual bus) and nothing else.
 // The same core runs in the MCU image; this port only moves frames and keeps time.
 //
+// Under fault injection (lock-step, bus/faults.hpp) a tick runs once each of its frames has
+// come or been withheld, and a tick whose every SYNC was lost keeps the node's own count.
+//
 // Start-up handshake: until the first SYNC the node announces itself with its heartbeat on every
 // bus every 100 ms; the time master (`boogie sim`, or the walk's plant) starts ticking once it
 // has heard that heartbeat on every bus. Then, each time every joint has reported: the
@@ -15,6 +18,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "boogie/bus/port.hpp"
@@ -31,6 +35,12 @@ struct FirmwareReport {
   std::uint64_t heartbeats_sent = 0;       ///< frames, counting each bus's copy
   core::FirmwareNodeCounters node{};       ///< frames heard, unexpected, rejected, SAFE entries, E2E
   core::FirmwareState state = core::FirmwareState::kOperational;
+  /// The supervisor's state from each tick it changed on (the node starts OPERATIONAL).
+  struct StateChange {
+    std::uint32_t tick;
+    core::FirmwareState state;
+  };
+  std::vector<StateChange> state_changes;
 };
 
 enum class RunEnd : std::uint8_t {
@@ -70,6 +80,7 @@ class LinuxFirmware {
   std::vector<std::size_t> bus_of_id_;
   std::vector<std::unique_ptr<bus::Port>> ports_;
   std::vector<std::vector<can::Frame>> bursts_;  // a tick's frames, by bus
+  std::vector<std::pair<can::Frame, std::size_t>> late_;  // late frames (faults) and their bus, read after the tick
   FirmwareReport report_;
   std::mutex input_mutex_;
   std::optional<core::CpgInput<double>> next_input_;  // guarded by input_mutex_

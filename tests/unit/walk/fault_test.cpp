@@ -1,0 +1,313 @@
+// The fault-injection campaign (issue 8): the walk over the lock-step virtual bus, the firmware in
+// its thread, with faults injected into what the buses carry (bus/faults.hpp). Each scenario
+// checks the firmware's expected reaction: never beyond ±10 N·m, SAFE within its timeout when
+// its data goes stale, back to OPERATIONAL when the data returns, no fall at ≤ 5 % random loss,
+// every corruption detected. Each prints its figures ([figure] lines; docs/ARCHITECTURE.md,
+// "Fault injection", tabulates them).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "boogie/bus/faults.hpp"
+#include "boogie/walk/walk.hpp"
+
+namespace boogie::walk {
+namespace {
+
+constexpr double kRateHz = 1000.0;
+constexpr double kTorqueLimitNm = 10.0;
+
+WalkSpec bus_walk(double duration_s, const bus::FaultPlan& faults) {
+  WalkSpec spec;
+  spec.duration_s = duration_s;
+  spec.bus.path = BusPath::kBus;
+  spec.bus.faults = faults;
+  return spec;
+}
+
+struct Outcome {
+  WalkSummary summary;
+  BusReport bus;
+  bus::FaultCounters faults;  ///< summed over the buses
+};
+
+Outcome walk_with(const WalkSpec& spec) {
+  WalkResult r = run_walk(spec);
+  Outcome o{r.summary, r.summary.bus.value_or(BusReport{}), {}};
+  for (const BusReport::Bus& b : o.bus.buses) o.faults += b.faults;
+  return o;
+}
+
+const fw::FirmwareReport& firmware(const Outcome& o) {
+  static const fw::FirmwareReport none{};
+  return o.bus.firmware ? *o.bus.firmware : none;
+}
+
+/// The first tick at or after `from` on which the firmware entered `state`, if any.
+std::optional<std::uint32_t> first_change(const Outcome& o, core::FirmwareState state, std::uint32_t from) {
+  for (const auto& c : firmware(o).state_changes) {
+    if (c.state == state && c.tick >= from) return c.tick;
+  }
+  return std::nullopt;
+}
+
+/// The longest time the firmware stayed SAFE [ticks], and the first tick it entered SAFE after tick 0.
+struct SafeSpells {
+  std::uint32_t longest = 0;
+  std::optional<std::uint32_t> first_after_start;
+};
+SafeSpells safe_spells(const Outcome& o) {
+  SafeSpells s;
+  const auto& changes = firmware(o).state_changes;
+  for (std::size_t i = 0; i < changes.size(); ++i) {
+    if (changes[i].state != core::FirmwareState::kSafe) continue;
+    if (changes[i].tick > 0 && !s.first_after_start) s.first_after_start = changes[i].tick;
+    const std::uint32_t end = i + 1 < changes.size() ? changes[i + 1].tick : static_cast<std::uint32_t>(o.summary.sim_time_s * kRateHz);
+    s.longest = std::max(s.longest, end - changes[i].tick);
+  }
+  return s;
+}
+
+/// Every torque the servos applied and every command on the wire stayed within the limit.
+void expect_within_limit(const Outcome& o) {
+  EXPECT_LE(o.summary.max_abs_torque_Nm, kTorqueLimitNm);
+}
+
+/// The fault-free reference walk, once per run of the suite.
+const Outcome& reference(double duration_s) {
+  static std::optional<Outcome> ref;
+  static double ref_duration = 0.0;
+  if (!ref || ref_duration != duration_s) {
+    ref = walk_with(bus_walk(duration_s, {}));
+    ref_duration = duration_s;
+  }
+  return *ref;
+}
+
+// ---- random loss ---------------------------------------------------------------------------
+
+class RandomLoss : public ::testing::TestWithParam<double> {};
+
+// Up to 5 %: the robot keeps walking (no fall, at least 3/4 of the fault-free distance); above,
+// up to 20 %: whatever the gait does, no torque beyond the limit and the run completes.
+TEST_P(RandomLoss, KeepsWalkingUpToFivePercentAndNeverExceedsTheLimit) {
+  constexpr double kDurationS = 3.0;
+  bus::FaultPlan plan;
+  plan.loss = GetParam();
+  plan.seed = 7;
+  const Outcome o = walk_with(bus_walk(kDurationS, plan));
+  const Outcome& ref = reference(kDurationS);
+  expect_within_limit(o);
+  EXPECT_NEAR(o.summary.sim_time_s, o.summary.fell ? o.summary.sim_time_s : kDurationS, 1e-9);
+  EXPECT_GT(o.faults.lost, 0U);
+  const double expected_lost = plan.loss * static_cast<double>(o.bus.frames_sent_by_plant + firmware(o).frames_sent);
+  EXPECT_NEAR(static_cast<double>(o.faults.lost), expected_lost, 5.0 * std::sqrt(expected_lost) + 5.0);  // the rate it was asked for
+  if (plan.loss <= 0.05) {
+    EXPECT_FALSE(o.summary.fell) << o.summary.done_reason.value_or("");
+    EXPECT_GE(o.summary.distance_m, 0.75 * ref.summary.distance_m);
+  }
+  EXPECT_EQ(firmware(o).state, core::FirmwareState::kOperational);
+  std::printf("[figure] loss %.0f%%: %llu frames lost, %u SAFE entries (longest %u ticks), %u servo timeout leg-ticks, %s, %.3f m (fault-free %.3f m), max |tau| %.2f N m\n",
+              100.0 * plan.loss, static_cast<unsigned long long>(o.faults.lost), firmware(o).node.safe_entries, safe_spells(o).longest,
+              o.bus.servo_timeout_leg_ticks, o.summary.fell ? "FELL" : "no fall", o.summary.distance_m, ref.summary.distance_m,
+              o.summary.max_abs_torque_Nm);
+}
+
+INSTANTIATE_TEST_SUITE_P(Faults, RandomLoss, ::testing::Values(0.01, 0.02, 0.05, 0.10, 0.20),
+                         [](const ::testing::TestParamInfo<double>& i) { return "Loss" + std::to_string(static_cast<int>(i.param * 100 + 0.5)) + "Percent"; });
+
+// ---- faults that leave the data intact ------------------------------------------------------
+
+// Duplicates are repetitions to E2E and reordered frames within a tick change nothing the
+// firmware reads: the walk is the fault-free one to the last digit.
+TEST(Faults, DuplicatedAndReorderedFramesChangeNothing) {
+  constexpr double kDurationS = 2.0;
+  bus::FaultPlan plan;
+  plan.duplicate = 0.05;
+  plan.reorder = 0.10;
+  const Outcome o = walk_with(bus_walk(kDurationS, plan));
+  const Outcome& ref = reference(kDurationS);
+  EXPECT_GT(o.faults.duplicated, 100U);
+  EXPECT_GT(o.faults.reordered, 100U);
+  EXPECT_EQ(o.summary.distance_m, ref.summary.distance_m);
+  EXPECT_EQ(o.summary.max_abs_torque_Nm, ref.summary.max_abs_torque_Nm);
+  EXPECT_EQ(o.summary.cg_height_min_m, ref.summary.cg_height_min_m);
+  // Every duplicate was rejected as a repetition, where it arrived.
+  EXPECT_EQ(firmware(o).node.e2e.repeated + o.bus.plant_e2e.repeated, o.faults.duplicated);
+  EXPECT_EQ(firmware(o).node.safe_entries, 0U);
+  std::printf("[figure] duplicate 5%% + reorder 10%%: %llu duplicates (all rejected as repetitions), %llu reordered; the walk equals "
+              "the fault-free one (%.6f m)\n",
+              static_cast<unsigned long long>(o.faults.duplicated), static_cast<unsigned long long>(o.faults.reordered), o.summary.distance_m);
+}
+
+// ---- corruption -----------------------------------------------------------------------------
+
+// 1-2 flipped bits anywhere in the payload (the CRC byte included) after the CRC was computed:
+// CRC-8 SAE J1850 has Hamming distance 3 over these frames, so every one must be caught.
+TEST(Faults, EveryCorruptionIsDetected) {
+  constexpr double kDurationS = 3.0;
+  bus::FaultPlan plan;
+  plan.corrupt = 0.02;
+  plan.corrupt_bits = 2;
+  const Outcome o = walk_with(bus_walk(kDurationS, plan));
+  ASSERT_GT(o.faults.corrupted, 1000U);
+  const std::uint64_t detected = firmware(o).node.e2e.crc_errors + o.bus.plant_e2e.crc_errors;
+  EXPECT_EQ(detected, o.faults.corrupted);  // 0 undetected
+  expect_within_limit(o);
+  EXPECT_FALSE(o.summary.fell);
+  std::printf("[figure] corrupt 2%% (1-2 bits): %llu corrupted deliveries, %llu detected by the CRC (%llu undetected), %s\n",
+              static_cast<unsigned long long>(o.faults.corrupted), static_cast<unsigned long long>(detected),
+              static_cast<unsigned long long>(o.faults.corrupted - detected), o.summary.fell ? "FELL" : "no fall");
+}
+
+// ---- delay and jitter -----------------------------------------------------------------------
+
+// Frames late by 0.1-0.7 ms: those that would land after their tick's end are withheld from it
+// and arrive in a later one, behind their successor, where E2E rejects them as out of sequence.
+TEST(Faults, LateFramesAreRejectedAsOutOfSequence) {
+  constexpr double kDurationS = 3.0;
+  bus::FaultPlan plan;
+  plan.delay_s = 0.1e-3;
+  plan.jitter_s = 0.6e-3;
+  const Outcome o = walk_with(bus_walk(kDurationS, plan));
+  const Outcome& ref = reference(kDurationS);
+  EXPECT_GT(o.faults.late, 1000U);
+  // Each late frame that arrived came behind its successor: rejected (out of sequence, or a
+  // repetition once the counter has wrapped), or accepted as the next after losses.
+  EXPECT_GT(firmware(o).node.e2e.wrong_sequence + o.bus.plant_e2e.wrong_sequence, 0U);
+  expect_within_limit(o);
+  EXPECT_FALSE(o.summary.fell);
+  EXPECT_GE(o.summary.distance_m, 0.75 * ref.summary.distance_m);
+  EXPECT_EQ(firmware(o).state, core::FirmwareState::kOperational);
+  std::printf("[figure] delay 0.1 ms + jitter 0.6 ms: %llu of %llu frames late for their tick; %u SAFE entries, %s, %.3f m (fault-free %.3f m)\n",
+              static_cast<unsigned long long>(o.faults.late), static_cast<unsigned long long>(o.faults.delayed),
+              firmware(o).node.safe_entries, o.summary.fell ? "FELL" : "no fall", o.summary.distance_m, ref.summary.distance_m);
+}
+
+// ---- the data goes stale, then returns ------------------------------------------------------
+
+struct StaleCase {
+  const char* name;
+  bus::FaultPlan plan;
+  double from_s;
+  double for_s;
+};
+
+class StaleData : public ::testing::TestWithParam<StaleCase> {};
+
+// The firmware must be SAFE within its feedback timeout (3 ticks) of the onset, plus the tick
+// that notices, and OPERATIONAL again soon after the data returns: E2E resynchronises on the
+// second frame of a restarted sender, so within a few ticks.
+TEST_P(StaleData, SafeWithinTheTimeoutAndBackWhenTheDataReturns) {
+  const StaleCase& c = GetParam();
+  const Outcome o = walk_with(bus_walk(c.from_s + c.for_s + 1.0, c.plan));
+  expect_within_limit(o);
+  const auto onset = static_cast<std::uint32_t>(c.from_s * kRateHz + 0.5);
+  const auto back = static_cast<std::uint32_t>((c.from_s + c.for_s) * kRateHz + 0.5);
+  const std::uint32_t timeout = core::FirmwareNodeConfig{}.feedback_timeout_ticks;
+  const std::optional<std::uint32_t> safe = first_change(o, core::FirmwareState::kSafe, onset);
+  ASSERT_TRUE(safe.has_value()) << "never SAFE";
+  EXPECT_LE(*safe - onset, timeout + 1) << "detected late";
+  const std::optional<std::uint32_t> operational = first_change(o, core::FirmwareState::kOperational, *safe);
+  ASSERT_TRUE(operational.has_value()) << "never recovered";
+  EXPECT_GE(*operational, back) << "OPERATIONAL while the data was still missing";
+  EXPECT_LE(*operational - back, 10U) << "recovered late";
+  EXPECT_EQ(firmware(o).state, core::FirmwareState::kOperational);
+  std::printf("[figure] %s: SAFE %u ticks after the onset (timeout %u), OPERATIONAL %u ticks after the data returned; %s, max |tau| %.2f N m\n",
+              c.name, *safe - onset, timeout, *operational - back, o.summary.fell ? "FELL" : "no fall", o.summary.max_abs_torque_Nm);
+}
+
+bus::FaultPlan window_plan(std::vector<bus::FaultWindow> bus::FaultPlan::*which, std::size_t target, double from_s, double for_s) {
+  bus::FaultPlan p;
+  (p.*which).push_back({target, from_s, for_s});
+  return p;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Faults, StaleData,
+    ::testing::Values(StaleCase{"bus can2 off for 50 ms", window_plan(&bus::FaultPlan::bus_off, 2, 1.0, 0.05), 1.0, 0.05},
+                      StaleCase{"babbler floods can1 for 100 ms", window_plan(&bus::FaultPlan::babble, 1, 1.0, 0.1), 1.0, 0.1},
+                      StaleCase{"servo node of leg 4 off for 200 ms", window_plan(&bus::FaultPlan::servo_stop, 3, 1.0, 0.2), 1.0, 0.2}),
+    [](const ::testing::TestParamInfo<StaleCase>& i) {
+      std::string n;
+      for (const char* p = i.param.name; *p != '\0'; ++p) {
+        if (std::isalnum(static_cast<unsigned char>(*p))) n += *p;
+      }
+      return n;
+    });
+
+// A burst long enough to starve a bus's joints past the timeout: SAFE, then back.
+TEST(Faults, BurstsTripSafeAndRecover) {
+  bus::FaultPlan plan;
+  plan.burst = 0.0005;
+  plan.burst_frames = 150;
+  plan.seed = 3;
+  const Outcome o = walk_with(bus_walk(3.0, plan));
+  expect_within_limit(o);
+  EXPECT_GT(o.faults.lost, 150U);
+  EXPECT_GT(firmware(o).node.safe_entries, 0U);
+  EXPECT_EQ(firmware(o).state, core::FirmwareState::kOperational);  // every SAFE was left
+  // A burst costs its bus about 5 ticks of frames; overlapping ones, E2E's resynchronisation on
+  // the second frame and the bucket's drain add a few: every SAFE spell ends within 50 ms.
+  EXPECT_LE(safe_spells(o).longest, 50U);
+  std::printf("[figure] bursts of 150 frames (p 0.05%% a frame): %llu frames lost, %u SAFE entries (longest %u ticks), all left; %s, %.3f m\n",
+              static_cast<unsigned long long>(o.faults.lost), firmware(o).node.safe_entries, safe_spells(o).longest,
+              o.summary.fell ? "FELL" : "no fall", o.summary.distance_m);
+}
+
+// The same plan hits the same frames however the threads interleave: the same walk, counts and
+// state changes (every decision is a hash of the seed and the frame's place, bus/faults.hpp).
+TEST(Faults, TheSamePlanGivesTheSameWalk) {
+  bus::FaultPlan plan;
+  plan.loss = 0.05;
+  plan.corrupt = 0.01;
+  plan.duplicate = 0.01;
+  plan.delay_s = 0.1e-3;
+  plan.jitter_s = 0.6e-3;
+  plan.bus_off.push_back({0, 0.5, 0.02});
+  plan.seed = 21;
+  const Outcome a = walk_with(bus_walk(1.5, plan));
+  const Outcome b = walk_with(bus_walk(1.5, plan));
+  EXPECT_EQ(a.summary.distance_m, b.summary.distance_m);
+  EXPECT_EQ(a.summary.max_abs_torque_Nm, b.summary.max_abs_torque_Nm);
+  EXPECT_EQ(a.faults.lost, b.faults.lost);
+  EXPECT_EQ(a.faults.corrupted, b.faults.corrupted);
+  EXPECT_EQ(a.faults.late, b.faults.late);
+  EXPECT_EQ(a.faults.duplicated, b.faults.duplicated);
+  ASSERT_EQ(firmware(a).state_changes.size(), firmware(b).state_changes.size());
+  for (std::size_t i = 0; i < firmware(a).state_changes.size(); ++i) {
+    EXPECT_EQ(firmware(a).state_changes[i].tick, firmware(b).state_changes[i].tick);
+  }
+  EXPECT_EQ(firmware(a).node.e2e.crc_errors, firmware(b).node.e2e.crc_errors);
+}
+
+// The plan's text form, as `boogie walk --faults` reads it.
+TEST(Faults, PlanTextRoundTripsAndBadKeysAreNamed) {
+  const std::vector<std::string> names{"can0", "can1", "can2"};
+  const bus::FaultPlan p = bus::parse_faults("loss=0.05,corrupt=0.01,bus-off=can1@2+0.05,servo-stop=3@1+0.2,seed=9", names);
+  EXPECT_EQ(p.loss, 0.05);
+  EXPECT_EQ(p.seed, 9U);
+  ASSERT_EQ(p.bus_off.size(), 1U);
+  EXPECT_EQ(p.bus_off[0].target, 1U);
+  EXPECT_EQ(p.servo_stop[0].target, 3U);
+  EXPECT_EQ(bus::to_string(bus::parse_faults(bus::to_string(p, names), names), names), bus::to_string(p, names));
+  const auto message = [&](const std::string& text) {
+    try {
+      bus::parse_faults(text, names);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message("loss=1.5").find("loss: must be in [0, 1]"), std::string::npos) << message("loss=1.5");
+  EXPECT_NE(message("los=0.1").find("unknown fault 'los'"), std::string::npos);
+  EXPECT_NE(message("bus-off=can7@1+1").find("bus-off"), std::string::npos);
+  EXPECT_NE(message("babble=can1").find("BUS@FROM+FOR"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace boogie::walk
