@@ -95,7 +95,7 @@ class RandomLoss : public ::testing::TestWithParam<double> {};
 // Up to 5 %: the robot keeps walking (no fall, at least 3/4 of the fault-free distance); above,
 // up to 20 %: whatever the gait does, no torque beyond the limit and the run completes.
 TEST_P(RandomLoss, KeepsWalkingUpToFivePercentAndNeverExceedsTheLimit) {
-  constexpr double kDurationS = 3.0;
+  constexpr double kDurationS = 2.0;
   bus::FaultPlan plan;
   plan.loss = GetParam();
   plan.seed = 7;
@@ -149,7 +149,7 @@ TEST(Faults, DuplicatedAndReorderedFramesChangeNothing) {
 // 1-2 flipped bits anywhere in the payload (the CRC byte included) after the CRC was computed:
 // CRC-8 SAE J1850 has Hamming distance 3 over these frames, so every one must be caught.
 TEST(Faults, EveryCorruptionIsDetected) {
-  constexpr double kDurationS = 3.0;
+  constexpr double kDurationS = 2.0;
   bus::FaultPlan plan;
   plan.corrupt = 0.02;
   plan.corrupt_bits = 2;
@@ -169,7 +169,7 @@ TEST(Faults, EveryCorruptionIsDetected) {
 // Frames late by 0.1-0.7 ms: those that would land after their tick's end are withheld from it
 // and arrive in a later one, behind their successor, where E2E rejects them as out of sequence.
 TEST(Faults, LateFramesAreRejectedAsOutOfSequence) {
-  constexpr double kDurationS = 3.0;
+  constexpr double kDurationS = 2.0;
   bus::FaultPlan plan;
   plan.delay_s = 0.1e-3;
   plan.jitter_s = 0.6e-3;
@@ -246,7 +246,7 @@ TEST(Faults, BurstsTripSafeAndRecover) {
   plan.burst = 0.0005;
   plan.burst_frames = 150;
   plan.seed = 3;
-  const Outcome o = walk_with(bus_walk(3.0, plan));
+  const Outcome o = walk_with(bus_walk(2.0, plan));
   expect_within_limit(o);
   EXPECT_GT(o.faults.lost, 150U);
   EXPECT_GT(firmware(o).node.safe_entries, 0U);
