@@ -52,6 +52,9 @@ target_link_libraries(env_test PRIVATE boogie_env)
 
 boogie_unit_test(train_test unit/train/train_test.cpp)
 target_link_libraries(train_test PRIVATE boogie_train)
+# The training's worker threads (also under TSan: the debug-tsan preset).
+boogie_unit_test(workers_test unit/train/workers_test.cpp)
+target_link_libraries(workers_test PRIVATE boogie_train)
 boogie_unit_test(export_test unit/train/export_test.cpp)
 find_package(ZLIB REQUIRED)
 target_link_libraries(export_test PRIVATE boogie_train ZLIB::ZLIB)
