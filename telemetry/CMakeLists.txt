@@ -18,7 +18,7 @@ foreach(type IN LISTS types)
 endforeach()
 add_custom_target(boogie_lcm_types DEPENDS ${headers})
 
-add_library(boogie_telemetry src/lcm_log.cpp)
+add_library(boogie_telemetry src/lcm_log.cpp src/lcm_log_reader.cpp)
 add_dependencies(boogie_telemetry boogie_lcm_types)
 target_include_directories(boogie_telemetry PUBLIC include)
 # lcm-gen's code is not ours: its headers are system headers to our warnings.

@@ -125,7 +125,7 @@ struct CountingIterator {
 /// ("buses[1].nominal_bps"): nlohmann's DOM keeps no positions.
 class LineIndex : public nlohmann::json_sax<nlohmann::json> {
  public:
-  LineIndex(const std::string& text, const std::size_t& read) : text_(text), read_(read) {}
+  LineIndex(std::string_view text, const std::size_t& read) : text_(text), read_(read) {}
   int line(const std::string& path) const {
     const auto it = lines_.find(path);
     return it == lines_.end() ? 0 : it->second;
@@ -182,13 +182,21 @@ class LineIndex : public nlohmann::json_sax<nlohmann::json> {
     if (in_array()) ++stack_.back().index;
     return true;
   }
-  int current_line() const {
+  /// The line the lexer has read to: counted on from the last call (the lexer only moves on),
+  /// not from the start each time, which made the pass quadratic in the file's size.
+  int current_line() {
     const std::size_t end = std::min(read_, text_.size());
-    return 1 + static_cast<int>(std::count(text_.begin(), text_.begin() + static_cast<std::ptrdiff_t>(end), '\n'));
+    if (end > counted_) {
+      line_ += static_cast<int>(std::count(text_.begin() + static_cast<std::ptrdiff_t>(counted_), text_.begin() + static_cast<std::ptrdiff_t>(end), '\n'));
+      counted_ = end;
+    }
+    return line_;
   }
 
-  const std::string& text_;
+  std::string_view text_;
   const std::size_t& read_;
+  std::size_t counted_ = 0;
+  int line_ = 1;
   std::vector<Level> stack_;
   std::map<std::string, int> lines_;
 };
@@ -201,17 +209,23 @@ Topology load_topology(const std::string& spec) {
   std::ifstream in(spec);
   if (!in) throw std::runtime_error("topology '" + spec + "' is neither default, classic-per-leg nor a readable file");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return load_topology_text(text, spec);
+}
+
+Topology load_topology_text(std::string_view text, std::string_view name_for_errors) {
+  const std::string spec(name_for_errors);
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(spec + ": not JSON (" + std::string(e.what()) + ")");
   }
-  std::size_t read = 0;
-  LineIndex lines(text, read);
-  nlohmann::json::sax_parse(CountingIterator{text.data(), &read}, CountingIterator{text.data() + text.size(), &read}, &lines);
-  // Every error names the file, the line and the field.
+  // Every error names the file, the line and the field. The lines come from a second, SAX pass
+  // (nlohmann's DOM keeps no positions), made only once there is an error to report.
   const auto fail = [&](const std::string& field, const std::string& what) -> void {
+    std::size_t read = 0;
+    LineIndex lines(text, read);
+    nlohmann::json::sax_parse(CountingIterator{text.data(), &read}, CountingIterator{text.data() + text.size(), &read}, &lines);
     const int line = lines.line(field);
     throw std::runtime_error(spec + ":" + (line > 0 ? std::to_string(line) : std::string("?")) + ": " + field + ": " + what);
   };

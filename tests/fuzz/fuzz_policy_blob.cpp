@@ -36,9 +36,9 @@ void try_blob(const std::vector<std::uint8_t>& bytes, const std::uint8_t* obs_by
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::vector<std::uint8_t> raw(data, data + size);
-  try_blob(raw, data, size);
-  const std::string fixed = fuzz::with_crc32(data, size);
-  try_blob(std::vector<std::uint8_t>(fixed.begin(), fixed.end()), data + (size > 64 ? 64 : 0), size > 64 ? size - 64 : 0);
+  std::vector<std::uint8_t> blob(data, data + size);
+  try_blob(blob, data, size);
+  fuzz::fix_crc32(blob.data(), blob.size());  // in place: one copy of an input of up to 20 kB, not three
+  try_blob(blob, data + (size > 64 ? 64 : 0), size > 64 ? size - 64 : 0);
   return 0;
 }

@@ -1,20 +1,19 @@
-// Feeds: topology files (`--topology FILE.json`, through a per-process file in /tmp) to
-// bus::load_topology, and what it accepts to validate(), worst_case_load() and bus_by_id().
+// Feeds: topology files (`--topology FILE.json`) to bus::load_topology_text (what load_topology
+// reads a file with), and what it accepts to validate(), worst_case_load() and bus_by_id().
 // Finding: a crash, sanitizer report or hang; an exception other than the reader's runtime_error.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <string>
+#include <string_view>
 
 #include "boogie/bus/topology.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace boogie;
-  static fuzz::TempFile file(".json");
-  const std::string& path = file.write(data, size);
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
   bus::Topology t;
-  if (fuzz::refused([&] { t = bus::load_topology(path); })) return 0;
+  if (fuzz::refused([&] { t = bus::load_topology_text(text, "fuzz.json"); })) return 0;
   if (fuzz::refused([&] { bus::validate(t); })) return 0;
   for (const bus::BusLoad& l : bus::worst_case_load(t)) {
     if (!(std::isfinite(l.load) && l.load > 0.0)) fuzz::finding("a bus of a valid topology has no finite load");

@@ -1,20 +1,23 @@
 #include "log_command.hpp"
 
+#include <algorithm>
 #include <cstdio>
+#include <iterator>
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
-
-#include <lcm/lcm-cpp.hpp>
 
 #include "boogie/io/atomic_file.hpp"
 #include "options.hpp"
 #include "boogie/telemetry/lcm_decode.hpp"
 #include "boogie/telemetry/lcm_log.hpp"
+#include "boogie/telemetry/lcm_log_reader.hpp"
 #include "boogie_lcm/bus_stats_t.hpp"
 #include "boogie_lcm/commands_t.hpp"
 #include "boogie_lcm/cpg_state_t.hpp"
@@ -51,17 +54,20 @@ void values(std::ostringstream& o, const T (&v)[N]) {
 }
 
 /// The row of one message of a known channel (its utime first), or false for an unknown channel.
-bool row(const lcm::LogEvent& e, std::map<std::string, Table>& tables) {
+bool row(const telemetry::LcmLogEvent& e, std::map<std::string, Table>& tables) {
   const auto decode = [&](auto& m) {
     if (telemetry::decode_checked(m, e.data, e.datalen) < 0) throw std::runtime_error("a message on " + e.channel + " does not decode");
   };
+  const char* const known[] = {telemetry::kTrunkChannel, telemetry::kJointsChannel, telemetry::kCommandsChannel, telemetry::kCpgChannel,
+                               telemetry::kPolicyChannel, telemetry::kRewardChannel, telemetry::kBusChannel};
+  if (std::none_of(std::begin(known), std::end(known), [&](const char* c) { return e.channel == c; })) return false;
   Table& t = tables[e.channel];
   std::ostringstream& o = t.rows;
-  o.precision(9);
+  if (t.count == 0) o.precision(9);
   if (e.channel == telemetry::kTrunkChannel) {
     boogie_lcm::trunk_state_t m{};
     decode(m);
-    t.header = "utime_us,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad" + columns("contact", 6);
+    if (t.header.empty()) t.header = "utime_us,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad" + columns("contact", 6);
     o << m.utime;
     values(o, m.position_m);
     values(o, m.rpy_rad);
@@ -69,20 +75,20 @@ bool row(const lcm::LogEvent& e, std::map<std::string, Table>& tables) {
   } else if (e.channel == telemetry::kJointsChannel) {
     boogie_lcm::joint_states_t m{};
     decode(m);
-    t.header = "utime_us" + columns("q_rad", 18) + columns("q_ref_rad", 18);
+    if (t.header.empty()) t.header = "utime_us" + columns("q_rad", 18) + columns("q_ref_rad", 18);
     o << m.utime;
     values(o, m.q_rad);
     values(o, m.q_ref_rad);
   } else if (e.channel == telemetry::kCommandsChannel) {
     boogie_lcm::commands_t m{};
     decode(m);
-    t.header = "utime_us" + columns("tau_Nm", 18);
+    if (t.header.empty()) t.header = "utime_us" + columns("tau_Nm", 18);
     o << m.utime;
     values(o, m.tau_Nm);
   } else if (e.channel == telemetry::kCpgChannel) {
     boogie_lcm::cpg_state_t m{};
     decode(m);
-    t.header = "utime_us" + columns("x", 18) + columns("y", 18) + ",mu" + columns("theta_hk_rad", 6) + ",duty_factor";
+    if (t.header.empty()) t.header = "utime_us" + columns("x", 18) + columns("y", 18) + ",mu" + columns("theta_hk_rad", 6) + ",duty_factor";
     o << m.utime;
     values(o, m.x);
     values(o, m.y);
@@ -92,7 +98,7 @@ bool row(const lcm::LogEvent& e, std::map<std::string, Table>& tables) {
   } else if (e.channel == telemetry::kPolicyChannel) {
     boogie_lcm::policy_action_t m{};
     decode(m);
-    t.header = "utime_us,n,action...,mu" + columns("theta_hk_rad", 6);
+    if (t.header.empty()) t.header = "utime_us,n,action...,mu" + columns("theta_hk_rad", 6);
     o << m.utime << ',' << m.n;
     for (double a : m.action) o << ',' << a;
     o << ',' << m.mu;
@@ -100,17 +106,14 @@ bool row(const lcm::LogEvent& e, std::map<std::string, Table>& tables) {
   } else if (e.channel == telemetry::kRewardChannel) {
     boogie_lcm::reward_terms_t m{};
     decode(m);
-    t.header = "utime_us,forward,alive,lateral,height,pitch,thesis_reward,shaping,reward";
+    if (t.header.empty()) t.header = "utime_us,forward,alive,lateral,height,pitch,thesis_reward,shaping,reward";
     o << m.utime << ',' << m.forward << ',' << m.alive << ',' << m.lateral << ',' << m.height << ',' << m.pitch << ','
       << m.thesis_reward << ',' << m.shaping << ',' << m.reward;
   } else if (e.channel == telemetry::kBusChannel) {
     boogie_lcm::bus_stats_t m{};
     decode(m);
-    t.header = "utime_us,bus,frames,load,crc_errors,lost,deadline_misses";
+    if (t.header.empty()) t.header = "utime_us,bus,frames,load,crc_errors,lost,deadline_misses";
     o << m.utime << ',' << m.bus << ',' << m.frames << ',' << m.load << ',' << m.crc_errors << ',' << m.lost << ',' << m.deadline_misses;
-  } else {
-    tables.erase(e.channel);
-    return false;
   }
   o << '\n';
   ++t.count;
@@ -133,11 +136,16 @@ void write_table(const std::filesystem::path& path, const std::string& header, c
 }  // namespace
 
 std::map<std::string, CsvTable> lcm_log_tables(const std::string& path, std::size_t& unknown) {
-  lcm::LogFile log(path, "r");
-  if (!log.good()) throw std::runtime_error("cannot read the LCM log '" + path + "'");
+  const std::optional<std::string> bytes = telemetry::read_log_file(path);
+  if (!bytes) throw std::runtime_error("cannot read the LCM log '" + path + "'");
+  return lcm_log_tables_from_bytes(*bytes, path, unknown);
+}
+
+std::map<std::string, CsvTable> lcm_log_tables_from_bytes(std::string_view log, const std::string& path, std::size_t& unknown) {
+  telemetry::LcmLogReader reader(log);
   std::map<std::string, Table> tables;
   unknown = 0;
-  for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) unknown += row(*e, tables) ? 0U : 1U;
+  for (const telemetry::LcmLogEvent* e = reader.next(); e != nullptr; e = reader.next()) unknown += row(*e, tables) ? 0U : 1U;
   if (tables.empty()) throw std::runtime_error("'" + path + "' holds no Boogie telemetry");
   std::map<std::string, CsvTable> csv;
   for (const auto& [channel, t] : tables) csv[channel] = {t.header, t.rows.str(), t.count};

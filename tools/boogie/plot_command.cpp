@@ -8,14 +8,16 @@
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
-
-#include <lcm/lcm-cpp.hpp>
+#include <string>
+#include <string_view>
 
 #include "boogie/core/gait.hpp"
 #include "boogie/io/atomic_file.hpp"
 #include "boogie/telemetry/lcm_decode.hpp"
 #include "boogie/telemetry/lcm_log.hpp"
+#include "boogie/telemetry/lcm_log_reader.hpp"
 #include "boogie_lcm/cpg_state_t.hpp"
 #include "boogie_lcm/joint_states_t.hpp"
 #include "boogie_lcm/policy_action_t.hpp"
@@ -60,18 +62,17 @@ struct RunData {
 };
 
 template <class Msg>
-bool decode(const lcm::LogEvent& e, Msg& m) {
+bool decode(const telemetry::LcmLogEvent& e, Msg& m) {
   return telemetry::decode_checked(m, e.data, e.datalen) == e.datalen;
 }
 
-RunData read_log(const std::filesystem::path& path) {
-  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error("no LCM log " + path.string());
-  lcm::LogFile log(path.string(), "r");
-  if (!log.good()) throw std::runtime_error("cannot read the LCM log " + path.string());
+/// The log's bytes in memory, `name` naming it in the messages.
+RunData read_log_bytes(std::string_view log, const std::string& name) {
+  telemetry::LcmLogReader reader(log);
   RunData d;
   const auto t_of = [](std::int64_t utime) { return static_cast<double>(utime) * 1e-6; };
   std::size_t events = 0;
-  for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) {
+  for (const telemetry::LcmLogEvent* e = reader.next(); e != nullptr; e = reader.next()) {
     ++events;
     const std::string& ch = e->channel;
     bool ok = true;
@@ -103,10 +104,17 @@ RunData read_log(const std::filesystem::path& path) {
       boogie_lcm::policy_action_t m{};
       if ((ok = decode(*e, m))) d.policy.row({t_of(m.utime), m.mu}, m.theta_hk_rad, robot::kNumLegs);
     }
-    if (!ok) throw std::runtime_error(path.string() + ": event " + std::to_string(events) + " on " + ch + " does not decode");
+    if (!ok) throw std::runtime_error(name + ": event " + std::to_string(events) + " on " + ch + " does not decode");
   }
-  if (events == 0) throw std::runtime_error(path.string() + " holds no LCM events");
+  if (events == 0) throw std::runtime_error(name + " holds no LCM events");
   return d;
+}
+
+RunData read_log(const std::filesystem::path& path) {
+  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error("no LCM log " + path.string());
+  const std::optional<std::string> bytes = telemetry::read_log_file(path);
+  if (!bytes) throw std::runtime_error("cannot read the LCM log " + path.string());
+  return read_log_bytes(*bytes, path.string());
 }
 
 /// A temporary directory for the data files, removed with this object.
@@ -362,10 +370,15 @@ void run_plot(const PlotOptions& o) {
 
 }  // namespace
 
-PlotLogRows read_plot_log(const std::filesystem::path& log) {
-  const RunData d = read_log(log);
-  return {d.trunk.rows, d.joints.rows, d.cpg.rows, d.reward.rows, d.policy.rows};
-}
+namespace {
+
+PlotLogRows rows_of(const RunData& d) { return {d.trunk.rows, d.joints.rows, d.cpg.rows, d.reward.rows, d.policy.rows}; }
+
+}  // namespace
+
+PlotLogRows read_plot_log(const std::filesystem::path& log) { return rows_of(read_log(log)); }
+
+PlotLogRows read_plot_log_from_bytes(std::string_view log, const std::string& name) { return rows_of(read_log_bytes(log, name)); }
 
 void add_plot_command(CLI::App& app) {
   auto o = std::make_shared<PlotOptions>();

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -38,5 +39,8 @@ struct PlotLogRows {
   std::size_t trunk = 0, joints = 0, cpg = 0, reward = 0, policy = 0;
 };
 PlotLogRows read_plot_log(const std::filesystem::path& log);
+/// The same from the log's bytes in memory (what read_plot_log reads the file into; the fuzz
+/// target's entry), `name` naming it in the messages.
+PlotLogRows read_plot_log_from_bytes(std::string_view log, const std::string& name);
 
 }  // namespace boogie::cli

@@ -4,14 +4,15 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
-
-#include <lcm/lcm-cpp.hpp>
+#include <string_view>
 
 #include "boogie/common/kinematics.hpp"
 #include "boogie/telemetry/lcm_decode.hpp"
 #include "boogie/telemetry/lcm_log.hpp"
+#include "boogie/telemetry/lcm_log_reader.hpp"
 #include "boogie_lcm/commands_t.hpp"
 #include "boogie_lcm/joint_states_t.hpp"
 #include "boogie_lcm/trunk_state_t.hpp"
@@ -141,19 +142,24 @@ nlohmann::json to_json(const Replay& replay) {
 }
 
 std::vector<RunSample> read_run_samples(const std::filesystem::path& lcmlog) {
-  lcm::LogFile log(lcmlog.string(), "r");
-  if (!log.good()) throw std::runtime_error("cannot read the LCM log '" + lcmlog.string() + "'");
+  const std::optional<std::string> bytes = telemetry::read_log_file(lcmlog);
+  if (!bytes) throw std::runtime_error("cannot read the LCM log '" + lcmlog.string() + "'");
+  return read_run_samples_from_bytes(*bytes, lcmlog.string());
+}
+
+std::vector<RunSample> read_run_samples_from_bytes(std::string_view log, const std::string& name) {
+  telemetry::LcmLogReader reader(log);
   struct Partial {
     RunSample sample;
     unsigned parts = 0;  // bit 0 trunk, 1 joints, 2 commands
   };
   std::map<std::int64_t, Partial> by_utime;
-  const auto decode = [&](const lcm::LogEvent& e, auto& m) {
+  const auto decode = [&](const telemetry::LcmLogEvent& e, auto& m) {
     if (telemetry::decode_checked(m, e.data, e.datalen) < 0) {
-      throw std::runtime_error("a message on " + e.channel + " in '" + lcmlog.string() + "' does not decode");
+      throw std::runtime_error("a message on " + e.channel + " in '" + name + "' does not decode");
     }
   };
-  for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) {
+  for (const telemetry::LcmLogEvent* e = reader.next(); e != nullptr; e = reader.next()) {
     if (e->channel == telemetry::kTrunkChannel) {
       boogie_lcm::trunk_state_t m{};
       decode(*e, m);
@@ -185,7 +191,7 @@ std::vector<RunSample> read_run_samples(const std::filesystem::path& lcmlog) {
     samples.push_back(p.sample);
   }
   if (samples.empty()) {
-    throw std::runtime_error("'" + lcmlog.string() + "' holds no trunk, joint and torque telemetry of one time");
+    throw std::runtime_error("'" + name + "' holds no trunk, joint and torque telemetry of one time");
   }
   return samples;
 }

@@ -12,6 +12,8 @@
 #include <cstddef>
 #include <filesystem>
 #include <span>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -81,5 +83,8 @@ nlohmann::json to_json(const Replay& replay);
 /// std::runtime_error naming the file if it cannot be read, a message does not decode, or no
 /// time stamp carries all three.
 std::vector<RunSample> read_run_samples(const std::filesystem::path& lcmlog);
+/// The same from the log's bytes in memory (what read_run_samples reads the file into; the fuzz
+/// target's entry), `name` naming it in the messages.
+std::vector<RunSample> read_run_samples_from_bytes(std::string_view log, const std::string& name);
 
 }  // namespace boogie::cli

@@ -25,7 +25,7 @@ fi
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz ${FUZZ_JOBS:+-j "$FUZZ_JOBS"}
 
-# Smoke executions per target: about 100 s for all of them together on a 2-core machine under load.
+# Smoke executions per target: about 40 s for all of them together on a 2-core machine under load.
 declare -A smoke_runs=(
   [fuzz_can_frame]=100000 [fuzz_can_dbc]=200000 [fuzz_topology]=8000 [fuzz_policy_blob]=30000
   [fuzz_policy_file]=30000 [fuzz_checkpoint]=5000 [fuzz_candump]=50000 [fuzz_lcm_log]=3000

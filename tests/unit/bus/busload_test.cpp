@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -130,6 +131,31 @@ TEST(Topology, AnErrorNamesTheFileTheLineAndTheField) {
   expect_error(head + "      \"nodes\": [\n        \"servo2\",\n        \"servo7\"\n      ]\n    }\n  ]\n}\n",
                "9: buses[1].nodes[1]: unknown node 'servo7'");
   expect_error("{\"rate_hz\": 0, \"buses\": []}", "1: rate_hz: must be in [1, 10000], got 0");
+}
+
+// load_topology reads the file and hands its text to load_topology_text (the fuzz target's entry,
+// no file): the same topology and the same messages, headed by the name it is given.
+TEST(Topology, TheTextReaderIsTheFileReader) {
+  const std::string text = "{\n  \"rate_hz\": 500,\n  \"buses\": [\n    {\"name\": \"a\", \"kind\": \"classic\", \"nodes\": [\"servo1\"]}\n  ]\n}\n";
+  const auto p = write_temp("boogie-topology-text.json", text);
+  const Topology from_file = load_topology(p.string());
+  const Topology from_text = load_topology_text(text, "mine.json");
+  EXPECT_EQ(from_text.rate_hz, 500.0);
+  ASSERT_EQ(from_text.buses.size(), 1U);
+  EXPECT_EQ(from_text.buses[0].kind, BusKind::kClassic);
+  EXPECT_EQ(from_text.buses[0].nodes, from_file.buses[0].nodes);
+  std::filesystem::remove(p);
+  const auto error_of = [](const std::string& json) {
+    try {
+      load_topology_text(json, "mine.json");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error_of("{\n  \"buses\": [\n    {\"name\": \"a\",\n     \"nodes\": [\"servo1\", \"servo9\"]}]}"),
+            "mine.json:4: buses[0].nodes[1]: unknown node 'servo9'");
+  EXPECT_EQ(error_of("{\"buses\": [1, 2").rfind("mine.json: not JSON (", 0), 0U);
 }
 
 }  // namespace

@@ -4,17 +4,21 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <string>
+#include <string_view>
 #include <unistd.h>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
 
 #include "boogie/common/kinematics.hpp"
 #include "boogie/common/robot.hpp"
 #include "boogie/telemetry/lcm_decode.hpp"
 #include "boogie/telemetry/lcm_log.hpp"
+#include "boogie/telemetry/lcm_log_reader.hpp"
 #include "boogie_lcm/bus_stats_t.hpp"
 #include "boogie_lcm/commands_t.hpp"
 #include "boogie_lcm/joint_states_t.hpp"
@@ -254,6 +258,95 @@ TEST(ReplayLog, RefusesAFileThatIsNoTelemetry) {
   EXPECT_THROW(read_run_samples(path), std::runtime_error);
   std::filesystem::remove(path);
   EXPECT_THROW(read_run_samples(path), std::runtime_error);
+}
+
+// The readers of `boogie log`, `plot` and `view` read LCM logs from memory
+// (telemetry::LcmLogReader) rather than through lcm::LogFile, which opens paths only: on a log as
+// LCM writes it, with bytes before its first event or between two (where LCM drops the event
+// before them and stops), cut short anywhere, or with a channel length LCM refuses, it reads the
+// very events liblcm's own reader returns, and no more.
+struct ReadEvent {
+  std::int64_t eventnum, timestamp;
+  std::string channel, data;
+  bool operator==(const ReadEvent&) const = default;
+};
+
+std::vector<ReadEvent> events_by_liblcm(const std::filesystem::path& path) {
+  lcm::LogFile log(path.string(), "r");
+  EXPECT_TRUE(log.good());
+  std::vector<ReadEvent> out;
+  for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) {
+    out.push_back({e->eventnum, e->timestamp, e->channel, std::string(static_cast<const char*>(e->data), static_cast<std::size_t>(e->datalen))});
+  }
+  return out;
+}
+
+std::vector<ReadEvent> events_from_memory(std::string_view bytes) {
+  telemetry::LcmLogReader reader(bytes);
+  std::vector<ReadEvent> out;
+  for (const telemetry::LcmLogEvent* e = reader.next(); e != nullptr; e = reader.next()) {
+    out.push_back({e->eventnum, e->timestamp, e->channel, std::string(static_cast<const char*>(e->data), static_cast<std::size_t>(e->datalen))});
+  }
+  return out;
+}
+
+TEST(LcmLogReader, ReadsTheEventsLiblcmReadsAndStopsWhereItStops) {
+  const auto path = std::filesystem::temp_directory_path() / ("boogie-lcm-reader-" + std::to_string(::getpid()) + ".lcmlog");
+  {
+    telemetry::LcmLogWriter log(path);
+    boogie_lcm::trunk_state_t trunk{};
+    trunk.utime = 1000;
+    trunk.position_m[2] = 0.08;
+    log.publish(telemetry::kTrunkChannel, trunk, 1000);
+    boogie_lcm::bus_stats_t bus{};
+    bus.utime = 2000;
+    bus.bus = "can1";
+    log.publish(telemetry::kBusChannel, bus, 2000);
+    boogie_lcm::commands_t commands{};
+    commands.utime = 3000;
+    log.publish(telemetry::kCommandsChannel, commands, 3000);
+    log.commit();
+  }
+  const std::optional<std::string> written = telemetry::read_log_file(path);
+  ASSERT_TRUE(written.has_value());
+  const std::string log = *written;
+  const std::vector<ReadEvent> all = events_by_liblcm(path);
+  ASSERT_EQ(all.size(), 3U);
+  EXPECT_EQ(all[1].channel, telemetry::kBusChannel);
+  EXPECT_EQ(all[1].timestamp, 2000);
+  EXPECT_EQ(events_from_memory(log), all);
+
+  const auto same_as_liblcm = [&](const std::string& bytes, const std::string& what) {
+    { std::ofstream(path, std::ios::binary) << bytes; }
+    EXPECT_EQ(events_from_memory(bytes), events_by_liblcm(path)) << what;
+  };
+  // Bytes before the first event and between events, a sync word's first bytes among them.
+  const std::size_t second = log.find("\xED\xA1\xDA\x01", 4);
+  ASSERT_NE(second, std::string::npos);
+  same_as_liblcm("junk\xED\xA1" + log, "bytes before the first event");
+  EXPECT_EQ(events_from_memory("junk\xED\xA1" + log), all);
+  same_as_liblcm(log.substr(0, second) + "\xED\xA1\xDA" + log.substr(second), "bytes between events");
+  same_as_liblcm(log + "\xED\xA1\xDA", "bytes after the last event");
+  same_as_liblcm(log + "\xED\xA1\xDA\x02", "four bytes after the last event");
+  // Cut short anywhere: in a sync word, a header, a channel, a message.
+  for (std::size_t n = 0; n < log.size(); ++n) same_as_liblcm(log.substr(0, n), "cut to " + std::to_string(n) + " bytes");
+  // The second event's channel length (after the sync word, event number and timestamp) out of
+  // LCM's range [1, 999]: both stop there.
+  for (std::uint32_t len : {0U, 1000U, 0xFFFFFFFFU}) {
+    std::string bad = log;
+    for (std::size_t i = 0; i < 4; ++i) bad[second + 20 + i] = static_cast<char>(len >> (24 - 8 * i));
+    same_as_liblcm(bad, "channel length " + std::to_string(len));
+  }
+  std::filesystem::remove(path);
+
+  // A data length past the bytes there are (LCM's reader callocs it before it finds out: 2 GiB
+  // here): the events before it, and no allocation.
+  std::string huge = log;
+  const std::size_t data_len_at = second + 24;
+  for (std::size_t i = 0; i < 4; ++i) huge[data_len_at + i] = static_cast<char>(0x7FFFFFFFU >> (24 - 8 * i));
+  const std::vector<ReadEvent> before = events_from_memory(huge);
+  ASSERT_EQ(before.size(), 1U);
+  EXPECT_EQ(before[0], all[0]);
 }
 
 // Found by tests/fuzz/fuzz_lcm_log: lcm-gen's decoders size a string or array from the length

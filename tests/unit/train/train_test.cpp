@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -187,6 +189,50 @@ TEST(PolicyFile, RefusesLayersItsBytesDoNotHoldBeforeBuildingThem) {
   };
   EXPECT_EQ(error_of(header({100000, 100000, 3})), "policy 'p.bin' truncated");
   EXPECT_EQ(error_of(header({})), "policy 'p.bin' has a network with 0 layer sizes");
+}
+
+// A checkpoint's networks are read and their shapes checked against its preset's before the
+// agent (six networks, three optimisers) is built, so that one that does not hold them fails at
+// once (fuzz_checkpoint ran 670 inputs/s building agents for them). The best actor, which
+// policy() writes out as policy.bin, is checked as that file's reader checks it: it was taken
+// unchecked, and a policy.bin of the wrong shape or without its tanh came out of the resumed run.
+TEST(Checkpoint, ChecksItsNetworksAgainstThePresetBeforeBuildingTheAgent) {
+  const TrainPreset preset = train_preset("default", Algo::kTd3);
+  const std::vector<std::vector<int>> shapes = Agent::network_sizes(env::observation_size(preset.env.observation, preset.env.action_space),
+                                                                    env::action_size(preset.env.action_space), preset.agent);
+  std::mt19937_64 rng(3);
+  const auto error_of = [](std::int32_t threads, const std::optional<Mlp>& best, const std::vector<Mlp>& networks) {
+    BinaryWriter w("BOOGIECK", 1);
+    w.put_string("default");
+    w.put<std::uint8_t>(static_cast<std::uint8_t>(Algo::kTd3));
+    w.put<std::int32_t>(threads);
+    w.put<std::uint64_t>(7);  // seed
+    w.put<std::int32_t>(10);  // episodes
+    w.put<double>(0.0);       // update credit
+    w.put<std::uint64_t>(0);  // environment steps
+    w.put<double>(-1e300);    // best score
+    w.put<std::uint8_t>(best ? 1 : 0);
+    if (best) w.put_mlp(*best);
+    w.put_string("");  // provenance
+    for (const Mlp& n : networks) w.put_mlp(n);
+    try {
+      Trainer::resume_from_bytes(w.finish(), "c.bin");
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const Mlp actor(shapes[0], Output::kTanh, rng);
+  const Mlp other({3, 4, 2}, Output::kTanh, rng);
+  const std::string other_sizes = "checkpoint 'c.bin' has networks of other sizes than its configuration";
+  EXPECT_EQ(error_of(1, std::nullopt, {}), "checkpoint 'c.bin' truncated");  // no networks
+  EXPECT_EQ(error_of(0, std::nullopt, {}), "threads must be in 1..64");       // as before: the run's settings first
+  EXPECT_EQ(error_of(1, std::nullopt, {other}), other_sizes);
+  EXPECT_EQ(error_of(1, std::nullopt, {actor, actor, actor}), other_sizes);  // the third is a critic
+  EXPECT_EQ(error_of(1, std::nullopt, {actor, actor}), "checkpoint 'c.bin' truncated");
+  EXPECT_EQ(error_of(1, other, {}), other_sizes);
+  EXPECT_EQ(error_of(1, Mlp(shapes[0], Output::kLinear, rng), {}), "checkpoint 'c.bin' has an actor without its tanh output");
+  EXPECT_EQ(error_of(1, actor, {}), "checkpoint 'c.bin' truncated");  // a right best actor, then no networks
 }
 
 // A checkpoint whose replay buffer has its next row (head) past the rows it holds: resumed, the

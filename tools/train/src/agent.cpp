@@ -48,9 +48,7 @@ const std::vector<double>& OuNoise::sample(std::mt19937_64& rng) {
   return x_;
 }
 
-Agent::Agent(std::size_t obs_size, std::size_t action_size, const AgentConfig& config, std::uint64_t seed)
-    : config_(config), obs_(obs_size), act_(action_size), rng_(seed) {
-  if (config.hidden.empty()) throw std::invalid_argument("agent: needs hidden layers");
+std::vector<std::vector<int>> Agent::network_sizes(std::size_t obs_size, std::size_t action_size, const AgentConfig& config) {
   std::vector<int> actor_sizes{static_cast<int>(obs_size)};
   std::vector<int> critic_sizes{static_cast<int>(obs_size + action_size)};
   for (int h : config.hidden) {
@@ -59,9 +57,17 @@ Agent::Agent(std::size_t obs_size, std::size_t action_size, const AgentConfig& c
   }
   actor_sizes.push_back(static_cast<int>(action_size));
   critic_sizes.push_back(1);
-  actor_ = Mlp(actor_sizes, Output::kTanh, rng_);
-  critic1_ = Mlp(critic_sizes, Output::kLinear, rng_);
-  critic2_ = Mlp(critic_sizes, Output::kLinear, rng_);
+  // networks(): actor, its target, critic 1, its target, critic 2, its target.
+  return {actor_sizes, actor_sizes, critic_sizes, critic_sizes, critic_sizes, critic_sizes};
+}
+
+Agent::Agent(std::size_t obs_size, std::size_t action_size, const AgentConfig& config, std::uint64_t seed)
+    : config_(config), obs_(obs_size), act_(action_size), rng_(seed) {
+  if (config.hidden.empty()) throw std::invalid_argument("agent: needs hidden layers");
+  const std::vector<std::vector<int>> sizes = network_sizes(obs_size, action_size, config);
+  actor_ = Mlp(sizes[0], Output::kTanh, rng_);
+  critic1_ = Mlp(sizes[2], Output::kLinear, rng_);
+  critic2_ = Mlp(sizes[4], Output::kLinear, rng_);
   actor_target_ = actor_;
   critic1_target_ = critic1_;
   critic2_target_ = critic2_;

@@ -108,14 +108,18 @@ struct Trainer::Impl {
   /// whole checkpoint has been read and checked).
   Impl(const TrainPreset& p, Algo a, int t, std::uint64_t s, int max, bool with_envs = true)
       : preset(p), algo(a), threads(t), seed(s), max_episodes(max) {
-    if (threads < 1 || threads > 64) throw std::invalid_argument("threads must be in 1..64");
-    if (max_episodes < 1) throw std::invalid_argument("episodes must be at least 1");
+    check_run(threads, max_episodes);
     preset.agent.algo = a;
     const std::size_t obs = env::observation_size(preset.env.observation, preset.env.action_space);
     const std::size_t act = env::action_size(preset.env.action_space);
     agent = std::make_unique<Agent>(obs, act, preset.agent, splitmix(seed ^ 0xA6E17ULL));
     replay = std::make_unique<ReplayBuffer>(obs, act, preset.agent.replay_capacity);
     if (with_envs) make_envs();
+  }
+
+  static void check_run(int threads, int max_episodes) {
+    if (threads < 1 || threads > 64) throw std::invalid_argument("threads must be in 1..64");
+    if (max_episodes < 1) throw std::invalid_argument("episodes must be at least 1");
   }
 
   void make_envs() {
@@ -246,13 +250,41 @@ std::unique_ptr<Trainer> Trainer::resume(BinaryReader& r, int max_episodes) {
   const auto threads = r.get<std::int32_t>();
   const auto seed = r.get<std::uint64_t>();
   const auto stored_max = r.get<std::int32_t>();
-  auto impl = std::make_unique<Impl>(train_preset(name, algo), algo, threads, seed, max_episodes > 0 ? max_episodes : stored_max, false);
-  impl->update_credit = r.get<double>();
-  impl->env_steps = r.get<std::uint64_t>();
-  impl->best_score = r.get<double>();
-  if (r.get<std::uint8_t>() != 0) impl->best_actor = r.get_mlp();
-  impl->provenance = r.get_string();
-  for (Mlp* n : impl->agent->networks()) r.get_mlp_into(*n);
+  const TrainPreset preset = train_preset(name, algo);
+  const int max = max_episodes > 0 ? max_episodes : stored_max;
+  Impl::check_run(threads, max);
+  // The networks are read and their shapes checked against the preset's before the agent (six
+  // networks, three optimisers) is built: a checkpoint that does not hold them fails at once.
+  const std::vector<std::vector<int>> shapes = Agent::network_sizes(env::observation_size(preset.env.observation, preset.env.action_space),
+                                                                    env::action_size(preset.env.action_space), preset.agent);
+  const auto update_credit = r.get<double>();
+  const auto env_steps = r.get<std::uint64_t>();
+  const auto best_score = r.get<double>();
+  std::optional<Mlp> best_actor;
+  if (r.get<std::uint8_t>() != 0) {
+    // What policy() writes out as policy.bin: the actor's shape and tanh output, as that file's
+    // reader checks them (accepted unchecked before, and refused only when the policy was loaded).
+    best_actor = r.get_mlp();
+    if (best_actor->sizes() != shapes[0]) r.fail("has networks of other sizes than its configuration");
+    if (best_actor->output() != Output::kTanh) r.fail("has an actor without its tanh output");
+  }
+  std::string provenance = r.get_string();
+  std::vector<Mlp> networks;
+  for (const std::vector<int>& sizes : shapes) {
+    networks.push_back(r.get_mlp());
+    if (networks.back().sizes() != sizes) r.fail("has networks of other sizes than its configuration");
+  }
+  auto impl = std::make_unique<Impl>(preset, algo, threads, seed, max, false);
+  impl->update_credit = update_credit;
+  impl->env_steps = env_steps;
+  impl->best_score = best_score;
+  impl->best_actor = std::move(best_actor);
+  impl->provenance = std::move(provenance);
+  const std::vector<Mlp*> into = impl->agent->networks();
+  for (std::size_t k = 0; k < into.size(); ++k) {
+    into[k]->weights() = std::move(networks[k].weights());
+    into[k]->biases() = std::move(networks[k].biases());
+  }
   for (Adam* o : impl->agent->optimisers()) {
     o->step_count() = r.get<std::uint64_t>();
     for (Matrix& m : o->moments()) {

@@ -42,6 +42,9 @@ struct Topology {
 ///  "data_bps": 5e6, "nodes": ["servo1", "foot1", "host", ...]}, ...]}.
 /// Throws std::runtime_error with a one-line message naming the problem.
 Topology load_topology(const std::string& spec);
+/// The JSON topology `text` as load_topology reads a file's: the same checks and messages, each
+/// headed by `name_for_errors` ("NAME:LINE: field: what"; load_topology passes the path).
+Topology load_topology_text(std::string_view text, std::string_view name_for_errors);
 
 /// Node names as the topology file writes them: fw, sim, host, imu, servo1..6, foot1..6.
 std::string node_name(can::Node n);

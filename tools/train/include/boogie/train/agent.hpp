@@ -78,6 +78,9 @@ class OuNoise {
 class Agent {
  public:
   Agent(std::size_t obs_size, std::size_t action_size, const AgentConfig& config, std::uint64_t seed);
+  /// The layer sizes of the networks the constructor builds, in networks()' order (a checkpoint's
+  /// are checked against them before an agent is built).
+  static std::vector<std::vector<int>> network_sizes(std::size_t obs_size, std::size_t action_size, const AgentConfig& config);
 
   /// The deterministic policy π(s), in [−1, 1].
   std::vector<double> act(const std::vector<double>& obs) const;
