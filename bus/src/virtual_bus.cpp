@@ -220,6 +220,10 @@ void VirtualBusServer::deliver(Bus& b, const WireFrame& w, int from) {
 }
 
 void VirtualBusServer::withhold(Bus& b, const WireFrame& w, int from, std::uint64_t t_ns) {
+  {  // counted before anyone can have received it, as every count here
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    ++b.faults.notices;
+  }
   WireFrame notice{};
   notice.id = w.id;
   notice.flags = static_cast<std::uint8_t>((w.flags & kWireFd) | kWireWithheld);
@@ -227,8 +231,6 @@ void VirtualBusServer::withhold(Bus& b, const WireFrame& w, int from, std::uint6
   for (int c : b.clients) {
     if (c != from) ::send(c, &notice, sizeof notice, MSG_DONTWAIT | MSG_NOSIGNAL);
   }
-  std::lock_guard<std::mutex> lock(stats_mutex_);
-  ++b.faults.notices;
 }
 
 bool VirtualBusServer::fault_frame(Bus& b) {
@@ -278,13 +280,15 @@ bool VirtualBusServer::fault_frame(Bus& b) {
       babble.flags = b.spec.kind == BusKind::kFd ? kWireFd : 0;
       const std::uint64_t each_ns = b.frame_ns(babble);
       const std::uint64_t frames = tick_period_ns_ / each_ns;
+      {
+        std::lock_guard<std::mutex> lock(stats_mutex_);
+        b.faults.babble_frames += frames;
+      }
       for (std::uint64_t i = 0; i < frames; ++i) {
         for (std::size_t k = 0; k < 8; ++k) babble.data[k] = static_cast<std::uint8_t>(256.0 * u(100 + i * 8 + k));
         babble.t_ns = end + (i + 1) * each_ns;
         deliver(b, babble, -1);
       }
-      std::lock_guard<std::mutex> lock(stats_mutex_);
-      b.faults.babble_frames += frames;
     }
   } else if (silenced) {
     count(&FaultCounters::silenced);
