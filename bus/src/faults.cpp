@@ -8,8 +8,8 @@
 
 namespace boogie::bus {
 
-bool FaultPlan::servo_off(std::size_t leg, double t_s) const {
-  return std::any_of(servo_stop.begin(), servo_stop.end(), [&](const FaultWindow& w) { return w.target == leg && w.covers(t_s); });
+bool any_covers(const std::vector<FaultWindow>& windows, std::size_t target, double t_s) {
+  return std::any_of(windows.begin(), windows.end(), [&](const FaultWindow& w) { return w.target == target && w.covers(t_s); });
 }
 
 FaultCounters& FaultCounters::operator+=(const FaultCounters& o) {

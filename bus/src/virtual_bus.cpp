@@ -257,20 +257,17 @@ bool VirtualBusServer::fault_frame(Bus& b) {
     ++(b.faults.*field);
   };
   // 1. Windows: the bus off, a babbler holding it, a servo node stopped.
-  const auto on = [&](const std::vector<FaultWindow>& ws) {
-    return std::any_of(ws.begin(), ws.end(), [&](const FaultWindow& w) { return w.target == b.index && w.covers(t_s); });
-  };
-  bool silenced = false;
-  for (std::size_t leg = 0; leg < robot::kNumLegs && !silenced; ++leg) {
-    const bool leg_frame = (out.id >= can::servo_feedback_id(leg * robot::kJointsPerLeg) &&
-                            out.id < can::servo_feedback_id((leg + 1) * robot::kJointsPerLeg)) ||
-                           out.id == can::heartbeat_id(can::servo_node(leg));
-    silenced = leg_frame && f.servo_off(leg, t_s);
+  // A servo node's frames: its three joints' feedback and its heartbeat.
+  std::size_t leg = robot::kNumLegs;
+  if (out.id >= can::kIdServoFeedback && out.id < can::servo_feedback_id(robot::kNumJoints)) leg = (out.id - can::kIdServoFeedback) / robot::kJointsPerLeg;
+  if (out.id >= can::heartbeat_id(can::servo_node(0)) && out.id < can::heartbeat_id(can::servo_node(robot::kNumLegs))) {
+    leg = out.id - can::heartbeat_id(can::servo_node(0));
   }
-  if (on(f.bus_off)) {
+  const bool silenced = leg < robot::kNumLegs && any_covers(f.servo_stop, leg, t_s);
+  if (any_covers(f.bus_off, b.index, t_s)) {
     count(&FaultCounters::off);
     withhold(b, out, from, end);
-  } else if (on(f.babble)) {
+  } else if (any_covers(f.babble, b.index, t_s)) {
     count(&FaultCounters::starved);
     withhold(b, out, from, end);
     if (sync) {  // the babbler's frames, back to back for the whole tick, every node hears them

@@ -25,9 +25,7 @@ std::size_t PlantNodes::bus_of(std::uint16_t id) const { return bus_of_id_.at(id
 void PlantNodes::power(std::uint32_t tick) {
   for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
     Leg& l = legs_[leg];
-    const double t_s = static_cast<double>(tick) / rate_hz_;
-    const bool off = std::any_of(config_.servo_stop.begin(), config_.servo_stop.end(),
-                                 [&](const bus::FaultWindow& w) { return w.target == leg && w.covers(t_s); });
+    const bool off = bus::any_covers(config_.servo_stop, leg, static_cast<double>(tick) / rate_hz_);
     if (l.off && !off) {  // back on: a node at power-up
       const can::E2eCounters kept = l.rx.counters();
       l = Leg{};

@@ -47,9 +47,10 @@ struct FaultPlan {
     return loss > 0 || burst > 0 || delay_s > 0 || jitter_s > 0 || duplicate > 0 || reorder > 0 || corrupt > 0 ||
            !bus_off.empty() || !babble.empty() || !servo_stop.empty();
   }
-  /// The servo node of `leg` is off at bus time `t_s`.
-  bool servo_off(std::size_t leg, double t_s) const;
 };
+
+/// One of `windows` on `target` covers bus time `t_s`.
+bool any_covers(const std::vector<FaultWindow>& windows, std::size_t target, double t_s);
 
 /// What a bus's fault injection did.
 struct FaultCounters {
