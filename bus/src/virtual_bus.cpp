@@ -21,6 +21,7 @@
 #include "boogie/bus/port.hpp"
 #include "boogie/bus/timing.hpp"
 #include "boogie/common/can/protocol.hpp"
+#include "fault_injector.hpp"
 #include "virtual_wire.hpp"
 
 namespace boogie::bus {
@@ -44,13 +45,6 @@ struct Pending {
   std::uint64_t seq;
 };
 
-/// A frame a fault delayed past its tick, and when it is due.
-struct Delayed {
-  WireFrame w;
-  int from;
-  std::uint64_t due_ns;
-};
-
 }  // namespace
 
 /// One bus's wire: its nodes, the frames waiting for it, the frame on it, what it measured.
@@ -70,21 +64,7 @@ struct VirtualBusServer::Bus {
   std::string log_path;
   std::string log_iface;
   std::uint64_t logged = 0;
-  // Fault injection (faults.hpp): where the bus is in the time master's ticks, and what the
-  // faults hold back.
-  std::size_t index = 0;
-  std::int64_t tick = -1;                     // of the last SYNC the bus carried (-1: none yet)
-  std::map<std::uint16_t, std::uint32_t> occurrence;  // frames of each id since that SYNC
-  std::uint32_t burst_left = 0;               // frames a burst still loses
-  std::optional<std::pair<WireFrame, int>> held;  // reordered: delivered after the next frame
-  std::vector<Delayed> delayed;               // late: delivered after the SYNC of the tick they are due in
-  FaultCounters faults;                       // guarded by stats_mutex_
-
-  std::uint64_t frame_ns(const WireFrame& w) const {
-    const bool fd = (w.flags & kWireFd) != 0;
-    const double s = fd ? fd_frame_s(can::fd_frame_length(w.len), spec.nominal_bps, spec.data_bps) : classic_frame_s(w.len, spec.nominal_bps);
-    return static_cast<std::uint64_t>(s * 1e9 + 0.5);
-  }
+  std::unique_ptr<FaultInjector> faults;  // none without a fault plan
 };
 
 std::string virtual_bus_address(const std::string& name) { return "boogie-can-" + name; }
@@ -94,9 +74,9 @@ VirtualBusServer::VirtualBusServer(const std::string& name, const BusSpec& spec,
 
 VirtualBusServer::VirtualBusServer(const std::vector<std::string>& names, const std::vector<BusSpec>& specs, BusClock clock,
                                    std::uint64_t tick_period_ns, const FaultPlan& faults)
-    : clock_(clock), tick_period_ns_(tick_period_ns), faults_(faults) {
+    : clock_(clock), tick_period_ns_(tick_period_ns) {
   if (names.size() != specs.size() || names.empty()) throw std::invalid_argument("virtual bus: one name per bus, at least one bus");
-  if (faults_.any() && (clock_ != BusClock::kVirtual || tick_period_ns_ == 0)) {
+  if (faults.any() && (clock_ != BusClock::kVirtual || tick_period_ns_ == 0)) {
     throw std::invalid_argument("fault injection needs the lock-step bus (virtual time with a tick period)");
   }
   if (::pipe2(wake_fd_, O_CLOEXEC) != 0) throw std::runtime_error(std::string("virtual bus: pipe: ") + std::strerror(errno));
@@ -105,7 +85,7 @@ VirtualBusServer::VirtualBusServer(const std::vector<std::string>& names, const 
     auto b = std::make_unique<Bus>();
     b->name = names[i];
     b->spec = specs[i];
-    b->index = i;
+    if (faults.any()) b->faults = std::make_unique<FaultInjector>(faults, i, specs[i], tick_period_ns_);
     b->free_ns = t0;
     b->listen_fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
     buses_.push_back(std::move(b));  // from here on the destructor closes it
@@ -174,10 +154,24 @@ VirtualBusStats VirtualBusServer::stats(std::size_t bus) const {
 
 FaultCounters VirtualBusServer::fault_counters(std::size_t bus) const {
   std::lock_guard<std::mutex> lock(stats_mutex_);
-  return buses_.at(bus)->faults;
+  const Bus& b = *buses_.at(bus);
+  return b.faults ? b.faults->counters() : FaultCounters{};
 }
 
 const std::string& VirtualBusServer::name(std::size_t bus) const { return buses_.at(bus)->name; }
+
+/// Where a bus's fault injector sends its verdicts: the bus's nodes.
+struct VirtualBusServer::Sink final : FaultSink {
+  Sink(VirtualBusServer& s, Bus& b) : server(s), bus(b) {}
+  void deliver(const WireFrame& w, int from) override { server.deliver(bus, w, from); }
+  void withhold(const WireFrame& notice, int from) override {
+    for (int c : bus.clients) {
+      if (c != from) ::send(c, &notice, sizeof notice, MSG_DONTWAIT | MSG_NOSIGNAL);
+    }
+  }
+  VirtualBusServer& server;
+  Bus& bus;
+};
 
 void VirtualBusServer::finish_frame(Bus& b) {
   {  // counted before anyone can have received it
@@ -193,23 +187,18 @@ void VirtualBusServer::finish_frame(Bus& b) {
   b.busy = false;
   WireFrame out = b.in_flight.w;
   out.t_ns = b.in_flight_end;
-  bool held_now = false;
-  if (faults_.any()) {
-    held_now = fault_frame(b);
+  if (b.faults) {
+    Sink sink(*this, b);
+    b.faults->pass(out, b.in_flight.from, b.in_flight_start, b.in_flight_end, !b.pending.empty(), sink);
   } else {
     deliver(b, out, b.in_flight.from);
-  }
-  if (b.held && !held_now) {  // the frame a reorder held back comes after this one
-    const auto [w, from] = *b.held;
-    b.held.reset();
-    deliver(b, w, from);
   }
 }
 
 void VirtualBusServer::deliver(Bus& b, const WireFrame& w, int from) {
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
-    if (b.log != nullptr) {  // the log holds what the nodes got
+    if (b.log != nullptr && (w.flags & kWireWithheld) == 0) {  // the log holds the frames the nodes got (a notice is none)
       std::fputs(candump_line(from_wire(w), w.t_ns, b.log_iface).c_str(), b.log);
       ++b.logged;
     }
@@ -217,144 +206,6 @@ void VirtualBusServer::deliver(Bus& b, const WireFrame& w, int from) {
   for (int c : b.clients) {
     if (c != from) ::send(c, &w, sizeof w, MSG_DONTWAIT | MSG_NOSIGNAL);
   }
-}
-
-void VirtualBusServer::withhold(Bus& b, const WireFrame& w, int from, std::uint64_t t_ns) {
-  {  // counted before anyone can have received it, as every count here
-    std::lock_guard<std::mutex> lock(stats_mutex_);
-    ++b.faults.notices;
-  }
-  WireFrame notice{};
-  notice.id = w.id;
-  notice.flags = static_cast<std::uint8_t>((w.flags & kWireFd) | kWireWithheld);
-  notice.t_ns = t_ns;
-  for (int c : b.clients) {
-    if (c != from) ::send(c, &notice, sizeof notice, MSG_DONTWAIT | MSG_NOSIGNAL);
-  }
-}
-
-bool VirtualBusServer::fault_frame(Bus& b) {
-  const FaultPlan& f = faults_;
-  WireFrame out = b.in_flight.w;
-  const int from = b.in_flight.from;
-  const std::uint64_t end = b.in_flight_end;
-  out.t_ns = end;
-  const bool sync = out.id == can::kIdSync && out.len >= 6;
-  bool held = false;
-  if (sync) {  // the time master's tick (bytes 2-5), read before any fault touches the frame
-    b.tick = static_cast<std::int64_t>(static_cast<std::uint32_t>(out.data[2]) | (static_cast<std::uint32_t>(out.data[3]) << 8) |
-                                       (static_cast<std::uint32_t>(out.data[4]) << 16) | (static_cast<std::uint32_t>(out.data[5]) << 24));
-    b.occurrence.clear();
-  }
-  const std::uint32_t nth = b.occurrence[out.id]++;
-  const auto u = [&](std::uint64_t salt) {
-    return fault_uniform(f.seed, (static_cast<std::uint64_t>(b.index) << 16) | out.id, static_cast<std::uint64_t>(b.tick + 1), nth, salt);
-  };
-  const double t_s = static_cast<double>(b.in_flight_start) * 1e-9;
-  const std::uint64_t tick_end_ns = static_cast<std::uint64_t>(b.tick + 1) * tick_period_ns_;
-  const auto count = [&](std::uint64_t FaultCounters::*field) {
-    std::lock_guard<std::mutex> lock(stats_mutex_);
-    ++(b.faults.*field);
-  };
-  // 1. Windows: the bus off, a babbler holding it, a servo node stopped.
-  // A servo node's frames: its three joints' feedback and its heartbeat.
-  std::size_t leg = robot::kNumLegs;
-  if (out.id >= can::kIdServoFeedback && out.id < can::servo_feedback_id(robot::kNumJoints)) leg = (out.id - can::kIdServoFeedback) / robot::kJointsPerLeg;
-  if (out.id >= can::heartbeat_id(can::servo_node(0)) && out.id < can::heartbeat_id(can::servo_node(robot::kNumLegs))) {
-    leg = out.id - can::heartbeat_id(can::servo_node(0));
-  }
-  const bool silenced = leg < robot::kNumLegs && any_covers(f.servo_stop, leg, t_s);
-  if (any_covers(f.bus_off, b.index, t_s)) {
-    count(&FaultCounters::off);
-    withhold(b, out, from, end);
-  } else if (any_covers(f.babble, b.index, t_s)) {
-    count(&FaultCounters::starved);
-    withhold(b, out, from, end);
-    if (sync) {  // the babbler's frames, back to back for the whole tick, every node hears them
-      WireFrame babble{};
-      babble.id = 0x000;
-      babble.len = 8;
-      babble.flags = b.spec.kind == BusKind::kFd ? kWireFd : 0;
-      const std::uint64_t each_ns = b.frame_ns(babble);
-      const std::uint64_t frames = tick_period_ns_ / each_ns;
-      {
-        std::lock_guard<std::mutex> lock(stats_mutex_);
-        b.faults.babble_frames += frames;
-      }
-      for (std::uint64_t i = 0; i < frames; ++i) {
-        for (std::size_t k = 0; k < 8; ++k) babble.data[k] = static_cast<std::uint8_t>(256.0 * u(100 + i * 8 + k));
-        babble.t_ns = end + (i + 1) * each_ns;
-        deliver(b, babble, -1);
-      }
-    }
-  } else if (silenced) {
-    count(&FaultCounters::silenced);
-    withhold(b, out, from, end);
-  } else if (b.burst_left > 0 || u(1) < f.burst) {
-    // 2. Losses: a burst in progress or starting here, or a random one.
-    b.burst_left = b.burst_left > 0 ? b.burst_left - 1 : f.burst_frames - 1;
-    count(&FaultCounters::lost);
-    withhold(b, out, from, end);
-  } else if (u(2) < f.loss) {
-    count(&FaultCounters::lost);
-    withhold(b, out, from, end);
-  } else if (u(4) < f.corrupt && out.len > 0) {
-    // 3. What reaches the nodes, and how — one fault a frame: corrupted after the CRC (the E2E
-    //    check must catch it), late, twice, or out of order.
-    const std::uint32_t bits = 1 + static_cast<std::uint32_t>(u(5) * f.corrupt_bits);
-    const std::uint32_t span = static_cast<std::uint32_t>(out.len) * 8U;
-    std::uint32_t flipped[8] = {};
-    for (std::uint32_t i = 0; i < bits && i < span; ++i) {
-      std::uint32_t bit = static_cast<std::uint32_t>(u(6 + i) * span);
-      while (std::find(flipped, flipped + i, bit) != flipped + i) bit = (bit + 1) % span;  // distinct bits
-      flipped[i] = bit;
-      out.data[bit / 8] = static_cast<std::uint8_t>(out.data[bit / 8] ^ (1U << (bit % 8)));
-    }
-    count(&FaultCounters::corrupted);
-    deliver(b, out, from);
-  } else {
-    const double delay_s = f.delay_s + f.jitter_s * u(3);
-    if (delay_s > 0) {
-      count(&FaultCounters::delayed);
-      out.t_ns = end + static_cast<std::uint64_t>(delay_s * 1e9 + 0.5);
-    }
-    if (delay_s > 0 && b.tick >= 0 && out.t_ns >= tick_end_ns) {  // late for its tick
-      count(&FaultCounters::late);
-      withhold(b, out, from, end);
-      b.delayed.push_back({out, from, out.t_ns});
-    } else if (delay_s == 0 && u(15) < f.duplicate) {
-      count(&FaultCounters::duplicated);
-      deliver(b, out, from);
-      deliver(b, out, from);
-    } else if (delay_s == 0 && u(14) < f.reorder && !sync && !b.pending.empty() && !b.held) {
-      // Swapped with the next frame on the wire (never SYNC, which opens each tick). Whether one
-      // is already waiting when this one ends depends on the nodes' threads: the count of swaps
-      // varies a little between runs, what the nodes read of a tick does not.
-      count(&FaultCounters::reordered);
-      b.held = std::make_pair(out, from);
-      held = true;
-    } else {
-      deliver(b, out, from);
-    }
-  }
-  // Late frames due in the tick this SYNC opens arrive now, marked late: past the deadline of
-  // the tick they land in (a lock-stepped node reads them after its tick, as a real one would
-  // have computed before they came). Right behind SYNC, so a node always has them before it
-  // can have that tick's frames.
-  if (sync) {
-    for (auto it = b.delayed.begin(); it != b.delayed.end();) {
-      if (it->due_ns < tick_end_ns) {
-        WireFrame w = it->w;
-        w.flags = static_cast<std::uint8_t>(w.flags | kWireLate);
-        w.t_ns = end;
-        deliver(b, w, it->from);
-        it = b.delayed.erase(it);
-      } else {
-        ++it;
-      }
-    }
-  }
-  return held;
 }
 
 void VirtualBusServer::start_frame(Bus& b) const {
@@ -372,15 +223,12 @@ void VirtualBusServer::start_frame(Bus& b) const {
   b.in_flight = *best;
   b.busy = true;
   b.pending.erase(best);
-  if (clock_ == BusClock::kVirtual && tick_period_ns_ > 0 && b.in_flight.w.id == can::kIdSync && b.in_flight.w.len >= 6) {
-    // The time master's tick number (bytes 2-5): the bus clock catches up with the plant's.
-    const WireFrame& w = b.in_flight.w;
-    const std::uint64_t tick = static_cast<std::uint64_t>(w.data[2]) | (static_cast<std::uint64_t>(w.data[3]) << 8) |
-                               (static_cast<std::uint64_t>(w.data[4]) << 16) | (static_cast<std::uint64_t>(w.data[5]) << 24);
-    start = std::max(start, tick * tick_period_ns_);
+  if (clock_ == BusClock::kVirtual && tick_period_ns_ > 0) {
+    // The time master's tick: the bus clock catches up with the plant's.
+    if (const std::optional<std::uint32_t> tick = sync_tick(b.in_flight.w)) start = std::max(start, *tick * tick_period_ns_);
   }
   b.in_flight_start = start;
-  b.in_flight_end = start + b.frame_ns(b.in_flight.w);
+  b.in_flight_end = start + wire_frame_ns(b.in_flight.w, b.spec);
 }
 
 void VirtualBusServer::serve() {

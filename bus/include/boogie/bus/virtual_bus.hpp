@@ -76,19 +76,16 @@ class VirtualBusServer {
 
  private:
   struct Bus;
+  struct Sink;  // a bus's fault injector delivers through it
   void serve();
+  /// The frame on the wire has ended: to every other node, through the faults if there are any.
   void finish_frame(Bus& b);
-  /// The faults' verdict on the frame that just left the wire: delivered (perhaps late,
-  /// corrupted or twice), withheld, or held back behind the next (true).
-  bool fault_frame(Bus& b);
   void start_frame(Bus& b) const;
   void deliver(Bus& b, const WireFrame& w, int from);
-  void withhold(Bus& b, const WireFrame& w, int from, std::uint64_t t_ns);
   void close_all();
 
   BusClock clock_;
   std::uint64_t tick_period_ns_;
-  FaultPlan faults_;
   int wake_fd_[2] = {-1, -1};  // self-pipe to stop the thread
   mutable std::mutex stats_mutex_;  // guards every bus's stats and log
   std::vector<std::unique_ptr<Bus>> buses_;
