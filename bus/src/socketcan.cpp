@@ -20,6 +20,12 @@ namespace boogie::bus {
 
 namespace {
 
+// A marked frame's extended id (Port::forward): the base, the marks, the frame's own 11-bit id.
+constexpr std::uint32_t kWithheldBit = 0x800;
+constexpr std::uint32_t kLateBit = 0x1000;
+constexpr std::uint32_t kMarkMask = kWithheldBit | kLateBit | CAN_SFF_MASK;
+static_assert((kMarkedIdBase & kMarkMask) == 0 && kMarkedIdBase <= CAN_EFF_MASK);
+
 class SocketCanPort final : public Port {
  public:
   SocketCanPort(const std::string& iface, bool fd_frames) : iface_(iface), fd_frames_(fd_frames) {
@@ -73,21 +79,35 @@ class SocketCanPort final : public Port {
     }
   }
 
+  void forward(const Received& r) override {
+    if (!r.withheld && !r.late) return send(r.frame);
+    const std::uint32_t id = kMarkedIdBase | (r.withheld ? kWithheldBit : 0U) | (r.late ? kLateBit : 0U) | r.frame.id;
+    canfd_frame c{};
+    c.can_id = id | CAN_EFF_FLAG;
+    c.len = r.frame.len;
+    if (fd_frames_) c.flags = CANFD_BRS;
+    std::memcpy(c.data, r.frame.data.data(), r.frame.len);
+    write_all(&c, fd_frames_ ? sizeof(canfd_frame) : sizeof(can_frame));
+  }
+
   bool receive(Received& r, int timeout_ms) override {
     pollfd p{fd_, POLLIN, 0};
     if (::poll(&p, 1, timeout_ms) <= 0) return false;
     canfd_frame c{};
     const ssize_t n = ::read(fd_, &c, sizeof c);
     if (n != static_cast<ssize_t>(CAN_MTU) && n != static_cast<ssize_t>(CANFD_MTU)) return false;
-    if ((c.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG)) != 0) return false;  // not ours
+    if ((c.can_id & (CAN_RTR_FLAG | CAN_ERR_FLAG)) != 0) return false;  // not ours
+    const std::uint32_t eff = c.can_id & CAN_EFF_MASK;
+    const bool extended = (c.can_id & CAN_EFF_FLAG) != 0;
+    if (extended && (eff & ~kMarkMask) != kMarkedIdBase) return false;  // an extended id but no marked frame: not ours
     r.frame = {};
     r.frame.id = static_cast<std::uint16_t>(c.can_id & CAN_SFF_MASK);
     r.frame.len = c.len;
     r.frame.fd = n == static_cast<ssize_t>(CANFD_MTU);
     std::memcpy(r.frame.data.data(), c.data, c.len);
     r.t_ns = monotonic_ns();
-    r.withheld = false;
-    r.late = false;
+    r.withheld = extended && (eff & kWithheldBit) != 0;
+    r.late = extended && (eff & kLateBit) != 0;
     return true;
   }
 

@@ -350,6 +350,16 @@ class VirtualPort final : public Port {
   }
   using Port::send;
 
+  void forward(const Received& r) override {
+    WireFrame w = to_wire(r.frame);
+    if (fd_frames_) w.flags |= kWireFd;
+    if (r.withheld) w.flags |= kWireWithheld;
+    if (r.late) w.flags |= kWireLate;
+    if (::send(fd_, &w, sizeof w, MSG_NOSIGNAL) != static_cast<ssize_t>(sizeof w)) {
+      throw std::runtime_error("virtual bus " + name_ + " is gone: " + std::strerror(errno));
+    }
+  }
+
   bool receive(Received& r, int timeout_ms) override {
     if (timeout_ms != 0) {  // "just look" needs no poll: one non-blocking recv (a syscall costs here)
       pollfd p{fd_, POLLIN, 0};

@@ -102,7 +102,10 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"walk --faults drop=0.1 --out DIR", "unknown fault 'drop'"},
                       BadInput{"walk --faults bus-off=can9@1+0.1 --out DIR", "--faults bus-off"},
                       BadInput{"walk --faults loss=0.1 --bus inproc --out DIR", "--faults needs --bus can in lock-step"},
-                      BadInput{"walk --faults loss=0.1 --mode real-time --out DIR", "--faults needs --bus can in lock-step"}));
+                      BadInput{"walk --faults loss=0.1 --mode real-time --out DIR", "--faults needs --bus can in lock-step"},
+                      BadInput{"walk --faults loss=0.1 --can socketcan:vcan0 --out DIR", "--faults on SocketCAN goes through a proxy"},
+                      BadInput{"walk --firmware-can vcan0 --out DIR", "bad --firmware-can 'vcan0'"},
+                      BadInput{"walk --firmware-can virtual:x --mode real-time --out DIR", "--firmware-can needs --bus can in lock-step"}));
 
 // `--faults` on the command line: the summary counts what each bus injected and lists the
 // firmware's state changes; the same command gives the same file.
@@ -120,8 +123,19 @@ TEST(WalkCli, FaultsAreInjectedAndCountedInTheSummary) {
   EXPECT_NE(summary.find("\"firmware_states\": [["), std::string::npos);
   EXPECT_NE(summary.find("\"safe\"]"), std::string::npos) << "the bus-off made it SAFE";
   EXPECT_NE(r.out.find("faults injected"), std::string::npos) << r.out;
+  // The firmware on buses of its own, the faults injected by the proxy node between them and
+  // the plant's: the same walk (only the bus section, which says so, differs).
+  const auto c = fresh_dir("walkfaults-proxy");
+  const std::string pid = std::to_string(::getpid());
+  const auto p = run_boogie(args + c.string() + " --can virtual:cli-plant-" + pid + " --firmware-can virtual:cli-fw-" + pid);
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  const std::string proxied = slurp(c / "summary.json");
+  EXPECT_EQ(proxied.substr(0, proxied.find("\"bus\": ")), summary.substr(0, summary.find("\"bus\": ")));
+  EXPECT_NE(proxied.find("\"proxy\": true"), std::string::npos);
+  EXPECT_NE(p.out.find("the firmware behind a proxy"), std::string::npos) << p.out;
   std::filesystem::remove_all(a);
   std::filesystem::remove_all(b);
+  std::filesystem::remove_all(c);
 }
 
 }  // namespace

@@ -3,7 +3,9 @@
 QEMU VM), run as `boogie walk` and as `boogie sim` + `boogie fw` in two processes, gives the same
 summary metrics, to the last digit, as over the userspace virtual bus and with --bus inproc on
 the host; candump, an independent client in the VM, sees exactly the
-frames boogie logged. Usage: hil_test.py BOOGIE_EXE WORK_DIR"""
+frames boogie logged. Then faults on SocketCAN: the firmware on vcan0..2, the plant on vcan3..5,
+a proxy node between them injecting FAULTS gives the walk, fault counts and firmware reactions of
+the same faults on the host's virtual bus. Usage: hil_test.py BOOGIE_EXE WORK_DIR"""
 import json
 import subprocess
 import sys
@@ -11,6 +13,14 @@ import tempfile
 import time
 
 DURATION = "2"
+# Every kind whose decision is the frame's own (bus/proxy.hpp), injected by the proxy node
+# between the firmware's vcan0..2 and the plant's vcan3..5, and by the faulty virtual bus on the
+# host: the same walk, counts and reactions. (No servo stop: a stopped node hears nothing, so a
+# corrupted command to it is caught by no one, and every corruption here must be caught.)
+FAULTS = "loss=0.05,corrupt=0.02,duplicate=0.01,delay=0.1,jitter=0.6,bus-off=can2@0.8+0.05,babble=can1@1.2+0.03,seed=7"
+# Of the bus section, what the proxy and the faulty bus must agree on.
+FAULT_BUS_KEYS = ("e2e_faults", "e2e_crc_errors", "rejected_frames", "safe_entries", "firmware_states", "servo_timeout_leg_ticks",
+                  "frames_from_plant", "frames_from_firmware", "frames_to_firmware")
 # Everything but the bus section and the wall clock must agree on every path.
 SKIP = {"bus", "wall_time_s", "real_time_factor"}
 
@@ -19,10 +29,10 @@ def between(text: str, begin: str, end: str) -> str:
     return text.split(begin, 1)[1].split(end, 1)[0]
 
 
-def host_summary(boogie: str, bus: str) -> dict:
+def host_summary(boogie: str, bus: str, *extra: str) -> dict:
     with tempfile.TemporaryDirectory(prefix="boogie-hil-host-") as out:
-        subprocess.run([boogie, "walk", "--duration", DURATION, "--bus", bus, "--policy", "none", "--no-plots", "--out", out], check=True,
-                       stdout=subprocess.DEVNULL)
+        subprocess.run([boogie, "walk", "--duration", DURATION, "--bus", bus, "--policy", "none", "--no-plots", "--out", out, *extra],
+                       check=True, stdout=subprocess.DEVNULL)
         with open(f"{out}/summary.json") as f:
             return json.load(f)
 
@@ -30,7 +40,7 @@ def host_summary(boogie: str, bus: str) -> dict:
 def main() -> int:
     boogie, work = sys.argv[1], sys.argv[2]
     start = time.monotonic()
-    vm = subprocess.run(["bash", f"{sys.path[0]}/run_vm.sh", boogie, work, "--duration", DURATION], capture_output=True, text=True,
+    vm = subprocess.run(["bash", f"{sys.path[0]}/run_vm.sh", boogie, work, FAULTS, "--duration", DURATION], capture_output=True, text=True,
                         check=False)
     console = vm.stdout
     seconds = time.monotonic() - start
@@ -52,6 +62,33 @@ def main() -> int:
     for key in sorted(set(vcan) - SKIP):
         if not (vcan[key] == vcan_processes[key] == virtual[key] == inproc[key]):
             failures.append(f"{key}: vcan {vcan[key]} vcan with sim and fw {vcan_processes[key]} virtual {virtual[key]} inproc {inproc[key]}")
+    if "HIL-FAULTS-EXIT 0" not in console:
+        failures.append("the faulty walk through the proxy failed: " + between(console, "HIL-BEGIN-FAULTS-WALK", "HIL-END-FAULTS-WALK"))
+    else:
+        proxied = json.loads(between(console, "HIL-BEGIN-FAULTS-SUMMARY", "HIL-END-FAULTS-SUMMARY"))
+        faulty = host_summary(boogie, "can", "--faults", FAULTS)
+        for key in sorted(set(proxied) - SKIP):
+            if proxied[key] != faulty[key]:
+                failures.append(f"faults, {key}: through the proxy on vcan {proxied[key]}, on the faulty virtual bus {faulty[key]}")
+        for key in FAULT_BUS_KEYS:
+            if proxied["bus"][key] != faulty["bus"][key]:
+                failures.append(f"faults, bus {key}: through the proxy on vcan {proxied['bus'][key]}, on the faulty virtual bus {faulty['bus'][key]}")
+        for a, b in zip(proxied["bus"]["buses"], faulty["bus"]["buses"]):
+            if a["faults"] != b["faults"]:
+                failures.append(f"faults on {a['name']}: through the proxy on vcan {a['faults']}, on the faulty virtual bus {b['faults']}")
+        states = proxied["bus"]["firmware_states"]
+        if not proxied["bus"]["proxy"] or proxied["bus"]["path"] != "socketcan":
+            failures.append("the faulty walk did not run over SocketCAN through the proxy")
+        if proxied["fell"] or proxied["max_abs_torque_Nm"] > 10.0 or len(states) < 4 or states[-1][1] != "operational":
+            failures.append(f"faults through the proxy: fell {proxied['fell']}, max torque {proxied['max_abs_torque_Nm']}, states {states}")
+        lost = sum(b["faults"]["lost"] for b in proxied["bus"]["buses"])
+        corrupted = sum(b["faults"]["corrupted"] for b in proxied["bus"]["buses"])
+        caught = proxied["bus"]["e2e_crc_errors"]["firmware"] + proxied["bus"]["e2e_crc_errors"]["plant"]
+        print(f"[figure] HIL faults through the proxy on vcan ({FAULTS}): {lost} lost, {corrupted} corrupted, {caught} caught by the CRC, "
+              f"{len(states)} state changes, {proxied['distance_m']:.6f} m; equal to the faulty virtual bus: "
+              f"{not any(f.startswith('faults') for f in failures)}")
+        if corrupted != caught:
+            failures.append(f"faults through the proxy: {corrupted} corrupted, {caught} caught")
     report = json.loads(between(console, "HIL-BEGIN-FW", "HIL-END-FW"))
     if report["end"] != "idle" or report["ticks"] != int(float(DURATION) * 1000) or report["rejected"] != 0:
         failures.append(f"boogie fw in the VM: {report}")

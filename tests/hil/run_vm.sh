@@ -1,17 +1,21 @@
 #!/bin/bash
 # Hardware-in-the-loop over real kernel SocketCAN: boots Debian's kernel under QEMU (TCG: no
 # KVM here) with an initramfs that holds busybox, iproute2, can-utils' candump and the boogie
-# executable with their libraries; loads can, can-raw, can-dev and vcan, creates vcan0..2 with
+# executable with their libraries; loads can, can-raw, can-dev and vcan, creates vcan0..5 with
 # the CAN FD MTU, and runs a lock-stepped walk over them with candump as an independent client.
 # The VM's console carries the results back between markers; this script prints them to stdout.
 #
-# Usage: run_vm.sh BOOGIE_EXE WORK_DIR [walk options...]
+# Then the same walk with the firmware on vcan0..2 and the plant on vcan3..5, a proxy node
+# between them injecting FAULTS (`boogie walk --firmware-can ... --faults FAULTS`).
+#
+# Usage: run_vm.sh BOOGIE_EXE WORK_DIR FAULTS [walk options...]
 # The kernel package is the one tools/scripts/install-deps.sh keeps in /var/cache/boogie-hil.
 set -euo pipefail
 
 boogie=$1
 work=$2
-shift 2
+faults=$3
+shift 3
 walk_args=("$@")
 
 kernel_deb=$(ls /var/cache/boogie-hil/linux-image-*-amd64_*.deb 2>/dev/null | sort | tail -n 1 || true)
@@ -48,7 +52,7 @@ copy_with_libs "$boogie" bin/boogie
   echo '#!/bin/sh'
   echo 'mount -t proc proc /proc; mount -t sysfs sys /sys; mount -t devtmpfs dev /dev'
   echo 'for m in can can-raw can-dev vcan; do insmod /lib/modules/$m.ko || echo "HIL-ERROR insmod $m"; done'
-  echo 'for i in 0 1 2; do ip link add dev vcan$i type vcan && ip link set vcan$i mtu 72 && ip link set vcan$i up || echo "HIL-ERROR vcan$i"; done'
+  echo 'for i in 0 1 2 3 4 5; do ip link add dev vcan$i type vcan && ip link set vcan$i mtu 72 && ip link set vcan$i up || echo "HIL-ERROR vcan$i"; done'
   echo 'echo HIL-BOOTED'
   echo 'for i in 0 1 2; do candump -L vcan$i > /out/candump-vcan$i.log & done'
   echo 'sleep 1'
@@ -63,6 +67,13 @@ copy_with_libs "$boogie" bin/boogie
   printf ' %q' "${walk_args[@]}"
   echo ' > /out/sim.txt 2>&1; echo "HIL-SIM-EXIT $?"'
   echo 'wait $fw; echo "HIL-FW-EXIT $?"'
+  # Faults on SocketCAN: the firmware's buses vcan0..2, the plant's vcan3..5, the proxy between.
+  echo 'mkdir -p /out/faults'
+  printf 'boogie walk --bus can --policy none --can socketcan:vcan3 --firmware-can socketcan:vcan0 --faults %q --no-plots --out /out/faults' "$faults"
+  printf ' %q' "${walk_args[@]}"
+  echo ' > /out/faults.txt 2>&1; echo "HIL-FAULTS-EXIT $?"'
+  echo 'echo HIL-BEGIN-FAULTS-SUMMARY; cat /out/faults/summary.json; echo HIL-END-FAULTS-SUMMARY'
+  echo 'echo HIL-BEGIN-FAULTS-WALK; cat /out/faults.txt; echo HIL-END-FAULTS-WALK'
   echo 'echo HIL-BEGIN-SIM-SUMMARY; cat /out/sim/summary.json; echo HIL-END-SIM-SUMMARY'
   echo 'echo HIL-BEGIN-FW; cat /out/fw.json; echo HIL-END-FW'
   echo 'echo HIL-BEGIN-SUMMARY; cat /out/summary.json; echo HIL-END-SUMMARY'

@@ -43,6 +43,7 @@ struct WalkOptions {
   double wait_firmware_s = 30.0;
   std::string lcm_live;  ///< empty: the log file only
   std::string faults;    ///< empty: none
+  std::string firmware_can;  ///< empty: the firmware on the plant's buses
   FirmwarePolicyOptions policy;
 };
 
@@ -77,9 +78,19 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   // No --can: SocketCAN vcan0 where it exists; otherwise `walk` serves a virtual bus of its own
   // and `sim` the one `boogie fw` looks for by default.
   if (spec.bus.can_url.empty() && (o.sim || bus::default_can_url().rfind("socketcan:", 0) == 0)) spec.bus.can_url = bus::default_can_url();
+  if (!o.firmware_can.empty()) {
+    if (o.bus != "can" || spec.bus.real_time) throw std::runtime_error("--firmware-can needs --bus can in lock-step");
+    if (o.firmware_can.rfind("socketcan:", 0) != 0 && o.firmware_can.rfind("virtual:", 0) != 0) {
+      throw std::runtime_error("bad --firmware-can '" + o.firmware_can + "': expected socketcan:IFACE or virtual:NAME");
+    }
+    if (spec.bus.can_url.empty()) spec.bus.can_url = "virtual:walk-" + std::to_string(::getpid());
+    spec.bus.firmware_can_url = o.firmware_can;
+  }
   if (!o.faults.empty()) {
     if (o.bus != "can" || spec.bus.real_time) throw std::runtime_error("--faults needs --bus can in lock-step");
-    if (spec.bus.can_url.rfind("socketcan:", 0) == 0) throw std::runtime_error("--faults runs on a virtual bus: give --can virtual:NAME");
+    if (spec.bus.can_url.rfind("socketcan:", 0) == 0 && o.firmware_can.empty()) {
+      throw std::runtime_error("--faults on SocketCAN goes through a proxy: give --firmware-can socketcan:IFACE (or --can virtual:NAME)");
+    }
     std::vector<std::string> names;
     for (const bus::BusSpec& b : spec.bus.topology.buses) names.push_back(b.name);
     try {
@@ -191,9 +202,13 @@ void add_walk_options(CLI::App* cmd, const std::shared_ptr<WalkOptions>& o) {
   cmd->add_flag("--timing", o->timing, "also put wall time and real-time factor in summary.json (then not byte-reproducible)");
   cmd->add_flag("--no-plots", o->no_plots, "skip the PNGs");
   cmd->add_option("--faults", o->faults,
-                  "inject bus faults (lock-step virtual bus), KEY=VALUE,...: loss=P, burst=P with burst-frames=N, delay=MS, "
+                  "inject bus faults (lock-step: by the virtual bus, or by the proxy of --firmware-can), KEY=VALUE,...: loss=P, burst=P with burst-frames=N, delay=MS, "
                   "jitter=MS, duplicate=P, reorder=P, corrupt=P with corrupt-bits=N (1-8, default 2), bus-off=BUS@FROM+FOR, "
                   "babble=BUS@FROM+FOR, servo-stop=LEG@FROM+FOR (seconds), seed=N; e.g. loss=0.05,seed=3");
+  cmd->add_option("--firmware-can", o->firmware_can,
+                  "put the firmware on buses of its own (socketcan:IFACE or virtual:NAME, served here if virtual) behind a proxy "
+                  "node that carries every frame to the plant's --can buses and injects --faults there: faults on SocketCAN "
+                  "(e.g. --can socketcan:vcan3 --firmware-can socketcan:vcan0); lock-step only");
   cmd->add_option("--lcm-live", o->lcm_live,
                   "also send the telemetry live as it is made, to an LCM URL on this host only: udpm://ADDR:PORT?ttl=0 "
                   "(e.g. udpm://239.255.76.67:7667?ttl=0; lcm-spy shows it)");

@@ -72,7 +72,7 @@ std::string bus_json(const walk::BusReport& b) {
   // (`boogie fw`) prints its own, and these are null.
   const std::optional<fw::FirmwareReport>& f = b.firmware;
   const auto fw_count = [&](auto get) { return f ? std::to_string(get(*f)) : std::string("null"); };
-  return "{\"path\": \"" + b.path + "\", \"mode\": \"" + (b.real_time ? "real-time" : "lock-step") + "\", \"firmware\": \"" +
+  return "{\"path\": \"" + b.path + "\", \"proxy\": " + (b.proxy ? "true" : "false") + ", \"mode\": \"" + (b.real_time ? "real-time" : "lock-step") + "\", \"firmware\": \"" +
          (f ? "thread" : "process") + "\", \"frames_from_plant\": " + std::to_string(b.frames_sent_by_plant) +
          ", \"frames_to_plant\": " + std::to_string(b.frames_received_by_plant) + ", \"frames_from_firmware\": " +
          fw_count([](const fw::FirmwareReport& r) { return r.frames_sent; }) + ", \"frames_to_firmware\": " +
@@ -159,7 +159,8 @@ std::string summary_text(const walk::WalkSummary& s) {
         b.firmware ? "E2E faults " + std::to_string(faults(b.firmware->node.feedback_e2e) + faults(b.command_e2e)) + ", SAFE entries " +
                          std::to_string(b.firmware->node.safe_entries)
                    : "E2E faults at the servos " + std::to_string(faults(b.command_e2e)) + " (the firmware process reports its own)";
-    std::snprintf(buf, sizeof buf, "  bus (%s, %s): %llu frames; measured load %s; %s, servo timeouts %u\n", b.path.c_str(),
+    std::snprintf(buf, sizeof buf, "  bus (%s%s, %s): %llu frames; measured load %s; %s, servo timeouts %u\n", b.path.c_str(),
+                  b.proxy ? ", the firmware behind a proxy" : "",
                   b.real_time ? "real time" : "lock-step",
                   static_cast<unsigned long long>(b.frames_sent_by_plant + b.frames_received_by_plant),
                   loads.empty() ? "not measured" : loads.c_str(), firmware_side.c_str(), b.servo_timeout_leg_ticks);

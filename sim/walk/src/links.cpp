@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "boogie/bus/port.hpp"
+#include "boogie/bus/proxy.hpp"
 #include "boogie/bus/virtual_bus.hpp"
 #include "boogie/common/can/quantize.hpp"
 #include "boogie/nodes/plant_nodes.hpp"
@@ -133,9 +134,10 @@ class BusLogger {
       bool any = false;
       for (std::size_t b = 0; b < ports_.size(); ++b) {
         while (ports_[b]->receive(r, 0)) {
+          any = true;
+          if (r.withheld) continue;  // a proxy's notice, no frame
           files_[b] << bus::candump_line(r.frame, r.t_ns, ifaces_[b]);
           ++counts_[b];
-          any = true;
         }
       }
       if (any) idle_since = std::chrono::steady_clock::now();
@@ -170,21 +172,27 @@ class BusLink final : public Link {
  public:
   explicit BusLink(const WalkSpec& spec)
       : spec_(spec), period_ns_(static_cast<std::uint64_t>(1e9 / spec.control.rate_hz + 0.5)), nodes_(spec.bus.topology, nodes_config(spec.bus)) {
-    if (spec.bus.faults.any() && (spec.bus.real_time || spec.bus.can_url.rfind("socketcan:", 0) == 0)) {
-      throw std::invalid_argument("fault injection runs on the lock-step virtual bus (not with real time or SocketCAN)");
+    const bool proxied = !spec.bus.firmware_can_url.empty();
+    if (proxied && spec.bus.real_time) throw std::invalid_argument("the firmware behind a proxy runs in lock-step only");
+    if (spec.bus.faults.any() && (spec.bus.real_time || (!proxied && spec.bus.can_url.rfind("socketcan:", 0) == 0))) {
+      throw std::invalid_argument("fault injection runs in lock-step, on the virtual bus or through a proxy (not with real time or on SocketCAN alone)");
     }
     const std::string url = spec.bus.can_url.empty() ? "virtual:walk-" + std::to_string(::getpid()) : spec.bus.can_url;
     const std::vector<std::string> urls = bus::bus_urls(url, spec.bus.topology);
     const bool virtual_bus = url.rfind("virtual:", 0) == 0;
     path_ = virtual_bus ? "virtual" : "socketcan";
-    if (virtual_bus) {
-      std::vector<std::string> names;
-      for (const std::string& u : urls) names.push_back(u.substr(8));
-      server_ = std::make_unique<bus::VirtualBusServer>(names, spec.bus.topology.buses,
-                                                        spec.bus.real_time ? bus::BusClock::kRealTime : bus::BusClock::kVirtual,
-                                                        spec.bus.real_time ? 0 : period_ns_, spec.bus.faults);
-    }
+    // With a proxy, it injects the faults and the buses carry what they are given.
+    server_ = serve_if_virtual(urls, proxied ? bus::FaultPlan{} : spec.bus.faults);
     sim_ports_ = bus::open_ports(urls, spec.bus.topology);
+    std::vector<std::string> firmware_urls = urls;
+    if (proxied) {
+      if (spec.bus.firmware_can_url == url) throw std::invalid_argument("the firmware's buses behind the proxy must differ from the plant's");
+      firmware_urls = bus::bus_urls(spec.bus.firmware_can_url, spec.bus.topology);
+      firmware_server_ = serve_if_virtual(firmware_urls, {});
+      proxy_ = std::make_unique<bus::FaultProxy>(bus::open_ports(firmware_urls, spec.bus.topology), bus::open_ports(urls, spec.bus.topology),
+                                                 spec.bus.topology.buses, period_ns_, spec.bus.faults);
+      proxy_thread_ = std::thread([this] { run_proxy(); });
+    }
     if (spec.bus.log_dir) {
       if (virtual_bus) {  // the bus logs what it carries: no extra node to wake for every frame
         for (std::size_t b = 0; b < urls.size(); ++b) {
@@ -197,7 +205,7 @@ class BusLink final : public Link {
     sent_on_bus_.assign(urls.size(), 0);
     if (spec.bus.firmware_in_process) {
       firmware_ = std::make_unique<fw::LinuxFirmware>(control_spec(spec), spec.bus.firmware, spec.bus.topology,
-                                                      bus::open_ports(urls, spec.bus.topology));
+                                                      bus::open_ports(firmware_urls, spec.bus.topology));
       const auto& q0 = firmware_->initial_output().q_ref_rad;
       for (std::size_t i = 0; i < robot::kNumJoints; ++i) initial_targets_[i] = q0[i];
       firmware_thread_ = std::thread([this] { run_firmware(); });
@@ -211,7 +219,10 @@ class BusLink final : public Link {
     }
   }
 
-  ~BusLink() override { stop_firmware(); }
+  ~BusLink() override {
+    stop_firmware();
+    stop_proxy();
+  }
 
   const plant::JointArray& exchange(std::uint32_t tick, const plant::SensorReadings& r) override {
     if (tick == 0) wait_for_firmware();
@@ -245,7 +256,7 @@ class BusLink final : public Link {
     bus::Received rx;
     const auto all_answered = [&] { return spec_.bus.real_time ? nodes_.commands_complete(tick) : nodes_.commands_accounted(tick); };
     while (!all_answered()) {
-      if (firmware_failed_) std::rethrow_exception(firmware_error_);
+      rethrow_failures();
       if (spec_.bus.real_time) {
         const std::uint64_t now = bus::monotonic_ns();
         if (now >= deadline_ns) {
@@ -337,11 +348,23 @@ class BusLink final : public Link {
     // each has carried all that was sent on it (by the firmware here: exactly what it counted;
     // by a firmware process: what reached the bus, once nothing is left queued).
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    if (proxy_) {  // the proxy has taken every frame sent on either side (its fault counts are then whole)
+      b.proxy = true;
+      for (std::size_t i = 0; i < proxy_->size(); ++i) {
+        const auto taken_all = [&] {
+          return proxy_->taken(i, bus::FaultProxy::kPlantSide) >= sent_on_bus_[i] &&
+                 (!b.firmware || proxy_->taken(i, bus::FaultProxy::kFirmwareSide) >= b.firmware->sent_on_bus[i]);
+        };
+        while (!taken_all() && !proxy_failed_ && std::chrono::steady_clock::now() < give_up) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+      }
+    }
     const std::size_t served = server_ ? server_->size() : 0;
     for (std::size_t i = 0; i < served; ++i) {
       const auto carried_all = [&] {
         const bus::VirtualBusStats st = server_->stats(i);
-        return b.firmware ? st.frames >= sent_on_bus_[i] + b.firmware->sent_on_bus[i] : st.queued == 0;
+        return b.firmware && !proxy_ ? st.frames >= sent_on_bus_[i] + b.firmware->sent_on_bus[i] : st.queued == 0;
       };
       while (!carried_all() && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
@@ -358,10 +381,10 @@ class BusLink final : public Link {
         x.frames = st.frames;
         x.load = span_s > 0 ? static_cast<double>(st.busy_ns) * 1e-9 / span_s : 0.0;
         x.frames_by_id = st.frames_by_id;
-        x.faults = server_->fault_counters(i);
       } else {
         x.frames = x.logged;  // SocketCAN: what the logger heard
       }
+      x.faults = proxy_ ? proxy_->counters(i) : i < served ? server_->fault_counters(i) : bus::FaultCounters{};
       b.buses.push_back(x);
     }
     s.bus = b;
@@ -376,7 +399,7 @@ class BusLink final : public Link {
     bus::Received rx;
     const auto all = [&] { return std::all_of(heard.begin(), heard.end(), [](bool h) { return h; }); };
     while (!all()) {
-      if (firmware_failed_) std::rethrow_exception(firmware_error_);
+      rethrow_failures();
       if (std::chrono::steady_clock::now() > give_up) {
         const std::size_t missing = static_cast<std::size_t>(std::find(heard.begin(), heard.end(), false) - heard.begin());
         char within[32];
@@ -396,6 +419,30 @@ class BusLink final : public Link {
     }
   }
 
+  /// The lock-step (or real-time) virtual buses of `urls` when they are virtual, else none.
+  std::unique_ptr<bus::VirtualBusServer> serve_if_virtual(const std::vector<std::string>& urls, const bus::FaultPlan& faults) const {
+    if (urls.front().rfind("virtual:", 0) != 0) return nullptr;
+    std::vector<std::string> names;
+    for (const std::string& u : urls) names.push_back(u.substr(8));
+    return std::make_unique<bus::VirtualBusServer>(names, spec_.bus.topology.buses,
+                                                   spec_.bus.real_time ? bus::BusClock::kRealTime : bus::BusClock::kVirtual,
+                                                   spec_.bus.real_time ? 0 : period_ns_, faults);
+  }
+
+  void run_proxy() {
+    try {
+      proxy_->run(proxy_stop_);
+    } catch (...) {
+      proxy_error_ = std::current_exception();
+      proxy_failed_ = true;
+    }
+  }
+
+  void stop_proxy() {
+    proxy_stop_ = true;
+    if (proxy_thread_.joinable()) proxy_thread_.join();
+  }
+
   void run_firmware() {
     try {
       firmware_->run(stop_, 0.0, [this](std::uint32_t, const core::TickOutput<double>& out, const fw::Driver& driver) {
@@ -410,6 +457,11 @@ class BusLink final : public Link {
     }
   }
 
+  void rethrow_failures() const {
+    if (firmware_failed_) std::rethrow_exception(firmware_error_);
+    if (proxy_failed_) std::rethrow_exception(proxy_error_);
+  }
+
   void stop_firmware() {
     stop_ = true;
     if (firmware_thread_.joinable()) firmware_thread_.join();
@@ -421,6 +473,12 @@ class BusLink final : public Link {
   plant::JointArray initial_targets_{};
   nodes::PlantNodes nodes_;
   std::unique_ptr<bus::VirtualBusServer> server_;  // the virtual buses (none on SocketCAN)
+  std::unique_ptr<bus::VirtualBusServer> firmware_server_;  // the firmware's own virtual buses behind a proxy
+  std::unique_ptr<bus::FaultProxy> proxy_;  // between the firmware's buses and the plant's (BusSetup::firmware_can_url)
+  std::thread proxy_thread_;
+  std::atomic<bool> proxy_stop_{false};
+  std::exception_ptr proxy_error_;  // set by the proxy's thread before proxy_failed_
+  std::atomic<bool> proxy_failed_{false};
   std::vector<std::unique_ptr<bus::Port>> sim_ports_;
   std::unique_ptr<BusLogger> logger_;
   std::vector<nodes::BusFrame> frames_;

@@ -4,13 +4,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <map>
+#include <memory>
+#include <thread>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "boogie/bus/port.hpp"
+#include "boogie/bus/proxy.hpp"
 #include "boogie/bus/timing.hpp"
 #include "boogie/bus/virtual_bus.hpp"
 
@@ -248,6 +252,83 @@ TEST(VirtualBus, InjectsLossAsWithheldNoticesAndCorruptionAsFlippedBits) {
   }
   EXPECT_THROW(VirtualBusServer(std::vector<std::string>{unique("rt")}, std::vector<BusSpec>{fd_spec()}, BusClock::kRealTime, 0, lossy),
                std::invalid_argument);
+}
+
+// The proxy node between two fault-free lock-step buses: what the firmware's side hears of the
+// plant's frames is what the faulty bus delivers — the same frames lost (as notices) for the
+// same seed — and a frame a faulty segment upstream already marked passes on as it is.
+TEST(FaultProxy, InjectsWhatTheFaultyBusInjectsAndPassesMarkedFramesOn) {
+  const std::string fw_name = unique("proxy-fw");
+  const std::string plant_name = unique("proxy-plant");
+  const auto bridge = [&](const FaultPlan& plan, const auto& exchange) {
+    VirtualBusServer fw_bus(std::vector<std::string>{fw_name}, std::vector<BusSpec>{fd_spec()}, BusClock::kVirtual, 1'000'000);
+    VirtualBusServer plant_bus(std::vector<std::string>{plant_name}, std::vector<BusSpec>{fd_spec()}, BusClock::kVirtual, 1'000'000);
+    std::vector<std::unique_ptr<Port>> fw_side, plant_side;
+    fw_side.push_back(open_port("virtual:" + fw_name, true));
+    plant_side.push_back(open_port("virtual:" + plant_name, true));
+    FaultProxy proxy(std::move(fw_side), std::move(plant_side), std::vector<BusSpec>{fd_spec()}, 1'000'000, plan);
+    std::atomic<bool> stop{false};
+    std::thread carrier([&] { proxy.run(stop); });
+    auto firmware = open_port("virtual:" + fw_name, true);
+    auto plant = open_port("virtual:" + plant_name, true);
+    exchange(*firmware, *plant);
+    stop = true;
+    carrier.join();
+    return proxy.counters(0);
+  };
+  FaultPlan lossy;
+  lossy.loss = 0.5;
+  lossy.seed = 11;
+  std::vector<Received> heard;
+  const FaultCounters c = bridge(lossy, [&](Port& firmware, Port& plant) {
+    std::vector<can::Frame> sent;
+    for (std::uint16_t i = 0; i < 200; ++i) sent.push_back(frame(static_cast<std::uint16_t>(0x300 + i % 16), 8, true));
+    plant.send(sent.data(), sent.size());
+    Received r;
+    while (heard.size() < sent.size() && firmware.receive(r, kWaitMs)) heard.push_back(r);
+    // ... and back: a frame of the firmware's reaches the plant (or its notice does).
+    firmware.send(frame(0x100, 8, true));
+    ASSERT_TRUE(plant.receive(r, kWaitMs));
+    EXPECT_EQ(r.frame.id, 0x100);
+  });
+  ASSERT_EQ(heard.size(), 200U) << "one frame or one notice for each";
+  std::map<std::uint16_t, std::vector<bool>> fates;
+  std::size_t notices = 0;
+  for (const Received& x : heard) {
+    fates[x.frame.id].push_back(x.withheld);
+    if (x.withheld) {
+      ++notices;
+      EXPECT_EQ(x.frame.len, 0);
+    }
+  }
+  EXPECT_EQ(notices, c.lost - (c.lost > notices ? 1U : 0U)) << "the firmware's one frame may be lost too";
+  EXPECT_GT(notices, 60U);
+  // The faulty virtual bus with the same plan: the same frames lost.
+  const std::string name = unique("proxy-direct");
+  VirtualBusServer direct(std::vector<std::string>{name}, std::vector<BusSpec>{fd_spec()}, BusClock::kVirtual, 1'000'000, lossy);
+  auto a = open_port("virtual:" + name, true);
+  auto b = open_port("virtual:" + name, true);
+  std::vector<can::Frame> sent;
+  for (std::uint16_t i = 0; i < 200; ++i) sent.push_back(frame(static_cast<std::uint16_t>(0x300 + i % 16), 8, true));
+  a->send(sent.data(), sent.size());
+  std::map<std::uint16_t, std::vector<bool>> direct_fates;
+  Received r;
+  for (std::size_t n = 0; n < sent.size() && b->receive(r, kWaitMs); ++n) direct_fates[r.frame.id].push_back(r.withheld);
+  EXPECT_EQ(fates, direct_fates);
+
+  FaultPlan corrupt;
+  corrupt.corrupt = 1.0;
+  const FaultCounters c2 = bridge(corrupt, [&](Port& firmware, Port& plant) {
+    Received late;
+    late.frame = frame(0x301, 8, true);
+    late.late = true;
+    plant.forward(late);  // marked by a segment upstream: passed on, not corrupted again
+    Received r2;
+    ASSERT_TRUE(firmware.receive(r2, kWaitMs));
+    EXPECT_TRUE(r2.late);
+    EXPECT_EQ(r2.frame.data, late.frame.data);
+  });
+  EXPECT_EQ(c2.corrupted, 0U);
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 // its data goes stale, back to OPERATIONAL when the data returns, no fall at ≤ 5 % random loss,
 // every corruption detected. Each prints its figures ([figure] lines; docs/ARCHITECTURE.md,
 // "Fault injection", tabulates them).
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -259,9 +261,8 @@ TEST(Faults, BurstsTripSafeAndRecover) {
               o.summary.fell ? "FELL" : "no fall", o.summary.distance_m);
 }
 
-// The same plan hits the same frames however the threads interleave: the same walk, counts and
-// state changes (every decision is a hash of the seed and the frame's place, bus/faults.hpp).
-TEST(Faults, TheSamePlanGivesTheSameWalk) {
+/// Losses, corruption, duplicates, delays and a bus off: every kind whose decision is the frame's own.
+bus::FaultPlan mixed_plan(std::uint64_t seed) {
   bus::FaultPlan plan;
   plan.loss = 0.05;
   plan.corrupt = 0.01;
@@ -269,20 +270,64 @@ TEST(Faults, TheSamePlanGivesTheSameWalk) {
   plan.delay_s = 0.1e-3;
   plan.jitter_s = 0.6e-3;
   plan.bus_off.push_back({0, 0.5, 0.02});
-  plan.seed = 21;
-  const Outcome a = walk_with(bus_walk(1.5, plan));
-  const Outcome b = walk_with(bus_walk(1.5, plan));
+  plan.seed = seed;
+  return plan;
+}
+
+/// The same walk, the same fault counts on every bus (but reorders: the threads' timing), the
+/// same state changes of the firmware and CRC errors caught.
+void expect_same_walk(const Outcome& a, const Outcome& b) {
   EXPECT_EQ(a.summary.distance_m, b.summary.distance_m);
   EXPECT_EQ(a.summary.max_abs_torque_Nm, b.summary.max_abs_torque_Nm);
-  EXPECT_EQ(a.faults.lost, b.faults.lost);
-  EXPECT_EQ(a.faults.corrupted, b.faults.corrupted);
-  EXPECT_EQ(a.faults.late, b.faults.late);
-  EXPECT_EQ(a.faults.duplicated, b.faults.duplicated);
+  EXPECT_EQ(a.summary.fell, b.summary.fell);
+  ASSERT_EQ(a.bus.buses.size(), b.bus.buses.size());
+  for (std::size_t i = 0; i < a.bus.buses.size(); ++i) {
+    bus::FaultCounters x = a.bus.buses[i].faults;
+    bus::FaultCounters y = b.bus.buses[i].faults;
+    EXPECT_GT(x.lost, 0U) << "bus " << i;
+    x.reordered = y.reordered = 0;
+    EXPECT_TRUE(x == y) << "bus " << i << ": lost " << x.lost << " / " << y.lost << ", corrupted " << x.corrupted
+                                                << " / " << y.corrupted << ", late " << x.late << " / " << y.late;
+  }
   ASSERT_EQ(firmware(a).state_changes.size(), firmware(b).state_changes.size());
   for (std::size_t i = 0; i < firmware(a).state_changes.size(); ++i) {
-    EXPECT_EQ(firmware(a).state_changes[i].tick, firmware(b).state_changes[i].tick);
+    EXPECT_EQ(firmware(a).state_changes[i].tick, firmware(b).state_changes[i].tick) << "change " << i;
   }
   EXPECT_EQ(firmware(a).node.e2e.crc_errors, firmware(b).node.e2e.crc_errors);
+  EXPECT_EQ(a.bus.plant_e2e.crc_errors, b.bus.plant_e2e.crc_errors);
+}
+
+// The same plan hits the same frames however the threads interleave: the same walk, counts and
+// state changes (every decision is a hash of the seed and the frame's place, bus/faults.hpp).
+TEST(Faults, TheSamePlanGivesTheSameWalk) {
+  const bus::FaultPlan plan = mixed_plan(21);
+  expect_same_walk(walk_with(bus_walk(1.5, plan)), walk_with(bus_walk(1.5, plan)));
+}
+
+// The proxy node (bus/proxy.hpp) injects what the faulty virtual bus does: the firmware on buses
+// of its own, every frame carried to the plant's through the proxy, gives the same walk, the
+// same fault counts and the same reactions as the faults on one virtual bus, for every kind whose
+// decision is the frame's own (all at once): not bursts and reordering, which depend on the order
+// frames from both sides reach one wire (bus/proxy.hpp). The VM's HIL test runs the proxy between
+// vcan interfaces.
+TEST(Faults, ThroughAProxyTheWalkIsTheFaultyVirtualBusOne) {
+  bus::FaultPlan plan = mixed_plan(5);
+  plan.babble.push_back({1, 0.8, 0.03});
+  plan.servo_stop.push_back({2, 1.0, 0.1});
+  const Outcome direct = walk_with(bus_walk(1.5, plan));
+  WalkSpec proxied = bus_walk(1.5, plan);
+  const std::string pid = std::to_string(::getpid());
+  proxied.bus.can_url = "virtual:fault-test-plant-" + pid;
+  proxied.bus.firmware_can_url = "virtual:fault-test-firmware-" + pid;
+  const Outcome through = walk_with(proxied);
+  EXPECT_FALSE(direct.bus.proxy);
+  EXPECT_TRUE(through.bus.proxy);
+  expect_same_walk(through, direct);
+  expect_within_limit(through);
+  std::printf("[figure] through the proxy (loss, corruption, duplication, delay, bus off, babble, servo stop at once): %llu lost, "
+              "%llu corrupted, %llu late, %zu state changes, %.6f m: equal to the faulty virtual bus\n",
+              static_cast<unsigned long long>(through.faults.lost), static_cast<unsigned long long>(through.faults.corrupted),
+              static_cast<unsigned long long>(through.faults.late), firmware(through).state_changes.size(), through.summary.distance_m);
 }
 
 // The plan's text form, as `boogie walk --faults` reads it.

@@ -67,6 +67,7 @@ struct FaultCounters {
   std::uint64_t notices = 0;     ///< withheld notices sent (one per frame withheld)
 
   FaultCounters& operator+=(const FaultCounters& o);
+  bool operator==(const FaultCounters&) const = default;
 };
 
 /// Parses a plan from "key=value,..." (`boogie walk --faults`): seed, loss, burst, burst-frames,

@@ -30,6 +30,9 @@ struct Received {
   bool late = false;
 };
 
+/// The extended id a marked frame travels under on SocketCAN (Port::forward).
+inline constexpr std::uint32_t kMarkedIdBase = 0x1B0C0000;
+
 class Port {
  public:
   virtual ~Port() = default;
@@ -40,6 +43,12 @@ class Port {
   virtual void send(const can::Frame* frames, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) send(frames[i]);
   }
+  /// Sends `r.frame` with the marks of a lock-step fault injector (Received::withheld, late), as
+  /// the proxy node (proxy.hpp) passes frames on; a frame without marks goes as send() sends it.
+  /// SocketCAN carries a marked frame under an extended id, kMarkedIdBase | withheld · 0x800 |
+  /// late · 0x1000 | id (no node of the protocol sends extended ids), and receive() reads the
+  /// marks back; the virtual bus carries them in its own message.
+  virtual void forward(const Received& r) = 0;
   /// Waits up to `timeout_ms` (0: just look, −1: forever) for a frame; false if none came.
   virtual bool receive(Received& r, int timeout_ms) = 0;
   /// A descriptor that becomes readable when a frame is waiting (for poll over several buses).

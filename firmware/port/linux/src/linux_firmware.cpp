@@ -56,7 +56,11 @@ RunEnd LinuxFirmware::run(const std::atomic<bool>& stop, double idle_s, const Ti
             synced = true;
             last_sync = Clock::now();
           }
-          node_.on_frame(rx.frame, b, node_.last_sync_tick());
+          // The tick the frame belongs to, whichever bus's SYNC was read first: when a bus's SYNC
+          // is lost, its frames are still the coming tick's (last_sync_tick() would still be the
+          // old one until another bus's SYNC is read, and the order buses are read in is the
+          // threads' timing).
+          node_.on_frame(rx.frame, b, node_.next_tick());
         }
       }
       if (!node_.inputs_accounted()) continue;

@@ -67,6 +67,11 @@ struct BusSetup {
   /// Faults the virtual buses inject (bus/faults.hpp; lock-step only), and the servo nodes that
   /// stop and restart.
   bus::FaultPlan faults{};
+  /// Empty: the firmware is on the plant's buses. Otherwise the firmware's own buses, the same
+  /// kinds of URL as `can_url` (served here if virtual): a proxy node (bus/proxy.hpp) carries
+  /// every frame between them and the plant's, and it injects `faults` — on any bus, SocketCAN
+  /// too. Lock-step only.
+  std::string firmware_can_url;
 };
 
 /// What the firmware runs (fw::ControlSpec: controller, its configuration, gait, μ, θ_h^k) and
@@ -114,6 +119,7 @@ struct WalkSample {
 /// What the buses carried (bus paths only).
 struct BusReport {
   std::string path;  ///< "virtual" or "socketcan"
+  bool proxy = false;  ///< the firmware on its own buses, behind a proxy node (BusSetup::firmware_can_url)
   bool real_time = false;
   std::uint32_t deadline_misses = 0;  ///< real time: ticks whose commands came more than a period after their SYNC
   std::uint32_t plant_overruns = 0;   ///< real time: ticks the plant started late (the simulation behind the wall clock)
@@ -133,7 +139,7 @@ struct BusReport {
     double load = 0.0;  ///< measured: busy time over the walk's time (virtual bus)
     std::uint64_t logged = 0;  ///< frames written to its candump log
     std::map<std::uint16_t, std::uint64_t> frames_by_id;  ///< as the bus counted them (virtual bus)
-    bus::FaultCounters faults{};  ///< what its fault injection did (virtual bus)
+    bus::FaultCounters faults{};  ///< what its fault injection did (virtual bus or proxy)
   };
   std::vector<Bus> buses;
   /// Command latency, real time only: from the start of a tick (SYNC and feedback sent) to the
