@@ -61,6 +61,9 @@ target_link_libraries(export_test PRIVATE boogie_train ZLIB::ZLIB)
 
 boogie_unit_test(replay_test unit/tools/replay_test.cpp)
 target_link_libraries(replay_test PRIVATE boogie_replay)
+# `boogie view`'s server from several clients (also under TSan: the debug-tsan preset).
+boogie_unit_test(view_server_test unit/tools/view_server_test.cpp)
+target_link_libraries(view_server_test PRIVATE boogie_replay PkgConfig::HTTPLIB)
 
 # Counts heap use by replacing operator new and malloc in its own binary. Sanitizers replace the
 # allocator themselves, so this test runs in the unsanitized builds only.

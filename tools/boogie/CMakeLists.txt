@@ -1,12 +1,15 @@
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
 
-# A run's telemetry as the 3D replay (`boogie view`), apart so that its unit test links it.
-add_library(boogie_replay STATIC replay.cpp)
+# A run's telemetry as the 3D replay and its web server (`boogie view`), apart so that their unit
+# tests link them.
+add_library(boogie_replay STATIC replay.cpp view_server.cpp)
 target_include_directories(boogie_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(boogie_replay PUBLIC boogie_common boogie_telemetry nlohmann_json::nlohmann_json PRIVATE boogie_warnings)
+target_link_libraries(boogie_replay PUBLIC boogie_common boogie_telemetry nlohmann_json::nlohmann_json Threads::Threads
+                      PRIVATE PkgConfig::HTTPLIB boogie_warnings)
 
 add_executable(boogie
   main.cpp
@@ -30,6 +33,6 @@ target_link_libraries(boogie PRIVATE boogie_core boogie_bus boogie_walk boogie_t
 # The policy `boogie walk` uses by default (trained, recorded and shipped in policies/).
 target_compile_definitions(boogie PRIVATE BOOGIE_DEFAULT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.bqn")
 # `boogie view` serves the page web/viewer bundles into the build tree.
-target_link_libraries(boogie PRIVATE boogie_replay PkgConfig::HTTPLIB)
+target_link_libraries(boogie PRIVATE boogie_replay)
 target_compile_definitions(boogie PRIVATE BOOGIE_VIEWER_DIR="${BOOGIE_VIEWER_DIR}")
 add_dependencies(boogie boogie_viewer)

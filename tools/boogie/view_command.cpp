@@ -1,20 +1,16 @@
 #include "view_command.hpp"
 
 #include <pthread.h>
-#include <sys/socket.h>
 
-#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <future>
 #include <memory>
 #include <stdexcept>
 #include <string>
 
-#include <httplib.h>
-
 #include "replay.hpp"
+#include "view_server.hpp"
 
 namespace boogie::cli {
 
@@ -73,41 +69,12 @@ class StopSignals {
 
 void run(const ViewOptions& o) {
   const StopSignals stop;
-  const std::string json = replay_json(o.dir);
-  const std::filesystem::path page = kPageDir;
-  if (!std::filesystem::is_regular_file(page / "index.html")) {
-    throw std::runtime_error("the viewer page is not built: no '" + (page / "index.html").string() + "' (build the boogie target)");
-  }
-
-  httplib::Server server;
-  // httplib's default sets SO_REUSEPORT, with which a second server binds a port in use and the
-  // two share its connections; SO_REUSEADDR alone only lets a restart rebind at once.
-  server.set_socket_options([](socket_t sock) {
-    const int yes = 1;
-    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
-  });
-  // ES modules are refused by the browser under any other type.
-  server.set_file_extension_and_mimetype_mapping("js", "text/javascript");
-  if (!server.set_mount_point("/", page.string())) throw std::runtime_error("cannot serve '" + page.string() + "'");
-  server.Get("/replay.json", [&json](const httplib::Request&, httplib::Response& res) {
-    res.set_header("Cache-Control", "no-store");
-    res.set_content(json, "application/json");
-  });
-  const std::string host = "127.0.0.1";
-  const int port = o.port == 0 ? server.bind_to_any_port(host) : (server.bind_to_port(host, o.port) ? o.port : -1);
-  if (port <= 0) {
-    throw std::runtime_error("cannot listen on " + host + ":" + std::to_string(o.port) + " (in use? --port 0 takes a free one)");
-  }
-  auto served = std::async(std::launch::async, [&server] { return server.listen_after_bind(); });
+  ViewServer server(kPageDir, replay_json(o.dir), o.port);
   // The one line on stdout: the URL, and for scripts the sign that the server accepts.
-  std::printf("boogie view: http://%s:%d/\n", host.c_str(), port);
+  std::printf("boogie view: http://127.0.0.1:%d/\n", server.port());
   std::fflush(stdout);
-
   const int signal_number = stop.wait();
-  // stop() acts once the accept loop runs; a signal right after the bind can come before it.
-  do {
-    server.stop();
-  } while (served.wait_for(std::chrono::milliseconds(10)) != std::future_status::ready);
+  server.stop();
   std::fprintf(stderr, "boogie view: stopped by %s\n", signal_number == SIGINT ? "SIGINT" : "SIGTERM");
 }
 
