@@ -380,7 +380,7 @@ struct Plant::Impl {
     dVector3 a;
     dJointGetHingeAxis(hinge_joint, a);
     dJointSetAMotorAxis(m, 0, 1, a[0], a[1], a[2]);
-    dJointSetAMotorParam(m, dParamFMax, 1e4);  // never binding: J·Δω/h stays far below
+    dJointSetAMotorParam(m, dParamFMax, dInfinity);  // never binding: J·Δω/h stays far below
     dJointSetAMotorParam(m, dParamCFM, config.step_s / config.servo.reflected_inertia_kgm2);
     return m;
   }
