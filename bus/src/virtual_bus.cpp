@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "boogie/bus/candump_log.hpp"
 #include "boogie/bus/port.hpp"
 #include "boogie/bus/timing.hpp"
 #include "boogie/common/can/protocol.hpp"
@@ -60,10 +61,7 @@ struct VirtualBusServer::Bus {
   std::uint64_t in_flight_end = 0;
   std::uint64_t free_ns = 0;  // when the wire last became free
   VirtualBusStats stats;      // guarded by stats_mutex_, as is the log
-  std::FILE* log = nullptr;
-  std::string log_path;
-  std::string log_iface;
-  std::uint64_t logged = 0;
+  std::unique_ptr<CandumpLog> log;
   std::unique_ptr<FaultInjector> faults;  // none without a fault plan
 };
 
@@ -109,10 +107,7 @@ void VirtualBusServer::close_all() {
   for (auto& b : buses_) {
     for (int c : b->clients) ::close(c);
     if (b->listen_fd >= 0) ::close(b->listen_fd);
-    if (b->log != nullptr) {  // never closed: a walk that failed leaves no half-written log
-      std::fclose(b->log);
-      std::remove((b->log_path + ".tmp").c_str());
-    }
+    b->log.reset();  // never closed: a walk that failed leaves no half-written log
   }
   buses_.clear();
   ::close(wake_fd_[0]);
@@ -128,23 +123,16 @@ VirtualBusServer::~VirtualBusServer() {
 
 void VirtualBusServer::log_to(std::size_t bus, const std::string& path, const std::string& iface) {
   std::lock_guard<std::mutex> lock(stats_mutex_);
-  Bus& b = *buses_.at(bus);
-  b.log = std::fopen((path + ".tmp").c_str(), "w");
-  if (b.log == nullptr) throw std::runtime_error("cannot write " + path + ".tmp: " + std::strerror(errno));
-  b.log_path = path;
-  b.log_iface = iface;
+  buses_.at(bus)->log = std::make_unique<CandumpLog>(path, iface);
 }
 
 std::uint64_t VirtualBusServer::close_log(std::size_t bus) {
   std::lock_guard<std::mutex> lock(stats_mutex_);
   Bus& b = *buses_.at(bus);
-  if (b.log == nullptr) return 0;
-  std::fclose(b.log);
-  b.log = nullptr;
-  if (std::rename((b.log_path + ".tmp").c_str(), b.log_path.c_str()) != 0) {
-    throw std::runtime_error("cannot rename " + b.log_path + ".tmp: " + std::strerror(errno));
-  }
-  return b.logged;
+  if (!b.log) return 0;
+  const std::uint64_t lines = b.log->close();
+  b.log.reset();
+  return lines;
 }
 
 VirtualBusStats VirtualBusServer::stats(std::size_t bus) const {
@@ -198,9 +186,8 @@ void VirtualBusServer::finish_frame(Bus& b) {
 void VirtualBusServer::deliver(Bus& b, const WireFrame& w, int from) {
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
-    if (b.log != nullptr && (w.flags & kWireWithheld) == 0) {  // the log holds the frames the nodes got (a notice is none)
-      std::fputs(candump_line(from_wire(w), w.t_ns, b.log_iface).c_str(), b.log);
-      ++b.logged;
+    if (b.log && (w.flags & kWireWithheld) == 0) {  // the log holds the frames the nodes got (a notice is none)
+      b.log->write(from_wire(w), w.t_ns);
     }
   }
   for (int c : b.clients) {

@@ -39,15 +39,22 @@ void BM_RealTimeLatency(benchmark::State& state) {
   state.counters["plant_overrun_pct"] = overrun;
 }
 
-/// The same walk lock-stepped: as fast as the machine allows.
-void BM_LockStepBusWalk(benchmark::State& state) {
-  const WalkSpec spec = bus_walk(static_cast<double>(state.range(0)) * 1e-3, false);
+/// The same walk lock-stepped, as fast as the machine allows: over the virtual bus (the firmware
+/// in its thread, the bus's server in another) and over the in-process bus (one thread).
+void lock_step_walk(benchmark::State& state, const WalkSpec& spec) {
   for (auto _ : state) benchmark::DoNotOptimize(boogie::walk::run_walk(spec).summary.distance_m);
   state.counters["rtf"] = benchmark::Counter(static_cast<double>(state.iterations()) * spec.duration_s, benchmark::Counter::kIsRate);
+}
+void BM_LockStepBusWalk(benchmark::State& state) { lock_step_walk(state, bus_walk(static_cast<double>(state.range(0)) * 1e-3, false)); }
+void BM_LockStepLocalBusWalk(benchmark::State& state) {
+  WalkSpec spec = bus_walk(static_cast<double>(state.range(0)) * 1e-3, false);
+  spec.bus.can_url = boogie::walk::kLocalBusUrl;
+  lock_step_walk(state, spec);
 }
 
 BENCHMARK(BM_RealTimeLatency)->Arg(3000)->ArgName("ms")->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_LockStepBusWalk)->Arg(3000)->ArgName("ms")->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(BM_LockStepLocalBusWalk)->Arg(3000)->ArgName("ms")->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 }  // namespace
 

@@ -105,6 +105,9 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"walk --faults loss=0.1 --mode real-time --out DIR", "--faults needs --bus can in lock-step"},
                       BadInput{"walk --faults loss=0.1 --can socketcan:vcan0 --out DIR", "--faults on SocketCAN goes through a proxy"},
                       BadInput{"walk --firmware-can vcan0 --out DIR", "bad --firmware-can 'vcan0'"},
+                      BadInput{"walk --can local --mode real-time --out DIR", "--can local needs --bus can in lock-step"},
+                      BadInput{"walk --can local --faults loss=0.1 --out DIR", "not on --can local"},
+                      BadInput{"sim --can local --out DIR", "bad --can 'local'"},
                       BadInput{"walk --firmware-can virtual:x --mode real-time --out DIR", "--firmware-can needs --bus can in lock-step"}));
 
 // `--faults` on the command line: the summary counts what each bus injected and lists the

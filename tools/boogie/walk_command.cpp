@@ -72,9 +72,16 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   } else if (o.mode != "lock-step") {
     throw std::runtime_error("unknown --mode '" + o.mode + "' (lock-step or real-time)");
   }
-  const BusChoice buses = resolve_bus(o.bus_options);
+  // `boogie walk --can local`: the in-process bus, the firmware's node driven by the walk's thread.
+  const bool local = !o.sim && o.bus_options.can == walk::kLocalBusUrl;
+  BusOptions bus_options = o.bus_options;
+  if (local) {
+    if (o.bus != "can" || spec.bus.real_time) throw std::runtime_error("--can local needs --bus can in lock-step");
+    bus_options.can.clear();
+  }
+  const BusChoice buses = resolve_bus(bus_options);
   spec.bus.topology = buses.topology;
-  spec.bus.can_url = buses.can_url;
+  spec.bus.can_url = local ? walk::kLocalBusUrl : buses.can_url;
   // No --can: SocketCAN vcan0 where it exists; otherwise `walk` serves a virtual bus of its own
   // and `sim` the one `boogie fw` looks for by default.
   if (spec.bus.can_url.empty() && (o.sim || bus::default_can_url().rfind("socketcan:", 0) == 0)) spec.bus.can_url = bus::default_can_url();
@@ -88,6 +95,7 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   }
   if (!o.faults.empty()) {
     if (o.bus != "can" || spec.bus.real_time) throw std::runtime_error("--faults needs --bus can in lock-step");
+    if (local) throw std::runtime_error("--faults runs on a virtual bus or through a proxy, not on --can local");
     if (spec.bus.can_url.rfind("socketcan:", 0) == 0 && o.firmware_can.empty()) {
       throw std::runtime_error("--faults on SocketCAN goes through a proxy: give --firmware-can socketcan:IFACE (or --can virtual:NAME)");
     }
@@ -231,7 +239,9 @@ void add_walk_command(CLI::App& app) {
   cmd->add_option("--bus", o->bus, "can: firmware and plant as two bus nodes (the firmware in its own thread); "
                   "inproc: the direct call, with the same quantisation")
       ->capture_default_str();
-  add_bus_options(*cmd, o->bus_options, "default: socketcan:vcan0 where it exists, else a virtual bus served here");
+  add_bus_options(*cmd, o->bus_options,
+                  "or local (the buses inside this process, the firmware's node run by the walk's own thread: "
+                  "the fastest bus path, lock-step, no faults); default: socketcan:vcan0 where it exists, else a virtual bus served here");
   add_firmware_policy_option(*cmd, o->policy);
   add_walk_options(cmd, o);
 }

@@ -73,7 +73,7 @@ std::string bus_json(const walk::BusReport& b) {
   const std::optional<fw::FirmwareReport>& f = b.firmware;
   const auto fw_count = [&](auto get) { return f ? std::to_string(get(*f)) : std::string("null"); };
   return "{\"path\": \"" + b.path + "\", \"proxy\": " + (b.proxy ? "true" : "false") + ", \"mode\": \"" + (b.real_time ? "real-time" : "lock-step") + "\", \"firmware\": \"" +
-         (f ? "thread" : "process") + "\", \"frames_from_plant\": " + std::to_string(b.frames_sent_by_plant) +
+         (!f ? "process" : b.path == "local" ? "walk's thread" : "thread") + "\", \"frames_from_plant\": " + std::to_string(b.frames_sent_by_plant) +
          ", \"frames_to_plant\": " + std::to_string(b.frames_received_by_plant) + ", \"frames_from_firmware\": " +
          fw_count([](const fw::FirmwareReport& r) { return r.frames_sent; }) + ", \"frames_to_firmware\": " +
          fw_count([](const fw::FirmwareReport& r) { return r.node.frames; }) + ", \"e2e_faults\": {\"feedback_at_firmware\": " +

@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "boogie/bus/local_bus.hpp"
 #include "boogie/bus/port.hpp"
 #include "boogie/bus/proxy.hpp"
 #include "boogie/bus/virtual_bus.hpp"
@@ -177,6 +178,10 @@ class BusLink final : public Link {
     if (spec.bus.faults.any() && (spec.bus.real_time || (!proxied && spec.bus.can_url.rfind("socketcan:", 0) == 0))) {
       throw std::invalid_argument("fault injection runs in lock-step, on the virtual bus or through a proxy (not with real time or on SocketCAN alone)");
     }
+    if (spec.bus.can_url == kLocalBusUrl) {
+      open_local_bus();
+      return;
+    }
     const std::string url = spec.bus.can_url.empty() ? "virtual:walk-" + std::to_string(::getpid()) : spec.bus.can_url;
     const std::vector<std::string> urls = bus::bus_urls(url, spec.bus.topology);
     const bool virtual_bus = url.rfind("virtual:", 0) == 0;
@@ -224,6 +229,26 @@ class BusLink final : public Link {
     stop_proxy();
   }
 
+  /// The in-process bus (bus/local_bus.hpp): the firmware's node is driven from this thread.
+  void open_local_bus() {
+    if (spec_.bus.real_time || spec_.bus.faults.any() || !spec_.bus.firmware_can_url.empty() || !spec_.bus.firmware_in_process) {
+      throw std::invalid_argument("the local bus runs lock-step with the firmware in this process, without faults or a proxy");
+    }
+    path_ = "local";
+    const std::vector<bus::BusSpec>& buses = spec_.bus.topology.buses;
+    local_ = std::make_unique<bus::LocalBus>(buses, period_ns_);
+    std::vector<std::unique_ptr<bus::Port>> firmware_ports;
+    for (std::size_t b = 0; b < buses.size(); ++b) {
+      sim_ports_.push_back(local_->attach(b));
+      firmware_ports.push_back(local_->attach(b));
+      if (spec_.bus.log_dir) local_->log_to(b, *spec_.bus.log_dir + "/" + buses[b].name + ".log", buses[b].name);
+    }
+    sent_on_bus_.assign(buses.size(), 0);
+    firmware_ = std::make_unique<fw::LinuxFirmware>(control_spec(spec_), spec_.bus.firmware, spec_.bus.topology, std::move(firmware_ports));
+    const auto& q0 = firmware_->initial_output().q_ref_rad;
+    for (std::size_t i = 0; i < robot::kNumJoints; ++i) initial_targets_[i] = q0[i];
+  }
+
   const plant::JointArray& exchange(std::uint32_t tick, const plant::SensorReadings& r) override {
     if (tick == 0) wait_for_firmware();
     if (spec_.bus.real_time) {  // the tick starts on the wall clock
@@ -265,6 +290,8 @@ class BusLink final : public Link {
         }
         const int wait_ms = static_cast<int>((deadline_ns - now + 999'999) / 1'000'000);
         if (!bus::wait_any(sim_ports_, wait_ms)) continue;
+      } else if (local_) {  // the firmware's node runs here, on what the plant just sent
+        if (!firmware_->poll(on_firmware_tick()).ticked) throw std::runtime_error("the firmware did not answer tick " + std::to_string(tick));
       } else {
         if (std::chrono::steady_clock::now() > give_up) throw std::runtime_error("the firmware did not answer tick " + std::to_string(tick) + " within 10 s");
         if (!bus::wait_any(sim_ports_, 100)) continue;
@@ -360,6 +387,9 @@ class BusLink final : public Link {
         }
       }
     }
+    if (local_) {
+      for (std::size_t i = 0; i < local_->size(); ++i) logged.push_back(local_->close_log(i));
+    }
     const std::size_t served = server_ ? server_->size() : 0;
     for (std::size_t i = 0; i < served; ++i) {
       const auto carried_all = [&] {
@@ -376,8 +406,8 @@ class BusLink final : public Link {
       BusReport::Bus x;
       x.name = spec_.bus.topology.buses[i].name;
       x.logged = i < logged.size() ? logged[i] : 0;
-      if (i < served) {  // the virtual bus counts and times what it carried
-        const bus::VirtualBusStats st = server_->stats(i);
+      if (i < served || local_) {  // the virtual or local bus counts and times what it carried
+        const bus::VirtualBusStats st = local_ ? local_->stats(i) : server_->stats(i);
         x.frames = st.frames;
         x.load = span_s > 0 ? static_cast<double>(st.busy_ns) * 1e-9 / span_s : 0.0;
         x.frames_by_id = st.frames_by_id;
@@ -398,6 +428,7 @@ class BusLink final : public Link {
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
     bus::Received rx;
     const auto all = [&] { return std::all_of(heard.begin(), heard.end(), [](bool h) { return h; }); };
+    if (local_) firmware_->announce();  // here at once: no thread to announce it
     while (!all()) {
       rethrow_failures();
       if (std::chrono::steady_clock::now() > give_up) {
@@ -407,7 +438,7 @@ class BusLink final : public Link {
         throw std::runtime_error("no firmware heartbeat on " + sim_ports_[missing]->name() + " within " + within +
                                  ": start `boogie fw` with the same --can and --topology");
       }
-      if (!bus::wait_any(sim_ports_, 20)) continue;
+      if (!local_ && !bus::wait_any(sim_ports_, 20)) continue;
       for (std::size_t b = 0; b < sim_ports_.size(); ++b) {
         while (sim_ports_[b]->receive(rx, 0)) {
           if (rx.withheld) continue;
@@ -443,14 +474,19 @@ class BusLink final : public Link {
     if (proxy_thread_.joinable()) proxy_thread_.join();
   }
 
+  /// What the firmware's ticks leave for the trace: its targets and control state.
+  fw::LinuxFirmware::TickHook on_firmware_tick() {
+    return [this](std::uint32_t, const core::TickOutput<double>& out, const fw::Driver& driver) {
+      const fw::ControlState control = driver.state();
+      std::lock_guard<std::mutex> lock(targets_mutex_);
+      for (std::size_t i = 0; i < robot::kNumJoints; ++i) fw_targets_[i] = out.q_ref_rad[i];
+      fw_control_ = control;
+    };
+  }
+
   void run_firmware() {
     try {
-      firmware_->run(stop_, 0.0, [this](std::uint32_t, const core::TickOutput<double>& out, const fw::Driver& driver) {
-        const fw::ControlState control = driver.state();
-        std::lock_guard<std::mutex> lock(targets_mutex_);
-        for (std::size_t i = 0; i < robot::kNumJoints; ++i) fw_targets_[i] = out.q_ref_rad[i];
-        fw_control_ = control;
-      });
+      firmware_->run(stop_, 0.0, on_firmware_tick());
     } catch (...) {
       firmware_error_ = std::current_exception();
       firmware_failed_ = true;
@@ -472,6 +508,7 @@ class BusLink final : public Link {
   std::uint64_t period_ns_;
   plant::JointArray initial_targets_{};
   nodes::PlantNodes nodes_;
+  std::unique_ptr<bus::LocalBus> local_;  // the in-process buses (BusSetup::can_url "local")
   std::unique_ptr<bus::VirtualBusServer> server_;  // the virtual buses (none on SocketCAN)
   std::unique_ptr<bus::VirtualBusServer> firmware_server_;  // the firmware's own virtual buses behind a proxy
   std::unique_ptr<bus::FaultProxy> proxy_;  // between the firmware's buses and the plant's (BusSetup::firmware_can_url)

@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <thread>
@@ -13,6 +15,7 @@
 
 #include <gtest/gtest.h>
 
+#include "boogie/bus/local_bus.hpp"
 #include "boogie/bus/port.hpp"
 #include "boogie/bus/proxy.hpp"
 #include "boogie/bus/timing.hpp"
@@ -329,6 +332,44 @@ TEST(FaultProxy, InjectsWhatTheFaultyBusInjectsAndPassesMarkedFramesOn) {
     EXPECT_EQ(r2.frame.data, late.frame.data);
   });
   EXPECT_EQ(c2.corrupted, 0U);
+}
+
+// The in-process bus: a frame is in every other port's inbox, in order, as send() returns; the
+// bus counts its worst-case time and logs it; a port never waits.
+TEST(LocalBus, DeliversAtOnceInOrderToEveryOtherPortAndCountsTheWire) {
+  LocalBus buses(std::vector<BusSpec>{fd_spec(), {"", BusKind::kClassic, 1e6, 1e6, {}}}, 1'000'000);
+  auto a = buses.attach(0);
+  auto b = buses.attach(0);
+  auto c = buses.attach(0);
+  auto other = buses.attach(1);
+  const auto log = std::filesystem::temp_directory_path() / unique("local-bus.log");
+  buses.log_to(0, log.string(), "can0");
+  a->send(frame(0x300, 8));
+  a->send(frame(0x100, 12));
+  Received r;
+  for (Port* p : {b.get(), c.get()}) {
+    ASSERT_TRUE(p->receive(r, kWaitMs));
+    EXPECT_EQ(r.frame.id, 0x300);  // in the order sent, not by id
+    EXPECT_TRUE(r.frame.fd) << "an FD bus carries FD frames";
+    ASSERT_TRUE(p->receive(r, 0));
+    EXPECT_EQ(r.frame.id, 0x100);
+    EXPECT_EQ(r.frame.data, frame(0x100, 12).data);
+    EXPECT_FALSE(p->receive(r, kWaitMs)) << "nothing more, and no wait";
+  }
+  EXPECT_FALSE(a->receive(r, 0)) << "a node does not hear itself";
+  EXPECT_FALSE(other->receive(r, 0)) << "nor another bus";
+  const VirtualBusStats st = buses.stats(0);
+  EXPECT_EQ(st.frames, 2U);
+  const double expected_s = fd_frame_s(can::fd_frame_length(8), 1e6, 5e6) + fd_frame_s(can::fd_frame_length(12), 1e6, 5e6);
+  EXPECT_NEAR(static_cast<double>(st.busy_ns), expected_s * 1e9, 2.0);
+  EXPECT_EQ(st.frames_by_id.at(0x100), 1U);
+  EXPECT_EQ(buses.close_log(0), 2U);
+  std::ifstream in(log);
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_NE(line.find("can0 300##1"), std::string::npos) << line;
+  std::filesystem::remove(log);
+  EXPECT_THROW(other->send(frame(0x100, 12)), std::runtime_error) << "12 bytes on a classic bus";
 }
 
 }  // namespace

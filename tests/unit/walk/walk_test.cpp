@@ -101,6 +101,15 @@ TEST(Walk, ServoLoopWithTheThesisGainsDoesNotOscillateAtStandstill) {
               r.summary.joint_rate_rms_rad_s);
 }
 
+/// Two walks' joint angles and targets, tick by tick, to the last digit.
+void expect_same_trace(const WalkResult& a, const WalkResult& b) {
+  ASSERT_EQ(a.trace.size(), b.trace.size());
+  for (std::size_t i = 0; i < a.trace.size(); ++i) {
+    ASSERT_EQ(a.trace[i].q_rad, b.trace[i].q_rad) << "tick " << i;
+    ASSERT_EQ(a.trace[i].q_ref_rad, b.trace[i].q_ref_rad) << "tick " << i;
+  }
+}
+
 TEST(Walk, TheSameSpecGivesTheSameTraceBitForBit) {
   WalkSpec spec;
   spec.duration_s = 2.0;
@@ -234,11 +243,7 @@ TEST(Walk, TheBusPathGivesTheDirectCallsNumbers) {
   EXPECT_EQ(a.summary.heading_change_rad, b.summary.heading_change_rad);
   EXPECT_EQ(a.summary.duty_factor, b.summary.duty_factor);
   EXPECT_EQ(a.summary.max_abs_torque_Nm, b.summary.max_abs_torque_Nm);
-  ASSERT_EQ(a.trace.size(), b.trace.size());
-  for (std::size_t i = 0; i < a.trace.size(); ++i) {
-    ASSERT_EQ(a.trace[i].q_rad, b.trace[i].q_rad) << "tick " << i;
-    ASSERT_EQ(a.trace[i].q_ref_rad, b.trace[i].q_ref_rad) << "tick " << i;
-  }
+  expect_same_trace(a, b);
   ASSERT_TRUE(b.summary.bus.has_value());
   const BusReport& r = *b.summary.bus;
   EXPECT_EQ(r.path, "virtual");
@@ -265,6 +270,42 @@ TEST(Walk, TheBusPathGivesTheDirectCallsNumbers) {
               static_cast<unsigned long long>(f.frames_sent));
 }
 
+
+// The in-process bus (bus/local_bus.hpp, `--can local`): the firmware's node run by the walk's
+// own thread, every frame encoded, protected and decoded as over the virtual bus — the same walk
+// to the last digit, the same frames and the same measured loads, with no thread or socket.
+TEST(Walk, TheLocalBusGivesTheVirtualBussNumbers) {
+  WalkSpec over_virtual;
+  over_virtual.duration_s = 2.0;
+  over_virtual.bus.path = BusPath::kBus;
+  WalkSpec over_local = over_virtual;
+  over_local.bus.can_url = kLocalBusUrl;
+  const WalkResult a = run_walk(over_virtual);
+  const WalkResult b = run_walk(over_local);
+  EXPECT_EQ(a.summary.distance_m, b.summary.distance_m);
+  EXPECT_EQ(a.summary.max_abs_torque_Nm, b.summary.max_abs_torque_Nm);
+  expect_same_trace(a, b);
+  const BusReport& v = *a.summary.bus;
+  const BusReport& l = *b.summary.bus;
+  EXPECT_EQ(l.path, "local");
+  ASSERT_TRUE(l.firmware.has_value());
+  EXPECT_EQ(l.frames_sent_by_plant, v.frames_sent_by_plant);
+  EXPECT_EQ(l.frames_received_by_plant, v.frames_received_by_plant);
+  EXPECT_EQ(l.firmware->node.frames, v.firmware->node.frames);
+  EXPECT_EQ(l.firmware->node.rejected + l.plant_rejected, 0U);
+  ASSERT_EQ(l.buses.size(), v.buses.size());
+  for (std::size_t i = 0; i < l.buses.size(); ++i) {
+    EXPECT_EQ(l.buses[i].frames_by_id, v.buses[i].frames_by_id) << "bus " << i;
+    EXPECT_DOUBLE_EQ(l.buses[i].load, v.buses[i].load) << "bus " << i;  // the same frames' worst-case times
+  }
+  EXPECT_THROW(
+      {
+        WalkSpec real_time = over_local;
+        real_time.bus.real_time = true;
+        run_walk(real_time);
+      },
+      std::invalid_argument);
+}
 
 // With the shipped policy running in the firmware (20 Hz, int16), the bus path still gives the
 // direct call's numbers: the node ticks once every frame of the tick has come, so the policy

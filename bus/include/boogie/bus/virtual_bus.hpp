@@ -13,7 +13,6 @@
 // them, so a lock-step loop runs as fast as the machine allows.
 #pragma once
 
-#include <cstdio>
 #include <cstdint>
 #include <map>
 #include <memory>

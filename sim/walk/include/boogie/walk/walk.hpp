@@ -46,10 +46,14 @@ enum class BusPath : std::uint8_t {
   kBus,     ///< firmware and plant as bus nodes (the firmware in a thread here, or another process)
 };
 
+/// BusSetup::can_url for the in-process bus (bus/local_bus.hpp): the fastest bus path, one thread.
+inline const std::string kLocalBusUrl = "local";
+
 struct BusSetup {
   BusPath path = BusPath::kInproc;
-  /// "virtual:NAME" (served here: buses NAME-<bus>) or "socketcan:IFACE" (IFACE, IFACE+1, ...
-  /// for several buses); empty: a virtual bus named after this process.
+  /// "virtual:NAME" (served here: buses NAME-<bus>), "socketcan:IFACE" (IFACE, IFACE+1, ...
+  /// for several buses) or kLocalBusUrl (in this process and thread: lock-step, the firmware
+  /// here, no faults); empty: a virtual bus named after this process.
   std::string can_url;
   bus::Topology topology = bus::Topology::default_fd();
   nodes::PlantNodesConfig nodes{};
@@ -118,7 +122,7 @@ struct WalkSample {
 
 /// What the buses carried (bus paths only).
 struct BusReport {
-  std::string path;  ///< "virtual" or "socketcan"
+  std::string path;  ///< "virtual", "socketcan" or "local"
   bool proxy = false;  ///< the firmware on its own buses, behind a proxy node (BusSetup::firmware_can_url)
   bool real_time = false;
   std::uint32_t deadline_misses = 0;  ///< real time: ticks whose commands came more than a period after their SYNC

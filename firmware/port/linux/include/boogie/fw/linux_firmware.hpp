@@ -63,6 +63,17 @@ class LinuxFirmware {
   /// for `idle_s` after the first. Throws std::runtime_error if a bus fails.
   RunEnd run(const std::atomic<bool>& stop, double idle_s = 0.0, const TickHook& on_tick = {});
 
+  /// One pass of run()'s loop, for a caller that drives the node from its own thread (the walk
+  /// over the in-process bus): reads every frame waiting on each port without waiting, then runs
+  /// the tick if its inputs are all accounted for (and sends its commands).
+  struct Poll {
+    bool heard_sync = false;  ///< a SYNC was among the frames
+    bool ticked = false;      ///< a control tick ran
+  };
+  Poll poll(const TickHook& on_tick = {});
+  /// The heartbeat on every bus: "here I am", before the time master's first SYNC.
+  void announce();
+
   /// The CPG input from the next tick on; callable from another thread while run() runs.
   void set_input(const core::CpgInput<double>& input);
 

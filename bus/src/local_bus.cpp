@@ -1,0 +1,94 @@
+#include "boogie/bus/local_bus.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "fault_injector.hpp"
+#include "virtual_wire.hpp"
+
+namespace boogie::bus {
+
+struct LocalBus::Bus {
+  BusSpec spec;
+  std::vector<LocalPort*> ports;
+  std::uint64_t clock_ns = 0;  // the end of the last frame
+  VirtualBusStats stats;
+  std::unique_ptr<CandumpLog> log;
+};
+
+class LocalBus::LocalPort final : public Port {
+ public:
+  LocalPort(LocalBus& owner, std::size_t bus) : owner_(owner), bus_(*owner.buses_.at(bus)), index_(bus) { bus_.ports.push_back(this); }
+  ~LocalPort() override { bus_.ports.erase(std::remove(bus_.ports.begin(), bus_.ports.end(), this), bus_.ports.end()); }
+
+  void send(const can::Frame& f) override { carry(f, false, false); }
+  void forward(const Received& r) override { carry(r.frame, r.withheld, r.late); }
+
+  bool receive(Received& r, int) override {  // nothing can arrive while this thread waits: never waits
+    if (inbox_.empty()) return false;
+    r = inbox_.front();
+    inbox_.pop_front();
+    return true;
+  }
+  int fd() const override { return -1; }
+  std::string name() const override { return "local:" + std::to_string(index_); }
+
+ private:
+  void carry(const can::Frame& frame, bool withheld, bool late) {
+    can::Frame f = frame;
+    f.fd = bus_.spec.kind == BusKind::kFd;  // an FD bus's nodes send FD frames
+    if (!can::valid_length(f.len, f.fd)) throw std::runtime_error(name() + ": a frame of " + std::to_string(f.len) + " bytes");
+    WireFrame w = to_wire(f);
+    if (const std::optional<std::uint32_t> tick = sync_tick(w)) bus_.clock_ns = std::max(bus_.clock_ns, *tick * owner_.tick_period_ns_);
+    const std::uint64_t start = bus_.clock_ns;
+    bus_.clock_ns += wire_frame_ns(w, bus_.spec);
+    VirtualBusStats& st = bus_.stats;
+    if (st.frames == 0) st.first_start_ns = start;
+    ++st.frames;
+    st.busy_ns += bus_.clock_ns - start;
+    st.last_end_ns = bus_.clock_ns;
+    ++st.frames_by_id[f.id];
+    if (bus_.log && !withheld) bus_.log->write(f, bus_.clock_ns);
+    Received r;
+    r.frame = f;
+    r.t_ns = bus_.clock_ns;
+    r.withheld = withheld;
+    r.late = late;
+    for (LocalPort* p : bus_.ports) {
+      if (p != this) p->inbox_.push_back(r);
+    }
+  }
+
+  LocalBus& owner_;
+  Bus& bus_;
+  std::size_t index_;
+  std::deque<Received> inbox_;
+};
+
+LocalBus::LocalBus(const std::vector<BusSpec>& specs, std::uint64_t tick_period_ns) : tick_period_ns_(tick_period_ns) {
+  if (specs.empty()) throw std::invalid_argument("local bus: at least one bus");
+  for (const BusSpec& s : specs) {
+    buses_.push_back(std::make_unique<Bus>());
+    buses_.back()->spec = s;
+  }
+}
+
+LocalBus::~LocalBus() = default;
+
+std::unique_ptr<Port> LocalBus::attach(std::size_t bus) { return std::make_unique<LocalPort>(*this, bus); }
+
+const VirtualBusStats& LocalBus::stats(std::size_t bus) const { return buses_.at(bus)->stats; }
+
+void LocalBus::log_to(std::size_t bus, const std::string& path, const std::string& iface) {
+  buses_.at(bus)->log = std::make_unique<CandumpLog>(path, iface);
+}
+
+std::uint64_t LocalBus::close_log(std::size_t bus) {
+  Bus& b = *buses_.at(bus);
+  if (!b.log) return 0;
+  const std::uint64_t lines = b.log->close();
+  b.log.reset();
+  return lines;
+}
+
+}  // namespace boogie::bus
