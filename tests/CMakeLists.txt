@@ -59,6 +59,9 @@ boogie_unit_test(export_test unit/train/export_test.cpp)
 find_package(ZLIB REQUIRED)
 target_link_libraries(export_test PRIVATE boogie_train ZLIB::ZLIB)
 
+# The benchmarks' physics peer (tests/bench/mujoco_model.hpp) is the plant's robot.
+boogie_unit_test(mujoco_peer_test unit/bench/mujoco_peer_test.cpp)
+target_link_libraries(mujoco_peer_test PRIVATE boogie_mujoco_peer boogie_core boogie_plant)
 boogie_unit_test(replay_test unit/tools/replay_test.cpp)
 target_link_libraries(replay_test PRIVATE boogie_replay)
 # `boogie view`'s server from several clients (also under TSan: the debug-tsan preset).
