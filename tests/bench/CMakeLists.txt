@@ -15,6 +15,9 @@ target_link_libraries(boogie_mujoco_peer PUBLIC boogie_common boogie_plant PRIVA
 add_executable(plant_bench plant_bench.cpp)
 target_link_libraries(plant_bench PRIVATE boogie_core boogie_plant boogie_mujoco_peer benchmark::benchmark boogie_warnings)
 
+add_executable(train_bench train_bench.cpp)
+target_link_libraries(train_bench PRIVATE boogie_env boogie_train benchmark::benchmark boogie_warnings)
+
 add_executable(bus_bench bus_bench.cpp)
 target_link_libraries(bus_bench PRIVATE boogie_walk benchmark::benchmark boogie_warnings)
 
@@ -27,3 +30,4 @@ add_test(NAME bench.tick_smoke COMMAND tick_bench --benchmark_min_time=0.01)
 add_test(NAME bench.tick_count_smoke COMMAND tick_count fixed 100)
 add_test(NAME bench.plant_smoke COMMAND plant_bench --benchmark_min_time=0.01)
 add_test(NAME bench.bus_smoke COMMAND bus_bench)
+add_test(NAME bench.train_smoke COMMAND train_bench --benchmark_min_time=0.01)

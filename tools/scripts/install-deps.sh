@@ -16,7 +16,7 @@ packages=(
   # the training files' CRC-32
   zlib1g-dev
   # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev valgrind
+  libgtest-dev libgmock-dev libbenchmark-dev valgrind hyperfine
   # the benchmarks' physics peer: the same robot in MuJoCo 2.2 (tests/bench/mujoco_model.hpp)
   libmujoco-dev
   # the fuzz targets (tests/fuzz, tools/scripts/fuzz.sh): clang-14 and its libFuzzer runtime

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Regenerates docs/BENCHMARKS.md: runs every benchmark of the repo on this machine, each figure
+# side by side with its anchor in the same run, and writes the table (tools/scripts/write_benchmarks.py).
+#   tools/scripts/benchmarks.sh [--quick]
+# --quick: one repetition each (a smoke run of the generator, a minute); by default five repetitions
+# of the Google Benchmark figures (medians) and five hyperfine runs (about ten minutes on 2 cores).
+# What it runs: Google Benchmark (plant_bench, bus_bench, train_bench: time), callgrind (the host
+# tick's instructions, tick-instructions.sh), QEMU -icount (the MCU figures of the `mcu` tests),
+# hyperfine (whole `boogie walk` commands over each bus path) and GNU time (peak memory).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+
+reps=5
+[ "${1:-}" = "--quick" ] && reps=1
+for tool in hyperfine valgrind /usr/bin/time; do
+  command -v "$tool" >/dev/null || { echo "benchmarks: $tool not found (tools/scripts/install-deps.sh)" >&2; exit 1; }
+done
+
+cmake --preset release >/dev/null
+cmake --build --preset release
+bench=build/release/tests/bench
+boogie=build/release/tools/boogie/boogie
+work=$(mktemp -d /tmp/boogie-bench.XXXXXX)
+trap 'rm -rf "$work"' EXIT
+
+gbench() {  # gbench NAME [flags...]: a Google Benchmark binary's JSON, medians of $reps
+  local name=$1
+  shift
+  echo "benchmarks: $name" >&2
+  "$bench/$name" --benchmark_format=json --benchmark_repetitions="$reps" --benchmark_report_aggregates_only="$([ "$reps" -gt 1 ] && echo true || echo false)" "$@" >"$work/$name.json"
+}
+gbench plant_bench --benchmark_min_time=1
+gbench bus_bench
+gbench train_bench --benchmark_min_time=2
+
+echo "benchmarks: callgrind (host tick instructions)" >&2
+tools/scripts/tick-instructions.sh build/release >"$work/tick_instructions.txt"
+
+echo "benchmarks: the MCU under QEMU -icount" >&2
+ctest --test-dir build/release -L mcu -V 2>&1 | grep '\[figure\]' >"$work/mcu.txt" || true
+
+echo "benchmarks: hyperfine (whole walks over each bus path)" >&2
+walk="$boogie walk --duration 5 --policy none --no-plots --out $work/walk"
+hyperfine --runs "$reps" --warmup 1 --export-json "$work/hyperfine.json" -n inproc "$walk --bus inproc" -n local "$walk --can local" \
+  -n virtual "$walk --can virtual:bench-$$" >/dev/null
+
+echo "benchmarks: peak memory (GNU time)" >&2
+mem() {  # mem NAME COMMAND...: the peak resident set [KiB] of one run
+  local name=$1
+  shift
+  /usr/bin/time -f "$name %M" -o "$work/mem-$name.txt" "$@" >/dev/null 2>&1
+  cat "$work/mem-$name.txt" >>"$work/memory.txt"
+}
+mem "walk-local" $walk --can local
+mem "walk-virtual" $walk --can virtual:bench-mem-$$
+mem "train-2-workers" "$boogie" train --episodes 4 --threads 2 --out "$work/train"
+mem "eval" "$boogie" eval --policy policies/default.bqn --episodes 1
+
+python3 tools/scripts/write_benchmarks.py "$work" "$reps" docs/BENCHMARKS.md
+echo "benchmarks: wrote docs/BENCHMARKS.md" >&2
