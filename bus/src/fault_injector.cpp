@@ -2,22 +2,9 @@
 
 #include <algorithm>
 
-#include "boogie/bus/timing.hpp"
 #include "boogie/common/can/protocol.hpp"
 
 namespace boogie::bus {
-
-std::optional<std::uint32_t> sync_tick(const WireFrame& w) {
-  if (w.id != can::kIdSync || w.len < 6 || (w.flags & kWireWithheld) != 0) return std::nullopt;
-  return static_cast<std::uint32_t>(w.data[2]) | (static_cast<std::uint32_t>(w.data[3]) << 8) |
-         (static_cast<std::uint32_t>(w.data[4]) << 16) | (static_cast<std::uint32_t>(w.data[5]) << 24);
-}
-
-std::uint64_t wire_frame_ns(const WireFrame& w, const BusSpec& spec) {
-  const bool fd = (w.flags & kWireFd) != 0;
-  const double s = fd ? fd_frame_s(can::fd_frame_length(w.len), spec.nominal_bps, spec.data_bps) : classic_frame_s(w.len, spec.nominal_bps);
-  return static_cast<std::uint64_t>(s * 1e9 + 0.5);
-}
 
 FaultInjector::FaultInjector(const FaultPlan& plan, std::size_t bus_index, const BusSpec& spec, std::uint64_t tick_period_ns)
     : plan_(plan), bus_(bus_index), spec_(spec), tick_period_ns_(tick_period_ns) {}
@@ -64,13 +51,10 @@ bool FaultInjector::decide(WireFrame out, int from, std::uint64_t start_ns, std:
   };
   const double t_s = static_cast<double>(start_ns) * 1e-9;
   const std::uint64_t tick_end_ns = static_cast<std::uint64_t>(tick_ + 1) * tick_period_ns_;
-  // 1. Windows: the bus off, a babbler holding it, a servo node stopped.
-  // A servo node's frames: its three joints' feedback and its heartbeat.
-  std::size_t leg = robot::kNumLegs;
-  if (out.id >= can::kIdServoFeedback && out.id < can::servo_feedback_id(robot::kNumJoints)) leg = (out.id - can::kIdServoFeedback) / robot::kJointsPerLeg;
-  if (out.id >= can::heartbeat_id(can::servo_node(0)) && out.id < can::heartbeat_id(can::servo_node(robot::kNumLegs))) {
-    leg = out.id - can::heartbeat_id(can::servo_node(0));
-  }
+  // 1. Windows: the bus off, a babbler holding it, a servo node stopped (the frames the message
+  //    table says its leg's node sends: the joints' feedback and the heartbeat).
+  const can::MessageSpec* message = can::find_message(out.id);
+  const std::size_t leg = message != nullptr ? can::servo_leg(message->sender) : robot::kNumLegs;
   bool held = false;
   if (any_covers(f.bus_off, bus_, t_s)) {
     count(&FaultCounters::off);

@@ -16,12 +16,6 @@
 
 namespace boogie::bus {
 
-/// The tick number a SYNC frame carries (bytes 2-5, the time master's count); none for another frame.
-std::optional<std::uint32_t> sync_tick(const WireFrame& w);
-
-/// A frame's worst-case time on a bus of `spec`'s bit rates [ns].
-std::uint64_t wire_frame_ns(const WireFrame& w, const BusSpec& spec);
-
 /// Where the injector's verdicts go. `from` is the owner's tag of the sender (the frame goes to
 /// every node but that one; −1: every node).
 class FaultSink {

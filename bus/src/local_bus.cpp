@@ -1,9 +1,10 @@
 #include "boogie/bus/local_bus.hpp"
 
 #include <algorithm>
+#include <deque>
 #include <stdexcept>
 
-#include "fault_injector.hpp"
+#include "boogie/bus/candump_log.hpp"
 #include "virtual_wire.hpp"
 
 namespace boogie::bus {
@@ -11,7 +12,7 @@ namespace boogie::bus {
 struct LocalBus::Bus {
   BusSpec spec;
   std::vector<LocalPort*> ports;
-  std::uint64_t clock_ns = 0;  // the end of the last frame
+  LockStepClock clock;
   VirtualBusStats stats;
   std::unique_ptr<CandumpLog> log;
 };
@@ -38,20 +39,12 @@ class LocalBus::LocalPort final : public Port {
     can::Frame f = frame;
     f.fd = bus_.spec.kind == BusKind::kFd;  // an FD bus's nodes send FD frames
     if (!can::valid_length(f.len, f.fd)) throw std::runtime_error(name() + ": a frame of " + std::to_string(f.len) + " bytes");
-    WireFrame w = to_wire(f);
-    if (const std::optional<std::uint32_t> tick = sync_tick(w)) bus_.clock_ns = std::max(bus_.clock_ns, *tick * owner_.tick_period_ns_);
-    const std::uint64_t start = bus_.clock_ns;
-    bus_.clock_ns += wire_frame_ns(w, bus_.spec);
-    VirtualBusStats& st = bus_.stats;
-    if (st.frames == 0) st.first_start_ns = start;
-    ++st.frames;
-    st.busy_ns += bus_.clock_ns - start;
-    st.last_end_ns = bus_.clock_ns;
-    ++st.frames_by_id[f.id];
-    if (bus_.log && !withheld) bus_.log->write(f, bus_.clock_ns);
+    const std::uint64_t start = bus_.clock.carry(to_wire(f), bus_.spec, owner_.tick_period_ns_);
+    bus_.stats.add(f.id, start, bus_.clock.now_ns);
+    if (bus_.log && !withheld) bus_.log->write(f, bus_.clock.now_ns);
     Received r;
     r.frame = f;
-    r.t_ns = bus_.clock_ns;
+    r.t_ns = bus_.clock.now_ns;
     r.withheld = withheld;
     r.late = late;
     for (LocalPort* p : bus_.ports) {

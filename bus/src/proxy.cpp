@@ -16,7 +16,7 @@ struct FaultProxy::Bus {
   std::array<std::unique_ptr<Port>, 2> ports;  // by Side
   BusSpec spec;
   std::uint64_t tick_period_ns;
-  std::uint64_t clock_ns = 0;  // the model of the bus's clock: the end of the last frame carried
+  LockStepClock clock;  // the model of the bus's clock
   FaultInjector faults;
   std::array<std::atomic<std::uint64_t>, 2> taken{};
   std::vector<WireFrame> batch;  // what one side had waiting
@@ -25,20 +25,8 @@ struct FaultProxy::Bus {
 /// A verdict goes to the other side's segment (a babbler's frames to both).
 struct FaultProxy::Sink final : FaultSink {
   explicit Sink(FaultProxy::Bus& b) : bus(b) {}
-  void deliver(const WireFrame& w, int from) override {
-    Received r;
-    r.frame = from_wire(w);
-    r.t_ns = w.t_ns;
-    r.late = (w.flags & kWireLate) != 0;
-    send(r, from);
-  }
-  void withhold(const WireFrame& notice, int from) override {
-    Received r;
-    r.frame = from_wire(notice);
-    r.t_ns = notice.t_ns;
-    r.withheld = true;
-    send(r, from);
-  }
+  void deliver(const WireFrame& w, int from) override { send(received_of(w), from); }
+  void withhold(const WireFrame& notice, int from) override { send(received_of(notice), from); }
   void send(const Received& r, int from) {
     for (int side = 0; side < 2; ++side) {
       if (side != from) bus.ports[static_cast<std::size_t>(side)]->forward(r);
@@ -79,26 +67,14 @@ void FaultProxy::run(const std::atomic<bool>& stop) {
       Sink sink(b);
       for (std::size_t side = 0; side < 2; ++side) {
         b.batch.clear();
-        while (b.batch.size() < kBatch && b.ports[side]->receive(r, 0)) {
-          WireFrame w = to_wire(r.frame);
-          if (r.withheld) w.flags |= kWireWithheld;
-          if (r.late) w.flags |= kWireLate;
-          b.batch.push_back(w);
-        }
+        while (b.batch.size() < kBatch && b.ports[side]->receive(r, 0)) b.batch.push_back(to_wire(r));
         for (std::size_t i = 0; i < b.batch.size(); ++i) {
           const WireFrame& w = b.batch[i];
           if ((w.flags & (kWireWithheld | kWireLate)) != 0) {
-            // Already marked by a faulty segment upstream: passed on as it is, no second fault.
-            if ((w.flags & kWireWithheld) != 0) {
-              sink.withhold(w, static_cast<int>(side));
-            } else {
-              sink.deliver(w, static_cast<int>(side));
-            }
+            sink.send(received_of(w), static_cast<int>(side));  // marked by a faulty segment upstream: passed on, no second fault
           } else {
-            if (const std::optional<std::uint32_t> tick = sync_tick(w)) b.clock_ns = std::max(b.clock_ns, *tick * b.tick_period_ns);
-            const std::uint64_t start = b.clock_ns;
-            b.clock_ns += wire_frame_ns(w, b.spec);
-            b.faults.pass(w, static_cast<int>(side), start, b.clock_ns, i + 1 < b.batch.size(), sink);
+            const std::uint64_t start = b.clock.carry(w, b.spec, b.tick_period_ns);
+            b.faults.pass(w, static_cast<int>(side), start, b.clock.now_ns, i + 1 < b.batch.size(), sink);
           }
           ++b.taken[side];
         }

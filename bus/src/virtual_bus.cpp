@@ -164,11 +164,7 @@ struct VirtualBusServer::Sink final : FaultSink {
 void VirtualBusServer::finish_frame(Bus& b) {
   {  // counted before anyone can have received it
     std::lock_guard<std::mutex> lock(stats_mutex_);
-    if (b.stats.frames == 0) b.stats.first_start_ns = b.in_flight_start;
-    ++b.stats.frames;
-    b.stats.busy_ns += b.in_flight_end - b.in_flight_start;
-    b.stats.last_end_ns = b.in_flight_end;
-    ++b.stats.frames_by_id[b.in_flight.w.id];
+    b.stats.add(b.in_flight.w.id, b.in_flight_start, b.in_flight_end);
     --b.stats.queued;
   }
   b.free_ns = b.in_flight_end;
@@ -338,10 +334,8 @@ class VirtualPort final : public Port {
   using Port::send;
 
   void forward(const Received& r) override {
-    WireFrame w = to_wire(r.frame);
+    WireFrame w = to_wire(r);
     if (fd_frames_) w.flags |= kWireFd;
-    if (r.withheld) w.flags |= kWireWithheld;
-    if (r.late) w.flags |= kWireLate;
     if (::send(fd_, &w, sizeof w, MSG_NOSIGNAL) != static_cast<ssize_t>(sizeof w)) {
       throw std::runtime_error("virtual bus " + name_ + " is gone: " + std::strerror(errno));
     }
@@ -358,10 +352,7 @@ class VirtualPort final : public Port {
       if (n == 0) throw BusClosed("virtual bus " + name_ + " closed");
       return false;
     }
-    r.frame = from_wire(w);
-    r.t_ns = w.t_ns;
-    r.withheld = (w.flags & kWireWithheld) != 0;
-    r.late = (w.flags & kWireLate) != 0;
+    r = received_of(w);
     return true;
   }
 

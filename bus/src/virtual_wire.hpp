@@ -1,10 +1,17 @@
-// The virtual bus's message between a node and the server: one frame and its delivery time.
+// The virtual bus's message between a node and the server (one frame, its marks and its delivery
+// time), and the wire arithmetic the bus, the proxy and the local bus share.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <optional>
 
+#include "boogie/bus/port.hpp"
+#include "boogie/bus/timing.hpp"
+#include "boogie/bus/topology.hpp"
 #include "boogie/common/can/frame.hpp"
+#include "boogie/common/can/protocol.hpp"
 
 namespace boogie::bus {
 
@@ -39,5 +46,50 @@ inline can::Frame from_wire(const WireFrame& w) {
   std::memcpy(f.data.data(), w.data, f.data.size());
   return f;
 }
+
+/// A received frame with its marks (withheld, late) and time, as a WireFrame and back.
+inline WireFrame to_wire(const Received& r) {
+  WireFrame w = to_wire(r.frame);
+  if (r.withheld) w.flags |= kWireWithheld;
+  if (r.late) w.flags |= kWireLate;
+  w.t_ns = r.t_ns;
+  return w;
+}
+inline Received received_of(const WireFrame& w) {
+  Received r;
+  r.frame = from_wire(w);
+  r.t_ns = w.t_ns;
+  r.withheld = (w.flags & kWireWithheld) != 0;
+  r.late = (w.flags & kWireLate) != 0;
+  return r;
+}
+
+/// The tick a SYNC frame names (the time master's count, as common/can decodes it); none for
+/// another frame or a notice.
+inline std::optional<std::uint32_t> sync_tick(const WireFrame& w) {
+  can::Sync s;
+  if (w.id != can::kIdSync || (w.flags & kWireWithheld) != 0 || !can::decode(from_wire(w), s)) return std::nullopt;
+  return s.tick;
+}
+
+/// A frame's worst-case time on a bus of `spec`'s bit rates [ns].
+inline std::uint64_t wire_frame_ns(const WireFrame& w, const BusSpec& spec) {
+  const bool fd = (w.flags & kWireFd) != 0;
+  const double s = fd ? fd_frame_s(can::fd_frame_length(w.len), spec.nominal_bps, spec.data_bps) : classic_frame_s(w.len, spec.nominal_bps);
+  return static_cast<std::uint64_t>(s * 1e9 + 0.5);
+}
+
+/// A lock-stepped bus's clock where no wire orders the frames (the proxy's segments, the local
+/// bus): each frame starts where the last ended, and no earlier than its tick's start at SYNC.
+struct LockStepClock {
+  std::uint64_t now_ns = 0;  ///< the end of the last frame
+  /// Carries `w`: returns its start [ns]; now_ns becomes its end.
+  std::uint64_t carry(const WireFrame& w, const BusSpec& spec, std::uint64_t tick_period_ns) {
+    if (const std::optional<std::uint32_t> tick = sync_tick(w)) now_ns = std::max(now_ns, *tick * tick_period_ns);
+    const std::uint64_t start = now_ns;
+    now_ns += wire_frame_ns(w, spec);
+    return start;
+  }
+};
 
 }  // namespace boogie::bus

@@ -10,12 +10,10 @@
 #pragma once
 
 #include <cstdint>
-#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "boogie/bus/candump_log.hpp"
 #include "boogie/bus/port.hpp"
 #include "boogie/bus/topology.hpp"
 #include "boogie/bus/virtual_bus.hpp"

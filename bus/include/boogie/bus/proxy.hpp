@@ -17,7 +17,6 @@
 // and the delays.
 #pragma once
 
-#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -28,8 +27,6 @@
 #include "boogie/bus/topology.hpp"
 
 namespace boogie::bus {
-
-class FaultInjector;
 
 class FaultProxy {
  public:

@@ -35,6 +35,14 @@ struct VirtualBusStats {
   std::uint64_t last_end_ns = 0;      ///< end of the last one
   std::map<std::uint16_t, std::uint64_t> frames_by_id;
   std::uint64_t queued = 0;           ///< frames waiting for the wire or on it now
+  /// Counts a frame of `id` that was on the wire over [start_ns, end_ns].
+  void add(std::uint16_t id, std::uint64_t start_ns, std::uint64_t end_ns) {
+    if (frames == 0) first_start_ns = start_ns;
+    ++frames;
+    busy_ns += end_ns - start_ns;
+    last_end_ns = end_ns;
+    ++frames_by_id[id];
+  }
   /// Busy fraction over [first start, last end]; 0 before two frames.
   double load() const {
     return last_end_ns > first_start_ns ? static_cast<double>(busy_ns) / static_cast<double>(last_end_ns - first_start_ns) : 0.0;

@@ -35,6 +35,12 @@ enum class Node : std::uint8_t {
 
 constexpr Node servo_node(std::size_t leg) { return static_cast<Node>(0x10 + leg); }
 constexpr Node foot_node(std::size_t leg) { return static_cast<Node>(0x18 + leg); }
+/// The leg whose servo node `n` is; robot::kNumLegs for any other node.
+constexpr std::size_t servo_leg(Node n) {
+  const auto v = static_cast<unsigned>(n);
+  const auto first = static_cast<unsigned>(servo_node(0));
+  return v >= first && v < first + robot::kNumLegs ? v - first : robot::kNumLegs;
+}
 
 /// What a node reports in its heartbeat.
 enum class NodeState : std::uint8_t { kInit = 0, kOperational = 1, kSafe = 2, kEStopped = 3 };
