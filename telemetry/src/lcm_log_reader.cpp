@@ -2,6 +2,7 @@
 
 #include <fstream>
 #include <iterator>
+#include <stdexcept>
 
 namespace boogie::telemetry {
 
@@ -57,9 +58,9 @@ const LcmLogEvent* LcmLogReader::end() {
   return nullptr;
 }
 
-std::optional<std::string> read_log_file(const std::filesystem::path& path) {
+std::string read_log_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
+  if (!in) throw std::runtime_error("cannot read the LCM log '" + path.string() + "'");
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 

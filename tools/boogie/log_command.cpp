@@ -6,7 +6,6 @@
 #include <fstream>
 #include <map>
 #include <memory>
-#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -136,9 +135,7 @@ void write_table(const std::filesystem::path& path, const std::string& header, c
 }  // namespace
 
 std::map<std::string, CsvTable> lcm_log_tables(const std::string& path, std::size_t& unknown) {
-  const std::optional<std::string> bytes = telemetry::read_log_file(path);
-  if (!bytes) throw std::runtime_error("cannot read the LCM log '" + path + "'");
-  return lcm_log_tables_from_bytes(*bytes, path, unknown);
+  return lcm_log_tables_from_bytes(telemetry::read_log_file(path), path, unknown);
 }
 
 std::map<std::string, CsvTable> lcm_log_tables_from_bytes(std::string_view log, const std::string& path, std::size_t& unknown) {

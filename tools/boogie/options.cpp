@@ -4,6 +4,7 @@
 
 #include "boogie/core/joint_map.hpp"
 #include "boogie/plant/plant_config.hpp"
+#include "boogie/walk/walk.hpp"
 
 namespace boogie::cli {
 
@@ -104,13 +105,17 @@ void add_bus_options(CLI::App& cmd, BusOptions& o, const std::string& can_help) 
       ->capture_default_str();
 }
 
-BusChoice resolve_bus(const BusOptions& o) {
+void check_can_url(const std::string& option, const std::string& url) {
+  if (url.rfind("socketcan:", 0) != 0 && url.rfind("virtual:", 0) != 0) {
+    throw std::runtime_error("bad " + option + " '" + url + "': expected socketcan:IFACE or virtual:NAME");
+  }
+}
+
+BusChoice resolve_bus(const BusOptions& o, bool local_allowed) {
   BusChoice c;
   c.topology = bus::load_topology(o.topology);
   bus::validate(c.topology);
-  if (!o.can.empty() && o.can.rfind("socketcan:", 0) != 0 && o.can.rfind("virtual:", 0) != 0) {
-    throw std::runtime_error("bad --can '" + o.can + "': expected socketcan:IFACE or virtual:NAME");
-  }
+  if (!o.can.empty() && !(local_allowed && o.can == walk::kLocalBusUrl)) check_can_url("--can", o.can);
   c.can_url = o.can;
   return c;
 }

@@ -88,7 +88,13 @@ struct BusChoice {
   bus::Topology topology;
 };
 
-BusChoice resolve_bus(const BusOptions& options);
+/// The topology and the --can URL, checked. `local_allowed`: --can may also be "local"
+/// (walk::kLocalBusUrl, `boogie walk`'s in-process bus).
+BusChoice resolve_bus(const BusOptions& options, bool local_allowed = false);
+
+/// Throws "bad OPTION 'URL': expected socketcan:IFACE or virtual:NAME" unless `url` has one of
+/// those schemes.
+void check_can_url(const std::string& option, const std::string& url);
 
 /// --out DIR: the output directory, created if missing; a one-line error if it cannot be.
 std::filesystem::path prepare_out(const std::string& out);

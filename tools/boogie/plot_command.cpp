@@ -8,7 +8,6 @@
 #include <fstream>
 #include <functional>
 #include <memory>
-#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -112,9 +111,7 @@ RunData read_log_bytes(std::string_view log, const std::string& name) {
 
 RunData read_log(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path)) throw std::runtime_error("no LCM log " + path.string());
-  const std::optional<std::string> bytes = telemetry::read_log_file(path);
-  if (!bytes) throw std::runtime_error("cannot read the LCM log " + path.string());
-  return read_log_bytes(*bytes, path.string());
+  return read_log_bytes(telemetry::read_log_file(path), path.string());
 }
 
 /// A temporary directory for the data files, removed with this object.

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
-#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -142,9 +141,7 @@ nlohmann::json to_json(const Replay& replay) {
 }
 
 std::vector<RunSample> read_run_samples(const std::filesystem::path& lcmlog) {
-  const std::optional<std::string> bytes = telemetry::read_log_file(lcmlog);
-  if (!bytes) throw std::runtime_error("cannot read the LCM log '" + lcmlog.string() + "'");
-  return read_run_samples_from_bytes(*bytes, lcmlog.string());
+  return read_run_samples_from_bytes(telemetry::read_log_file(lcmlog), lcmlog.string());
 }
 
 std::vector<RunSample> read_run_samples_from_bytes(std::string_view log, const std::string& name) {

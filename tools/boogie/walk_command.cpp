@@ -1,7 +1,5 @@
 #include "walk_command.hpp"
 
-#include <unistd.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -73,25 +71,18 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
     throw std::runtime_error("unknown --mode '" + o.mode + "' (lock-step or real-time)");
   }
   // `boogie walk --can local`: the in-process bus, the firmware's node driven by the walk's thread.
-  const bool local = !o.sim && o.bus_options.can == walk::kLocalBusUrl;
-  BusOptions bus_options = o.bus_options;
-  if (local) {
-    if (o.bus != "can" || spec.bus.real_time) throw std::runtime_error("--can local needs --bus can in lock-step");
-    bus_options.can.clear();
-  }
-  const BusChoice buses = resolve_bus(bus_options);
+  const BusChoice buses = resolve_bus(o.bus_options, !o.sim);
+  const bool local = buses.can_url == walk::kLocalBusUrl;
+  if (local && (o.bus != "can" || spec.bus.real_time)) throw std::runtime_error("--can local needs --bus can in lock-step");
   spec.bus.topology = buses.topology;
-  spec.bus.can_url = local ? walk::kLocalBusUrl : buses.can_url;
+  spec.bus.can_url = buses.can_url;
   // No --can: SocketCAN vcan0 where it exists; otherwise `walk` serves a virtual bus of its own
   // and `sim` the one `boogie fw` looks for by default.
   if (spec.bus.can_url.empty() && (o.sim || bus::default_can_url().rfind("socketcan:", 0) == 0)) spec.bus.can_url = bus::default_can_url();
   if (!o.firmware_can.empty()) {
     if (o.bus != "can" || spec.bus.real_time) throw std::runtime_error("--firmware-can needs --bus can in lock-step");
-    if (o.firmware_can.rfind("socketcan:", 0) != 0 && o.firmware_can.rfind("virtual:", 0) != 0) {
-      throw std::runtime_error("bad --firmware-can '" + o.firmware_can + "': expected socketcan:IFACE or virtual:NAME");
-    }
-    if (spec.bus.can_url.empty()) spec.bus.can_url = "virtual:walk-" + std::to_string(::getpid());
-    spec.bus.firmware_can_url = o.firmware_can;
+    check_can_url("--firmware-can", o.firmware_can);
+    spec.bus.firmware_can_url = o.firmware_can;  // the plant's buses: --can's, or the walk's own virtual ones
   }
   if (!o.faults.empty()) {
     if (o.bus != "can" || spec.bus.real_time) throw std::runtime_error("--faults needs --bus can in lock-step");

@@ -209,10 +209,7 @@ class BusLink final : public Link {
     }
     sent_on_bus_.assign(urls.size(), 0);
     if (spec.bus.firmware_in_process) {
-      firmware_ = std::make_unique<fw::LinuxFirmware>(control_spec(spec), spec.bus.firmware, spec.bus.topology,
-                                                      bus::open_ports(firmware_urls, spec.bus.topology));
-      const auto& q0 = firmware_->initial_output().q_ref_rad;
-      for (std::size_t i = 0; i < robot::kNumJoints; ++i) initial_targets_[i] = q0[i];
+      make_firmware(bus::open_ports(firmware_urls, spec.bus.topology));
       firmware_thread_ = std::thread([this] { run_firmware(); });
     } else {
       // The robot is placed in the pose the firmware's controller starts from: the same options
@@ -244,7 +241,12 @@ class BusLink final : public Link {
       if (spec_.bus.log_dir) local_->log_to(b, *spec_.bus.log_dir + "/" + buses[b].name + ".log", buses[b].name);
     }
     sent_on_bus_.assign(buses.size(), 0);
-    firmware_ = std::make_unique<fw::LinuxFirmware>(control_spec(spec_), spec_.bus.firmware, spec_.bus.topology, std::move(firmware_ports));
+    make_firmware(std::move(firmware_ports));
+  }
+
+  /// The firmware's Linux port in this process, on `ports`; the robot starts in its controller's pose.
+  void make_firmware(std::vector<std::unique_ptr<bus::Port>> ports) {
+    firmware_ = std::make_unique<fw::LinuxFirmware>(control_spec(spec_), spec_.bus.firmware, spec_.bus.topology, std::move(ports));
     const auto& q0 = firmware_->initial_output().q_ref_rad;
     for (std::size_t i = 0; i < robot::kNumJoints; ++i) initial_targets_[i] = q0[i];
   }

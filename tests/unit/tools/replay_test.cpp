@@ -4,7 +4,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <optional>
 #include <random>
 #include <string>
 #include <string_view>
@@ -307,9 +306,7 @@ TEST(LcmLogReader, ReadsTheEventsLiblcmReadsAndStopsWhereItStops) {
     log.publish(telemetry::kCommandsChannel, commands, 3000);
     log.commit();
   }
-  const std::optional<std::string> written = telemetry::read_log_file(path);
-  ASSERT_TRUE(written.has_value());
-  const std::string log = *written;
+  const std::string log = telemetry::read_log_file(path);
   const std::vector<ReadEvent> all = events_by_liblcm(path);
   ASSERT_EQ(all.size(), 3U);
   EXPECT_EQ(all[1].channel, telemetry::kBusChannel);

@@ -14,7 +14,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
-#include <optional>
 #include <string>
 #include <string_view>
 
@@ -44,7 +43,8 @@ class LcmLogReader {
   LcmLogEvent event_;
 };
 
-/// The whole file `path`, or nullopt if it cannot be opened (lcm::LogFile's good() false).
-std::optional<std::string> read_log_file(const std::filesystem::path& path);
+/// The whole file `path`; std::runtime_error "cannot read the LCM log 'PATH'" if it cannot be
+/// opened (where lcm::LogFile's good() is false).
+std::string read_log_file(const std::filesystem::path& path);
 
 }  // namespace boogie::telemetry
