@@ -293,7 +293,7 @@ class BusLink final : public Link {
         const int wait_ms = static_cast<int>((deadline_ns - now + 999'999) / 1'000'000);
         if (!bus::wait_any(sim_ports_, wait_ms)) continue;
       } else if (local_) {  // the firmware's node runs here, on what the plant just sent
-        if (!firmware_->poll(on_firmware_tick()).ticked) throw std::runtime_error("the firmware did not answer tick " + std::to_string(tick));
+        if (!firmware_->poll(on_firmware_tick_).ticked) throw std::runtime_error("the firmware did not answer tick " + std::to_string(tick));
       } else {
         if (std::chrono::steady_clock::now() > give_up) throw std::runtime_error("the firmware did not answer tick " + std::to_string(tick) + " within 10 s");
         if (!bus::wait_any(sim_ports_, 100)) continue;
@@ -476,19 +476,9 @@ class BusLink final : public Link {
     if (proxy_thread_.joinable()) proxy_thread_.join();
   }
 
-  /// What the firmware's ticks leave for the trace: its targets and control state.
-  fw::LinuxFirmware::TickHook on_firmware_tick() {
-    return [this](std::uint32_t, const core::TickOutput<double>& out, const fw::Driver& driver) {
-      const fw::ControlState control = driver.state();
-      std::lock_guard<std::mutex> lock(targets_mutex_);
-      for (std::size_t i = 0; i < robot::kNumJoints; ++i) fw_targets_[i] = out.q_ref_rad[i];
-      fw_control_ = control;
-    };
-  }
-
   void run_firmware() {
     try {
-      firmware_->run(stop_, 0.0, on_firmware_tick());
+      firmware_->run(stop_, 0.0, on_firmware_tick_);
     } catch (...) {
       firmware_error_ = std::current_exception();
       firmware_failed_ = true;
@@ -531,6 +521,14 @@ class BusLink final : public Link {
   std::mutex targets_mutex_;
   plant::JointArray fw_targets_{};           // guarded by targets_mutex_
   std::optional<fw::ControlState> fw_control_;  // guarded by targets_mutex_
+  /// What the firmware's ticks leave for the trace: its targets and control state (made once,
+  /// not at every tick).
+  const fw::LinuxFirmware::TickHook on_firmware_tick_ = [this](std::uint32_t, const core::TickOutput<double>& out, const fw::Driver& driver) {
+    const fw::ControlState control = driver.state();
+    std::lock_guard<std::mutex> lock(targets_mutex_);
+    for (std::size_t i = 0; i < robot::kNumJoints; ++i) fw_targets_[i] = out.q_ref_rad[i];
+    fw_control_ = control;
+  };
   plant::JointArray targets_{};
   std::optional<fw::ControlState> control_;  // the last exchange's
   plant::JointArray tau_{};
