@@ -18,3 +18,14 @@ gtest_discover_tests(cli_test PROPERTIES TIMEOUT 300)
 add_test(NAME CandumpLog.PythonCanReadsWhatTheSummaryCounts
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/candump_log_test.py $<TARGET_FILE:boogie>)
 set_tests_properties(CandumpLog.PythonCanReadsWhatTheSummaryCounts PROPERTIES TIMEOUT 120)
+
+# Training across processes: `mpirun -np 3 boogie train` in a private network namespace, label mpi.
+# In the release build only, like the HIL test: its five training runs take 50 s there, three ranks
+# oversubscribing two cores, and minutes under the sanitizers.
+if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  add_executable(train_mpi_test train_mpi_test.cpp)
+  target_link_libraries(train_mpi_test PRIVATE boogie_test_support boogie_train boogie_warnings)
+  target_compile_definitions(train_mpi_test PRIVATE BOOGIE_EXE="$<TARGET_FILE:boogie>")
+  add_dependencies(train_mpi_test boogie)
+  gtest_discover_tests(train_mpi_test PROPERTIES TIMEOUT 300 LABELS mpi COST 500)
+endif()

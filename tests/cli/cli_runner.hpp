@@ -21,12 +21,12 @@ struct CliResult {
   std::string err;
 };
 
-/// Runs `boogie ARGS` through the shell, stdout and stderr to separate temporary files.
-inline CliResult run_boogie(const std::string& args) {
+/// Runs `command` through the shell, stdout and stderr to separate temporary files.
+inline CliResult run_shell(const std::string& command) {
   const auto dir = std::filesystem::temp_directory_path();
   const auto out = dir / ("boogie-cli-" + std::to_string(::getpid()) + ".out");
   const auto err = dir / ("boogie-cli-" + std::to_string(::getpid()) + ".err");
-  const std::string cmd = std::string(BOOGIE_EXE) + " " + args + " >" + out.string() + " 2>" + err.string();
+  const std::string cmd = command + " >" + out.string() + " 2>" + err.string();
   const int status = std::system(cmd.c_str());
   const auto slurp = [](const std::filesystem::path& p) {
     std::ifstream f(p);
@@ -39,6 +39,9 @@ inline CliResult run_boogie(const std::string& args) {
   std::filesystem::remove(err);
   return r;
 }
+
+/// Runs `boogie ARGS`.
+inline CliResult run_boogie(const std::string& args) { return run_shell(std::string(BOOGIE_EXE) + " " + args); }
 
 inline int count_lines(const std::string& s) {
   int n = 0;

@@ -29,7 +29,11 @@ add_executable(boogie
   walk_output.cpp
   walk_telemetry.cpp
   view_command.cpp)
-target_link_libraries(boogie PRIVATE boogie_core boogie_bus boogie_walk boogie_train boogie_analysis boogie_io boogie_telemetry CLI11::CLI11 boogie_warnings)
+# Every subcommand's file includes CLI11 2.1, whose header alone costs 13 s of code generation
+# per file under ASan (it defines its validators in every file): the subcommands compile as two
+# unity files (measured: docs/ARCHITECTURE.md, "Build time").
+set_target_properties(boogie PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 9)
+target_link_libraries(boogie PRIVATE boogie_core boogie_bus boogie_walk boogie_train boogie_train_mpi boogie_analysis boogie_io boogie_telemetry CLI11::CLI11 boogie_warnings)
 # The policy `boogie walk` uses by default (trained, recorded and shipped in policies/).
 target_compile_definitions(boogie PRIVATE BOOGIE_DEFAULT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.bqn")
 # `boogie view` serves the page web/viewer bundles into the build tree.

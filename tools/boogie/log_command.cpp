@@ -34,8 +34,8 @@ struct LogOptions {
   std::string out = "out/log";
 };
 
-/// One CSV being built: its header, then a row per message.
-struct Table {
+/// One channel's CSV being built: its header, then a row per message.
+struct ChannelRows {
   std::string header;
   std::ostringstream rows;
   std::size_t count = 0;
@@ -53,14 +53,14 @@ void values(std::ostringstream& o, const T (&v)[N]) {
 }
 
 /// The row of one message of a known channel (its utime first), or false for an unknown channel.
-bool row(const telemetry::LcmLogEvent& e, std::map<std::string, Table>& tables) {
+bool row(const telemetry::LcmLogEvent& e, std::map<std::string, ChannelRows>& tables) {
   const auto decode = [&](auto& m) {
     if (telemetry::decode_checked(m, e.data, e.datalen) < 0) throw std::runtime_error("a message on " + e.channel + " does not decode");
   };
   const char* const known[] = {telemetry::kTrunkChannel, telemetry::kJointsChannel, telemetry::kCommandsChannel, telemetry::kCpgChannel,
                                telemetry::kPolicyChannel, telemetry::kRewardChannel, telemetry::kBusChannel};
   if (std::none_of(std::begin(known), std::end(known), [&](const char* c) { return e.channel == c; })) return false;
-  Table& t = tables[e.channel];
+  ChannelRows& t = tables[e.channel];
   std::ostringstream& o = t.rows;
   if (t.count == 0) o.precision(9);
   if (e.channel == telemetry::kTrunkChannel) {
@@ -140,7 +140,7 @@ std::map<std::string, CsvTable> lcm_log_tables(const std::string& path, std::siz
 
 std::map<std::string, CsvTable> lcm_log_tables_from_bytes(std::string_view log, const std::string& path, std::size_t& unknown) {
   telemetry::LcmLogReader reader(log);
-  std::map<std::string, Table> tables;
+  std::map<std::string, ChannelRows> tables;
   unknown = 0;
   for (const telemetry::LcmLogEvent* e = reader.next(); e != nullptr; e = reader.next()) unknown += row(*e, tables) ? 0U : 1U;
   if (tables.empty()) throw std::runtime_error("'" + path + "' holds no Boogie telemetry");

@@ -5,15 +5,18 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <mutex>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
 
 #include "boogie/io/atomic_file.hpp"
+#include "boogie/train/mpi_rollouts.hpp"
 #include "boogie/train/trainer.hpp"
 #include "plot_command.hpp"
 #include "options.hpp"
@@ -32,6 +35,9 @@ struct TrainOptions {
   int threads = 2;
   std::uint64_t seed = 1;
   std::string resume;
+  bool threads_given = false;
+  double late_after_s = 0.0;    ///< under mpirun; 0: three times the median episode time so far
+  std::string worker_fault;     ///< under mpirun, for testing: "RANK:exit@N" or "RANK:delay=S[@N]"
 };
 
 train::Algo parse_algo(const std::string& s) {
@@ -47,9 +53,11 @@ std::string fmt_time(double s) {
   return b;
 }
 
-void run_train(const TrainOptions& o) {
+/// The run on this process: its episodes in `o.threads` threads, or on `workers`.
+void train_here(const TrainOptions& o, train::MpiRollouts* workers) {
   if (o.threads < 1 || o.threads > 64) throw std::runtime_error("--threads must be in 1..64, got " + std::to_string(o.threads));
   if (o.episodes < 0 || o.episodes > 1'000'000) throw std::runtime_error("--episodes must be in 1..1000000");
+  const int threads = workers != nullptr ? workers->width() : o.threads;
   std::unique_ptr<train::Trainer> trainer;
   std::filesystem::path dir;
   if (!o.resume.empty()) {
@@ -66,9 +74,14 @@ void run_train(const TrainOptions& o) {
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
     if (ec) throw std::runtime_error("cannot create --out '" + dir.string() + "': " + ec.message());
-    trainer = std::make_unique<train::Trainer>(preset, algo, o.threads, o.seed, o.episodes > 0 ? o.episodes : preset.max_episodes);
+    trainer = std::make_unique<train::Trainer>(preset, algo, threads, o.seed, o.episodes > 0 ? o.episodes : preset.max_episodes);
     trainer->set_provenance("boogie train --preset " + o.preset + " --algo " + algo_name + " --seed " + std::to_string(o.seed) +
-                            " --threads " + std::to_string(o.threads) + " --episodes " + std::to_string(trainer->max_episodes()));
+                            " --threads " + std::to_string(threads) + " --episodes " + std::to_string(trainer->max_episodes()) +
+                            (workers != nullptr ? " (under mpirun, " + std::to_string(threads) + " worker ranks)" : ""));
+  }
+  if (workers != nullptr) {
+    workers->use_preset(trainer->preset());
+    trainer->use_rollouts(*workers);
   }
   const std::atomic<bool>& stop = catch_stop_signals();
   const bool tty = ::isatty(::fileno(stderr)) != 0;
@@ -99,6 +112,7 @@ void run_train(const TrainOptions& o) {
   };
   const train::Trainer::End end = trainer->run(dir, stop, on_episode);
   if (tty) std::fprintf(stderr, "\n");
+  if (workers != nullptr) workers->stop();
   {  // the run's policy walking one noise-free episode (what `boogie plot` and `boogie view` show), and the training curve
     telemetry::LcmLogWriter log(dir / "telemetry.lcmlog");
     record_policy_episode(trainer->policy(), o.seed, log);
@@ -113,9 +127,43 @@ void run_train(const TrainOptions& o) {
                                                       : "budget done",
               trainer->episodes_done(), static_cast<unsigned long long>(trainer->env_steps()),
               static_cast<double>(trainer->env_steps() - steps_at_start) / std::max(1e-9, elapsed), fmt_time(elapsed).c_str());
+  if (workers != nullptr) {
+    std::printf("  episodes by rank:");
+    for (const train::WorkerStats& w : workers->stats()) {
+      std::printf(" %d: %d (%d late, %d superseded);", w.rank, w.results, w.late, w.superseded);
+    }
+    std::printf(" 0 (the learner): %d\n", workers->episodes_run_here());
+  }
   std::printf("  wrote %s/{policy.bin, checkpoint.bin, metrics.csv, training.{png, svg}, telemetry.lcmlog}%s\n", dir.string().c_str(),
               end == train::Trainer::End::kInterrupted ? ("; --resume " + dir.string() + " continues").c_str() : "");
   if (end == train::Trainer::End::kInterrupted) throw CLI::RuntimeError(128 + stop_signal());
+}
+
+/// `boogie train`, alone or as one rank under mpirun: rank 0 learns, the other ranks collect its
+/// episodes (mpi_rollouts.hpp).
+void run_train(const TrainOptions& o) {
+  if (!(o.late_after_s >= 0.0 && o.late_after_s <= 86400.0)) throw std::runtime_error("--late-after must be in 0..86400 s");
+  train::WorkerFault fault;
+  if (!o.worker_fault.empty()) {
+    try {
+      fault = train::parse_worker_fault(o.worker_fault);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("--worker-fault: ") + e.what());
+    }
+  }
+  if (!train::launched_by_mpirun()) return train_here(o, nullptr);
+  train::MpiSession mpi;
+  if (mpi.rank() > 0) return train::run_mpi_worker(mpi, fault);
+  if (mpi.size() == 1) return train_here(o, nullptr);
+  // The rollouts release the workers on every way out of here. (Under --enable-recovery mpirun
+  // exits 0 whatever rank 0 returns, even after MPI_Abort: measured with Open MPI 4.1.4.)
+  train::MpiRollouts workers(mpi, o.late_after_s);
+  if (o.threads_given) throw std::runtime_error("under mpirun each worker rank collects one episode at a time: leave --threads out (-np N gives N-1)");
+  const char* recovery = std::getenv("OMPI_MCA_orte_enable_recovery");
+  if (recovery == nullptr || std::string(recovery) != "1") {
+    std::fprintf(stderr, "note: without `mpirun --enable-recovery` a worker that dies ends the whole job\n");
+  }
+  train_here(o, &workers);
 }
 
 }  // namespace
@@ -129,15 +177,27 @@ void add_train_command(CLI::App& app) {
       "best noise-free actor, or the last one for the thesis preset), DIR/checkpoint.bin (Ctrl-C\n"
       "keeps it; --resume DIR continues the same run), DIR/metrics.csv, DIR/training.png and .svg (the\n"
       "reward curve) and DIR/telemetry.lcmlog (the policy's noise-free episode; `boogie plot DIR` draws it).\n"
-      "The same --seed and --threads give the same run.");
+      "The same --seed and --threads give the same run.\n"
+      "Across processes or machines: `mpirun --enable-recovery -np N boogie train ...` learns on rank 0\n"
+      "and collects the episodes on ranks 1..N-1, one each at a time: the same run as --threads N-1.\n"
+      "A late or dead worker does not stop it (its episode goes to another rank, or to rank 0).");
   cmd->add_option("--algo", o->algo, "ddpg or td3; default: ddpg for --preset thesis, td3 for default");
   cmd->add_option("--preset", o->preset, "thesis (every value of tables 6.1-6.4) or default (docs/ARCHITECTURE.md, \"Learning\")")
       ->capture_default_str();
   cmd->add_option("--out", o->out, "output directory DIR (created; refused if it already holds a run)")->capture_default_str();
   cmd->add_option("--episodes", o->episodes, "episode budget; default: the preset's (thesis 2500, default 200)");
-  cmd->add_option("--threads", o->threads, "worker threads collecting episodes, 1..64")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "worker threads collecting episodes, 1..64 (not under mpirun: its ranks are the workers)")
+      ->capture_default_str()
+      ->each([o](const std::string&) { o->threads_given = true; });
   cmd->add_option("--seed", o->seed, "seed of everything random")->capture_default_str();
   cmd->add_option("--resume", o->resume, "continue the run checkpointed in DIR (its preset, algorithm, seed and threads)");
+  cmd->add_option("--late-after", o->late_after_s,
+                  "under mpirun: seconds after which a worker's episode is also given to another rank; 0: three times the median "
+                  "episode time so far (30 s before the first)")
+      ->capture_default_str();
+  cmd->add_option("--worker-fault", o->worker_fault,
+                  "under mpirun, to test the fault tolerance: RANK:exit@N (the rank kills itself at its N-th episode) or "
+                  "RANK:delay=S[@N] (it answers S seconds late, from its N-th episode on)");
   cmd->callback([o] { run_train(*o); });
 }
 

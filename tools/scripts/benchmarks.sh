@@ -6,7 +6,8 @@
 # of the Google Benchmark figures (medians) and five hyperfine runs (about ten minutes on 2 cores).
 # What it runs: Google Benchmark (plant_bench, bus_bench, train_bench: time), callgrind (the host
 # tick's instructions, tick-instructions.sh), QEMU -icount (the MCU figures of the `mcu` tests),
-# hyperfine (whole `boogie walk` commands over each bus path) and GNU time (peak memory).
+# hyperfine (whole `boogie walk` commands over each bus path), training under mpirun with 1, 2
+# and 3 ranks, and GNU time (peak memory).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
@@ -43,6 +44,31 @@ echo "benchmarks: hyperfine (whole walks over each bus path)" >&2
 walk="$boogie walk --duration 5 --policy none --no-plots --out $work/walk"
 hyperfine --runs "$reps" --warmup 1 --export-json "$work/hyperfine.json" -n inproc "$walk --bus inproc" -n local "$walk --can local" \
   -n virtual "$walk --can virtual:bench-$$" >/dev/null
+
+echo "benchmarks: training across MPI ranks (1, 2, 3; and two threads)" >&2
+# The training loop's own rate (the "budget done" line's steps/s: without start-up, the final
+# noise-free episode and the plots), median of $reps runs of 12 episodes each. mpirun runs in a
+# private network namespace: Open MPI's runtime would open sockets on the machine's interfaces.
+as_root=$([ "$(id -u)" -eq 0 ] && echo --allow-run-as-root || true)
+train_rate() {  # train_rate NAME COMMAND...: one "NAME STEPS_PER_S" line per run
+  local name=$1
+  shift
+  for _ in $(seq "$reps"); do
+    rm -rf "$work/mpi"
+    "$@" --episodes 12 --seed 1 --out "$work/mpi" 2>/dev/null | sed -n "s/^budget done after .* environment steps, \([0-9]*\) steps\/s.*/$name \1/p" >>"$work/mpi.txt"
+  done
+}
+mpirun_np() {  # mpirun_np N ARGS...: boogie under mpirun, N ranks, in a private network
+  local n=$1
+  shift
+  # --bind-to none: mpirun binds each of up to two ranks to one core, which would put the one
+  # rank's learner and worker thread on a single core (measured: 115 steps/s instead of 163).
+  unshare -n sh -c "ip link set lo up && exec mpirun --enable-recovery --oversubscribe --bind-to none $as_root --mca btl self,vader -np $n $boogie $*"
+}
+train_rate threads-2 "$boogie" train --threads 2
+train_rate ranks-1 mpirun_np 1 train --threads 1
+train_rate ranks-2 mpirun_np 2 train
+train_rate ranks-3 mpirun_np 3 train
 
 echo "benchmarks: peak memory (GNU time)" >&2
 mem() {  # mem NAME COMMAND...: the peak resident set [KiB] of one run

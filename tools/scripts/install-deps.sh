@@ -17,6 +17,8 @@ packages=(
   zlib1g-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev valgrind hyperfine
+  # training across processes and machines (`mpirun --enable-recovery -np N boogie train`)
+  openmpi-bin libopenmpi-dev
   # the benchmarks' physics peer: the same robot in MuJoCo 2.2 (tests/bench/mujoco_model.hpp)
   libmujoco-dev
   # the fuzz targets (tests/fuzz, tools/scripts/fuzz.sh): clang-14 and its libFuzzer runtime

@@ -87,6 +87,17 @@ def main() -> int:
         if p:
             row(f"MCU instructions per policy inference, {core} (spread over 16 ticks)", f"{int(p.group(1)):,}",
                 "the control tick's budget: 10,000", f"{int(p.group(1)) / 10000:.2f}")
+    rates = {}
+    for line in open(os.path.join(work, "mpi.txt")):
+        name, value = line.split()
+        rates.setdefault(name, []).append(float(value))
+    median = {name: sorted(v)[len(v) // 2] for name, v in rates.items()}
+    if "threads-2" in median:
+        for n, workers in ((1, "the learner and one worker thread"), (2, "one worker rank"), (3, "two worker ranks")):
+            name = f"ranks-{n}"
+            if name in median:
+                row(f"training across MPI ranks, `mpirun -np {n} boogie train`, {workers}: environment steps/s (12 episodes, median of {len(rates[name])})",
+                    f"{median[name]:.0f}", f"`boogie train --threads 2`: {median['threads-2']:.0f}", f"{median[name] / median['threads-2']:.2f}")
     anchor = int(memory.get("walk-local", "0"))
     for name, kib in memory.items():
         row(f"peak memory, `{name}` (GNU time)", f"{int(kib) / 1024:.1f} MiB", f"`walk-local`: {anchor / 1024:.1f} MiB", f"{int(kib) / max(anchor, 1):.2f}")

@@ -5,11 +5,10 @@
 #include <cstdio>
 #include <numeric>
 #include <sstream>
-#include <thread>
 
 #include "boogie/io/atomic_file.hpp"
 #include "boogie/train/binary_io.hpp"
-#include "boogie/train/episode.hpp"
+#include "boogie/train/rollouts.hpp"
 
 namespace boogie::train {
 
@@ -28,39 +27,6 @@ std::uint64_t splitmix(std::uint64_t x) {
 /// Episode k's seed (environment and noise), and the seeds of the evaluation episodes.
 std::uint64_t episode_seed(std::uint64_t seed, std::uint64_t k) { return splitmix(splitmix(seed) ^ k); }
 std::uint64_t eval_seed(std::uint64_t seed, std::uint64_t i) { return splitmix(splitmix(seed ^ 0xE7A1E7A1ULL) ^ i); }
-
-struct Collected {
-  std::vector<std::vector<double>> obs, action, next_obs;
-  std::vector<double> reward;
-  std::vector<bool> terminal;
-  double total_reward = 0.0;
-  double thesis_reward = 0.0;
-  int steps = 0;
-};
-
-/// One episode with `actor`; exploration noise and its transitions unless `noise` is false.
-Collected run_episode(env::Env& e, const Mlp& actor, const AgentConfig& cfg, std::uint64_t seed, bool noise) {
-  Collected c;
-  std::mt19937_64 rng(seed);
-  OuNoise ou(e.action_size(), cfg.ou_theta, cfg.ou_mu, cfg.ou_sigma, cfg.ou_dt_s);
-  std::normal_distribution<double> gauss(0.0, cfg.gaussian_sigma);
-  const Perturb explore = [&](std::vector<double>& a) {
-    const std::vector<double>* n = cfg.ou_noise ? &ou.sample(rng) : nullptr;
-    for (std::size_t i = 0; i < a.size(); ++i) a[i] = std::clamp(a[i] + (n ? (*n)[i] : gauss(rng)), -1.0, 1.0);
-  };
-  const OnStep keep = [&](const std::vector<double>& obs, const std::vector<double>& a, const env::StepResult& r, const std::vector<double>& next) {
-    c.obs.push_back(obs);
-    c.action.push_back(a);
-    c.reward.push_back(r.reward);
-    c.next_obs.push_back(next);
-    c.terminal.push_back(r.terminal);
-  };
-  const EpisodeOutcome o = play_episode(e, actor, seed, noise ? explore : Perturb{}, noise ? keep : OnStep{});
-  c.total_reward = o.reward;
-  c.thesis_reward = o.thesis_reward;
-  c.steps = o.steps;
-  return c;
-}
 
 }  // namespace
 
@@ -95,7 +61,8 @@ struct Trainer::Impl {
   int max_episodes;
   std::unique_ptr<Agent> agent;
   std::unique_ptr<ReplayBuffer> replay;
-  std::vector<std::unique_ptr<env::Env>> envs;
+  std::unique_ptr<Rollouts> own_rollouts;  // `threads` worker threads, made at the first round
+  Rollouts* rollouts = nullptr;            // these, or use_rollouts()'
   std::vector<EpisodeRecord> history;
   double update_credit = 0.0;  // updates owed for the transitions last pushed
   std::uint64_t env_steps = 0;
@@ -104,9 +71,7 @@ struct Trainer::Impl {
   double wall_before_s = 0.0;  // of earlier runs, when resumed
   std::string provenance;
 
-  /// `with_envs` false leaves the environments to make_envs() (a resume builds them once the
-  /// whole checkpoint has been read and checked).
-  Impl(const TrainPreset& p, Algo a, int t, std::uint64_t s, int max, bool with_envs = true)
+  Impl(const TrainPreset& p, Algo a, int t, std::uint64_t s, int max)
       : preset(p), algo(a), threads(t), seed(s), max_episodes(max) {
     check_run(threads, max_episodes);
     preset.agent.algo = a;
@@ -114,7 +79,6 @@ struct Trainer::Impl {
     const std::size_t act = env::action_size(preset.env.action_space);
     agent = std::make_unique<Agent>(obs, act, preset.agent, splitmix(seed ^ 0xA6E17ULL));
     replay = std::make_unique<ReplayBuffer>(obs, act, preset.agent.replay_capacity);
-    if (with_envs) make_envs();
   }
 
   static void check_run(int threads, int max_episodes) {
@@ -122,37 +86,36 @@ struct Trainer::Impl {
     if (max_episodes < 1) throw std::invalid_argument("episodes must be at least 1");
   }
 
-  void make_envs() {
-    for (int i = 0; i < threads; ++i) envs.push_back(std::make_unique<env::Env>(preset.env));
+  Rollouts& rollouts_made() {
+    if (rollouts == nullptr) {
+      own_rollouts = std::make_unique<ThreadRollouts>(preset.env, preset.agent, threads);
+      rollouts = own_rollouts.get();
+    }
+    return *rollouts;
   }
 
   int done() const { return static_cast<int>(history.size()); }
 
-  void do_updates() {
-    ReplayBuffer::Batch batch;
-    while (update_credit >= 1.0) {
-      replay->sample(static_cast<std::size_t>(preset.agent.batch), agent->rng(), batch);
-      agent->update(batch);
-      update_credit -= 1.0;
-    }
+  /// One of the gradient updates owed, or false if none is.
+  bool update_once() {
+    if (update_credit < 1.0) return false;
+    replay->sample(static_cast<std::size_t>(preset.agent.batch), agent->rng(), batch);
+    agent->update(batch);
+    update_credit -= 1.0;
+    return true;
   }
+  ReplayBuffer::Batch batch;
 
   /// Noise-free episodes on fixed seeds: the mean eq. 4.1 reward (reported) and the mean
   /// training reward, shaping included (what picks the best actor: eq. 4.1 alone would prefer a
   /// faster gait that hops).
   std::pair<double, double> evaluate(const Mlp& actor) {
-    std::vector<double> scores(static_cast<std::size_t>(preset.eval_episodes));
-    std::vector<double> shaped(scores.size());
-    for (int first = 0; first < preset.eval_episodes; first += threads) {
-      std::vector<std::thread> pool;
-      for (int i = first; i < std::min(preset.eval_episodes, first + threads); ++i) {
-        pool.emplace_back([&, i] {
-          const Collected c = run_episode(*envs[static_cast<std::size_t>(i - first)], actor, preset.agent, eval_seed(seed, static_cast<std::uint64_t>(i)), false);
-          scores[static_cast<std::size_t>(i)] = c.thesis_reward;
-          shaped[static_cast<std::size_t>(i)] = c.total_reward;
-        });
-      }
-      for (auto& t : pool) t.join();
+    std::vector<EpisodeTask> tasks;
+    for (int i = 0; i < preset.eval_episodes; ++i) tasks.push_back({false, eval_seed(seed, static_cast<std::uint64_t>(i))});
+    std::vector<double> scores, shaped;
+    for (const Collected& c : rollouts_made().run(actor, tasks, [] { return false; })) {
+      scores.push_back(c.thesis_reward);
+      shaped.push_back(c.total_reward);
     }
     const double n = static_cast<double>(scores.size());
     return {std::accumulate(scores.begin(), scores.end(), 0.0) / n, std::accumulate(shaped.begin(), shaped.end(), 0.0) / n};
@@ -274,7 +237,7 @@ std::unique_ptr<Trainer> Trainer::resume(BinaryReader& r, int max_episodes) {
     networks.push_back(r.get_mlp());
     if (networks.back().sizes() != sizes) r.fail("has networks of other sizes than its configuration");
   }
-  auto impl = std::make_unique<Impl>(preset, algo, threads, seed, max, false);
+  auto impl = std::make_unique<Impl>(preset, algo, threads, seed, max);
   impl->update_credit = update_credit;
   impl->env_steps = env_steps;
   impl->best_score = best_score;
@@ -330,7 +293,6 @@ std::unique_ptr<Trainer> Trainer::resume(BinaryReader& r, int max_episodes) {
     impl->history.push_back(e);
   }
   impl->wall_before_s = impl->history.empty() ? 0.0 : impl->history.back().wall_s;
-  impl->make_envs();
   return std::unique_ptr<Trainer>(new Trainer(std::move(impl)));
 }
 
@@ -348,16 +310,10 @@ Trainer::End Trainer::run(const std::filesystem::path& dir, const std::atomic<bo
     }
     const int n = std::min(m.threads, m.max_episodes - m.done());
     const Mlp snapshot = m.agent->actor();  // what this round's episodes act with
-    std::vector<Collected> round(static_cast<std::size_t>(n));
-    std::vector<std::thread> pool;
-    for (int i = 0; i < n; ++i) {
-      const auto k = static_cast<std::uint64_t>(m.done() + i);
-      pool.emplace_back([&, i, k] {
-        round[static_cast<std::size_t>(i)] = run_episode(*m.envs[static_cast<std::size_t>(i)], snapshot, m.preset.agent, episode_seed(m.seed, k), true);
-      });
-    }
-    m.do_updates();  // the previous round's, meanwhile
-    for (auto& t : pool) t.join();
+    std::vector<EpisodeTask> tasks;
+    for (int i = 0; i < n; ++i) tasks.push_back({true, episode_seed(m.seed, static_cast<std::uint64_t>(m.done() + i))});
+    // The previous round's updates are done meanwhile.
+    const std::vector<Collected> round = m.rollouts_made().run(snapshot, tasks, [&m] { return m.update_once(); });
     for (int i = 0; i < n; ++i) {
       const Collected& c = round[static_cast<std::size_t>(i)];
       for (std::size_t s = 0; s < c.reward.size(); ++s) m.replay->add(c.obs[s], c.action[s], c.reward[s], c.next_obs[s], c.terminal[s]);
@@ -409,6 +365,13 @@ const std::vector<EpisodeRecord>& Trainer::history() const { return impl_->histo
 Policy Trainer::policy() const { return impl_->policy(); }
 const TrainPreset& Trainer::preset() const { return impl_->preset; }
 Algo Trainer::algo() const { return impl_->algo; }
+void Trainer::use_rollouts(Rollouts& rollouts) {
+  if (rollouts.width() != impl_->threads) {
+    throw std::invalid_argument("the run collects " + std::to_string(impl_->threads) + " episodes at a time (its --threads), the rollouts " +
+                                std::to_string(rollouts.width()) + " (under mpirun: -np " + std::to_string(impl_->threads + 1) + ")");
+  }
+  impl_->rollouts = &rollouts;
+}
 void Trainer::set_provenance(const std::string& text) { impl_->provenance = text; }
 
 }  // namespace boogie::train

@@ -1,8 +1,8 @@
-// Offline training against the simulator: episodes collected in worker threads, the agent
-// updated between them, checkpoints that a later run resumes exactly.
+// Offline training against the simulator: episodes collected in worker threads or MPI ranks
+// (rollouts.hpp), the agent updated between them, checkpoints that a later run resumes exactly.
 //
-// Schedule (what makes a run reproducible for a seed and a thread count, whatever the timing):
-// in round r the workers each run one episode with a copy of the actor as it was when the round
+// Schedule (what makes a run reproducible for a seed and a thread count, whatever the timing and
+// wherever the episodes run): in round r the workers each run one episode with a copy of the actor as it was when the round
 // began, while the main thread does the gradient updates owed for round r − 1's transitions;
 // then round r's transitions enter the replay buffer in episode order. Episode k's environment
 // and noise are seeded from (seed, k) alone. The thesis' agent updated once per step as it went;
@@ -24,6 +24,7 @@
 namespace boogie::train {
 
 class BinaryReader;
+class Rollouts;
 
 struct TrainPreset {
   std::string name;  ///< "thesis" or "default"
@@ -80,6 +81,9 @@ class Trainer {
   const TrainPreset& preset() const;
   Algo algo() const;
   void set_provenance(const std::string& text);
+  /// Runs the episodes on `rollouts` (its width must be the run's thread count; it must outlive
+  /// run()) instead of the worker threads.
+  void use_rollouts(Rollouts& rollouts);
 
  private:
   struct Impl;
