@@ -2,7 +2,8 @@
 // board's PSRAM) through the firmware; prints what host_replay prints, then the firmware's
 // instructions per tick, on average and in the worst tick: the whole tick (the node with the
 // tick's frames, the policy's slice, the float controller, the commands), the tick without the
-// policy's slice, the slice alone; and the stack's high-water mark.
+// policy's slice, the slice alone; the worst control tick's number and frames; and the stack's
+// high-water mark.
 #include "boogie/mps2/semihosting.hpp"
 #include "boogie/mps2/stack.hpp"
 #include "boogie/mps2/stimulus_can.hpp"
@@ -40,6 +41,8 @@ int main() {
   per_tick("instructions-per-tick ", r.tick);
   per_tick(" control ", r.control);
   per_tick(" policy ", r.policy);
+  mps2::print(" worst-control-tick ", r.worst_control_tick);
+  mps2::print(" frames ", r.worst_control_frames);
   mps2::print(" stack-bytes ", mps2::stack_used_bytes());
   mps2::write("\n");
   return 0;

@@ -34,6 +34,8 @@ struct ReplayResult {
   TickCost tick;
   TickCost policy;   ///< the policy's slice alone
   TickCost control;  ///< the tick without the policy's slice
+  std::uint32_t worst_control_tick = 0;    ///< the tick (its SYNC's count) of control.max
+  std::uint32_t worst_control_frames = 0;  ///< the frames the node took in that tick
 };
 
 /// Frames one bus tick may bring (28 in the default topology).
@@ -78,7 +80,12 @@ ReplayResult replay(Firmware& fw, core::CanDriver& can, Clock&& now) {
     for (const can::Frame& c : commands) can.send(static_cast<std::size_t>(c.id - can::kIdLegCommand) / 2, c);
     r.tick.add(end - start);
     r.policy.add(policy_end - policy_start);
-    r.control.add((end - start) - (policy_end - policy_start));
+    const std::uint32_t control = (end - start) - (policy_end - policy_start);
+    if (control > r.control.max) {
+      r.worst_control_tick = tick;
+      r.worst_control_frames = static_cast<std::uint32_t>(n);
+    }
+    r.control.add(control);
     actions.add(fw.policy.action().data(), sizeof fw.policy.action());
     ++r.ticks;
   }
