@@ -70,22 +70,25 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   } else if (o.mode != "lock-step") {
     throw std::runtime_error("unknown --mode '" + o.mode + "' (lock-step or real-time)");
   }
+  const auto need_lock_step_can = [&](const char* option) {
+    if (o.bus != "can" || spec.bus.real_time) throw std::runtime_error(std::string(option) + " needs --bus can in lock-step");
+  };
   // `boogie walk --can local`: the in-process bus, the firmware's node driven by the walk's thread.
   const BusChoice buses = resolve_bus(o.bus_options, !o.sim);
   const bool local = buses.can_url == walk::kLocalBusUrl;
-  if (local && (o.bus != "can" || spec.bus.real_time)) throw std::runtime_error("--can local needs --bus can in lock-step");
+  if (local) need_lock_step_can("--can local");
   spec.bus.topology = buses.topology;
   spec.bus.can_url = buses.can_url;
   // No --can: SocketCAN vcan0 where it exists; otherwise `walk` serves a virtual bus of its own
   // and `sim` the one `boogie fw` looks for by default.
   if (spec.bus.can_url.empty() && (o.sim || bus::default_can_url().rfind("socketcan:", 0) == 0)) spec.bus.can_url = bus::default_can_url();
   if (!o.firmware_can.empty()) {
-    if (o.bus != "can" || spec.bus.real_time) throw std::runtime_error("--firmware-can needs --bus can in lock-step");
+    need_lock_step_can("--firmware-can");
     check_can_url("--firmware-can", o.firmware_can);
     spec.bus.firmware_can_url = o.firmware_can;  // the plant's buses: --can's, or the walk's own virtual ones
   }
   if (!o.faults.empty()) {
-    if (o.bus != "can" || spec.bus.real_time) throw std::runtime_error("--faults needs --bus can in lock-step");
+    need_lock_step_can("--faults");
     if (local) throw std::runtime_error("--faults runs on a virtual bus or through a proxy, not on --can local");
     if (spec.bus.can_url.rfind("socketcan:", 0) == 0 && o.firmware_can.empty()) {
       throw std::runtime_error("--faults on SocketCAN goes through a proxy: give --firmware-can socketcan:IFACE (or --can virtual:NAME)");

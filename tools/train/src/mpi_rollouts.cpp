@@ -194,7 +194,7 @@ struct MpiRollouts::Impl {
   };
   struct TaskState {
     std::optional<Collected> result;
-    int holders = 0;
+    bool started = false;  // handed to a worker at least once
     Clock::time_point last_assigned;
   };
 
@@ -243,14 +243,13 @@ struct MpiRollouts::Impl {
       w.actor_version = round;
     }
     BinaryWriter t(kMagic, kVersion);
-    t.put<std::uint64_t>(id_of(round, index));
-    t.put<std::uint64_t>(round);
+    t.put<std::uint64_t>(id_of(round, index));  // its round is the actor's version
     t.put<std::uint8_t>(tasks[index].explore ? 1 : 0);
     t.put<std::uint64_t>(tasks[index].seed);
     post(w, kTask, t.finish());
     w.task = id_of(round, index);
     w.since = Clock::now();
-    states[index].holders += 1;
+    states[index].started = true;
     states[index].last_assigned = w.since;
   }
 
@@ -301,7 +300,7 @@ struct MpiRollouts::Impl {
   std::optional<std::size_t> late_task(const Worker* w) {
     std::optional<std::size_t> best;
     for (std::size_t i = 0; i < states.size(); ++i) {
-      if (states[i].result || states[i].holders == 0 || seconds_since(states[i].last_assigned) < late_s()) continue;
+      if (states[i].result || !states[i].started || seconds_since(states[i].last_assigned) < late_s()) continue;
       if (w != nullptr && w->task == id_of(round, i)) continue;
       if (!best || states[i].last_assigned < states[*best].last_assigned) best = i;
     }
@@ -452,11 +451,10 @@ void run_mpi_worker(MpiSession& mpi, const WorkerFault& fault) {
       actor = r.get_mlp();
     } else if (msg->tag == kTask) {
       const auto id = r.get<std::uint64_t>();
-      const auto version = r.get<std::uint64_t>();
       EpisodeTask task;
       task.explore = r.get<std::uint8_t>() != 0;
       task.seed = r.get<std::uint64_t>();
-      if (!env || version != actor_version) r.fail("names an actor or a preset this rank was not sent");
+      if (!env || (id >> 32) != actor_version) r.fail("names an actor or a preset this rank was not sent");
       tasks_seen += 1;
       if (mine && fault.exit_at_task == tasks_seen) std::raise(SIGKILL);  // a crashed worker, as far as anyone can tell
       const Collected c = collect_episode(*env, actor, preset->agent, task);

@@ -62,7 +62,8 @@ struct Trainer::Impl {
   std::unique_ptr<Agent> agent;
   std::unique_ptr<ReplayBuffer> replay;
   std::unique_ptr<Rollouts> own_rollouts;  // `threads` worker threads, made at the first round
-  Rollouts* rollouts = nullptr;            // these, or use_rollouts()'
+  Rollouts* rollouts = nullptr;            // these, or use_rollouts()'s
+  ReplayBuffer::Batch batch;               // update_once()'s, kept between updates
   std::vector<EpisodeRecord> history;
   double update_credit = 0.0;  // updates owed for the transitions last pushed
   std::uint64_t env_steps = 0;
@@ -104,7 +105,6 @@ struct Trainer::Impl {
     update_credit -= 1.0;
     return true;
   }
-  ReplayBuffer::Batch batch;
 
   /// Noise-free episodes on fixed seeds: the mean eq. 4.1 reward (reported) and the mean
   /// training reward, shaping included (what picks the best actor: eq. 4.1 alone would prefer a

@@ -11,8 +11,8 @@
 // ends the whole job when one rank dies (docs/ARCHITECTURE.md, "Training across machines").
 //
 // Messages are the training files' binary layout (binary_io.hpp) under one magic, a tag each:
-// CONFIG (preset and algorithm), ACTOR (a version and the network), TASK (an id, the actor's
-// version, the episode's task), RESULT (the id and the Collected), STOP, BYE, and FINISH (whether
+// CONFIG (preset and algorithm), ACTOR (a version: the round, and the network), TASK (an id: the
+// round and the task's index, and the episode's task), RESULT (the id and the Collected), STOP, BYE, and FINISH (whether
 // to call MPI_Finalize: only if every worker said goodbye, see MpiSession::without_finalize).
 #pragma once
 

@@ -2,8 +2,9 @@
 // (rollouts.hpp), the agent updated between them, checkpoints that a later run resumes exactly.
 //
 // Schedule (what makes a run reproducible for a seed and a thread count, whatever the timing and
-// wherever the episodes run): in round r the workers each run one episode with a copy of the actor as it was when the round
-// began, while the main thread does the gradient updates owed for round r − 1's transitions;
+// wherever the episodes run): in round r the workers each run one episode with a copy of the
+// actor as it was when the round began, while the main thread does the gradient updates owed for
+// round r − 1's transitions;
 // then round r's transitions enter the replay buffer in episode order. Episode k's environment
 // and noise are seeded from (seed, k) alone. The thesis' agent updated once per step as it went;
 // here a round's updates come one round later (their number is the same, one per step).
