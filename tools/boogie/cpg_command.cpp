@@ -105,11 +105,13 @@ void run(const CpgOptions& o) {
     std::printf("\n  duty factor:         ");
     for (double d : sum.duty_factor) std::printf("%8.3f", d);
     std::printf("   (beta %.3f)\n", pattern.duty_factor);
-    if (sum.locked_at_s >= 0.0) {
-      std::printf("  locked within 3 deg from t = %.2f s; worst error in the second half %.2f deg\n", sum.locked_at_s,
+    // The verdict line starts with "locked" or "not locked": locked means every cycle of the
+    // second half has every lag within 3 deg of the wanted one.
+    if (sum.worst_lag_error_deg < 3.0 && sum.locked_at_s >= 0.0) {
+      std::printf("locked within 3 deg from t = %.2f s; worst error in the second half %.2f deg\n", sum.locked_at_s,
                   sum.worst_lag_error_deg);
     } else {
-      std::printf("  not locked within 3 deg by the end (worst error in the second half %.1f deg)\n", sum.worst_lag_error_deg);
+      std::printf("not locked within 3 deg in the second half (worst error %.1f deg)\n", sum.worst_lag_error_deg);
     }
     std::printf("  wrote %s%s%s\n", o.csv.c_str(), o.plot.empty() ? "" : " and ", o.plot.c_str());
   }

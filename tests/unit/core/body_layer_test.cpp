@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "boogie/core/joint_map.hpp"
+#include "boogie/core/controller.hpp"
 #include "cpg_harness.hpp"
 
 namespace boogie::core {
@@ -20,6 +21,16 @@ struct LockRun {
   std::array<double, robot::kNumLegs> duty_factor{};
 };
 
+LockRun measure(const test::CpgRecording& rec, Gait gait) {
+  LockRun run;
+  run.lock = analysis::measure_lock(rec.hips(), test::wanted_offsets(gait), kSettle_s, kLockToleranceDeg);
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    run.duty_factor[leg] = analysis::duty_factor(rec.osc[robot::joint_index(leg, robot::Joint::kHip)], kSettle_s);
+  }
+  return run;
+}
+
+/// A bare Cpg stepped at 1 ms from a random state.
 template <class T>
 LockRun run_from_random(const CpgConfig& config, Gait gait, std::uint64_t seed, bool random_x, double duration_s) {
   Cpg<T> cpg(config, kDt_s, gait);
@@ -32,12 +43,27 @@ LockRun run_from_random(const CpgConfig& config, Gait gait, std::uint64_t seed, 
     cpg.step(input);
     rec.add((n + 1) * kDt_s, cpg);
   }
-  LockRun run;
-  run.lock = analysis::measure_lock(rec.hips(), test::wanted_offsets(gait), kSettle_s, kLockToleranceDeg);
-  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
-    run.duty_factor[leg] = analysis::duty_factor(rec.osc[robot::joint_index(leg, robot::Joint::kHip)], kSettle_s);
+  return measure(rec, gait);
+}
+
+/// The CPG the firmware runs, from a random state: inside the Controller, ticked at its 1 kHz and
+/// stepping every cpg_ticks_per_step-th tick (250 Hz), its states read every tick (a staircase).
+template <class T>
+LockRun run_controller_from_random(const ControllerConfig& config, Gait gait, std::uint64_t seed, double duration_s) {
+  Controller<T> controller(config, gait);
+  CpgInput<T> input{from_double<T>(1.0), {}};
+  for (auto& theta : input.theta_hk_rad) theta = from_double<T>(aligned_theta_hk_rad(gait_pattern(gait).duty_factor));
+  controller.reset(input);
+  test::randomise(controller.cpg(), seed, /*random_x=*/true);
+  test::CpgRecording rec;
+  const JointSensors<T> sensors{};
+  const double dt_s = 1.0 / config.rate_hz;
+  const int ticks = static_cast<int>(duration_s / dt_s);
+  for (int n = 0; n < ticks; ++n) {
+    controller.tick(sensors, input);
+    rec.add((n + 1) * dt_s, controller.cpg());
   }
-  return run;
+  return measure(rec, gait);
 }
 
 double period_s(const CpgConfig& c, Gait gait) {
@@ -70,10 +96,12 @@ TEST(BodyLayer, TableThreeOneIsTheOffsetsWithThetaFourFiveFlipped) {
 }
 
 enum class Number { kFloat, kFixed };
+enum class Runner { kBareCpgAt1ms, kController };
 
 struct LockCase {
   Gait gait;
   Number number;
+  Runner runner = Runner::kBareCpgAt1ms;
 };
 
 class DefaultCouplingLocks : public ::testing::TestWithParam<LockCase> {};
@@ -81,15 +109,20 @@ class DefaultCouplingLocks : public ::testing::TestWithParam<LockCase> {};
 TEST_P(DefaultCouplingLocks, FromHundredRandomStatesWithinThreeDegreesAfterSixSeconds) {
   const Gait gait = GetParam().gait;
   const bool fixed = GetParam().number == Number::kFixed;
-  const CpgConfig config{};
+  const bool in_controller = GetParam().runner == Runner::kController;
+  const ControllerConfig controller_config{};
+  ASSERT_EQ(controller_config.cpg_ticks_per_step, 4U);  // the firmware's 250 Hz CPG
+  const CpgConfig config = controller_config.cpg;
   const double duration_s = kSettle_s + 3.0 * period_s(config, gait);
   std::vector<double> lock_times;
   double worst_deg = 0.0;
   double worst_duty_error = 0.0;
   const double beta = gait_pattern(gait).duty_factor;
   for (std::uint64_t seed = 1; seed <= 100; ++seed) {
-    const LockRun run = fixed ? run_from_random<Q4_27>(config, gait, seed, /*random_x=*/true, duration_s)
-                              : run_from_random<float>(config, gait, seed, /*random_x=*/true, duration_s);
+    const LockRun run = in_controller ? (fixed ? run_controller_from_random<Q7_24>(controller_config, gait, seed, duration_s)
+                                               : run_controller_from_random<float>(controller_config, gait, seed, duration_s))
+                        : fixed ? run_from_random<Q4_27>(config, gait, seed, /*random_x=*/true, duration_s)
+                                : run_from_random<float>(config, gait, seed, /*random_x=*/true, duration_s);
     ASSERT_GT(run.lock.cycles_checked, 0) << "seed " << seed;
     EXPECT_LT(run.lock.worst_error_deg, kLockToleranceDeg) << gait_name(gait) << " seed " << seed;
     EXPECT_GE(run.lock.locked_at_s, 0.0) << "seed " << seed;
@@ -101,18 +134,26 @@ TEST_P(DefaultCouplingLocks, FromHundredRandomStatesWithinThreeDegreesAfterSixSe
     }
   }
   std::sort(lock_times.begin(), lock_times.end());
-  std::printf("[figure] %s default coupling (%s): 100 random starts, worst lag error after 6 s %.3f deg, "
+  std::printf("[figure] %s default coupling (%s, %s): 100 random starts, worst lag error after 6 s %.3f deg, "
               "lock (3 deg) median %.2f s, max %.2f s, worst |duty - beta| %.4f\n",
-              std::string(gait_name(gait)).c_str(), fixed ? "Q4.27" : "float", worst_deg, lock_times[50], lock_times.back(),
+              std::string(gait_name(gait)).c_str(), fixed ? "Q4.27" : "float",
+              in_controller ? "in the controller, 250 Hz" : "bare, 1 kHz", worst_deg, lock_times[50], lock_times.back(),
               worst_duty_error);
 }
 
 INSTANTIATE_TEST_SUITE_P(BodyLayer, DefaultCouplingLocks,
                          ::testing::Values(LockCase{Gait::kTripod, Number::kFloat}, LockCase{Gait::kRipple, Number::kFloat},
                                            LockCase{Gait::kWave, Number::kFloat}, LockCase{Gait::kTripod, Number::kFixed},
-                                           LockCase{Gait::kRipple, Number::kFixed}, LockCase{Gait::kWave, Number::kFixed}),
+                                           LockCase{Gait::kRipple, Number::kFixed}, LockCase{Gait::kWave, Number::kFixed},
+                                           LockCase{Gait::kTripod, Number::kFloat, Runner::kController},
+                                           LockCase{Gait::kRipple, Number::kFloat, Runner::kController},
+                                           LockCase{Gait::kWave, Number::kFloat, Runner::kController},
+                                           LockCase{Gait::kTripod, Number::kFixed, Runner::kController},
+                                           LockCase{Gait::kRipple, Number::kFixed, Runner::kController},
+                                           LockCase{Gait::kWave, Number::kFixed, Runner::kController}),
                          [](const ::testing::TestParamInfo<LockCase>& p) {
-                           return std::string(gait_name(p.param.gait)) + (p.param.number == Number::kFixed ? "_fixed" : "_float");
+                           return std::string(gait_name(p.param.gait)) + (p.param.number == Number::kFixed ? "_fixed" : "_float") +
+                                  (p.param.runner == Runner::kController ? "_controller" : "");
                          });
 
 // Printed eq. 3.9 with the thesis' parameters: the tripod phase-locks (lags drift < 1° over four
@@ -159,26 +200,34 @@ TEST(BodyLayer, ThesisCouplingLocksTheTripod) {
               tripod_like, worst_outer_deg, tripod_like > 0 ? middle_offset_sum_deg / tripod_like : 0.0);
 }
 
-// Not a pass/fail point of the thesis: reports what the printed coupling does to ripple and wave,
-// with table 3.1 as printed and with θ_4^5's sign corrected. The note quotes these lines.
-TEST(BodyLayer, ThesisCouplingRippleAndWaveReport) {
-  for (bool printed : {true, false}) {
+// What the printed coupling does to ripple and wave, with table 3.1 as printed and with θ_4^5's
+// sign corrected; docs/ARCHITECTURE.md ("CPG") quotes these figures, and the test holds them:
+// no start of 20 within 3° after 6 s, the best start this far off (runs are seeded, so the
+// figures are exact; 1° of room for the last digit of a compiler's float code).
+TEST(BodyLayer, ThesisCouplingDoesNotLockRippleOrWave) {
+  struct Case {
+    bool printed;
+    Gait gait;
+    double documented_best_deg;
+  };
+  for (const Case c : {Case{true, Gait::kRipple, 41.0}, Case{true, Gait::kWave, 53.0}, Case{false, Gait::kRipple, 28.0},
+                       Case{false, Gait::kWave, 43.0}}) {
     CpgConfig config = CpgConfig::thesis();
-    config.theta45_as_printed = printed;
-    for (Gait gait : {Gait::kRipple, Gait::kWave}) {
-      int locked = 0;
-      double worst = 0.0;
-      double best = 360.0;
-      for (std::uint64_t seed = 1; seed <= 20; ++seed) {
-        const LockRun run = run_from_random<float>(config, gait, seed, /*random_x=*/false, 10.0);
-        locked += run.lock.worst_error_deg < kLockToleranceDeg ? 1 : 0;
-        worst = std::max(worst, run.lock.worst_error_deg);
-        best = std::min(best, run.lock.worst_error_deg);
-      }
-      std::printf("[figure] thesis coupling, %s, theta45 %s: %d/20 starts within 3 deg after 6 s; "
-                  "lag error best %.1f deg, worst %.1f deg\n",
-                  std::string(gait_name(gait)).c_str(), printed ? "as printed" : "sign fixed", locked, best, worst);
+    config.theta45_as_printed = c.printed;
+    int locked = 0;
+    double worst = 0.0;
+    double best = 360.0;
+    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+      const LockRun run = run_from_random<float>(config, c.gait, seed, /*random_x=*/false, 10.0);
+      locked += run.lock.worst_error_deg < kLockToleranceDeg ? 1 : 0;
+      worst = std::max(worst, run.lock.worst_error_deg);
+      best = std::min(best, run.lock.worst_error_deg);
     }
+    const std::string what = std::string(gait_name(c.gait)) + (c.printed ? ", theta45 as printed" : ", theta45 sign fixed");
+    EXPECT_EQ(locked, 0) << what;
+    EXPECT_NEAR(best, c.documented_best_deg, 1.0) << what;
+    std::printf("[figure] thesis coupling, %s: %d/20 starts within 3 deg after 6 s; lag error best %.1f deg, worst %.1f deg\n",
+                what.c_str(), locked, best, worst);
   }
 }
 

@@ -6,6 +6,7 @@
 namespace boogie::analysis {
 
 void ExtremaDetector::add(double t_s, double x) {
+  if (n_ > 0 && x == x_[2]) return;  // the same stair: one sample at its first time
   t_[0] = t_[1];
   x_[0] = x_[1];
   t_[1] = t_[2];
@@ -13,14 +14,15 @@ void ExtremaDetector::add(double t_s, double x) {
   t_[2] = t_s;
   x_[2] = x;
   if (++n_ < 3) return;
-  const bool is_max = x_[1] > x_[0] && x_[1] >= x_[2];
-  const bool is_min = x_[1] < x_[0] && x_[1] <= x_[2];
+  const bool is_max = x_[1] > x_[0] && x_[1] > x_[2];
+  const bool is_min = x_[1] < x_[0] && x_[1] < x_[2];
   if (!is_max && !is_min) return;
-  // Vertex of the parabola through the three samples (uniform step).
-  const double curvature = x_[0] - 2.0 * x_[1] + x_[2];
-  const double dt = t_[2] - t_[1];
-  const double offset = curvature != 0.0 ? 0.5 * (x_[0] - x_[2]) / curvature : 0.0;
-  const double t = t_[1] + std::clamp(offset, -1.0, 1.0) * dt;
+  // Vertex of the parabola through the three samples (any spacing), kept between the outer two.
+  const double a = t_[1] - t_[0];
+  const double b = t_[1] - t_[2];
+  const double den = a * (x_[1] - x_[2]) - b * (x_[1] - x_[0]);
+  const double offset = den != 0.0 ? 0.5 * (a * a * (x_[1] - x_[2]) - b * b * (x_[1] - x_[0])) / den : 0.0;
+  const double t = std::clamp(t_[1] - offset, t_[0], t_[2]);
   (is_max ? maxima_s_ : minima_s_).push_back(t);
 }
 

@@ -7,11 +7,15 @@
 
 namespace boogie::analysis {
 
-/// Times of the maxima (stance onset) and minima (swing onset) of one signal, found on a fixed
-/// time step and refined by a parabola through the three samples around each extreme.
+/// Times of the maxima (stance onset) and minima (swing onset) of one signal, each refined by a
+/// parabola through the three samples around it.
+///
+/// A run of equal samples counts as one sample, at the run's first time: a signal sampled faster
+/// than it is computed (the controller's CPG steps every cpg_ticks_per_step-th tick and holds its
+/// state in between) is a staircase, and each stair would otherwise be taken for an extreme.
 class ExtremaDetector {
  public:
-  /// Feed samples in time order, one per step of dt_s.
+  /// Feed samples in time order (any step; the samples of one run of equal values may repeat).
   void add(double t_s, double x);
 
   const std::vector<double>& maxima_s() const { return maxima_s_; }
