@@ -180,7 +180,7 @@ TEST(ShippedPolicy, WalksARegularTripodOnUnseenSeeds) {
   const CliResult f = run_boogie(std::string("eval --policy ") + BOOGIE_SHIPPED_FLOAT_POLICY + " --episodes 20 --seed 5000 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   ASSERT_EQ(f.exit_code, 0) << f.err;
-  for (const char* criterion : {"\"no_falls\": true", "\"reward_above_70_84\": true", "\"a_stride_per_cycle\": true", "\"duty_0_5_within_0_1\": true",
+  for (const char* criterion : {"\"no_falls\": true", "\"reward_above_70_84\": true", "\"touchdowns_per_cycle_0_9_to_1_1\": true", "\"duty_0_5_within_0_1\": true",
                                 "\"three_feet_95_percent\": true", "\"drift_under_10_percent\": true"}) {
     EXPECT_NE(r.out.find(criterion), std::string::npos) << criterion << " in " << r.out;
     EXPECT_NE(f.out.find(criterion), std::string::npos) << criterion << " in " << f.out;

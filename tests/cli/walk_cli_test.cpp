@@ -29,7 +29,8 @@ TEST(WalkCli, WritesSummaryTraceAndPlotsAndRepeatsByteForByte) {
   const std::string summary = slurp(a / "summary.json");
   for (const char* field : {"\"distance_m\"", "\"mean_forward_velocity_mps\"", "\"lateral_drift_m\"", "\"heading_change_rad\"",
                             "\"cg_height_min_m\"", "\"cg_height_max_m\"", "\"max_abs_roll_rad\"", "\"max_abs_pitch_rad\"",
-                            "\"duty_factor\"", "\"stance_legs_min\"", "\"max_abs_torque_Nm\"", "\"fell\": false",
+                            "\"duty_factor\"", "\"stance_legs_min\"", "\"max_abs_torque_Nm\"", "\"max_abs_controller_torque_Nm\"",
+                            "\"max_abs_command_torque_Nm\"", "\"touchdowns_per_cycle\"", "\"contact_chatter\"", "\"fell\": false",
                             "\"done_reason\": null", "\"sim_time_s\": 2", "\"wall_time_s\"", "\"real_time_factor\""}) {
     EXPECT_NE(summary.find(field), std::string::npos) << field;
   }

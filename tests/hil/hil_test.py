@@ -23,6 +23,20 @@ FAULT_BUS_KEYS = ("e2e_faults", "e2e_crc_errors", "rejected_frames", "safe_entri
                   "frames_from_plant", "frames_from_firmware", "frames_to_firmware")
 # Everything but the bus section and the wall clock must agree on every path.
 SKIP = {"bus", "wall_time_s", "real_time_factor"}
+# The servo limit, checked where a broken one would show (the plant clamps what it applies): the
+# controller's torques before quantisation, and every command frame the servos accepted.
+TORQUE_LIMIT_NM = 10.0
+CONTROLLER_TORQUE = "max_abs_controller_torque_Nm"
+COMMAND_TORQUE = "max_abs_command_torque_Nm"
+
+
+def torque_failures(what: str, summary: dict) -> list:
+    out = []
+    if summary[CONTROLLER_TORQUE] is None or summary[CONTROLLER_TORQUE] > TORQUE_LIMIT_NM:
+        out.append(f"{what}: controller torque {summary[CONTROLLER_TORQUE]} N m beyond the limit")
+    if summary[COMMAND_TORQUE] > TORQUE_LIMIT_NM:
+        out.append(f"{what}: command frame torque {summary[COMMAND_TORQUE]} N m beyond the limit")
+    return out
 
 
 def between(text: str, begin: str, end: str) -> str:
@@ -59,9 +73,13 @@ def main() -> int:
     vcan_processes = json.loads(between(console, "HIL-BEGIN-SIM-SUMMARY", "HIL-END-SIM-SUMMARY"))
     virtual = host_summary(boogie, "can")
     inproc = host_summary(boogie, "inproc")
+    report = json.loads(between(console, "HIL-BEGIN-FW", "HIL-END-FW"))
+    # With `boogie fw` as its own process the simulator cannot see the controller: the firmware reports it.
+    vcan_processes[CONTROLLER_TORQUE] = report[CONTROLLER_TORQUE]
     for key in sorted(set(vcan) - SKIP):
         if not (vcan[key] == vcan_processes[key] == virtual[key] == inproc[key]):
             failures.append(f"{key}: vcan {vcan[key]} vcan with sim and fw {vcan_processes[key]} virtual {virtual[key]} inproc {inproc[key]}")
+    failures += torque_failures("the walk over vcan", vcan) + torque_failures("boogie sim and boogie fw over vcan", vcan_processes)
     if "HIL-FAULTS-EXIT 0" not in console:
         failures.append("the faulty walk through the proxy failed: " + between(console, "HIL-BEGIN-FAULTS-WALK", "HIL-END-FAULTS-WALK"))
     else:
@@ -79,8 +97,9 @@ def main() -> int:
         states = proxied["bus"]["firmware_states"]
         if not proxied["bus"]["proxy"] or proxied["bus"]["path"] != "socketcan":
             failures.append("the faulty walk did not run over SocketCAN through the proxy")
-        if proxied["fell"] or proxied["max_abs_torque_Nm"] > 10.0 or len(states) < 4 or states[-1][1] != "operational":
-            failures.append(f"faults through the proxy: fell {proxied['fell']}, max torque {proxied['max_abs_torque_Nm']}, states {states}")
+        failures += torque_failures("faults through the proxy", proxied)
+        if proxied["fell"] or len(states) < 4 or states[-1][1] != "operational":
+            failures.append(f"faults through the proxy: fell {proxied['fell']}, states {states}")
         lost = sum(b["faults"]["lost"] for b in proxied["bus"]["buses"])
         corrupted = sum(b["faults"]["corrupted"] for b in proxied["bus"]["buses"])
         caught = proxied["bus"]["e2e_crc_errors"]["firmware"] + proxied["bus"]["e2e_crc_errors"]["plant"]
@@ -89,7 +108,6 @@ def main() -> int:
               f"{not any(f.startswith('faults') for f in failures)}")
         if corrupted != caught:
             failures.append(f"faults through the proxy: {corrupted} corrupted, {caught} caught")
-    report = json.loads(between(console, "HIL-BEGIN-FW", "HIL-END-FW"))
     if report["end"] != "idle" or report["ticks"] != int(float(DURATION) * 1000) or report["rejected"] != 0:
         failures.append(f"boogie fw in the VM: {report}")
     if vcan["bus"]["path"] != "socketcan":

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -277,15 +278,32 @@ void run_eval(const EvalOptions& o) {
   for (const EvalEpisode& e : episodes) var += (e.reward - reward) * (e.reward - reward);
   const double std_reward = std::sqrt(var / static_cast<double>(episodes.size()));
   int falls = 0;
-  double worst_duty_error = 0.0, min_3plus = 1.0, worst_drift_ratio = 0.0, min_stride_ratio = 1e9;
+  double worst_duty_error = 0.0, min_3plus = 1.0, worst_drift_ratio = 0.0, min_steps = 1e9, max_steps = 0.0;
+  std::array<double, robot::kNumLegs> steps_by_leg{};    // touchdowns per cycle, mean over the episodes
+  std::array<double, robot::kNumLegs> chatter_by_leg{};  // contact chatter per episode, mean
   for (const EvalEpisode& e : episodes) {
     falls += e.s.fell || e.s.done_reason ? 1 : 0;
     for (double d : e.s.duty_factor) worst_duty_error = std::max(worst_duty_error, std::abs(d - 0.5));
     min_3plus = std::min(min_3plus, e.s.stance_3plus_fraction);
     worst_drift_ratio = std::max(worst_drift_ratio, e.s.distance_m > 0 ? std::abs(e.s.lateral_drift_m) / e.s.distance_m : 1.0);
-    const double owed = std::floor(e.s.gait_cycles);
-    for (int td : e.s.touchdowns) min_stride_ratio = std::min(min_stride_ratio, owed > 0 ? td / owed : 0.0);
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+      min_steps = std::min(min_steps, e.s.touchdowns_per_cycle[leg]);
+      max_steps = std::max(max_steps, e.s.touchdowns_per_cycle[leg]);
+      steps_by_leg[leg] += e.s.touchdowns_per_cycle[leg] / static_cast<double>(episodes.size());
+      chatter_by_leg[leg] += e.s.contact_chatter[leg] / static_cast<double>(episodes.size());
+    }
   }
+  const auto per_leg = [](const std::array<double, robot::kNumLegs>& v, const char* sep, const char* format) {
+    std::string out;
+    char b[32];
+    for (std::size_t leg = 0; leg < v.size(); ++leg) {
+      std::snprintf(b, sizeof b, format, v[leg]);
+      out += (leg ? sep : "") + std::string(b);
+    }
+    return out;
+  };
+  // A regular gait: every foot steps once a cycle, no foot skips one or steps twice.
+  const bool one_step_per_cycle = min_steps >= 0.9 && max_steps <= 1.1;
   const double v = mean_of(episodes, [](const EvalEpisode& e) { return e.s.mean_forward_velocity_mps; });
   const double heading = mean_of(episodes, [](const EvalEpisode& e) { return e.s.heading_change_rad; });
   const double drift = mean_of(episodes, [](const EvalEpisode& e) { return e.s.lateral_drift_m; });
@@ -295,11 +313,13 @@ void run_eval(const EvalOptions& o) {
                 "\"reward_mean\": %.6g, \"reward_std\": %.6g, \"falls\": %d, \"mean_forward_velocity_mps\": %.6g, "
                 "\"mean_heading_change_rad\": %.6g, \"mean_lateral_drift_m\": %.6g, \"worst_lateral_drift_ratio\": %.6g, "
                 "\"worst_duty_factor_error\": %.6g, \"min_stance_3plus_fraction\": %.6g, \"min_touchdowns_per_cycle\": %.6g, "
-                "\"criteria\": {\"no_falls\": %s, \"reward_above_70_84\": %s, \"a_stride_per_cycle\": %s, \"duty_0_5_within_0_1\": %s, "
+                "\"max_touchdowns_per_cycle\": %.6g, \"touchdowns_per_cycle_by_leg\": [%s], \"contact_chatter_by_leg\": [%s], "
+                "\"criteria\": {\"no_falls\": %s, \"reward_above_70_84\": %s, \"touchdowns_per_cycle_0_9_to_1_1\": %s, \"duty_0_5_within_0_1\": %s, "
                 "\"three_feet_95_percent\": %s, \"drift_under_10_percent\": %s}}\n",
                 o.policy.c_str(), policy.preset.c_str(), o.gravity.c_str(), o.terrain.c_str(), o.episodes, static_cast<unsigned long long>(o.seed),
-                reward, std_reward, falls, v, heading, drift, worst_drift_ratio, worst_duty_error, min_3plus, min_stride_ratio,
-                falls == 0 ? "true" : "false", reward > 70.84 ? "true" : "false", min_stride_ratio >= 1.0 ? "true" : "false",
+                reward, std_reward, falls, v, heading, drift, worst_drift_ratio, worst_duty_error, min_3plus, min_steps, max_steps,
+                per_leg(steps_by_leg, ", ", "%.6g").c_str(), per_leg(chatter_by_leg, ", ", "%.6g").c_str(),
+                falls == 0 ? "true" : "false", reward > 70.84 ? "true" : "false", one_step_per_cycle ? "true" : "false",
                 tripod && worst_duty_error <= 0.1 ? "true" : "false", min_3plus >= 0.95 ? "true" : "false", worst_drift_ratio < 0.1 ? "true" : "false");
     return;
   }
@@ -308,8 +328,10 @@ void run_eval(const EvalOptions& o) {
   std::printf("  reward (eq. 4.1): mean %.2f, std %.2f (the thesis' best episode: 70.84)\n", reward, std_reward);
   std::printf("  forward %.3f m/s, heading change %+.1f deg, lateral drift %+.3f m (worst %.1f%% of the distance)\n", v, heading * 57.2957795,
               drift, 100.0 * worst_drift_ratio);
-  std::printf("  falls %d; worst duty-factor error %.3f; 3+ feet down at least %.1f%% of the time; fewest touchdowns per CPG cycle %.2f\n",
-              falls, worst_duty_error, 100.0 * min_3plus, min_stride_ratio);
+  std::printf("  falls %d; worst duty-factor error %.3f; 3+ feet down at least %.1f%% of the time\n", falls, worst_duty_error, 100.0 * min_3plus);
+  std::printf("  touchdowns per CPG cycle, legs 1-6 (mean of the episodes): %s; fewest %.2f, most %.2f (regular: 0.9 .. 1.1)\n",
+              per_leg(steps_by_leg, " ", "%.2f").c_str(), min_steps, max_steps);
+  std::printf("  contact chatter in stance (contact lost < 20 ms), legs 1-6, per episode: %s\n", per_leg(chatter_by_leg, " ", "%.1f").c_str());
 }
 
 }  // namespace

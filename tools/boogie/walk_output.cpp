@@ -114,8 +114,16 @@ std::string summary_json(const walk::WalkSummary& s, bool with_timing) {
   std::string touchdowns = "[";
   for (std::size_t leg = 0; leg < s.touchdowns.size(); ++leg) touchdowns += (leg ? ", " : "") + std::to_string(s.touchdowns[leg]);
   field("touchdowns", touchdowns + "]");
+  std::string chatter = "[";
+  for (std::size_t leg = 0; leg < s.contact_chatter.size(); ++leg) chatter += (leg ? ", " : "") + std::to_string(s.contact_chatter[leg]);
+  field("contact_chatter", chatter + "]");
+  std::string per_cycle = "[";
+  for (std::size_t leg = 0; leg < s.touchdowns_per_cycle.size(); ++leg) per_cycle += (leg ? ", " : "") + num(s.touchdowns_per_cycle[leg]);
+  field("touchdowns_per_cycle", per_cycle + "]");
   field("gait_cycles", num(s.gait_cycles));
   field("max_abs_torque_Nm", num(s.max_abs_torque_Nm));
+  field("max_abs_controller_torque_Nm", s.max_abs_controller_torque_Nm ? num(*s.max_abs_controller_torque_Nm) : "null");
+  field("max_abs_command_torque_Nm", num(s.max_abs_command_torque_Nm));
   field("fell", s.fell ? "true" : "false");
   field("done_reason", s.done_reason ? "\"" + *s.done_reason + "\"" : "null");
   field("joint_rate_rms_rad_s", num(s.joint_rate_rms_rad_s));
@@ -129,21 +137,27 @@ std::string summary_json(const walk::WalkSummary& s, bool with_timing) {
 
 std::string summary_text(const walk::WalkSummary& s) {
   char buf[1024];
+  char controller[48] = "";
+  if (s.max_abs_controller_torque_Nm) std::snprintf(controller, sizeof controller, "%.2f N m from the controller,", *s.max_abs_controller_torque_Nm);
   std::string duty;
-  for (double d : s.duty_factor) {
-    char b[16];
-    std::snprintf(b, sizeof b, " %.2f", d);
+  std::string steps;
+  for (std::size_t leg = 0; leg < s.duty_factor.size(); ++leg) {
+    char b[32];
+    std::snprintf(b, sizeof b, " %.2f", s.duty_factor[leg]);
     duty += b;
+    std::snprintf(b, sizeof b, " %.2f (%d)", s.touchdowns_per_cycle[leg], s.contact_chatter[leg]);
+    steps += b;
   }
   std::snprintf(buf, sizeof buf,
                 "  walked %.3f m in %.2f s: forward %.3f m/s, lateral drift %+.3f m, heading change %+.1f deg\n"
                 "  CG height %.4f .. %.4f m; max |roll| %.1f deg, max |pitch| %.1f deg\n"
                 "  duty factor per leg (from foot contacts):%s; fewest feet down %d, 3 or more %.1f%% of the time\n"
-                "  largest torque %.2f N m; %s%s\n"
+                "  touchdowns per CPG cycle per leg (contact chatter in stance):%s\n"
+                "  largest torque: %s %.2f N m in the command frames, %.2f N m applied; %s%s\n"
                 "  %.1fx real time (%.2f s wall)\n",
                 s.distance_m, s.sim_time_s, s.mean_forward_velocity_mps, s.lateral_drift_m, s.heading_change_rad * 57.2957795,
                 s.cg_height_min_m, s.cg_height_max_m, s.max_abs_roll_rad * 57.2957795, s.max_abs_pitch_rad * 57.2957795,
-                duty.c_str(), s.stance_legs_min, 100.0 * s.stance_3plus_fraction, s.max_abs_torque_Nm, s.fell ? "FELL" : "no fall",
+                duty.c_str(), s.stance_legs_min, 100.0 * s.stance_3plus_fraction, steps.c_str(), controller, s.max_abs_command_torque_Nm, s.max_abs_torque_Nm, s.fell ? "FELL" : "no fall",
                 s.done_reason ? (" (stopped: " + *s.done_reason + ")").c_str() : "", s.real_time_factor, s.wall_time_s);
   std::string out = buf;
   if (s.bus) {

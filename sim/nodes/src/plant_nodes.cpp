@@ -1,6 +1,7 @@
 #include "boogie/nodes/plant_nodes.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "boogie/common/can/quantize.hpp"
@@ -116,6 +117,7 @@ void PlantNodes::on_frame(const can::Frame& f, std::uint32_t tick, std::size_t b
       return;
     }
     l.command = c;
+    for (std::int16_t t : c.tau) counters_.max_abs_command_counts = std::max(counters_.max_abs_command_counts, std::abs(std::int32_t{t}));
     l.valid = true;
     l.fresh = true;
     l.tick = tick;

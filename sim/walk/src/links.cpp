@@ -58,15 +58,23 @@ namespace {
 
 class InprocLink final : public Link {
  public:
-  explicit InprocLink(const WalkSpec& spec) : driver_(control_spec(spec)) {}
+  explicit InprocLink(const WalkSpec& spec) : driver_(control_spec(spec)), seam_(spec.bus.firmware_test_seam) {}
   const plant::JointArray& exchange(std::uint32_t tick, const plant::SensorReadings& r) override {
     view_ = wire_view(view_, tick, r);
     const auto& out = driver_.tick(tick, view_.joints, view_.body);
+    std::array<double, robot::kNumJoints> tau_Nm = out.tau_Nm;
+    if (seam_.torques) seam_.torques(tick, tau_Nm);
     for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
-      tau_[i] = wire_torque(out.tau_Nm[i]);
+      tau_[i] = wire_torque(tau_Nm[i]);
       targets_[i] = out.q_ref_rad[i];
+      max_controller_Nm_ = std::max(max_controller_Nm_, std::abs(tau_Nm[i]));
+      max_command_Nm_ = std::max(max_command_Nm_, std::abs(tau_[i]));
     }
     return tau_;
+  }
+  void report(WalkSummary& s) override {
+    s.max_abs_controller_torque_Nm = max_controller_Nm_;
+    s.max_abs_command_torque_Nm = max_command_Nm_;
   }
   void set_input(const core::CpgInput<double>& input) override { driver_.set_input(input); }
   const FirmwareView* view() const override { return &view_; }
@@ -80,6 +88,9 @@ class InprocLink final : public Link {
 
  private:
   fw::Driver driver_;
+  fw::TestSeam seam_;
+  double max_controller_Nm_ = 0.0;
+  double max_command_Nm_ = 0.0;
   FirmwareView view_{};
   plant::JointArray tau_{};
   plant::JointArray targets_{};
@@ -247,6 +258,7 @@ class BusLink final : public Link {
   /// The firmware's Linux port in this process, on `ports`; the robot starts in its controller's pose.
   void make_firmware(std::vector<std::unique_ptr<bus::Port>> ports) {
     firmware_ = std::make_unique<fw::LinuxFirmware>(control_spec(spec_), spec_.bus.firmware, spec_.bus.topology, std::move(ports));
+    firmware_->set_test_seam(spec_.bus.firmware_test_seam);
     const auto& q0 = firmware_->initial_output().q_ref_rad;
     for (std::size_t i = 0; i < robot::kNumJoints; ++i) initial_targets_[i] = q0[i];
   }
@@ -362,7 +374,10 @@ class BusLink final : public Link {
       b.latency_p99_s = at(0.99);
       b.latency_max_s = static_cast<double>(l.back()) * 1e-9;
     }
-    if (firmware_) b.firmware = firmware_->report();
+    if (firmware_) {
+      b.firmware = firmware_->report();
+      s.max_abs_controller_torque_Nm = b.firmware->max_abs_controller_torque_Nm;
+    }
     b.frames_sent_by_plant = frames_sent_;
     b.frames_received_by_plant = frames_received_;
     const nodes::PlantNodesCounters& pc = nodes_.counters();
@@ -370,6 +385,7 @@ class BusLink final : public Link {
     b.plant_rejected = pc.rejected;
     b.servo_timeout_leg_ticks = pc.timeout_ticks;
     b.command_e2e = pc.command_e2e;
+    s.max_abs_command_torque_Nm = can::dequantize(pc.max_abs_command_counts, can::kTorqueLsb_Nm);
     b.plant_e2e = pc.e2e;
     std::vector<std::uint64_t> logged = logger_ ? logger_->finish() : std::vector<std::uint64_t>{};
     logger_.reset();

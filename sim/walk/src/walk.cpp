@@ -49,8 +49,9 @@ struct Walk::Impl {
     settle_ticks = std::lround(spec.settle_s * spec.control.rate_hz);
     // The duty factors count the last whole cycles before the planned end.
     const long cycle_ticks = std::max(1L, std::lround(gait_cycle_s(spec) * spec.control.rate_hz));
-    const long whole_cycles = (ticks - settle_ticks) / cycle_ticks;
+    whole_cycles = (ticks - settle_ticks) / cycle_ticks;
     duty_from_tick = whole_cycles >= 1 ? ticks - whole_cycles * cycle_ticks : settle_ticks;
+    min_swing_ticks = std::max(1L, std::lround(kMinSwing_s * spec.control.rate_hz));
     reading = sensor_model.read(st);
   }
 
@@ -96,10 +97,16 @@ struct Walk::Impl {
       if (n >= duty_from_tick) ++duty_ticks;
       sum.stance_legs_min = std::min(sum.stance_legs_min, stance);
       stance_3plus_ticks += stance >= 3 ? 1 : 0;
-      for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
-        if (st.foot_contact[leg] && !was_down[leg]) ++sum.touchdowns[leg];
-      }
       for (double qd : st.qd_rad_s) rate_sq += qd * qd;
+    }
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+      const bool down = st.foot_contact[leg];
+      if (down && !was_down[leg] && n >= settle_ticks) {  // contact regained: a step after a swing, or chatter
+        const bool step = off_ticks[leg] >= min_swing_ticks;
+        ++(step ? sum.touchdowns : sum.contact_chatter)[leg];
+        if (step && n >= duty_from_tick) ++window_touchdowns[leg];
+      }
+      off_ticks[leg] = down ? 0 : off_ticks[leg] + 1;
     }
     was_down = st.foot_contact;
     ++n;
@@ -137,6 +144,13 @@ struct Walk::Impl {
     }
     sum.stance_3plus_fraction = judged_ticks > 0 ? static_cast<double>(stance_3plus_ticks) / static_cast<double>(judged_ticks) : 0.0;
     sum.gait_cycles = static_cast<double>(judged_ticks) / (gait_cycle_s(spec) * spec.control.rate_hz);
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+      if (whole_window && whole_cycles >= 1) {
+        sum.touchdowns_per_cycle[leg] = static_cast<double>(window_touchdowns[leg]) / static_cast<double>(whole_cycles);
+      } else {
+        sum.touchdowns_per_cycle[leg] = sum.gait_cycles > 0.0 ? sum.touchdowns[leg] / sum.gait_cycles : 0.0;
+      }
+    }
     sum.joint_rate_rms_rad_s =
         judged_ticks > 0 ? std::sqrt(rate_sq / (static_cast<double>(judged_ticks) * robot::kNumJoints)) : 0.0;
     return std::move(result);
@@ -161,6 +175,10 @@ struct Walk::Impl {
   std::array<long, robot::kNumLegs> contact_ticks{};         // after settle_s
   std::array<long, robot::kNumLegs> contact_ticks_cycles{};  // in the whole-cycle window
   std::array<bool, robot::kNumLegs> was_down{};  // the feet's contact at the previous tick
+  std::array<long, robot::kNumLegs> off_ticks{};  // ticks each foot has been off the ground, up to the previous tick
+  std::array<int, robot::kNumLegs> window_touchdowns{};  // in the whole-cycle window
+  long min_swing_ticks = 1;
+  long whole_cycles = 0;
   long stance_3plus_ticks = 0;                    // after settle_s
   long judged_ticks = 0;
   long settle_ticks = 0;

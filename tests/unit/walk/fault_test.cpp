@@ -1,7 +1,7 @@
 // The fault-injection campaign (issue 8): the walk over the lock-step virtual bus, the firmware in
 // its thread, with faults injected into what the buses carry (bus/faults.hpp). Each scenario
 // checks the firmware's expected reaction: never beyond ±10 N·m, SAFE within its timeout when
-// its data goes stale, back to OPERATIONAL when the data returns, no fall at ≤ 5 % random loss,
+// its data goes stale, back to OPERATIONAL when the data returns, no fall at ≤ 20 % random loss,
 // every corruption detected. Each prints its figures ([figure] lines; docs/ARCHITECTURE.md,
 // "Fault injection", tabulates them).
 #include <unistd.h>
@@ -16,12 +16,12 @@
 
 #include "boogie/bus/faults.hpp"
 #include "boogie/walk/walk.hpp"
+#include "torque_limit.hpp"
 
 namespace boogie::walk {
 namespace {
 
 constexpr double kRateHz = 1000.0;
-constexpr double kTorqueLimitNm = 10.0;
 
 WalkSpec bus_walk(double duration_s, const bus::FaultPlan& faults) {
   WalkSpec spec;
@@ -74,10 +74,9 @@ SafeSpells safe_spells(const Outcome& o) {
   return s;
 }
 
-/// Every torque the servos applied and every command on the wire stayed within the limit.
-void expect_within_limit(const Outcome& o) {
-  EXPECT_LE(o.summary.max_abs_torque_Nm, kTorqueLimitNm);
-}
+/// The controller's torques before quantisation and every command frame the servos accepted
+/// stayed within the limit (what the plant applied is clamped: it cannot show a fault).
+void expect_within_limit(const Outcome& o) { test::expect_torque_within_limit(o.summary); }
 
 /// The fault-free reference walk, once per run of the suite.
 const Outcome& reference(double duration_s) {
@@ -92,35 +91,46 @@ const Outcome& reference(double duration_s) {
 
 // ---- random loss ---------------------------------------------------------------------------
 
-class RandomLoss : public ::testing::TestWithParam<double> {};
+struct LossCase {
+  double loss;
+  /// The longest SAFE spell measured (docs/ARCHITECTURE.md, "Fault injection") [ticks]; the walks
+  /// are seeded, so it is the same every run, and it is the bound.
+  std::uint32_t longest_safe_ticks;
+};
 
-// Up to 5 %: the robot keeps walking (no fall, at least 3/4 of the fault-free distance); above,
-// up to 20 %: whatever the gait does, no torque beyond the limit and the run completes.
-TEST_P(RandomLoss, KeepsWalkingUpToFivePercentAndNeverExceedsTheLimit) {
-  constexpr double kDurationS = 2.0;
+class RandomLoss : public ::testing::TestWithParam<LossCase> {};
+
+// Up to 20 % of every frame lost at random, over 5 s of walking after the 1 s settling: no fall,
+// at least 3/4 of the fault-free distance, no torque beyond the limit, and no SAFE spell longer
+// than measured (a spell under way at the end counts to the end: the firmware leaves every one).
+TEST_P(RandomLoss, KeepsWalkingUpToTwentyPercentAndNeverExceedsTheLimit) {
+  constexpr double kDurationS = 6.0;
   bus::FaultPlan plan;
-  plan.loss = GetParam();
+  plan.loss = GetParam().loss;
   plan.seed = 7;
-  const Outcome o = walk_with(bus_walk(kDurationS, plan));
+  const WalkSpec spec = bus_walk(kDurationS, plan);
+  ASSERT_GE(spec.duration_s - spec.settle_s, 5.0);
+  const Outcome o = walk_with(spec);
   const Outcome& ref = reference(kDurationS);
   expect_within_limit(o);
-  EXPECT_NEAR(o.summary.sim_time_s, o.summary.fell ? o.summary.sim_time_s : kDurationS, 1e-9);
-  EXPECT_GT(o.faults.lost, 0U);
+  EXPECT_FALSE(o.summary.fell) << o.summary.done_reason.value_or("");
+  EXPECT_NEAR(o.summary.sim_time_s, kDurationS, 1e-9);
   const double expected_lost = plan.loss * static_cast<double>(o.bus.frames_sent_by_plant + firmware(o).frames_sent);
   EXPECT_NEAR(static_cast<double>(o.faults.lost), expected_lost, 5.0 * std::sqrt(expected_lost) + 5.0);  // the rate it was asked for
-  if (plan.loss <= 0.05) {
-    EXPECT_FALSE(o.summary.fell) << o.summary.done_reason.value_or("");
-    EXPECT_GE(o.summary.distance_m, 0.75 * ref.summary.distance_m);
-  }
-  EXPECT_EQ(firmware(o).state, core::FirmwareState::kOperational);
-  std::printf("[figure] loss %.0f%%: %llu frames lost, %u SAFE entries (longest %u ticks), %u servo timeout leg-ticks, %s, %.3f m (fault-free %.3f m), max |tau| %.2f N m\n",
+  EXPECT_GE(o.summary.distance_m, 0.75 * ref.summary.distance_m);
+  EXPECT_LE(safe_spells(o).longest, GetParam().longest_safe_ticks);
+  std::printf("[figure] loss %.0f%% (6 s): %llu frames lost, %u SAFE entries (longest %u ticks), %u servo timeout leg-ticks, %s, %.3f m "
+              "(fault-free %.3f m), max |tau| %.2f N m from the controller, %.2f in the command frames\n",
               100.0 * plan.loss, static_cast<unsigned long long>(o.faults.lost), firmware(o).node.safe_entries, safe_spells(o).longest,
               o.bus.servo_timeout_leg_ticks, o.summary.fell ? "FELL" : "no fall", o.summary.distance_m, ref.summary.distance_m,
-              o.summary.max_abs_torque_Nm);
+              o.summary.max_abs_controller_torque_Nm.value_or(-1.0), o.summary.max_abs_command_torque_Nm);
 }
 
-INSTANTIATE_TEST_SUITE_P(Faults, RandomLoss, ::testing::Values(0.01, 0.02, 0.05, 0.10, 0.20),
-                         [](const ::testing::TestParamInfo<double>& i) { return "Loss" + std::to_string(static_cast<int>(i.param * 100 + 0.5)) + "Percent"; });
+INSTANTIATE_TEST_SUITE_P(Faults, RandomLoss,
+                         ::testing::Values(LossCase{0.01, 1}, LossCase{0.02, 1}, LossCase{0.05, 3}, LossCase{0.10, 5}, LossCase{0.20, 9}),
+                         [](const ::testing::TestParamInfo<LossCase>& i) {
+                           return "Loss" + std::to_string(static_cast<int>(i.param.loss * 100 + 0.5)) + "Percent";
+                         });
 
 // ---- faults that leave the data intact ------------------------------------------------------
 
@@ -201,9 +211,9 @@ struct StaleCase {
 
 class StaleData : public ::testing::TestWithParam<StaleCase> {};
 
-// The firmware must be SAFE within its feedback timeout (3 ticks) of the onset, plus the tick
-// that notices, and OPERATIONAL again soon after the data returns: E2E resynchronises on the
-// second frame of a restarted sender, so within a few ticks.
+// The firmware must be SAFE within its feedback timeout (3 ticks, 3 ms) of the onset, and
+// OPERATIONAL again 1 tick after the data returns (docs/ARCHITECTURE.md, "Fault injection"):
+// the returning frame is accepted (E2E resynchronises on a restarted sender) and the bucket is low.
 TEST_P(StaleData, SafeWithinTheTimeoutAndBackWhenTheDataReturns) {
   const StaleCase& c = GetParam();
   const Outcome o = walk_with(bus_walk(c.from_s + c.for_s + 1.0, c.plan));
@@ -211,16 +221,20 @@ TEST_P(StaleData, SafeWithinTheTimeoutAndBackWhenTheDataReturns) {
   const auto onset = static_cast<std::uint32_t>(c.from_s * kRateHz + 0.5);
   const auto back = static_cast<std::uint32_t>((c.from_s + c.for_s) * kRateHz + 0.5);
   const std::uint32_t timeout = core::FirmwareNodeConfig{}.feedback_timeout_ticks;
+  constexpr std::uint32_t kDocumentedSafeTicks = 3;      // docs: SAFE 3 ms after data goes stale
+  constexpr std::uint32_t kDocumentedRecoveryTicks = 1;  // docs: back 1 ms after it returns
   const std::optional<std::uint32_t> safe = first_change(o, core::FirmwareState::kSafe, onset);
   ASSERT_TRUE(safe.has_value()) << "never SAFE";
-  EXPECT_LE(*safe - onset, timeout + 1) << "detected late";
+  EXPECT_LE(*safe - onset, kDocumentedSafeTicks) << "detected late";
   const std::optional<std::uint32_t> operational = first_change(o, core::FirmwareState::kOperational, *safe);
   ASSERT_TRUE(operational.has_value()) << "never recovered";
   EXPECT_GE(*operational, back) << "OPERATIONAL while the data was still missing";
-  EXPECT_LE(*operational - back, 10U) << "recovered late";
+  EXPECT_LE(*operational - back, kDocumentedRecoveryTicks) << "recovered late";
   EXPECT_EQ(firmware(o).state, core::FirmwareState::kOperational);
-  std::printf("[figure] %s: SAFE %u ticks after the onset (timeout %u), OPERATIONAL %u ticks after the data returned; %s, max |tau| %.2f N m\n",
-              c.name, *safe - onset, timeout, *operational - back, o.summary.fell ? "FELL" : "no fall", o.summary.max_abs_torque_Nm);
+  std::printf("[figure] %s: SAFE %u ticks after the onset (timeout %u), OPERATIONAL %u ticks after the data returned; %s, max |tau| "
+              "%.2f N m from the controller, %.2f in the command frames, %.2f applied\n",
+              c.name, *safe - onset, timeout, *operational - back, o.summary.fell ? "FELL" : "no fall",
+              o.summary.max_abs_controller_torque_Nm.value_or(-1.0), o.summary.max_abs_command_torque_Nm, o.summary.max_abs_torque_Nm);
 }
 
 bus::FaultPlan window_plan(std::vector<bus::FaultWindow> bus::FaultPlan::*which, std::size_t target, double from_s, double for_s) {
@@ -254,8 +268,9 @@ TEST(Faults, BurstsTripSafeAndRecover) {
   EXPECT_GT(firmware(o).node.safe_entries, 0U);
   EXPECT_EQ(firmware(o).state, core::FirmwareState::kOperational);  // every SAFE was left
   // A burst costs its bus about 5 ticks of frames; overlapping ones, E2E's resynchronisation on
-  // the second frame and the bucket's drain add a few: every SAFE spell ends within 50 ms.
-  EXPECT_LE(safe_spells(o).longest, 50U);
+  // the second frame and the bucket's drain add a few. Measured: the longest SAFE spell is 22 ms
+  // (seeded: the same every run); the bound leaves 3 ms.
+  EXPECT_LE(safe_spells(o).longest, 25U);
   std::printf("[figure] bursts of 150 frames (p 0.05%% a frame): %llu frames lost, %u SAFE entries (longest %u ticks), all left; %s, %.3f m\n",
               static_cast<unsigned long long>(o.faults.lost), firmware(o).node.safe_entries, safe_spells(o).longest,
               o.summary.fell ? "FELL" : "no fall", o.summary.distance_m);

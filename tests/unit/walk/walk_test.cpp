@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
 #include "boogie/bus/timing.hpp"
@@ -12,6 +13,7 @@
 #include "boogie/fw/policy_blob.hpp"
 #include "boogie/nodes/plant_nodes.hpp"
 #include "boogie/walk/walk.hpp"
+#include "torque_limit.hpp"
 
 namespace boogie::walk {
 namespace {
@@ -38,7 +40,7 @@ TEST_P(CpgWalks, ForwardForTenSecondsWithoutFalling) {
   EXPECT_FALSE(s.done_reason.has_value()) << *s.done_reason;
   EXPECT_NEAR(s.sim_time_s, 10.0, 1e-9);
   EXPECT_GT(s.mean_forward_velocity_mps, 0.0);
-  EXPECT_LE(s.max_abs_torque_Nm, robot::kServoTorqueLimit_Nm);
+  test::expect_torque_within_limit(s, GetParam().name);
   const double beta = core::gait_pattern(spec.gait).duty_factor;
   double worst_duty = 0.0;
   for (double d : s.duty_factor) worst_duty = std::max(worst_duty, std::abs(d - beta));
@@ -46,11 +48,25 @@ TEST_P(CpgWalks, ForwardForTenSecondsWithoutFalling) {
   if (spec.gait == core::Gait::kTripod) {
     EXPECT_GE(s.stance_legs_min, 3);  // statically stable at every tick
   }
+  // Touchdowns per CPG cycle, bounded on both sides. The tripod steps once a cycle with every
+  // foot. In the ripple and the wave a front foot that has just landed lifts again for 36-50 ms
+  // when a rear leg of the other side lifts (measured; docs/ARCHITECTURE.md, "Walking"): a
+  // second touchdown in some cycles, never a skipped step, never more than two.
+  const bool tripod = spec.gait == core::Gait::kTripod;
+  std::string steps;
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    EXPECT_GE(s.touchdowns_per_cycle[leg], 0.9) << "leg " << leg + 1;
+    EXPECT_LE(s.touchdowns_per_cycle[leg], tripod ? 1.1 : 2.0) << "leg " << leg + 1;
+    char b[48];
+    std::snprintf(b, sizeof b, " %.2f (%d)", s.touchdowns_per_cycle[leg], s.contact_chatter[leg]);
+    steps += b;
+  }
   std::printf("[figure] %s %s: forward %.3f m/s (%.2f m in 10 s), lateral %+.3f m, heading %+.1f deg, "
-              "CG %.4f..%.4f m, duty factors off beta by up to %.2f, fewest feet down %d, stopped: %s\n",
+              "CG %.4f..%.4f m, duty factors off beta by up to %.2f, fewest feet down %d, touchdowns per cycle (chatter) legs 1-6%s, "
+              "stopped: %s\n",
               std::string(core::gait_name(spec.gait)).c_str(), GetParam().name, s.mean_forward_velocity_mps, s.distance_m,
               s.lateral_drift_m, s.heading_change_rad * 180.0 / robot::kPi, s.cg_height_min_m, s.cg_height_max_m,
-              worst_duty, s.stance_legs_min, s.done_reason.value_or("no").c_str());
+              worst_duty, s.stance_legs_min, steps.c_str(), s.done_reason.value_or("no").c_str());
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -243,6 +259,8 @@ TEST(Walk, TheBusPathGivesTheDirectCallsNumbers) {
   EXPECT_EQ(a.summary.heading_change_rad, b.summary.heading_change_rad);
   EXPECT_EQ(a.summary.duty_factor, b.summary.duty_factor);
   EXPECT_EQ(a.summary.max_abs_torque_Nm, b.summary.max_abs_torque_Nm);
+  EXPECT_EQ(a.summary.max_abs_controller_torque_Nm, b.summary.max_abs_controller_torque_Nm);
+  EXPECT_EQ(a.summary.max_abs_command_torque_Nm, b.summary.max_abs_command_torque_Nm);
   expect_same_trace(a, b);
   ASSERT_TRUE(b.summary.bus.has_value());
   const BusReport& r = *b.summary.bus;
@@ -284,6 +302,8 @@ TEST(Walk, TheLocalBusGivesTheVirtualBussNumbers) {
   const WalkResult b = run_walk(over_local);
   EXPECT_EQ(a.summary.distance_m, b.summary.distance_m);
   EXPECT_EQ(a.summary.max_abs_torque_Nm, b.summary.max_abs_torque_Nm);
+  EXPECT_EQ(a.summary.max_abs_controller_torque_Nm, b.summary.max_abs_controller_torque_Nm);
+  EXPECT_EQ(a.summary.max_abs_command_torque_Nm, b.summary.max_abs_command_torque_Nm);
   expect_same_trace(a, b);
   const BusReport& v = *a.summary.bus;
   const BusReport& l = *b.summary.bus;
@@ -305,6 +325,30 @@ TEST(Walk, TheLocalBusGivesTheVirtualBussNumbers) {
         run_walk(real_time);
       },
       std::invalid_argument);
+}
+
+// A touchdown is a step: contact regained after at least kMinSwing_s (20 ms) off the ground.
+// The default walk (the shipped policy) puts legs 3 and 4 down and up a few ticks at a time in
+// stance; counted as touchdowns, that was 17-18 in 9 cycles. It is chatter, reported apart, and
+// every foot steps exactly once a cycle.
+TEST(Walk, ATouchdownIsAStepAndChatterIsReportedApart) {
+  WalkSpec spec;
+  spec.policy = std::make_shared<const fw::QuantisedPolicy>(fw::load_policy_blob(BOOGIE_DEFAULT_POLICY));
+  const WalkSummary s = run_walk(spec).summary;
+  ASSERT_FALSE(s.done_reason.has_value());
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    EXPECT_GE(s.touchdowns_per_cycle[leg], 0.9) << "leg " << leg + 1;
+    EXPECT_LE(s.touchdowns_per_cycle[leg], 1.1) << "leg " << leg + 1;
+    EXPECT_GE(s.touchdowns[leg], 8) << "leg " << leg + 1;  // 9 cycles after the first second
+    EXPECT_LE(s.touchdowns[leg], 10) << "leg " << leg + 1;
+  }
+  // Measured: 8 and 9 brief losses of contact on the rear legs, none on 2 and 5.
+  EXPECT_GE(s.contact_chatter[2] + s.contact_chatter[3], 10);
+  EXPECT_EQ(s.contact_chatter[1] + s.contact_chatter[4], 0);
+  std::printf("[figure] shipped policy, earth, 10 s: touchdowns %d %d %d %d %d %d in %.1f cycles, contact chatter %d %d %d %d %d %d\n",
+              s.touchdowns[0], s.touchdowns[1], s.touchdowns[2], s.touchdowns[3], s.touchdowns[4], s.touchdowns[5], s.gait_cycles,
+              s.contact_chatter[0], s.contact_chatter[1], s.contact_chatter[2], s.contact_chatter[3], s.contact_chatter[4],
+              s.contact_chatter[5]);
 }
 
 // With the shipped policy running in the firmware (20 Hz, int16), the bus path still gives the
@@ -392,6 +436,58 @@ TEST(Walk, RealTimeModeKeepsTheWallClockAndTheWiresTimes) {
   std::printf("[figure] real-time walk (virtual bus, 1 s): latency p50 %.0f us, p99 %.0f us, max %.0f us (floor %.0f us), %u deadline misses, "
               "%u plant overruns\n",
               *r.latency_p50_s * 1e6, *r.latency_p99_s * 1e6, *r.latency_max_s * 1e6, floor_s * 1e6, r.deadline_misses, r.plant_overruns);
+}
+
+}  // namespace
+}  // namespace boogie::walk
+
+namespace boogie::walk {
+namespace {
+
+// The torque checks can fail. An over-limit torque planted through the firmware's test seam
+// (fw::TestSeam) fails the check where it was planted, while the plant's applied torque, which
+// the checks read before issue 19, still sits within the limit.
+constexpr int kPlantedTick = 500;
+constexpr std::size_t kPlantedJoint = 4;  // leg 2's knee
+
+WalkSpec planted_walk(BusPath path, const std::string& can_url) {
+  WalkSpec spec;
+  spec.duration_s = 1.0;
+  spec.bus.path = path;
+  spec.bus.can_url = can_url;
+  return spec;
+}
+
+TEST(TorqueLimit, AnOverLimitControllerTorqueFailsTheControllerCheck) {
+  for (const auto& [path, url] : {std::pair{BusPath::kInproc, std::string()}, std::pair{BusPath::kBus, kLocalBusUrl}}) {
+    WalkSpec spec = planted_walk(path, url);
+    spec.bus.firmware_test_seam.torques = [](std::uint32_t tick, std::array<double, robot::kNumJoints>& tau_Nm) {
+      if (tick == kPlantedTick) tau_Nm[kPlantedJoint] = 12.5;
+    };
+    const WalkSummary s = run_walk(spec).summary;
+    ASSERT_TRUE(s.max_abs_controller_torque_Nm.has_value());
+    EXPECT_EQ(*s.max_abs_controller_torque_Nm, 12.5);
+    EXPECT_NONFATAL_FAILURE(test::expect_torque_within_limit(s), "controller torque before quantisation beyond the limit");
+    // The wire's encoder clamps it, and the plant applies at most the limit: blind checks.
+    EXPECT_LE(s.max_abs_command_torque_Nm, robot::kServoTorqueLimit_Nm);
+    EXPECT_LE(s.max_abs_torque_Nm, robot::kServoTorqueLimit_Nm);
+  }
+}
+
+TEST(TorqueLimit, AnOverLimitCommandFrameFailsTheCommandFrameCheck) {
+  for (const std::string& url : {kLocalBusUrl, std::string()}) {  // the local bus, and the virtual bus with the firmware's thread
+    WalkSpec spec = planted_walk(BusPath::kBus, url);
+    spec.bus.firmware_test_seam.frames = [](std::uint32_t tick, std::array<can::Frame, robot::kNumLegs>& commands) {
+      if (tick == kPlantedTick) test::set_command_torque(commands[kPlantedJoint / robot::kJointsPerLeg], kPlantedJoint % robot::kJointsPerLeg, 12000);
+    };
+    const WalkSummary s = run_walk(spec).summary;
+    EXPECT_DOUBLE_EQ(s.max_abs_command_torque_Nm, 12.0) << url;
+    ASSERT_TRUE(s.bus.has_value());
+    EXPECT_EQ(s.bus->plant_rejected, 0U) << url;  // a frame the servos accepted
+    EXPECT_NONFATAL_FAILURE(test::expect_torque_within_limit(s), "command frame torque beyond the limit");
+    EXPECT_LE(*s.max_abs_controller_torque_Nm, robot::kServoTorqueLimit_Nm);
+    EXPECT_LE(s.max_abs_torque_Nm, robot::kServoTorqueLimit_Nm);  // the plant's clamp hides it
+  }
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
 #include "boogie/fw/linux_firmware.hpp"
 
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 
 namespace boogie::fw {
 
@@ -63,8 +65,13 @@ LinuxFirmware::Poll LinuxFirmware::poll(const TickHook& on_tick) {
   }
   const core::TickOutput<double>& out = driver_.tick(tick, node_.sensors(), node_.body());
   if (on_tick) on_tick(tick, out, driver_);  // before the commands go: the plant reads it once they have come
+  std::array<double, robot::kNumJoints> tau_Nm = out.tau_Nm;
+  if (seam_.torques) seam_.torques(tick, tau_Nm);
+  for (double t : tau_Nm) report_.max_abs_controller_torque_Nm = std::max(report_.max_abs_controller_torque_Nm, std::abs(t));
+  std::array<can::Frame, robot::kNumLegs> commands = node_.commands(tau_Nm);
+  if (seam_.frames) seam_.frames(tick, commands);
   for (auto& burst : bursts_) burst.clear();
-  for (const can::Frame& f : node_.commands(out.tau_Nm)) bursts_[bus_of_id_[f.id]].push_back(f);
+  for (const can::Frame& f : commands) bursts_[bus_of_id_[f.id]].push_back(f);
   const bool heartbeat = tick % core::FirmwareNode<double>::kHeartbeatPeriodTicks == 0;
   if (heartbeat) {
     const can::Frame h = node_.heartbeat();

@@ -34,6 +34,9 @@ struct PlantNodesCounters {
   std::uint32_t timeout_ticks = 0;  ///< leg-ticks at zero torque for want of a valid command
   std::uint32_t off_ticks = 0;      ///< leg-ticks a servo node was off (fault injection)
   std::uint32_t restarts = 0;       ///< servo nodes restarted
+  /// The largest |torque| any accepted command frame carried [kTorqueLsb_Nm counts], before the
+  /// servo's (the plant's) clamp: a command beyond the limit shows here.
+  std::int32_t max_abs_command_counts = 0;
   can::E2eCounters command_e2e{};
   can::E2eCounters e2e{};           ///< every stream the nodes check: commands, e-stop, the firmware's and host's heartbeats
 };

@@ -27,6 +27,13 @@ namespace boogie::walk {
 
 using ControllerKind = fw::ControllerKind;
 
+/// The shortest time off the ground that makes the next contact a step (a touchdown) [s];
+/// shorter is chatter. A swing lasts half an oscillation at ω_sw: 0.5 s under earth gravity
+/// (longer under mars and moon, the controller Froude-scaled), of which the foot is off the
+/// ground for most. A contact that flickers in stance (a foot sliding or rocking over the ODE
+/// contact's margin) is off for 1-10 ticks. 20 ms sits between the two, 25 times below a swing.
+inline constexpr double kMinSwing_s = 0.020;
+
 /// Episode stopping criteria (thesis 4.6); thresholds are configuration.
 struct DoneCriteria {
   double max_lateral_m = 1.0;
@@ -76,6 +83,9 @@ struct BusSetup {
   /// every frame between them and the plant's, and it injects `faults` — on any bus, SocketCAN
   /// too. Lock-step only.
   std::string firmware_can_url;
+  /// Test-only: rewrites what the firmware in this process sends (fw::TestSeam), to show that the
+  /// torque checks fail when the limit is broken. The direct call applies its `torques` only.
+  fw::TestSeam firmware_test_seam;
 };
 
 /// What the firmware runs (fw::ControlSpec: controller, its configuration, gait, μ, θ_h^k) and
@@ -168,9 +178,23 @@ struct WalkSummary {
   std::array<double, robot::kNumLegs> duty_factor{};
   int stance_legs_min = 0;                 ///< fewest feet on the ground at any tick after settle_s
   double stance_3plus_fraction = 0.0;      ///< of the ticks after settle_s, those with ≥ 3 feet down
-  std::array<int, robot::kNumLegs> touchdowns{};  ///< swing-to-stance transitions of each foot after settle_s
+  /// Steps of each foot after settle_s: contact regained after at least kMinSwing_s off the ground.
+  std::array<int, robot::kNumLegs> touchdowns{};
+  /// Contact lost for less than kMinSwing_s and regained, per foot, after settle_s: chatter, not a step.
+  std::array<int, robot::kNumLegs> contact_chatter{};
+  /// Touchdowns of each foot per CPG cycle, over the duty factors' window of whole cycles (over
+  /// all the time after settle_s if none fits): 1 for a regular gait; a foot that hops or steps
+  /// twice shows above, one that drags below.
+  std::array<double, robot::kNumLegs> touchdowns_per_cycle{};
   double gait_cycles = 0.0;                ///< CPG cycles in the time after settle_s (the touchdowns each foot owes)
-  double max_abs_torque_Nm = 0.0;
+  double max_abs_torque_Nm = 0.0;          ///< applied by the plant, after the servos' own clamp
+  /// The torque limit, where a broken one would show (the plant's clamp hides it): the largest
+  /// |torque| the firmware's controller computed, before the wire's quantisation and clamp
+  /// (nullopt when the firmware is another process: `boogie fw` reports its own) ...
+  std::optional<double> max_abs_controller_torque_Nm;
+  /// ... and the largest that a command frame the servos accepted carried (the direct call: the
+  /// wire's value of each command).
+  double max_abs_command_torque_Nm = 0.0;
   bool fell = false;
   std::optional<std::string> done_reason;
   double sim_time_s = 0.0;

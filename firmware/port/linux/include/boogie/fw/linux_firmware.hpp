@@ -12,6 +12,7 @@
 // heartbeat every 100 ticks.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -35,12 +36,24 @@ struct FirmwareReport {
   std::uint64_t heartbeats_sent = 0;       ///< frames, counting each bus's copy
   core::FirmwareNodeCounters node{};       ///< frames heard, unexpected, rejected, SAFE entries, E2E
   core::FirmwareState state = core::FirmwareState::kOperational;
+  /// The largest |torque| the controller computed, before the wire's quantisation and clamp [N·m]:
+  /// where a broken limit shows first (the encoder and the plant both clamp after it).
+  double max_abs_controller_torque_Nm = 0.0;
   /// The supervisor's state from each tick it changed on (the node starts OPERATIONAL).
   struct StateChange {
     std::uint32_t tick;
     core::FirmwareState state;
   };
   std::vector<StateChange> state_changes;
+};
+
+/// Test-only: what the firmware sends, rewritten, to show that the torque checks fail when the
+/// limit is broken. `torques` rewrites the controller's torques of tick `tick` before the port
+/// records and quantises them; `frames` rewrites the six encoded command frames before they go
+/// (a frame it changes must be protected again: can::reprotect). Empty in every product path.
+struct TestSeam {
+  std::function<void(std::uint32_t tick, std::array<double, robot::kNumJoints>& tau_Nm)> torques;
+  std::function<void(std::uint32_t tick, std::array<can::Frame, robot::kNumLegs>& commands)> frames;
 };
 
 enum class RunEnd : std::uint8_t {
@@ -83,6 +96,9 @@ class LinuxFirmware {
   /// What it did so far (call after run() has returned).
   FirmwareReport report();
 
+  /// Test-only (TestSeam); before the first tick.
+  void set_test_seam(TestSeam seam) { seam_ = std::move(seam); }
+
  private:
   void send_on_every_bus(const can::Frame& f);
 
@@ -95,6 +111,7 @@ class LinuxFirmware {
   FirmwareReport report_;
   std::mutex input_mutex_;
   std::optional<core::CpgInput<double>> next_input_;  // guarded by input_mutex_
+  TestSeam seam_;
 };
 
 }  // namespace boogie::fw
