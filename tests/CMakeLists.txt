@@ -39,8 +39,14 @@ target_link_libraries(bus_test PRIVATE boogie_bus)
 boogie_unit_test(nodes_test unit/nodes/plant_nodes_test.cpp)
 target_link_libraries(nodes_test PRIVATE boogie_nodes)
 
-boogie_unit_test(walk_test unit/walk/walk_test.cpp)
-target_link_libraries(walk_test PRIVATE boogie_walk)
+# The real-time walk runs alone (RUN_SERIAL): it bounds the share of ticks that miss their
+# deadline, measured with no other test beside it (unit/walk/walk_test.cpp).
+add_executable(walk_test unit/walk/walk_test.cpp)
+target_link_libraries(walk_test PRIVATE boogie_test_support boogie_warnings boogie_walk)
+gtest_discover_tests(walk_test DISCOVERY_TIMEOUT 60 TEST_FILTER "-Walk.RealTimeModeKeepsTheWallClockAndTheWiresTimes" PROPERTIES TIMEOUT 600)
+add_test(NAME Walk.RealTimeModeKeepsTheWallClockAndTheWiresTimes
+         COMMAND walk_test --gtest_filter=Walk.RealTimeModeKeepsTheWallClockAndTheWiresTimes)
+set_tests_properties(Walk.RealTimeModeKeepsTheWallClockAndTheWiresTimes PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
 target_compile_definitions(walk_test PRIVATE BOOGIE_DEFAULT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.bqn")
 
 # The fault-injection campaign on the lock-step virtual bus (issue 8).

@@ -410,8 +410,23 @@ TEST(Walk, TheFirmwareViewIsWhatTheNodeDecodes) {
 }
 
 // Real time: the plant keeps the wall clock and the virtual bus the frames' transmission times,
-// so no tick's commands can come back sooner than the wire allows. Only that floor is asserted:
-// how far above it the figures sit depends on the machine (tests/bench/bus_bench measures them).
+// so no tick's commands can come back sooner than the wire allows. How far above that floor the
+// latencies sit depends on the machine (tests/bench/bus_bench measures them); what share of ticks
+// misses its deadline or starts late is bounded. ctest runs this test alone (RUN_SERIAL,
+// tests/CMakeLists.txt), so its load is its own: the plant, the bus's server and the firmware on
+// the 2 cores. Measured so, 5 runs each: 9-13 deadline misses and 0-5 plant overruns in 1,000 ticks
+// in release, 9-11 and 0-33 under ASan. Beside another test they reach 23 % and 100 % (an
+// overrun plant stays behind: a tick takes about its period). Under TSan the plant runs behind
+// the wall clock from the first tick (999 overruns, 1-8 % misses alone): the TSan build runs the
+// test for its races, not its timing.
+#if defined(__SANITIZE_THREAD__)
+constexpr bool kKeepsRealTime = false;
+#else
+constexpr bool kKeepsRealTime = true;
+#endif
+constexpr double kMaxDeadlineMissShare = 0.05;
+constexpr double kMaxPlantOverrunShare = 0.10;
+
 TEST(Walk, RealTimeModeKeepsTheWallClockAndTheWiresTimes) {
   WalkSpec spec;
   spec.duration_s = 1.0;
@@ -430,8 +445,11 @@ TEST(Walk, RealTimeModeKeepsTheWallClockAndTheWiresTimes) {
   EXPECT_GE(*r.latency_p50_s, floor_s);
   EXPECT_GE(*r.latency_p99_s, *r.latency_p50_s);
   EXPECT_GE(*r.latency_max_s, *r.latency_p99_s);
-  EXPECT_LE(r.deadline_misses, 1000U);
-  EXPECT_LE(r.plant_overruns, 1000U);
+  const double ticks = spec.duration_s * spec.control.rate_hz;
+  if (kKeepsRealTime) {
+    EXPECT_LE(r.deadline_misses, kMaxDeadlineMissShare * ticks);
+    EXPECT_LE(r.plant_overruns, kMaxPlantOverrunShare * ticks);
+  }
   EXPECT_GT(w.summary.distance_m, 0.0);
   std::printf("[figure] real-time walk (virtual bus, 1 s): latency p50 %.0f us, p99 %.0f us, max %.0f us (floor %.0f us), %u deadline misses, "
               "%u plant overruns\n",
