@@ -174,7 +174,7 @@ double json_number(const std::string& json, const std::string& key) {
 // The policy the repository ships, over 20 episodes on seeds it never trained on (training used
 // seeds derived from 1), flat ground, earth gravity: every acceptance point of the regular gait,
 // as the firmware runs it (exported, int16, 20 Hz inside the 1 kHz tick) and as trained (the
-// float network in the training environment), and the two within 5 % of each other.
+// float network in the training environment), and the two within 0.1 % of each other.
 TEST(ShippedPolicy, WalksARegularTripodOnUnseenSeeds) {
   const CliResult r = run_boogie(std::string("eval --policy ") + BOOGIE_DEFAULT_POLICY + " --episodes 20 --seed 5000 --json");
   const CliResult f = run_boogie(std::string("eval --policy ") + BOOGIE_SHIPPED_FLOAT_POLICY + " --episodes 20 --seed 5000 --json");
@@ -187,7 +187,9 @@ TEST(ShippedPolicy, WalksARegularTripodOnUnseenSeeds) {
   }
   const double fixed_point = json_number(r.out, "reward_mean");
   const double floating = json_number(f.out, "reward_mean");
-  EXPECT_LE(std::abs(fixed_point - floating), 0.05 * std::abs(floating)) << fixed_point << " vs " << floating;
+  // Measured: 115.64 against 115.61, +0.03 %; the bound is 0.1 % (a fault in the quantisation
+  // or the 9-tick action delay moves the reward by percents).
+  EXPECT_LE(std::abs(fixed_point - floating), 0.001 * std::abs(floating)) << fixed_point << " vs " << floating;
   std::printf("[figure] shipped policy, 20 unseen seeds, in the firmware (int16): %s", r.out.c_str());
   std::printf("[figure] the same, float network in the training environment: %s", f.out.c_str());
   std::printf("[figure] reward int16 %.3f vs float %.3f: %+.2f %%\n", fixed_point, floating, 100.0 * (fixed_point - floating) / floating);

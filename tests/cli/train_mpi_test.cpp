@@ -31,6 +31,15 @@ CliResult mpirun(int ranks, const std::string& args, bool recovery = true) {
   return run_shell(cmd);
 }
 
+/// Rank 0 ran its budget to the end: its closing line (printed only then, after the policy was
+/// written), then the line of episodes by rank. Under --enable-recovery mpirun's exit code is 0
+/// whatever the ranks return, so it tells nothing; this does.
+void expect_learner_finished(const CliResult& r) {
+  const std::size_t done = r.out.find("budget done after 10 episodes (");
+  EXPECT_NE(done, std::string::npos) << r.out << r.err;
+  EXPECT_NE(r.out.find("\n  episodes by rank:", done == std::string::npos ? 0 : done), std::string::npos) << r.out;
+}
+
 /// metrics.csv without its wall-clock column (the last).
 std::string metrics_without_wall(const std::filesystem::path& csv) {
   std::istringstream in(slurp(csv));
@@ -56,7 +65,7 @@ TEST(TrainMpi, ThreeRanksTrainAsTwoThreadsAlsoWhenAWorkerDiesOrIsLate) {
   ASSERT_EQ(ref.exit_code, 0) << ref.err;
 
   const CliResult ok = mpirun(3, std::string(kRun) + " --out " + (dir / "mpi").string());
-  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  expect_learner_finished(ok);
   expect_same_run(dir / "mpi", dir / "threads");
   // Each round's two episodes go to the two idle workers.
   EXPECT_NE(ok.out.find("episodes by rank: 1: 6 (0 late, 0 superseded); 2: 6 (0 late, 0 superseded); 0 (the learner): 0"), std::string::npos) << ok.out;
@@ -65,14 +74,14 @@ TEST(TrainMpi, ThreeRanksTrainAsTwoThreadsAlsoWhenAWorkerDiesOrIsLate) {
   // Rank 2 kills itself when handed its fifth episode (the last round's second): rank 1 takes it
   // over once it is late, and the two evaluation episodes after it.
   const CliResult dead = mpirun(3, std::string(kRun) + " --worker-fault 2:exit@5 --out " + (dir / "dead").string());
-  ASSERT_EQ(dead.exit_code, 0) << dead.err;
+  expect_learner_finished(dead);
   expect_same_run(dir / "dead", dir / "threads");
   EXPECT_NE(dead.out.find("1: 8 (0 late, 0 superseded); 2: 4 (1 late, 0 superseded); 0 (the learner): 0"), std::string::npos) << dead.out;
 
   // Rank 1 holds its fifth episode back for ten minutes: rank 2 runs it as well, and the job ends
   // without waiting for rank 1 (which stops when told to).
   const CliResult late = mpirun(3, std::string(kRun) + " --worker-fault 1:delay=600@5 --out " + (dir / "late").string());
-  ASSERT_EQ(late.exit_code, 0) << late.err;
+  expect_learner_finished(late);
   expect_same_run(dir / "late", dir / "threads");
   EXPECT_NE(late.out.find("1: 4 (1 late, 0 superseded); 2: 8 (0 late, 0 superseded); 0 (the learner): 0"), std::string::npos) << late.out;
 

@@ -24,7 +24,14 @@ stack=${first##* stack-bytes }
 if (( stack > 4096 )); then echo "mcu: the stack reached $stack B, beyond its 4 KiB" >&2; exit 1; fi
 echo "[figure] $machine: ${per_tick%% *} instructions per tick (firmware node + policy slice + float controller + fixed-point controller), hashes equal to the host's; stack high-water mark ${first##* stack-bytes } B (painted; budget 4096)"
 echo "[figure] $machine, instructions per call: $(sed -n 2p <<<"$got")"
-echo "[figure] $machine, policy: $(sed -n 3p <<<"$got")"
+policy=$(sed -n 3p <<<"$got")
+# The inference kernel's budget: at most 1.5 instructions per multiply-accumulate.
+per_mac_x1000=${policy##* instructions-per-mac-x1000 }
+if [[ ! $per_mac_x1000 =~ ^[0-9]+$ ]] || (( per_mac_x1000 > 1500 )); then
+  echo "mcu: the policy's inference took ${per_mac_x1000}/1000 instructions per MAC, over its budget of 1.5: $policy" >&2
+  exit 1
+fi
+echo "[figure] $machine, policy: $policy (budget 1500 per 1000 MACs)"
 echo "[figure] $machine, parts: $(sed -n 4p <<<"$got")"
 read -r text data bss _ < <(arm-none-eabi-size "$image" | tail -n 1)
 echo "[figure] $machine image: flash $((text + data)) B (text $text, data $data), RAM $((data + bss)) B static + the 4 KiB stack (budget 128 KiB flash, 32 KiB RAM)"

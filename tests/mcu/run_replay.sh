@@ -3,7 +3,9 @@
 # virtual bus lock-stepped, every bus logged), turns the frames the plant's nodes sent into a
 # stimulus (make_stimulus.py), replays it through the host build of the firmware and through the
 # MCU image in QEMU (the stimulus loaded into the board's PSRAM, -icount shift=0), and compares
-# commands and actions bit for bit.
+# commands and actions bit for bit. The host replay also compares its commands (so the MCU's,
+# equal to them) with those the SIL run's firmware sent. Fails when the MCU's worst control tick
+# passes its budget of 10,000 instructions.
 # Usage: run_replay.sh BOOGIE HOST_REPLAY MACHINE IMAGE
 set -euo pipefail
 boogie=$1 host=$2 machine=$3 image=$4
@@ -21,7 +23,9 @@ case $machine in
   mps2-an500) addr=0x60000000 ;;
   *) echo "mcu: no PSRAM address for $machine" >&2; exit 1 ;;
 esac
-expected=$("$host" "$work/stimulus.bin")
+host_out=$("$host" "$work/stimulus.bin" "$work/stimulus.bin.commands") || { echo "mcu: the host replay failed: $host_out" >&2; exit 1; }
+expected=$(head -n 1 <<<"$host_out")
+sil=$(sed -n 2p <<<"$host_out")
 if ! got=$(timeout 240 qemu-system-arm -machine "$machine" -display none -chardev stdio,id=semihost \
   -semihosting-config enable=on,target=native,chardev=semihost -icount shift=0 \
   -device loader,file="$work/stimulus.bin",addr=$addr -kernel "$image" </dev/null | tr -d '\r'); then
@@ -38,4 +42,17 @@ if (( ticks < 10000 )); then echo "mcu: only $ticks ticks replayed (a 10 s run h
 second=$(sed -n 2p <<<"$got")
 stack=${second##* stack-bytes }
 if (( stack > 4096 )); then echo "mcu: the stack reached $stack B, beyond its 4 KiB" >&2; exit 1; fi
-echo "[figure] $machine: a recorded 10 s SIL run ($first) replayed bit for bit as on the host; the firmware's own $second"
+# The control tick's budget (docs/ARCHITECTURE.md, "The MCU port"): its worst over the 10,000 ticks.
+control_max=$(sed -E 's/.* control [0-9]+ max ([0-9]+) .*/\1/' <<<"$second")
+if [[ ! $control_max =~ ^[0-9]+$ ]] || (( control_max > 10000 )); then
+  echo "mcu: the worst control tick took ${control_max} instructions, over its budget of 10,000: $second" >&2
+  exit 1
+fi
+# Against the SIL run's own commands: every one there, the same enable bits and tick stamps, and
+# torques within one count (1 mN m): the SIL's firmware computes in double, the replay in float.
+read -r _ sil_n _ sil_equal _ sil_worst _ sil_flags <<<"$sil"
+if (( sil_n != ticks * 6 || sil_flags != 0 || sil_worst > 1 )); then
+  echo "mcu: the replay's commands differ from the SIL run's: $sil" >&2
+  exit 1
+fi
+echo "[figure] $machine: a recorded 10 s SIL run ($first) replayed bit for bit as on the host; against the SIL run's own $sil_n commands: $sil_equal equal, the others within $sil_worst count (float against double); the firmware's own $second (control budget 10000)"

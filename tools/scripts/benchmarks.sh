@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Regenerates docs/BENCHMARKS.md: runs every benchmark of the repo on this machine, each figure
 # side by side with its anchor in the same run, and writes the table (tools/scripts/write_benchmarks.py).
-#   tools/scripts/benchmarks.sh [--quick]
-# --quick: one repetition each (a smoke run of the generator, a minute); by default five repetitions
-# of the Google Benchmark figures (medians) and five hyperfine runs (about ten minutes on 2 cores).
+#   tools/scripts/benchmarks.sh [--quick] [--out FILE]
+# --quick: one repetition each (a smoke run of the generator, a few minutes); by default five
+# repetitions of the Google Benchmark figures (medians) and five hyperfine runs (about fifteen
+# minutes on 2 cores). --out: where the table goes (default docs/BENCHMARKS.md); the test suite's
+# smoke run (Benchmarks.QuickRunWritesEveryRow) writes to a temporary file.
 # What it runs: Google Benchmark (plant_bench, bus_bench, train_bench: time), callgrind (the host
 # tick's instructions, tick-instructions.sh), QEMU -icount (the MCU figures of the `mcu` tests),
 # hyperfine (whole `boogie walk` commands over each bus path), training under mpirun with 1, 2
@@ -12,7 +14,15 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 
 reps=5
-[ "${1:-}" = "--quick" ] && reps=1
+out=docs/BENCHMARKS.md
+while [ $# -gt 0 ]; do
+  case $1 in
+    --quick) reps=1 ;;
+    --out) out=${2:?benchmarks: --out needs a file}; shift ;;
+    *) echo "benchmarks: unknown option '$1' (--quick, --out FILE)" >&2; exit 2 ;;
+  esac
+  shift
+done
 for tool in hyperfine valgrind /usr/bin/time; do
   command -v "$tool" >/dev/null || { echo "benchmarks: $tool not found (tools/scripts/install-deps.sh)" >&2; exit 1; }
 done
@@ -82,5 +92,5 @@ mem "walk-virtual" $walk --can virtual:bench-mem-$$
 mem "train-2-workers" "$boogie" train --episodes 4 --threads 2 --out "$work/train"
 mem "eval" "$boogie" eval --policy policies/default.bqn --episodes 1
 
-python3 tools/scripts/write_benchmarks.py "$work" "$reps" docs/BENCHMARKS.md
-echo "benchmarks: wrote docs/BENCHMARKS.md" >&2
+/usr/bin/python3 tools/scripts/write_benchmarks.py "$work" "$reps" "$out"
+echo "benchmarks: wrote $out" >&2

@@ -15,8 +15,9 @@ packages=(
   libeigen3-dev libode-dev liblcm-dev liblcm-bin libglib2.0-dev libcli11-dev nlohmann-json3-dev
   # the training files' CRC-32
   zlib1g-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev valgrind hyperfine
+  # tests and benchmarks (time: GNU time's peak memory in tools/scripts/benchmarks.sh; linux-perf:
+  # the profile docs/ARCHITECTURE.md, "Performance", quotes)
+  libgtest-dev libgmock-dev libbenchmark-dev valgrind hyperfine time linux-perf
   # training across processes and machines (`mpirun --enable-recovery -np N boogie train`)
   openmpi-bin libopenmpi-dev
   # the benchmarks' physics peer: the same robot in MuJoCo 2.2 (tests/bench/mujoco_model.hpp)

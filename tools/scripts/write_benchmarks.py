@@ -82,8 +82,8 @@ def main() -> int:
             tick, tick_max, control, control_max = (int(g) for g in m.groups())
             row(f"MCU control instructions per tick, {core} (QEMU -icount, the recorded 10 s SIL run: node, supervisor, CPG, PD)",
                 f"mean {control:,}, worst {control_max:,}", "the control tick's budget: 10,000", f"worst {control_max / 10000:.2f}")
-            row(f"MCU instructions per tick with the policy's slice, {core}", f"mean {tick:,}, worst {tick_max:,}",
-                "1 ms at 100 MHz: 100,000", f"worst {tick_max / 100000:.2f}")
+            row(f"MCU instructions per tick with the policy's slice, {core} (the budget is the control tick's; the slice comes on top)",
+                f"mean {tick:,}, worst {tick_max:,}", "the control tick's budget: 10,000", f"worst {tick_max / 10000:.2f}")
         if p:
             row(f"MCU instructions per policy inference, {core} (spread over 16 ticks)", f"{int(p.group(1)):,}",
                 "the control tick's budget: 10,000", f"{int(p.group(1)) / 10000:.2f}")

@@ -36,11 +36,13 @@ TEST(MujocoPeer, IsThePlantsRobotAndStandsWhereThePlantStands) {
     mujoco.step(tau);
   }
   const std::array<double, 3> p = mujoco.trunk_position_m();
-  EXPECT_NEAR(p[2], ode.state().position_m.z(), 3e-3) << "the trunk's height after 2 s";
-  EXPECT_LT(std::hypot(p[0], p[1]), 5e-3) << "it stands: no drift";
+  // Measured: MuJoCo's trunk stands 0.7 mm lower (its soft contacts let the feet sink a little
+  // more than ODE's) and drifts 0.11 mm; the bounds leave 0.3 mm and 0.4 mm.
+  EXPECT_NEAR(p[2], ode.state().position_m.z(), 1.0e-3) << "the trunk's height after 2 s";
+  EXPECT_LT(std::hypot(p[0], p[1]), 0.5e-3) << "it stands: no drift";
   for (std::size_t i = 0; i < tau.size(); ++i) EXPECT_NEAR(mujoco.q_rad(i), ode.state().q_rad[i], 0.02) << "joint " << i;
-  std::printf("[figure] MuJoCo peer after 2 s standing: trunk z %.4f m (ODE %.4f m), drift %.2g m\n", p[2], ode.state().position_m.z(),
-              std::hypot(p[0], p[1]));
+  std::printf("[figure] MuJoCo peer after 2 s standing: trunk z %.5f m (ODE %.5f m: %.2f mm apart), drift %.2g m\n", p[2],
+              ode.state().position_m.z(), 1e3 * std::abs(p[2] - ode.state().position_m.z()), std::hypot(p[0], p[1]));
 }
 
 }  // namespace

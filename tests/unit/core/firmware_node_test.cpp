@@ -285,3 +285,36 @@ TEST(FirmwareNode, AccountsForWithheldFramesWithoutTakingThemForData) {
 
 }  // namespace
 }  // namespace boogie::core
+
+namespace boogie::core {
+namespace {
+
+// Heartbeats are checked a tick at a time after the tick that brought them (the MCU's budget:
+// docs/ARCHITECTURE.md, "The MCU port"): none in their own tick, one in each tick after, none
+// lost; counters() checks what still waits.
+TEST(FirmwareNode, ChecksHeartbeatsOneATickAfterTheirTickAndCountsEveryOne) {
+  FirmwareNode<double> fw;
+  std::array<can::E2eSender, robot::kNumLegs> tx{};
+  // Tick 100 brings the six servo nodes' heartbeats; those of legs 2 and 5 are corrupted.
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    can::Frame f = can::encode(can::Heartbeat{can::servo_node(leg), can::NodeState::kOperational, 0}, tx[leg]);
+    if (leg == 1 || leg == 4) f.data[2] ^= 0x10;
+    fw.on_frame(f, 0, 100);
+  }
+  fw.supervise(100);
+  EXPECT_EQ(fw.heartbeats_waiting(), 6U);  // the tick that brought them checks none
+  FirmwareNode<double> drained = fw;
+  EXPECT_EQ(drained.counters().rejected, 2U);  // counters() checks all that wait
+  EXPECT_EQ(drained.heartbeats_waiting(), 0U);
+  for (std::uint32_t t = 101; t <= 106; ++t) {
+    fw.supervise(t);
+    EXPECT_EQ(fw.heartbeats_waiting(), 106U - t) << "tick " << t;
+  }
+  const FirmwareNodeCounters& c = fw.counters();
+  EXPECT_EQ(c.rejected, 2U);
+  EXPECT_EQ(c.e2e.crc_errors, 2U);
+  EXPECT_EQ(c.e2e.ok, 4U);
+}
+
+}  // namespace
+}  // namespace boogie::core

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdint>
+#include <cstring>
 
 #include "boogie/common/can/e2e.hpp"
 #include "boogie/common/can/protocol.hpp"
@@ -46,94 +47,117 @@ class FirmwareNode {
  public:
   explicit FirmwareNode(const FirmwareNodeConfig& config = {}) : config_(config) {}
 
-  /// A frame from bus `bus` (< kMaxBuses) at control tick `now_tick`.
+  /// A frame from bus `bus` (< kMaxBuses) at control tick `now_tick`. One look-up in the message
+  /// table finds what it is (every frame of every tick comes through here: on the MCU a frame's
+  /// handling is most of a tick, docs/ARCHITECTURE.md, "The MCU port").
   void on_frame(const can::Frame& f, std::size_t bus, std::uint32_t now_tick) {
     ++counters_.frames;
     const std::size_t b = bus < kMaxBuses ? bus : kMaxBuses - 1;
-    if (f.id == can::kIdEStop) {
-      if (accept(estop_rx_[b], f, now_tick)) state_ = FirmwareState::kEStopped;
+    const can::MessageSpec* m = can::find_message(f.id);
+    if (m == nullptr) {  // not the protocol's
+      ++counters_.unexpected;
       return;
     }
-    if (f.id != can::kIdSync) account(f.id, b);
-    if (f.id == can::kIdSync) {
-      can::Sync s;
-      const can::E2eStatus st = check(sync_rx_[b], f, now_tick);
-      const bool readable = can::decode(f, s);
-      const bool newer = !ticked_ || s.tick > last_tick_;
-      // What comes on this bus from here is the new tick's: after its SYNC, or after a SYNC the
-      // CRC refused (a corrupted frame is its tick's own); not after a late one of an old tick.
-      if (st == can::E2eStatus::kCrcError || (readable && newer)) open_buses_ |= 1U << b;
-      if (!accepted(st)) return;
-      // A late SYNC of a tick already run (its own clock ran on) never turns the count back.
-      if (readable && newer) {
-        last_sync_tick_ = s.tick;
-        sync_since_tick_ = true;
-      }
-      return;
-    }
-    if (f.id >= can::kIdServoFeedback && f.id < can::servo_feedback_id(robot::kNumJoints)) {
-      const std::size_t j = f.id - can::kIdServoFeedback;
-      can::ServoFeedback fb;
-      const can::E2eStatus st = feedback_rx_[j].check(f, can::protection_id(f.id), now_tick);
-      if (st == can::E2eStatus::kCrcError || st == can::E2eStatus::kRepeated || st == can::E2eStatus::kWrongSequence) {
-        ++counters_.rejected;
-        ++feedback_faults_;
+    switch (m->kind) {
+      case can::Kind::kEStop:
+        if (accept(estop_rx_[b], f, now_tick)) state_ = FirmwareState::kEStopped;
+        return;
+      case can::Kind::kSync: {
+        can::Sync s;
+        const can::E2eStatus st = check(sync_rx_[b], f, now_tick);
+        const bool readable = can::decode(f, s);
+        const bool newer = !ticked_ || s.tick > last_tick_;
+        // What comes on this bus from here is the new tick's: after its SYNC, or after a SYNC the
+        // CRC refused (a corrupted frame is its tick's own); not after a late one of an old tick.
+        if (st == can::E2eStatus::kCrcError || (readable && newer)) open_buses_ |= 1U << b;
+        if (!accepted(st)) return;
+        // A late SYNC of a tick already run (its own clock ran on) never turns the count back.
+        if (readable && newer) {
+          last_sync_tick_ = s.tick;
+          sync_since_tick_ = true;
+        }
         return;
       }
-      if (!can::decode(f, fb)) return;
-      sensors_.q_rad[j] = static_cast<T>(fb.angle) * kAngleLsb;
-      sensors_.qd_rad_s[j] = static_cast<T>(fb.velocity) * kRateLsb;
-      body_.tau_Nm[j] = static_cast<T>(fb.torque) * kTorqueLsb;
-      fresh_joints_ |= 1U << j;
-      return;
-    }
-    if (f.id >= can::kIdFoot && f.id < can::foot_id(robot::kNumLegs)) {
-      can::Foot m;
-      if (accept(foot_rx_[f.id - can::kIdFoot], f, now_tick) && can::decode(f, m)) {
-        body_.contact[m.leg] = m.contact;
-        fresh_feet_ |= 1U << m.leg;
-      }
-      return;
-    }
-    if (f.id == can::kIdImuAttitude || f.id == can::kIdImuRate) {
-      const bool attitude = f.id == can::kIdImuAttitude;
-      can::ImuTriple m;
-      if (!accept(imu_rx_[attitude ? 0 : 1], f, now_tick) || !can::decode(f, m)) return;
-      fresh_imu_ |= attitude ? 1U : 2U;
-      for (std::size_t k = 0; k < 3; ++k) {
-        if (attitude) {
-          body_.rpy_rad[k] = static_cast<T>(m.v[k]) * kAngleLsb;
-        } else {
-          body_.rate_rad_s[k] = static_cast<T>(m.v[k]) * kRateLsb;
+      case can::Kind::kServoFeedback: {
+        const std::size_t j = f.id - can::kIdServoFeedback;
+        if (j >= robot::kNumJoints) return;  // the message table's ids: never
+        account(m->kind, f.id, b);
+        can::ServoFeedback fb;
+        const can::E2eStatus st = feedback_rx_[j].check(f, can::protection_id(f.id), now_tick);
+        if (st == can::E2eStatus::kCrcError || st == can::E2eStatus::kRepeated || st == can::E2eStatus::kWrongSequence) {
+          ++counters_.rejected;
+          ++feedback_faults_;
+          return;
         }
+        if (!can::decode(f, fb)) return;
+        sensors_.q_rad[j] = static_cast<T>(fb.angle) * kAngleLsb;
+        sensors_.qd_rad_s[j] = static_cast<T>(fb.velocity) * kRateLsb;
+        body_.tau_Nm[j] = static_cast<T>(fb.torque) * kTorqueLsb;
+        fresh_joints_ |= 1U << j;
+        return;
       }
-      return;
-    }
-    if (f.id == can::kIdImuAccel) {  // not read by the control law, but checked like every stream
-      accept(imu_rx_[2], f, now_tick);
-      return;
-    }
-    const can::MessageSpec* m = can::find_message(f.id);
-    if (m != nullptr && m->kind == can::Kind::kHeartbeat) {  // the other nodes' states: checked, not acted on
-      // The time master's goes out on every bus with one counter: one receiver per bus, as SYNC.
-      const std::size_t i = heartbeat_index(f.id);
-      if (f.id == can::heartbeat_id(can::Node::kSimulator)) {
-        accept(master_heartbeat_rx_[b], f, now_tick);
-      } else if (i < heartbeat_rx_.size()) {
-        accept(heartbeat_rx_[i], f, now_tick);
+      case can::Kind::kFoot: {
+        account(m->kind, f.id, b);
+        const std::size_t leg = f.id - can::kIdFoot;
+        if (leg >= robot::kNumLegs) return;  // the message table's ids: never
+        can::Foot foot;
+        if (accept(foot_rx_[leg], f, now_tick) && can::decode(f, foot)) {
+          body_.contact[foot.leg] = foot.contact;
+          fresh_feet_ |= 1U << foot.leg;
+        }
+        return;
       }
-      return;
+      case can::Kind::kImuAttitude:
+      case can::Kind::kImuRate: {
+        account(m->kind, f.id, b);
+        const bool attitude = f.id == can::kIdImuAttitude;
+        can::ImuTriple v;
+        if (!accept(imu_rx_[attitude ? 0 : 1], f, now_tick) || !can::decode(f, v)) return;
+        fresh_imu_ |= attitude ? 1U : 2U;
+        for (std::size_t k = 0; k < 3; ++k) {
+          if (attitude) {
+            body_.rpy_rad[k] = static_cast<T>(v.v[k]) * kAngleLsb;
+          } else {
+            body_.rate_rad_s[k] = static_cast<T>(v.v[k]) * kRateLsb;
+          }
+        }
+        return;
+      }
+      case can::Kind::kImuAccel:  // not read by the control law, but checked like every stream
+        account(m->kind, f.id, b);
+        accept(imu_rx_[2], f, now_tick);
+        return;
+      case can::Kind::kHeartbeat: {  // the other nodes' states: checked, not acted on
+        account(m->kind, f.id, b);
+        if (pending_count_ == kPendingHeartbeats || f.len > can::kClassicMaxData) {  // a flood, or not the protocol's: now
+          check_heartbeat(f, b, now_tick);
+          return;
+        }
+        PendingHeartbeat& p = pending_[(pending_head_ + pending_count_++) & (kPendingHeartbeats - 1)];
+        p.id = f.id;
+        p.len = f.len;
+        p.bus = static_cast<std::uint8_t>(b);
+        p.tick = now_tick;
+        std::memcpy(p.data.data(), f.data.data(), can::kClassicMaxData);
+        return;
+      }
+      case can::Kind::kLegCommand:  // its own kind: another firmware on the bus
+        ++counters_.unexpected;
+        return;
+      case can::Kind::kHostMode:
+      case can::Kind::kHostParameter:
+        return;
     }
-    const bool own_command = f.id >= can::kIdLegCommand && f.id < can::leg_command_id(robot::kNumLegs);
-    if (m == nullptr || own_command) ++counters_.unexpected;  // not the protocol's, or its own kind
   }
 
   /// Lock-step with fault injection only (bus/faults.hpp): the frame of `id` due now on bus
   /// `bus` will not come. It counts towards inputs_accounted(), never towards what the firmware knows.
   void on_withheld(std::uint16_t id, std::size_t bus) {
     const std::size_t b = bus < kMaxBuses ? bus : kMaxBuses - 1;
-    if (id == can::kIdSync) open_buses_ |= 1U << b;
-    account(id, b);
+    const can::MessageSpec* m = can::find_message(id);
+    if (m == nullptr) return;
+    if (m->kind == can::Kind::kSync) open_buses_ |= 1U << b;
+    account(m->kind, id, b);
   }
 
   /// Lock-step: the number of buses the node sits on (the time master's heartbeat comes on each).
@@ -190,6 +214,7 @@ class FirmwareNode {
       state_ = FirmwareState::kOperational;
     }
     if (feedback_faults_ > 0) --feedback_faults_;
+    check_pending_heartbeats(kHeartbeatChecksPerTick, now_tick);
   }
 
   /// The six command frames for the torques the control law computed (zero and disabled unless
@@ -229,7 +254,9 @@ class FirmwareNode {
   static constexpr std::uint16_t kHeartbeatPeriodTicks = can::find_message(can::heartbeat_id(can::Node::kFirmware))->period_ticks;
 
   FirmwareState state() const { return state_; }
+  /// The counts so far; the heartbeats still waiting to be checked are checked first.
   const FirmwareNodeCounters& counters() {
+    check_pending_heartbeats(kPendingHeartbeats, ~std::uint32_t{0});
     counters_.feedback_e2e = {};
     for (const can::E2eReceiver& r : feedback_rx_) counters_.feedback_e2e += r.counters();
     counters_.e2e = counters_.feedback_e2e;
@@ -242,6 +269,8 @@ class FirmwareNode {
     return counters_;
   }
   std::uint32_t last_sync_tick() const { return last_sync_tick_; }
+  /// Heartbeats received and not yet checked (they are checked one a tick).
+  std::size_t heartbeats_waiting() const { return pending_count_; }
   const JointSensors<T>& sensors() const { return sensors_; }
   /// The latest measured torques, attitude, rates and foot contacts (what the policy observes).
   const BodySensors<T>& body() const { return body_; }
@@ -262,6 +291,49 @@ class FirmwareNode {
   }
   bool accept(can::E2eReceiver& rx, const can::Frame& f, std::uint32_t now_tick) { return accepted(check(rx, f, now_tick)); }
 
+  /// A heartbeat's E2E check, with the tick it came in.
+  void check_heartbeat(const can::Frame& f, std::size_t b, std::uint32_t tick) {
+    // The time master's goes out on every bus with one counter: one receiver per bus, as SYNC.
+    const std::size_t i = heartbeat_index(f.id);
+    if (f.id == can::heartbeat_id(can::Node::kSimulator)) {
+      accept(master_heartbeat_rx_[b], f, tick);
+    } else if (i < heartbeat_rx_.size()) {
+      accept(heartbeat_rx_[i], f, tick);
+    }
+  }
+  /// Checks up to `n` waiting heartbeats that came before tick `before`, oldest first (not the
+  /// tick's own: the tick that brings them is the one to spare).
+  void check_pending_heartbeats(std::size_t n, std::uint32_t before) {
+    for (; n > 0 && pending_count_ > 0; --n, --pending_count_, pending_head_ = (pending_head_ + 1) & (kPendingHeartbeats - 1)) {
+      const PendingHeartbeat& p = pending_[pending_head_];
+      if (p.tick >= before) return;
+      can::Frame f;
+      f.id = p.id;
+      f.len = p.len;
+      std::memcpy(f.data.data(), p.data.data(), can::kClassicMaxData);
+      check_heartbeat(f, p.bus, p.tick);
+    }
+  }
+  /// Heartbeats wait to be checked, kHeartbeatChecksPerTick a tick (in supervise()). The tick that
+  /// brings them all, every kHeartbeatPeriodTicks-th, then costs about what another does: on the
+  /// M4F it carried 40 frames against 28 and 10,760 instructions against 8,300 on average
+  /// (docs/ARCHITECTURE.md, "The MCU port"). Nothing acts on a heartbeat, so only the moment its
+  /// E2E counts grow moves; counters() checks what still waits. A waiting one keeps its 8 bytes
+  /// (a heartbeat has 4): copying a whole 64-byte frame cost as much as checking it.
+  static constexpr std::size_t kHeartbeatChecksPerTick = 1;
+  static constexpr std::size_t kPendingHeartbeats = 32;  // a tick's 10 nodes' and 8 buses' time master's, and room (a power of 2)
+  static_assert((kPendingHeartbeats & (kPendingHeartbeats - 1)) == 0);
+  struct PendingHeartbeat {
+    std::uint16_t id;
+    std::uint8_t len;
+    std::uint8_t bus;
+    std::uint32_t tick;
+    std::array<std::uint8_t, can::kClassicMaxData> data;
+  };
+  std::array<PendingHeartbeat, kPendingHeartbeats> pending_{};
+  std::size_t pending_head_ = 0;
+  std::size_t pending_count_ = 0;
+
 
   FirmwareNodeConfig config_;
   FirmwareState state_ = FirmwareState::kOperational;
@@ -280,21 +352,42 @@ class FirmwareNode {
   std::uint32_t seen_imu_ = 0;         // attitude, rate, acceleration
   std::uint32_t seen_heartbeats_ = 0;  // servo nodes (bits 0-5), IMU (6), the time master's on each bus (8+)
   static constexpr std::uint32_t kDeviceHeartbeats = 0x7FU;
+  /// Per heartbeat id (less kIdHeartbeat): its bit in seen_heartbeats_ (servo nodes 0-5, the IMU
+  /// 6), the time master's (8 + its bus), or none (the firmware's own, the host's).
+  static constexpr std::uint8_t kNotAccounted = 0xFF;
+  static constexpr std::uint8_t kMasterHeartbeat = 0xFE;
+  static constexpr std::array<std::uint8_t, 64> kHeartbeatSeenBit = [] {
+    std::array<std::uint8_t, 64> t{};
+    t.fill(kNotAccounted);
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) t[can::heartbeat_id(can::servo_node(leg)) - can::kIdHeartbeat] = static_cast<std::uint8_t>(leg);
+    t[can::heartbeat_id(can::Node::kImu) - can::kIdHeartbeat] = 6;
+    t[can::heartbeat_id(can::Node::kSimulator) - can::kIdHeartbeat] = kMasterHeartbeat;
+    return t;
+  }();
   std::size_t buses_ = 1;
-  /// Notes that the frame of `id` on open bus `b` has come (or will not): every frame the time
-  /// master's schedule sends in a tick, needed by the control law or not, so that a lock-stepped
-  /// tick ends only when its frames are all off the wire (the bus's clock then never depends on
-  /// which node answered first).
-  void account(std::uint16_t id, std::size_t b) {
+  /// Notes that the frame of `id` (of kind `kind`) on open bus `b` has come (or will not): every
+  /// frame the time master's schedule sends in a tick, needed by the control law or not, so that
+  /// a lock-stepped tick ends only when its frames are all off the wire (the bus's clock then
+  /// never depends on which node answered first).
+  void account(can::Kind kind, std::uint16_t id, std::size_t b) {
     if (!open(b)) return;
-    if (id >= can::kIdServoFeedback && id < can::servo_feedback_id(robot::kNumJoints)) seen_joints_ |= 1U << (id - can::kIdServoFeedback);
-    if (id >= can::kIdFoot && id < can::foot_id(robot::kNumLegs)) seen_feet_ |= 1U << (id - can::kIdFoot);
-    if (id >= can::kIdImuAttitude && id <= can::kIdImuAccel) seen_imu_ |= 1U << (id - can::kIdImuAttitude);
-    if (id >= can::heartbeat_id(can::servo_node(0)) && id < can::heartbeat_id(can::servo_node(robot::kNumLegs))) {
-      seen_heartbeats_ |= 1U << (id - can::heartbeat_id(can::servo_node(0)));
+    switch (kind) {
+      case can::Kind::kServoFeedback: seen_joints_ |= 1U << (id - can::kIdServoFeedback); return;
+      case can::Kind::kFoot: seen_feet_ |= 1U << (id - can::kIdFoot); return;
+      case can::Kind::kImuAttitude:
+      case can::Kind::kImuRate:
+      case can::Kind::kImuAccel: seen_imu_ |= 1U << (id - can::kIdImuAttitude); return;
+      case can::Kind::kHeartbeat: {
+        const std::uint8_t bit = kHeartbeatSeenBit[static_cast<std::size_t>(id - can::kIdHeartbeat) % kHeartbeatSeenBit.size()];
+        if (bit == kMasterHeartbeat) {
+          seen_heartbeats_ |= 1U << (8 + b);
+        } else if (bit != kNotAccounted) {
+          seen_heartbeats_ |= 1U << bit;
+        }
+        return;
+      }
+      default: return;
     }
-    if (id == can::heartbeat_id(can::Node::kImu)) seen_heartbeats_ |= 1U << 6;
-    if (id == can::heartbeat_id(can::Node::kSimulator)) seen_heartbeats_ |= 1U << (8 + b);
   }
   bool sync_since_tick_ = false;
   std::uint32_t open_buses_ = 0;  // buses whose SYNC (or its notice) has come since the last tick
