@@ -65,6 +65,14 @@ FaultWindow window(std::string_view key, std::string_view v, const std::vector<s
   if (named != targets.end()) {
     w.target = static_cast<std::size_t>(named - targets.begin());
   } else {
+    double index = 0.0;
+    const auto [end, ec] = std::from_chars(who.data(), who.data() + who.size(), index);
+    if (ec != std::errc{} || end != who.data() + who.size()) {
+      std::string known;
+      for (const std::string& t : targets) known += (known.empty() ? "" : ", ") + t;
+      throw std::invalid_argument("--faults " + std::string(key) + ": unknown " + (legs ? "leg" : "bus") + " '" + std::string(who) + "' (" +
+                                  known + ", or an index)");
+    }
     const double i = number(key, who, 0, static_cast<double>(targets.size()) - 1);
     if (i != static_cast<double>(static_cast<std::size_t>(i))) throw std::invalid_argument("--faults " + std::string(key) + ": not an index: '" + std::string(who) + "'");
     w.target = static_cast<std::size_t>(i);

@@ -128,8 +128,9 @@ async function shot(page, name) {
 async function checkPicture(page, png, label, colours) {
   const pose = await page.evaluate(() => window.boogie.pose());
   const stats = census(png, colours.background);
-  check(stats.colours >= 200, `${label}: the screenshot has ${stats.colours} colours: blank`);
-  check(stats.notBackground >= 0.02, `${label}: only ${(100 * stats.notBackground).toFixed(2)}% of the pixels are not the background`);
+  // Measured (docs/ARCHITECTURE.md, "The 3D replay"): 4,392 colours, 23.8 % of the pixels not the background.
+  check(stats.colours >= 2000, `${label}: the screenshot has ${stats.colours} colours: blank`);
+  check(stats.notBackground >= 0.15, `${label}: only ${(100 * stats.notBackground).toFixed(2)}% of the pixels are not the background`);
   // The top-left corner looks above the horizon: background.
   const corner = png.rgb(4, 4);
   check(near(corner, colours.background, 3), `${label}: corner pixel ${corner} is not the background ${colours.background}`);
@@ -151,6 +152,7 @@ async function checkPicture(page, png, label, colours) {
     if (px[1] >= 150 && px[1] > px[0] + 60 && px[1] > px[2] + 60) ++green;
     else throw new Failure(`${label}: foot ${leg + 1} is in contact but its pixel (${p.x.toFixed(0)}, ${p.y.toFixed(0)}) is ${px}, not green`);
   }
+  check(expected >= 1, `${label}: no right foot in contact: a tripod always has one down, the colour check saw none`);
   console.log(`view_test: ${label}: t = ${pose.t_s.toFixed(3)} s, ${stats.colours} colours, ${(100 * stats.notBackground).toFixed(1)}% not background, ` +
     `corner ${corner}, trunk centre ${trunk}, ${green}/${expected} right feet in contact green, contacts ${pose.contact.map(Number).join('')}`);
   return pose;
@@ -182,7 +184,7 @@ async function main() {
   check(pageErrors.length === 0, `the page logged an error: ${pageErrors[0]}`);
   const info = await page.evaluate(() => ({ frames: window.boogie.frameCount, duration: window.boogie.duration_s,
     background: window.boogie.background }));
-  check(info.frames >= 100 && info.frames <= 121, `${info.frames} frames for a 2 s run (at most 60 a second)`);
+  check(info.frames >= 115 && info.frames <= 121, `${info.frames} frames for a 2 s run (measured 118; at most 60 a second)`);
   const colours = { background: hexRgb(info.background) };
 
   // Pause, as a user: the button.
@@ -199,9 +201,10 @@ async function main() {
   const poseB = await checkPicture(page, b, 'at 1.5 s', colours);
   check(Math.abs(poseB.t_s - 1.5) < 0.02, `scrubbed to 1.5 s, the page shows ${poseB.t_s} s`);
   const moved = Math.max(...poseA.feet_m.map((f, i) => distance(f, poseB.feet_m[i])));
-  check(moved > 0.005, `scrubbing from 0.5 s to 1.5 s moved no foot more than ${moved} m`);
+  // Measured: a foot moved 289 mm and 9.5 % of the pixels changed.
+  check(moved > 0.1, `scrubbing from 0.5 s to 1.5 s moved no foot more than ${moved} m`);
   const changed = differingFraction(a, b);
-  check(changed > 0.002, `scrubbing changed only ${(100 * changed).toFixed(3)}% of the pixels`);
+  check(changed > 0.03, `scrubbing changed only ${(100 * changed).toFixed(3)}% of the pixels`);
   console.log(`view_test: scrub 0.5 s -> 1.5 s: a foot moved ${(1000 * moved).toFixed(1)} mm, ${(100 * changed).toFixed(2)}% of the pixels changed`);
 
   // Play at 4x from 0.2 s: the time runs.

@@ -17,6 +17,9 @@ def main() -> int:
         with open(f"{out}/summary.json") as f:
             summary = json.load(f)
         failures = 0
+        if len(summary["bus"]["buses"]) != 3:  # the default topology's can0..can2
+            print(f"the summary names {len(summary['bus']['buses'])} buses, not the default topology's 3", file=sys.stderr)
+            failures += 1
         for bus in summary["bus"]["buses"]:
             frames = list(can.CanutilsLogReader(f"{out}/{bus['name']}.log"))
             ids = {}
@@ -24,7 +27,7 @@ def main() -> int:
                 key = f"0x{frame.arbitration_id:03X}"
                 ids[key] = ids.get(key, 0) + 1
             checks = {
-                "frame count": len(frames) == bus["frames"] == bus["logged"],
+                "frame count": len(frames) == bus["frames"] == bus["logged"] > 0,
                 "ids": ids == bus["frames_by_id"],
                 "CAN FD with bit-rate switch": all(fr.is_fd and fr.bitrate_switch for fr in frames),
                 "time order": all(a.timestamp <= b.timestamp for a, b in zip(frames, frames[1:])),

@@ -47,12 +47,13 @@ class Background {
   pid_t pid_ = -1;
 };
 
-/// summary.json without its bus line (the firmware's counters differ by design: a process reports its own).
+/// summary.json without its bus line and the controller's torque (the firmware's own figures,
+/// which a firmware process reports itself).
 std::string metrics(const std::filesystem::path& summary) {
   std::istringstream in(slurp(summary));
   std::string line, kept;
   while (std::getline(in, line)) {
-    if (line.rfind("  \"bus\":", 0) != 0) kept += line + "\n";
+    if (line.rfind("  \"bus\":", 0) != 0 && line.rfind("  \"max_abs_controller_torque_Nm\":", 0) != 0) kept += line + "\n";
   }
   return kept;
 }
@@ -93,6 +94,7 @@ TEST(SimAndFw, TwoProcessesWalkExactlyLikeTheDirectCall) {
   EXPECT_NE(report.find("\"ticks\": 2000,"), std::string::npos) << report;
   EXPECT_NE(report.find("\"safe_entries\": 0,"), std::string::npos) << report;
   EXPECT_NE(report.find("\"rejected\": 0,"), std::string::npos) << report;
+  EXPECT_NE(summary.find("\"max_abs_controller_torque_Nm\": null"), std::string::npos) << "the simulator cannot see a firmware process's controller";
   // What the plant sent is what the firmware heard.
   const auto field = [](const std::string& text, const std::string& key) {
     const auto at = text.find("\"" + key + "\": ");
@@ -100,6 +102,10 @@ TEST(SimAndFw, TwoProcessesWalkExactlyLikeTheDirectCall) {
   };
   EXPECT_EQ(field(summary, "frames_from_plant"), field(report, "frames_heard"));
   EXPECT_EQ(field(summary, "frames_to_plant"), field(report, "frames_sent"));
+  // The firmware process's own largest controller torque is the direct call's (the limit: 10 N m).
+  const std::string inproc = slurp(dir / "inproc" / "summary.json");
+  ASSERT_FALSE(field(report, "max_abs_controller_torque_Nm").empty()) << report;
+  EXPECT_DOUBLE_EQ(std::stod(field(report, "max_abs_controller_torque_Nm")), std::stod(field(inproc, "max_abs_controller_torque_Nm")));
   // The firmware process's telemetry: its CPG every tick and each policy action, message for
   // message what the firmware of the direct call recorded.
   for (const char* channel : {telemetry::kCpgChannel, telemetry::kPolicyChannel}) {

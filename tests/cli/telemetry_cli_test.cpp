@@ -70,13 +70,12 @@ TEST(Telemetry, TheWalksLcmLogReplaysEveryMessageToASubscriberInAPrivateNetwork)
         boogie_lcm::trunk_state_t m;
         ASSERT_GT(m.decode(e->data, 0, e->datalen), 0);
         EXPECT_EQ(m.utime, e->timestamp);
-        EXPECT_GT(m.position_m[2], 0.05);
-        EXPECT_LT(m.position_m[2], 0.12);
+        EXPECT_NEAR(m.position_m[2], 0.0830, 0.001);  // measured 0.08300 m after the first tick
         trunk_seen = true;
       } else if (e->channel == telemetry::kJointsChannel && !joints_seen) {
         boogie_lcm::joint_states_t m;
         ASSERT_GT(m.decode(e->data, 0, e->datalen), 0);
-        EXPECT_NEAR(m.q_rad[2], -1.5708, 0.1);
+        EXPECT_NEAR(m.q_rad[2], -1.5708, 0.001);  // measured −1.57082 rad
         joints_seen = true;
       }
     }

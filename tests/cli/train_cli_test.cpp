@@ -187,6 +187,12 @@ TEST(ShippedPolicy, WalksARegularTripodOnUnseenSeeds) {
   }
   const double fixed_point = json_number(r.out, "reward_mean");
   const double floating = json_number(f.out, "reward_mean");
+  // The criteria are the thesis' pass marks; the policy does much better, and these hold it to
+  // what policies/README.md says it does (115.64, duty error 0.029, 100 % on three feet, drift 0.7 %).
+  EXPECT_GE(fixed_point, 113.0);
+  EXPECT_LE(json_number(r.out, "worst_duty_factor_error"), 0.035);
+  EXPECT_GE(json_number(r.out, "min_stance_3plus_fraction"), 0.99);
+  EXPECT_LE(json_number(r.out, "worst_lateral_drift_ratio"), 0.015);
   // Measured: 115.64 against 115.61, +0.03 %; the bound is 0.1 % (a fault in the quantisation
   // or the 9-tick action delay moves the reward by percents).
   EXPECT_LE(std::abs(fixed_point - floating), 0.001 * std::abs(floating)) << fixed_point << " vs " << floating;
@@ -222,7 +228,9 @@ TEST(ShippedPolicy, ExportReproducesTheShippedFilesAndStaysWithin1e2) {
   const std::size_t at = x.out.find(key);
   ASSERT_NE(at, std::string::npos) << x.out;
   const double err = std::stod(x.out.substr(at + key.size()));
-  EXPECT_LE(err, 1e-2);
+  // The budget is 1e-2 (docs/ARCHITECTURE.md, "Learning"); measured 1.96e-3, and the export is
+  // the same bytes every time, so the figure is held where it is.
+  EXPECT_LE(err, 2.5e-3);
   std::printf("[figure] %s", x.out.c_str());
   std::filesystem::remove_all(dir);
 }

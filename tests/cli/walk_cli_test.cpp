@@ -101,7 +101,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"walk --duration 1 --out /proc/boogie-cannot-be-here", "/proc/boogie-cannot-be-here"},
                       BadInput{"walk --faults loss=1.5 --out DIR", "--faults loss: must be in [0, 1], got 1.5"},
                       BadInput{"walk --faults drop=0.1 --out DIR", "unknown fault 'drop'"},
-                      BadInput{"walk --faults bus-off=can9@1+0.1 --out DIR", "--faults bus-off"},
+                      BadInput{"walk --faults bus-off=can9@1+0.1 --out DIR", "--faults bus-off: unknown bus 'can9' (can0, can1, can2, or an index)"},
                       BadInput{"walk --faults loss=0.1 --bus inproc --out DIR", "--faults needs --bus can in lock-step"},
                       BadInput{"walk --faults loss=0.1 --mode real-time --out DIR", "--faults needs --bus can in lock-step"},
                       BadInput{"walk --faults loss=0.1 --can socketcan:vcan0 --out DIR", "--faults on SocketCAN goes through a proxy"},

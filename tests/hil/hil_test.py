@@ -113,11 +113,14 @@ def main() -> int:
     if vcan["bus"]["path"] != "socketcan":
         failures.append("the VM's walk did not run over SocketCAN")
     logged = {b["name"]: b["logged"] for b in vcan["bus"]["buses"]}
-    for line in console.splitlines():
-        if line.startswith("HIL-CANDUMP"):
-            _, iface, candump_lines, boogie_lines = line.split()
-            if candump_lines != boogie_lines or int(candump_lines) == 0:
-                failures.append(f"{iface}: candump saw {candump_lines} frames, boogie logged {boogie_lines}")
+    candumps = [line.split() for line in console.splitlines() if line.startswith("HIL-CANDUMP")]
+    if len(candumps) != len(logged):
+        failures.append(f"candump ran on {len(candumps)} interfaces, the walk used {len(logged)} buses")
+    for _, iface, candump_lines, boogie_lines in candumps:
+        if candump_lines != boogie_lines or int(candump_lines) == 0:
+            failures.append(f"{iface}: candump saw {candump_lines} frames, boogie logged {boogie_lines}")
+    if sorted(int(c[3]) for c in candumps) != sorted(logged.values()):
+        failures.append(f"the candump logs' lines {[c[3] for c in candumps]} are not the frames the summary says were logged {logged}")
     frames = sum(logged.values())
     for f in failures:
         print(f, file=sys.stderr)

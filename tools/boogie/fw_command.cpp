@@ -78,7 +78,7 @@ void run(const FwOptions& input) {
   const fw::FirmwareReport r = firmware.report();
   if (o.json) {
     std::printf("{\"end\": \"%s\", \"state\": \"%s\", \"ticks\": %u, \"frames_heard\": %u, \"frames_sent\": %llu, \"heartbeats_sent\": %llu, "
-                "\"unexpected\": %u, \"rejected\": %u, \"safe_entries\": %u, \"max_abs_controller_torque_Nm\": %.6g, \"feedback_e2e\": %s}\n",
+                "\"unexpected\": %u, \"rejected\": %u, \"safe_entries\": %u, \"max_abs_controller_torque_Nm\": %.9g, \"feedback_e2e\": %s}\n",
                 end == fw::RunEnd::kStopped ? "stopped" : end == fw::RunEnd::kBusClosed ? "bus_closed" : "idle", state_name(r.state),
                 r.node.ticks, r.node.frames, static_cast<unsigned long long>(r.frames_sent), static_cast<unsigned long long>(r.heartbeats_sent),
                 r.node.unexpected, r.node.rejected, r.node.safe_entries, r.max_abs_controller_torque_Nm, e2e_json(r.node.feedback_e2e).c_str());

@@ -50,7 +50,8 @@ TEST(Math, Atan2ErrorBoundsInEveryQuadrant) {
 TEST(Math, ExpNegAndSigmoidErrorBounds) {
   const auto e = [](auto u) { return exp_neg(u); };
   const auto er = [](double u) { return std::exp(-u); };
-  EXPECT_LT((worst_error<double>(0.0, 15.9, 100000, e, er)), 1.2e-7);
+  EXPECT_LT((worst_error<double>(0.0, 15.9, 100000, e, er)), 2e-9);   // the series: relative error < 1e-9, e^-u <= 1
+  EXPECT_LT((worst_error<double>(15.95, 30.0, 1000, e, er)), 1.2e-7);  // past 23·ln2 it returns 0: e^-u itself
   EXPECT_LT((worst_error<Q4_27>(0.0, 15.9, 100000, e, er)), 2e-7);
   const auto sg = [](auto z) { return sigmoid(z); };
   const auto sr = [](double z) { return 1.0 / (1.0 + std::exp(-z)); };

@@ -47,6 +47,8 @@ TEST(Controller, FixedPointTracksFloatWithinAMilliradianOverSixtySeconds) {
   double worst_fixed_double = 0.0;
   double worst_float_double = 0.0;
   double worst_tau = 0.0;
+  double worst_tau_elsewhere = 0.0;  // but at a target's range-clamp edge
+  int tau_edges = 0;
   const double dt = 1.0 / config.rate_hz;
   const int ticks = static_cast<int>(Scenario::kDuration_s * config.rate_hz);
   Gait gait = Gait::kTripod;
@@ -76,7 +78,13 @@ TEST(Controller, FixedPointTracksFloatWithinAMilliradianOverSixtySeconds) {
       worst_fixed_float = std::max(worst_fixed_float, std::abs(qq - qf));
       worst_fixed_double = std::max(worst_fixed_double, std::abs(qq - od.q_ref_rad[i]));
       worst_float_double = std::max(worst_float_double, std::abs(qf - od.q_ref_rad[i]));
-      worst_tau = std::max(worst_tau, std::abs(oq.tau_Nm[i].to_double() - of.tau_Nm[i]));
+      const double dtau = std::abs(oq.tau_Nm[i].to_double() - of.tau_Nm[i]);
+      worst_tau = std::max(worst_tau, dtau);
+      if (dtau > 0.01) {
+        ++tau_edges;
+      } else {
+        worst_tau_elsewhere = std::max(worst_tau_elsewhere, dtau);
+      }
       // The "servo": first-order lag of 20 ms behind the double controller's target.
       const double qd = (od.q_ref_rad[i] - sensors.q_rad[i]) / 0.02;
       sensors.q_rad[i] += qd * dt;
@@ -84,11 +92,21 @@ TEST(Controller, FixedPointTracksFloatWithinAMilliradianOverSixtySeconds) {
     }
   }
   EXPECT_LT(worst_fixed_float, 1e-3);
+  // Measured 4.1e-5 and 3.9e-5 rad against double.
+  EXPECT_LT(worst_fixed_double, 1e-4);
+  EXPECT_LT(worst_float_double, 1e-4);
   EXPECT_EQ(FixedEvents::saturations(), 0U) << "saturation in normal operation";
+  // The torques agree within 3 mN m (measured 0.0029), except on the tick a knee target leaves
+  // its range clamp (0 deg): one number type leaves it a tick before the other, and q̇_ref jumps
+  // from 0 to the target's speed there (Kd · 4.2 rad/s: up to the 10 N m limit). Measured: 2 such
+  // samples of the 1,080,000.
+  EXPECT_LT(worst_tau_elsewhere, 0.005);
+  EXPECT_LE(tau_edges, 2);
   std::printf("[figure] 60 s scripted run (gait changes, 20 Hz policy): max |q_ref fixed - float| %.3g rad, "
-              "fixed - double %.3g rad, float - double %.3g rad, max |tau fixed - float| %.3g N m, "
-              "fixed saturations %u\n",
-              worst_fixed_float, worst_fixed_double, worst_float_double, worst_tau, FixedEvents::saturations());
+              "fixed - double %.3g rad, float - double %.3g rad, max |tau fixed - float| %.3g N m (%d samples at a "
+              "range-clamp edge; elsewhere %.3g N m), fixed saturations %u\n",
+              worst_fixed_float, worst_fixed_double, worst_float_double, worst_tau, tau_edges, worst_tau_elsewhere,
+              FixedEvents::saturations());
 }
 
 TEST(Controller, ExtremeFixedInputsSaturateAndNeverWrap) {
@@ -116,7 +134,16 @@ TEST(Controller, NonFiniteReadingsGiveZeroTorqueOnThatJointOnly) {
   EXPECT_EQ(out.tau_Nm[4], 0.0f);
   EXPECT_EQ(out.tau_Nm[7], 0.0f);
   EXPECT_EQ(c.counters().non_finite_sensor, 2U);
-  for (float tau : out.tau_Nm) EXPECT_LE(std::abs(tau), robot::kServoTorqueLimit_Nm);
+  // The other joints get what a controller with only finite readings commands, to the bit.
+  Controller<float> clean(ControllerConfig{}, Gait::kTripod);
+  JointSensors<float> finite = s;
+  finite.q_rad[4] = 0.0f;
+  finite.qd_rad_s[7] = 0.0f;
+  const auto& expected = clean.tick(finite, CpgInput<float>{});
+  for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
+    if (i == 4 || i == 7) continue;
+    EXPECT_EQ(out.tau_Nm[i], expected.tau_Nm[i]) << "joint " << i;
+  }
 }
 
 TEST(Controller, RejectsNonFiniteCpgInputsAndClampsTheAmplitude) {
@@ -130,7 +157,8 @@ TEST(Controller, RejectsNonFiniteCpgInputsAndClampsTheAmplitude) {
   in = CpgInput<float>{};
   in.mu = 1e6f;
   for (int n = 0; n < 3000; ++n) c.tick(JointSensors<float>{}, in);
-  for (const auto& s : c.cpg().states()) EXPECT_LE(std::hypot(s.x, s.y), ControllerConfig{}.mu_max * 1.01);
+  // (A μ ignored or rejected would leave them at 1: the amplitude must reach mu_max.)
+  for (const auto& s : c.cpg().states()) EXPECT_NEAR(std::hypot(s.x, s.y), ControllerConfig{}.mu_max, 0.01 * ControllerConfig{}.mu_max);
 }
 
 TEST(Controller, SetUpOfEveryPresetFitsTheFixedFormats) {

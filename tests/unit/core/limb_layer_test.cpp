@@ -58,8 +58,9 @@ TEST(LimbLayer, KneeAndAnkleLockHalfAPeriodApartAndKneeFollowsTheHipLag) {
       std::mt19937_64 rng(seed);
       for (double& t : theta) t = test::uniform(rng, 0.0, math::kTwoPi);
       const LimbLags lags = run(gait, theta, seed);
-      EXPECT_LT(lags.worst_knee_ankle_error_deg, 3.0) << gait_name(gait) << " seed " << seed;
-      EXPECT_LT(lags.worst_hip_knee_error_deg, 3.0) << gait_name(gait) << " seed " << seed;
+      // Measured: 0.77 deg and 0.58 deg at worst (docs/ARCHITECTURE.md, "The CPG").
+      EXPECT_LT(lags.worst_knee_ankle_error_deg, 1.5) << gait_name(gait) << " seed " << seed;
+      EXPECT_LT(lags.worst_hip_knee_error_deg, 1.2) << gait_name(gait) << " seed " << seed;
       worst_ka = std::max(worst_ka, lags.worst_knee_ankle_error_deg);
       worst_hk = std::max(worst_hk, lags.worst_hip_knee_error_deg);
     }

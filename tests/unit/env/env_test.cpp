@@ -96,13 +96,17 @@ TEST(Env, TheDefaultPresetsZeroActionIsTheTunedGait) {
   EXPECT_FALSE(e.summary.fell);
   const double predicted = 2.0 * e.summary.mean_forward_velocity_mps * 10.0 / 0.05 + 0.6;
   EXPECT_NEAR(e.thesis_reward, predicted, 0.05 * predicted);
-  EXPECT_GT(e.summary.mean_forward_velocity_mps, 0.15);
+  EXPECT_NEAR(e.summary.mean_forward_velocity_mps, 0.222, 0.01);  // measured 0.222 m/s
   std::printf("[figure] default preset, zero action (the tuned tripod): eq. 4.1 reward %.2f over 200 steps, %.3f m/s, "
               "training reward %.2f\n",
               e.thesis_reward, e.summary.mean_forward_velocity_mps, e.reward);
   // The thesis preset's zero action: μ = π/2, θ = 0.
   Env thesis(EnvConfig::thesis());
   const Episode t = run(thesis, 7, {0.0, 0.0, 0.0});
+  // It falls at once (docs/ARCHITECTURE.md, "Learning"): measured, a non-foot contact at step 13.
+  EXPECT_TRUE(t.terminal);
+  EXPECT_EQ(t.summary.done_reason.value_or(""), "non_foot_contact");
+  EXPECT_LE(t.steps, 20);
   std::printf("[figure] thesis preset, zero action (mu = pi/2, theta = 0): eq. 4.1 reward %.2f in %d steps%s\n", t.thesis_reward, t.steps,
               t.terminal ? (" (isdone: " + t.summary.done_reason.value_or("?") + ")").c_str() : "");
 }

@@ -113,9 +113,11 @@ TEST_P(StandsStill, ForTenSecondsWithinAMillimetre) {
     ASSERT_FALSE(s.non_foot_contact);
   }
   rms_qd = std::sqrt(rms_qd / (10000.0 * robot::kNumJoints));
-  EXPECT_LT(drift, 1e-3);
-  EXPECT_LT(penetration, 0.5e-3);
-  EXPECT_LT(range_excess, config.stops.transition_width_rad);
+  // Measured (docs/ARCHITECTURE.md, "Plant"): drift 0.13 / 0.04 / 0.02 mm under earth, mars and
+  // moon gravity, penetration at most 4.6 µm, no joint past its range.
+  EXPECT_LT(drift, 0.3e-3);
+  EXPECT_LT(penetration, 10e-6);
+  EXPECT_LE(range_excess, 0.0);
   std::printf("[figure] standing 10 s at g = %.3f: CG drift %.3g m (%.2g, %.2g, %.2g), penetration %.3g m, joint excess %.3g rad, "
               "CG height %.4f m, joint-rate RMS %.3g rad/s\n",
               GetParam(), drift, drift_vec.x(), drift_vec.y(), drift_vec.z(), penetration, range_excess, plant.state().position_m.z(), rms_qd);
@@ -169,8 +171,10 @@ TEST(Plant, JointStopsHoldAgainstTenNewtonMetres) {
           if (n >= 1000) worst_held = std::max(worst_held, excess);
         }
       }
-      EXPECT_LT(worst_slam, 3.0 * config.stops.transition_width_rad) << "joint " << j << " sign " << sign;
-      EXPECT_LT(worst_held, config.stops.transition_width_rad) << "joint " << j << " sign " << sign;
+      // Measured: the slam overshoots 0.03-2.33 deg, and the settled stop holds 10 N m at 0.029 deg
+      // (10 N m / 350 N m/deg, its stiffness).
+      EXPECT_LT(worst_slam, 3.0 * robot::kDegToRad) << "joint " << j << " sign " << sign;
+      EXPECT_LT(worst_held, 0.035 * robot::kDegToRad) << "joint " << j << " sign " << sign;
       std::printf("[figure] joint %zu driven at %+g N m into its stop: slam overshoot %.2f deg, held after 1 s at %.3f deg "
                   "past the stop\n",
                   j, sign * robot::kServoTorqueLimit_Nm, worst_slam / robot::kDegToRad, worst_held / robot::kDegToRad);

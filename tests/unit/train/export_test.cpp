@@ -213,7 +213,7 @@ TEST(Export, TheBlobRoundTripsAndTheLoaderRefusesWhatIsWrong) {
   b[b.size() / 2] ^= 0x10;
   EXPECT_NE(decode_error(b).find("CRC-32 mismatch"), std::string::npos);
   b.assign(blob.begin(), blob.begin() + static_cast<std::ptrdiff_t>(blob.size() / 2));
-  EXPECT_NE(decode_error(b).find("p.bqn: "), std::string::npos);
+  EXPECT_NE(decode_error(b).find("p.bqn: CRC-32 mismatch (corrupt or truncated)"), std::string::npos) << decode_error(b);
   b = blob;
   b.insert(b.end() - 4, {0, 0, 0, 0});  // a longer file than its sizes say
   fix_crc(b);

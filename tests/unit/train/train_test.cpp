@@ -56,7 +56,7 @@ void check_gradients(Output output) {
     xm.data()[i] -= h;
     worst = std::max(worst, std::abs((loss(net, xp, t) - loss(net, xm, t)) / (2 * h) - dx.data()[i]));
   }
-  EXPECT_LT(worst, 1e-7);
+  EXPECT_LT(worst, 1e-8);  // measured 1.5e-10 (docs/ARCHITECTURE.md, "Learning"): a wrong gradient term is off by 1e-2 or more
   std::printf("[figure] gradients vs central differences (%s output): worst error %.2e\n", output == Output::kTanh ? "tanh" : "linear", worst);
 }
 

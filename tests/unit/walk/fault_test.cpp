@@ -143,8 +143,11 @@ TEST(Faults, DuplicatedAndReorderedFramesChangeNothing) {
   plan.reorder = 0.10;
   const Outcome o = walk_with(bus_walk(kDurationS, plan));
   const Outcome& ref = reference(kDurationS);
-  EXPECT_GT(o.faults.duplicated, 100U);
-  EXPECT_GT(o.faults.reordered, 100U);
+  // The rates asked for: 5 % of the frames duplicated (measured 3,384 of 67,763), about 10 % of
+  // the neighbouring pairs swapped (4,382; it varies with the threads' timing).
+  const double frames = static_cast<double>(o.bus.frames_sent_by_plant + firmware(o).frames_sent);
+  EXPECT_NEAR(static_cast<double>(o.faults.duplicated), plan.duplicate * frames, 5.0 * std::sqrt(plan.duplicate * frames));
+  EXPECT_GT(o.faults.reordered, 3000U);
   EXPECT_EQ(o.summary.distance_m, ref.summary.distance_m);
   EXPECT_EQ(o.summary.max_abs_torque_Nm, ref.summary.max_abs_torque_Nm);
   EXPECT_EQ(o.summary.cg_height_min_m, ref.summary.cg_height_min_m);
@@ -187,13 +190,13 @@ TEST(Faults, LateFramesAreRejectedAsOutOfSequence) {
   plan.jitter_s = 0.6e-3;
   const Outcome o = walk_with(bus_walk(kDurationS, plan));
   const Outcome& ref = reference(kDurationS);
-  EXPECT_GT(o.faults.late, 1000U);
+  EXPECT_GT(o.faults.late, 9000U);  // measured 10,855 of 67,763 frames (seeded)
   // Each late frame that arrived came behind its successor: rejected (out of sequence, or a
   // repetition once the counter has wrapped), or accepted as the next after losses.
   EXPECT_GT(firmware(o).node.e2e.wrong_sequence + o.bus.plant_e2e.wrong_sequence, 0U);
   expect_within_limit(o);
   EXPECT_FALSE(o.summary.fell);
-  EXPECT_GE(o.summary.distance_m, 0.75 * ref.summary.distance_m);
+  EXPECT_NEAR(o.summary.distance_m, ref.summary.distance_m, 0.02 * ref.summary.distance_m);  // measured 0.425 against 0.424 m
   EXPECT_EQ(firmware(o).state, core::FirmwareState::kOperational);
   std::printf("[figure] delay 0.1 ms + jitter 0.6 ms: %llu of %llu frames late for their tick; %u SAFE entries, %s, %.3f m (fault-free %.3f m)\n",
               static_cast<unsigned long long>(o.faults.late), static_cast<unsigned long long>(o.faults.delayed),
@@ -365,7 +368,8 @@ TEST(Faults, PlanTextRoundTripsAndBadKeysAreNamed) {
   };
   EXPECT_NE(message("loss=1.5").find("loss: must be in [0, 1]"), std::string::npos) << message("loss=1.5");
   EXPECT_NE(message("los=0.1").find("unknown fault 'los'"), std::string::npos);
-  EXPECT_NE(message("bus-off=can7@1+1").find("bus-off"), std::string::npos);
+  EXPECT_EQ(message("bus-off=can7@1+1"), "--faults bus-off: unknown bus 'can7' (can0, can1, can2, or an index)");
+  EXPECT_EQ(message("bus-off=3@1+1"), "--faults bus-off: must be in [0, 2], got 3");
   EXPECT_NE(message("babble=can1").find("BUS@FROM+FOR"), std::string::npos);
 }
 

@@ -22,6 +22,7 @@ struct GaitGravity {
   core::Gait gait;
   double gravity_mps2;
   const char* name;
+  double measured_velocity_mps;  ///< docs/ARCHITECTURE.md, "Walking" (these walks are deterministic)
 };
 
 class CpgWalks : public ::testing::TestWithParam<GaitGravity> {};
@@ -39,12 +40,15 @@ TEST_P(CpgWalks, ForwardForTenSecondsWithoutFalling) {
   EXPECT_FALSE(s.fell) << s.done_reason.value_or("");
   EXPECT_FALSE(s.done_reason.has_value()) << *s.done_reason;
   EXPECT_NEAR(s.sim_time_s, 10.0, 1e-9);
-  EXPECT_GT(s.mean_forward_velocity_mps, 0.0);
+  // Within 5 % of the documented speed; lateral drift at most 2.6 cm, duty factors at most 0.03
+  // from β (measured, every case).
+  EXPECT_NEAR(s.mean_forward_velocity_mps, GetParam().measured_velocity_mps, 0.05 * GetParam().measured_velocity_mps);
+  EXPECT_LT(std::abs(s.lateral_drift_m), 0.035);
   test::expect_torque_within_limit(s, GetParam().name);
   const double beta = core::gait_pattern(spec.gait).duty_factor;
   double worst_duty = 0.0;
   for (double d : s.duty_factor) worst_duty = std::max(worst_duty, std::abs(d - beta));
-  EXPECT_LT(worst_duty, 0.1);
+  EXPECT_LT(worst_duty, 0.04);
   if (spec.gait == core::Gait::kTripod) {
     EXPECT_GE(s.stance_legs_min, 3);  // statically stable at every tick
   }
@@ -71,15 +75,15 @@ TEST_P(CpgWalks, ForwardForTenSecondsWithoutFalling) {
 
 INSTANTIATE_TEST_SUITE_P(
     Walk, CpgWalks,
-    ::testing::Values(GaitGravity{core::Gait::kTripod, robot::kEarthGravity_mps2, "earth"},
-                      GaitGravity{core::Gait::kRipple, robot::kEarthGravity_mps2, "earth"},
-                      GaitGravity{core::Gait::kWave, robot::kEarthGravity_mps2, "earth"},
-                      GaitGravity{core::Gait::kTripod, robot::kMarsGravity_mps2, "mars"},
-                      GaitGravity{core::Gait::kRipple, robot::kMarsGravity_mps2, "mars"},
-                      GaitGravity{core::Gait::kWave, robot::kMarsGravity_mps2, "mars"},
-                      GaitGravity{core::Gait::kTripod, robot::kMoonGravity_mps2, "moon"},
-                      GaitGravity{core::Gait::kRipple, robot::kMoonGravity_mps2, "moon"},
-                      GaitGravity{core::Gait::kWave, robot::kMoonGravity_mps2, "moon"}),
+    ::testing::Values(GaitGravity{core::Gait::kTripod, robot::kEarthGravity_mps2, "earth", 0.212},
+                      GaitGravity{core::Gait::kRipple, robot::kEarthGravity_mps2, "earth", 0.062},
+                      GaitGravity{core::Gait::kWave, robot::kEarthGravity_mps2, "earth", 0.040},
+                      GaitGravity{core::Gait::kTripod, robot::kMarsGravity_mps2, "mars", 0.130},
+                      GaitGravity{core::Gait::kRipple, robot::kMarsGravity_mps2, "mars", 0.038},
+                      GaitGravity{core::Gait::kWave, robot::kMarsGravity_mps2, "mars", 0.025},
+                      GaitGravity{core::Gait::kTripod, robot::kMoonGravity_mps2, "moon", 0.085},
+                      GaitGravity{core::Gait::kRipple, robot::kMoonGravity_mps2, "moon", 0.025},
+                      GaitGravity{core::Gait::kWave, robot::kMoonGravity_mps2, "moon", 0.016}),
     [](const ::testing::TestParamInfo<GaitGravity>& p) {
       return std::string(core::gait_name(p.param.gait)) + "_" + p.param.name;
     });
@@ -90,8 +94,9 @@ TEST(Walk, ValidationGaitMovesForwardAlongX) {
   const WalkResult r = run_walk(spec);
   const WalkSummary& s = r.summary;
   EXPECT_FALSE(s.fell);
-  EXPECT_GT(s.mean_forward_velocity_mps, 0.01);
-  EXPECT_LT(std::abs(s.lateral_drift_m), 0.5 * s.distance_m);
+  // Measured: 1.673 m in 10 s, lateral +0.019 m (1.1 % of the distance).
+  EXPECT_NEAR(s.mean_forward_velocity_mps, 0.167, 0.01);
+  EXPECT_LT(std::abs(s.lateral_drift_m), 0.03 * s.distance_m);
   // After the first second the CG stays within ±5 mm of where it started (thesis fig. 5.9).
   const double h0 = r.trace.front().position_m[2];
   EXPECT_LT(std::abs(s.cg_height_min_m - h0), 0.005);
@@ -165,7 +170,9 @@ TEST(Walk, TripodWalksThroughRealisticSensorNoise) {
   spec.sensors = plant::SensorConfig::realistic(7);
   const WalkResult r = run_walk(spec);
   EXPECT_FALSE(r.summary.fell);
-  EXPECT_GT(r.summary.mean_forward_velocity_mps, 0.0);
+  // Measured 0.212 m/s, as without noise, and +0.4 deg of heading.
+  EXPECT_GT(r.summary.mean_forward_velocity_mps, 0.9 * 0.212);
+  EXPECT_LT(std::abs(r.summary.heading_change_rad), 2.0 * robot::kDegToRad);
   std::printf("[figure] tripod with realistic sensor noise: %.3f m/s, heading %+.1f deg\n", r.summary.mean_forward_velocity_mps,
               r.summary.heading_change_rad / robot::kDegToRad);
 }
@@ -183,18 +190,19 @@ TEST(Walk, TripodWalksOnRoughGroundAndUpASlope) {
     ASSERT_TRUE(plant::parse_terrain("rough", spec.plant.terrain));
     spec.plant.terrain.seed = seed;
     const WalkResult r = run_walk(spec);
-    EXPECT_GT(r.summary.mean_forward_velocity_mps, 0.0) << seed;
+    // Measured 0.173-0.206 m/s while it walks (0.212 on flat ground).
+    EXPECT_GT(r.summary.mean_forward_velocity_mps, 0.15) << seed;
     walked_s += r.summary.sim_time_s;
     std::printf("[figure] tripod on rough ground, seed %llu: %.3f m/s forward for %.2f s, heading %+.1f deg, stopped: %s\n",
                 static_cast<unsigned long long>(seed), r.summary.mean_forward_velocity_mps, r.summary.sim_time_s,
                 r.summary.heading_change_rad / robot::kDegToRad, r.summary.done_reason.value_or("no").c_str());
   }
-  EXPECT_GE(walked_s / kSeeds, 5.0);
+  EXPECT_GE(walked_s / kSeeds, 7.5);  // measured: 6 of 8 walk the 10 s, 8.24 s on average
   WalkSpec slope;
   ASSERT_TRUE(plant::parse_terrain("slope:5", slope.plant.terrain));
   const WalkResult r = run_walk(slope);
   EXPECT_FALSE(r.summary.done_reason.has_value()) << r.summary.done_reason.value_or("");
-  EXPECT_GT(r.summary.mean_forward_velocity_mps, 0.0);
+  EXPECT_GT(r.summary.mean_forward_velocity_mps, 0.9 * 0.182);  // measured 0.182 m/s
   std::printf("[figure] tripod up a 5 deg slope: %.3f m/s forward, heading %+.1f deg\n", r.summary.mean_forward_velocity_mps,
               r.summary.heading_change_rad / robot::kDegToRad);
 }
@@ -207,7 +215,7 @@ namespace {
 
 // dWorldStep is the reference. A faster stepper would have to match its walking metrics within
 // 5%; this measures how far dWorldQuickStep (50 iterations) is, so the docs can say why it is
-// not the default. It asserts only that the reference itself walked.
+// not the default: it does not walk (measured −0.033 m/s against 0.212, the CG 30 % low).
 TEST(Walk, QuickStepAgainstTheWorldStepReference) {
   WalkSpec reference;
   WalkSpec quick;
@@ -215,6 +223,8 @@ TEST(Walk, QuickStepAgainstTheWorldStepReference) {
   const WalkSummary a = run_walk(reference).summary;
   const WalkSummary b = run_walk(quick).summary;
   ASSERT_GT(a.mean_forward_velocity_mps, 0.0);
+  EXPECT_LT(std::abs(b.mean_forward_velocity_mps), 0.25 * a.mean_forward_velocity_mps) << "QuickStep walks: the docs are out of date";
+  EXPECT_LT(b.cg_height_min_m, 0.9 * a.cg_height_min_m);
   const auto rel = [](double x, double ref) { return 100.0 * std::abs(x - ref) / std::max(std::abs(ref), 1e-9); };
   std::printf("[figure] tripod, dWorldQuickStep(50) vs dWorldStep: velocity %.3f vs %.3f m/s (%.0f%%), CG min %.4f vs %.4f m "
               "(%.1f%%), duty leg 1 %.2f vs %.2f (%.0f%%), fell %d\n",
@@ -277,9 +287,10 @@ TEST(Walk, TheBusPathGivesTheDirectCallsNumbers) {
   EXPECT_EQ(r.frames_received_by_plant, f.frames_sent);  // the plant hears all the firmware sent
   EXPECT_EQ(r.servo_timeout_leg_ticks, 0U);
   ASSERT_EQ(r.buses.size(), 3U);
+  // Measured 59.6 / 63.8 / 59.6 %, under the worst-case 61.2 / 64.3 / 60.0 % (docs/ARCHITECTURE.md, "CAN").
   for (const BusReport::Bus& bus : r.buses) {
-    EXPECT_GT(bus.load, 0.3);
-    EXPECT_LT(bus.load, 0.7);
+    EXPECT_GT(bus.load, 0.55);
+    EXPECT_LT(bus.load, 0.65);
   }
   EXPECT_FALSE(r.latency_p99_s.has_value());  // lock-step has no latency to measure
   std::printf("[figure] bus path (virtual, lock-step, 3 FD buses, 3 s): measured loads %.1f%% %.1f%% %.1f%%, %llu frames from the plant, "
