@@ -54,8 +54,8 @@ TEST(GaitSwitch, TargetsStayWithinThePerTickLimitAndTheNewPatternLocksWithinSixS
   }
   const double limit = config.max_target_rate_rad_s / config.rate_hz;
   // The slew limit clamps every step, so a bound at the limit could not fail: the targets glide
-  // well inside it (measured 0.0125 rad a tick against 0.05), and the limit never binds.
-  EXPECT_LT(worst_step_rad, 0.02);
+  // well inside it (measured 0.00995 rad a tick against 0.05), and the limit never binds.
+  EXPECT_LT(worst_step_rad, 0.015);
   EXPECT_EQ(controller.counters().target_rate_limited, 0U);
   std::printf("[figure] gait switches (6 changes): largest target step %.5f rad/tick (limit %.5f), "
               "new pattern within 3 deg after at most %.2f s\n", worst_step_rad, limit, worst_lock_s);

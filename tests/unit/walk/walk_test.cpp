@@ -425,18 +425,21 @@ TEST(Walk, TheFirmwareViewIsWhatTheNodeDecodes) {
 // latencies sit depends on the machine (tests/bench/bus_bench measures them); what share of ticks
 // misses its deadline or starts late is bounded. ctest runs this test alone (RUN_SERIAL,
 // tests/CMakeLists.txt), so its load is its own: the plant, the bus's server and the firmware on
-// the 2 cores. Measured so, 5 runs each: 9-13 deadline misses and 0-5 plant overruns in 1,000 ticks
-// in release, 9-11 and 0-33 under ASan. Beside another test they reach 23 % and 100 % (an
-// overrun plant stays behind: a tick takes about its period). Under TSan the plant runs behind
-// the wall clock from the first tick (999 overruns, 1-8 % misses alone): the TSan build runs the
-// test for its races, not its timing.
+// the 2 cores. Measured so, in 1,000 ticks: 9-13 deadline misses in every run (release and
+// ASan). Plant overruns were 0-5 in most runs, but 128 and 203 in two of about fifteen: once a
+// hiccup of the machine puts the plant behind, it catches up by only about 0.25 ms a tick (a
+// tick's commands take 0.65 ms of its 1 ms), so a 30 ms stall costs about 120 late ticks. Hence
+// the overrun bound of 50 %. A plant that cannot keep real time is late on every tick. Beside
+// another test the misses reach 23 % and the overruns 100 %. Under TSan the plant runs behind the
+// wall clock from the first tick (999 overruns, 1-8 % misses alone): the TSan build runs the test
+// for its races, not its timing.
 #if defined(__SANITIZE_THREAD__)
 constexpr bool kKeepsRealTime = false;
 #else
 constexpr bool kKeepsRealTime = true;
 #endif
 constexpr double kMaxDeadlineMissShare = 0.05;
-constexpr double kMaxPlantOverrunShare = 0.10;
+constexpr double kMaxPlantOverrunShare = 0.50;
 
 TEST(Walk, RealTimeModeKeepsTheWallClockAndTheWiresTimes) {
   WalkSpec spec;
