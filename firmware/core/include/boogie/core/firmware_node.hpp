@@ -214,7 +214,9 @@ class FirmwareNode {
       state_ = FirmwareState::kOperational;
     }
     if (feedback_faults_ > 0) --feedback_faults_;
-    check_pending_heartbeats(kHeartbeatChecksPerTick, now_tick);
+    // One waiting heartbeat a tick, not one of this tick's own: the tick that brings them all is
+    // the one to spare. (An equality: the tick count may wrap.)
+    if (pending_count_ > 0 && pending_[pending_head_].tick != now_tick) check_oldest_heartbeat();
   }
 
   /// The six command frames for the torques the control law computed (zero and disabled unless
@@ -256,7 +258,7 @@ class FirmwareNode {
   FirmwareState state() const { return state_; }
   /// The counts so far; the heartbeats still waiting to be checked are checked first.
   const FirmwareNodeCounters& counters() {
-    check_pending_heartbeats(kPendingHeartbeats, ~std::uint32_t{0});
+    for (std::size_t n = pending_count_; n > 0; --n) check_oldest_heartbeat();
     counters_.feedback_e2e = {};
     for (const can::E2eReceiver& r : feedback_rx_) counters_.feedback_e2e += r.counters();
     counters_.e2e = counters_.feedback_e2e;
@@ -301,26 +303,23 @@ class FirmwareNode {
       accept(heartbeat_rx_[i], f, tick);
     }
   }
-  /// Checks up to `n` waiting heartbeats that came before tick `before`, oldest first (not the
-  /// tick's own: the tick that brings them is the one to spare).
-  void check_pending_heartbeats(std::size_t n, std::uint32_t before) {
-    for (; n > 0 && pending_count_ > 0; --n, --pending_count_, pending_head_ = (pending_head_ + 1) & (kPendingHeartbeats - 1)) {
-      const PendingHeartbeat& p = pending_[pending_head_];
-      if (p.tick >= before) return;
-      can::Frame f;
-      f.id = p.id;
-      f.len = p.len;
-      std::memcpy(f.data.data(), p.data.data(), can::kClassicMaxData);
-      check_heartbeat(f, p.bus, p.tick);
-    }
+  /// Checks the oldest waiting heartbeat (pending_count_ > 0), with the tick it came in.
+  void check_oldest_heartbeat() {
+    const PendingHeartbeat& p = pending_[pending_head_];
+    can::Frame f;
+    f.id = p.id;
+    f.len = p.len;
+    std::memcpy(f.data.data(), p.data.data(), can::kClassicMaxData);
+    check_heartbeat(f, p.bus, p.tick);
+    pending_head_ = (pending_head_ + 1) & (kPendingHeartbeats - 1);
+    --pending_count_;
   }
-  /// Heartbeats wait to be checked, kHeartbeatChecksPerTick a tick (in supervise()). The tick that
+  /// Heartbeats wait to be checked, one a tick (in supervise()). The tick that
   /// brings them all, every kHeartbeatPeriodTicks-th, then costs about what another does: on the
   /// M4F it carried 40 frames against 28 and 10,760 instructions against 8,300 on average
   /// (docs/ARCHITECTURE.md, "The MCU port"). Nothing acts on a heartbeat, so only the moment its
   /// E2E counts grow moves; counters() checks what still waits. A waiting one keeps its 8 bytes
   /// (a heartbeat has 4): copying a whole 64-byte frame cost as much as checking it.
-  static constexpr std::size_t kHeartbeatChecksPerTick = 1;
   static constexpr std::size_t kPendingHeartbeats = 32;  // a tick's 10 nodes' and 8 buses' time master's, and room (a power of 2)
   static_assert((kPendingHeartbeats & (kPendingHeartbeats - 1)) == 0);
   struct PendingHeartbeat {
