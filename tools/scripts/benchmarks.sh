@@ -3,7 +3,7 @@
 # side by side with its anchor in the same run, and writes the table (tools/scripts/write_benchmarks.py).
 #   tools/scripts/benchmarks.sh [--quick] [--out FILE]
 # --quick: one repetition each (a smoke run of the generator, a few minutes); by default five
-# repetitions of the Google Benchmark figures (medians) and five hyperfine runs (about fifteen
+# repetitions of the Google Benchmark figures (medians) and five hyperfine runs (about six
 # minutes on 2 cores). --out: where the table goes (default docs/BENCHMARKS.md); the test suite's
 # smoke run (Benchmarks.QuickRunWritesEveryRow) writes to a temporary file.
 # What it runs: Google Benchmark (plant_bench, bus_bench, train_bench: time), callgrind (the host
