@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "boogie/analysis/oscillator_events.hpp"
 #include "cli_runner.hpp"
 
 namespace boogie::test {
@@ -76,8 +77,7 @@ CpgReport parse_report(const std::string& out) {
 }
 
 double lag_error_deg(double measured_deg, double wanted_deg) {
-  const double d = (measured_deg - wanted_deg) / 360.0;
-  return 360.0 * std::abs(d - std::floor(d + 0.5));
+  return 360.0 * std::abs(analysis::wrap_half((measured_deg - wanted_deg) / 360.0));
 }
 
 struct GaitSeed {

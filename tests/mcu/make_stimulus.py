@@ -20,10 +20,8 @@ import sys
 
 import can
 
-FIRMWARE_IDS = set(range(0x100, 0x106)) | {0x701}
-
-
-COMMAND_IDS = range(0x100, 0x106)
+COMMAND_IDS = range(0x100, 0x106)  # the six leg commands
+FIRMWARE_IDS = set(COMMAND_IDS) | {0x701}  # and the firmware's heartbeat
 
 
 def write_atomically(path, body):

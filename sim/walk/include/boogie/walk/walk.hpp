@@ -31,7 +31,8 @@ using ControllerKind = fw::ControllerKind;
 /// shorter is chatter. A swing lasts half an oscillation at ω_sw: 0.5 s under earth gravity
 /// (longer under mars and moon, the controller Froude-scaled), of which the foot is off the
 /// ground for most. A contact that flickers in stance (a foot sliding or rocking over the ODE
-/// contact's margin) is off for 1-10 ticks. 20 ms sits between the two, 25 times below a swing.
+/// contact's margin) is off for 1-14 ms, a swing or a re-lift for more than 160 ms (measured in
+/// the walks' traces, docs/ARCHITECTURE.md, "Walking"). 20 ms sits between the two.
 inline constexpr double kMinSwing_s = 0.020;
 
 /// Episode stopping criteria (thesis 4.6); thresholds are configuration.

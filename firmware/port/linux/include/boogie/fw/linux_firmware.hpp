@@ -50,7 +50,8 @@ struct FirmwareReport {
 /// Test-only: what the firmware sends, rewritten, to show that the torque checks fail when the
 /// limit is broken. `torques` rewrites the controller's torques of tick `tick` before the port
 /// records and quantises them; `frames` rewrites the six encoded command frames before they go
-/// (a frame it changes must be protected again: can::reprotect). Empty in every product path.
+/// (a frame it changes needs its CRC made again: tests/support/torque_limit.hpp does). Empty in
+/// every product path.
 struct TestSeam {
   std::function<void(std::uint32_t tick, std::array<double, robot::kNumJoints>& tau_Nm)> torques;
   std::function<void(std::uint32_t tick, std::array<can::Frame, robot::kNumLegs>& commands)> frames;
