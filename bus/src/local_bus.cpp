@@ -50,6 +50,7 @@ class LocalBus::LocalPort final : public Port {
     for (LocalPort* p : bus_.ports) {
       if (p != this) p->inbox_.push_back(r);
     }
+    ++bus_.stats.settled;
   }
 
   LocalBus& owner_;

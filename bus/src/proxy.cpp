@@ -19,6 +19,7 @@ struct FaultProxy::Bus {
   LockStepClock clock;  // the model of the bus's clock
   FaultInjector faults;
   std::array<std::atomic<std::uint64_t>, 2> taken{};
+  std::array<std::atomic<std::uint64_t>, 2> forwarded{};
   std::vector<WireFrame> batch;  // what one side had waiting
 };
 
@@ -29,7 +30,9 @@ struct FaultProxy::Sink final : FaultSink {
   void withhold(const WireFrame& notice, int from) override { send(received_of(notice), from); }
   void send(const Received& r, int from) {
     for (int side = 0; side < 2; ++side) {
-      if (side != from) bus.ports[static_cast<std::size_t>(side)]->forward(r);
+      if (side == from) continue;
+      bus.ports[static_cast<std::size_t>(side)]->forward(r);
+      ++bus.forwarded[static_cast<std::size_t>(side)];
     }
   }
   FaultProxy::Bus& bus;
@@ -49,6 +52,8 @@ FaultProxy::FaultProxy(std::vector<std::unique_ptr<Port>> firmware_side, std::ve
 FaultProxy::~FaultProxy() = default;
 
 std::uint64_t FaultProxy::taken(std::size_t bus, Side side) const { return buses_.at(bus)->taken[side].load(); }
+
+std::uint64_t FaultProxy::forwarded(std::size_t bus, Side side) const { return buses_.at(bus)->forwarded[side].load(); }
 
 FaultCounters FaultProxy::counters(std::size_t bus) const { return buses_.at(bus)->faults.counters(); }
 

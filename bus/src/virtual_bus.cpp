@@ -177,6 +177,8 @@ void VirtualBusServer::finish_frame(Bus& b) {
   } else {
     deliver(b, out, b.in_flight.from);
   }
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  ++b.stats.settled;
 }
 
 void VirtualBusServer::deliver(Bus& b, const WireFrame& w, int from) {

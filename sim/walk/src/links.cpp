@@ -359,6 +359,11 @@ class BusLink final : public Link {
 
   void report(WalkSummary& s) override {
     stop_firmware();
+    settle_buses();
+    // What the buses carried in the last tick after each side had what it waited for (a
+    // duplicate, a corrupted copy, a heartbeat): read and checked as the next tick would have.
+    if (firmware_) firmware_->drain();
+    drain_plant_ports();
     BusReport b;
     b.path = path_;
     b.real_time = spec_.bus.real_time;
@@ -389,33 +394,11 @@ class BusLink final : public Link {
     b.plant_e2e = pc.e2e;
     std::vector<std::uint64_t> logged = logger_ ? logger_->finish() : std::vector<std::uint64_t>{};
     logger_.reset();
-    // The virtual buses may still be carrying the last tick's low-priority frames: wait until
-    // each has carried all that was sent on it (by the firmware here: exactly what it counted;
-    // by a firmware process: what reached the bus, once nothing is left queued).
-    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-    if (proxy_) {  // the proxy has taken every frame sent on either side (its fault counts are then whole)
-      b.proxy = true;
-      for (std::size_t i = 0; i < proxy_->size(); ++i) {
-        const auto taken_all = [&] {
-          return proxy_->taken(i, bus::FaultProxy::kPlantSide) >= sent_on_bus_[i] &&
-                 (!b.firmware || proxy_->taken(i, bus::FaultProxy::kFirmwareSide) >= b.firmware->sent_on_bus[i]);
-        };
-        while (!taken_all() && !proxy_failed_ && std::chrono::steady_clock::now() < give_up) {
-          std::this_thread::sleep_for(std::chrono::milliseconds(1));
-        }
-      }
-    }
+    b.proxy = proxy_ != nullptr;
     if (local_) {
       for (std::size_t i = 0; i < local_->size(); ++i) logged.push_back(local_->close_log(i));
     }
     const std::size_t served = server_ ? server_->size() : 0;
-    for (std::size_t i = 0; i < served; ++i) {
-      const auto carried_all = [&] {
-        const bus::VirtualBusStats st = server_->stats(i);
-        return b.firmware && !proxy_ ? st.frames >= sent_on_bus_[i] + b.firmware->sent_on_bus[i] : st.queued == 0;
-      };
-      while (!carried_all() && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
     if (spec_.bus.log_dir) {
       for (std::size_t i = 0; i < served; ++i) logged.push_back(server_->close_log(i));
     }
@@ -476,6 +459,58 @@ class BusLink final : public Link {
     return std::make_unique<bus::VirtualBusServer>(names, spec_.bus.topology.buses,
                                                    spec_.bus.real_time ? bus::BusClock::kRealTime : bus::BusClock::kVirtual,
                                                    spec_.bus.real_time ? 0 : period_ns_, faults);
+  }
+
+  /// Waits (at most 5 s) until each virtual bus has carried and handed on every frame sent on
+  /// it: by the plant, by the firmware here (exactly what it counted) and by the proxy (what it
+  /// put on each segment, once it has taken all both sides sent). A firmware process's frames
+  /// are not counted here: its buses are waited on until nothing is left queued.
+  void settle_buses() {
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    const auto wait_for = [&](const auto& done) {
+      while (!done() && !proxy_failed_ && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    };
+    const std::vector<std::uint64_t> none(sent_on_bus_.size(), 0);
+    const std::vector<std::uint64_t>& fw_sent = firmware_ ? firmware_->sent_on_bus() : none;
+    for (std::size_t i = 0; proxy_ && i < proxy_->size(); ++i) {  // the proxy's fault counts are then whole
+      wait_for([&] {
+        return proxy_->taken(i, bus::FaultProxy::kPlantSide) >= sent_on_bus_[i] &&
+               (!firmware_ || proxy_->taken(i, bus::FaultProxy::kFirmwareSide) >= fw_sent[i]);
+      });
+    }
+    const std::size_t served = server_ ? server_->size() : 0;
+    for (std::size_t i = 0; i < served; ++i) {
+      if (proxy_) {
+        wait_for([&] { return server_->stats(i).settled >= sent_on_bus_[i] + proxy_->forwarded(i, bus::FaultProxy::kPlantSide); });
+      } else if (firmware_) {
+        wait_for([&] { return server_->stats(i).settled >= sent_on_bus_[i] + fw_sent[i]; });
+      } else {
+        wait_for([&] {
+          const bus::VirtualBusStats st = server_->stats(i);
+          return st.queued == 0 && st.settled == st.frames;
+        });
+      }
+    }
+    const std::size_t behind_proxy = firmware_ && firmware_server_ && proxy_ ? firmware_server_->size() : 0;
+    for (std::size_t i = 0; i < behind_proxy; ++i) {
+      wait_for([&] { return firmware_server_->stats(i).settled >= fw_sent[i] + proxy_->forwarded(i, bus::FaultProxy::kFirmwareSide); });
+    }
+  }
+
+  /// Reads what is left on the plant's ports after its last tick (the servos' nodes check it).
+  void drain_plant_ports() {
+    bus::Received rx;
+    const std::uint32_t last_tick = ticks_ > 0 ? static_cast<std::uint32_t>(ticks_ - 1) : 0;
+    for (std::size_t b = 0; b < sim_ports_.size(); ++b) {
+      while (sim_ports_[b]->receive(rx, 0)) {
+        if (rx.withheld) {
+          nodes_.on_withheld(rx.frame.id, b);
+          continue;
+        }
+        nodes_.on_frame(rx.frame, last_tick, b);
+        if (!rx.late) ++frames_received_;
+      }
+    }
   }
 
   void run_proxy() {

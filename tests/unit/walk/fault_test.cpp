@@ -151,7 +151,9 @@ TEST(Faults, DuplicatedAndReorderedFramesChangeNothing) {
   EXPECT_EQ(o.summary.distance_m, ref.summary.distance_m);
   EXPECT_EQ(o.summary.max_abs_torque_Nm, ref.summary.max_abs_torque_Nm);
   EXPECT_EQ(o.summary.cg_height_min_m, ref.summary.cg_height_min_m);
-  // Every duplicate was rejected as a repetition, where it arrived.
+  // Every duplicate was rejected as a repetition, where it arrived: the last tick's too (the
+  // walk's report reads what the buses carried after each side's last wait; docs/ARCHITECTURE.md,
+  // "Counted to the last frame").
   EXPECT_EQ(firmware(o).node.e2e.repeated + o.bus.plant_e2e.repeated, o.faults.duplicated);
   EXPECT_EQ(firmware(o).node.safe_entries, 0U);
   std::printf("[figure] duplicate 5%% + reorder 10%%: %llu duplicates (all rejected as repetitions), %llu reordered; the walk equals "

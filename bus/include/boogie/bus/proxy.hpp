@@ -48,6 +48,9 @@ class FaultProxy {
   std::size_t size() const { return buses_.size(); }
   /// Frames taken from `side` of bus `bus` (each passed on, withheld or held back) so far.
   std::uint64_t taken(std::size_t bus, Side side) const;
+  /// Frames put on `side`'s segment of bus `bus` (passed on, duplicated, withheld notices, a
+  /// babbler's) so far: with what that segment's own nodes sent, what its wire will carry.
+  std::uint64_t forwarded(std::size_t bus, Side side) const;
   /// What the faults did on bus `bus`.
   FaultCounters counters(std::size_t bus) const;
 

@@ -35,6 +35,10 @@ struct VirtualBusStats {
   std::uint64_t last_end_ns = 0;      ///< end of the last one
   std::map<std::uint16_t, std::uint64_t> frames_by_id;
   std::uint64_t queued = 0;           ///< frames waiting for the wire or on it now
+  /// Frames whose wire time is over and whose verdict has been handed to the nodes (delivered,
+  /// withheld, or held back for the next frame): once `settled` reaches what was sent, every
+  /// node can read all of it with a receive that does not wait.
+  std::uint64_t settled = 0;
   /// Counts a frame of `id` that was on the wire over [start_ns, end_ns].
   void add(std::uint16_t id, std::uint64_t start_ns, std::uint64_t end_ns) {
     if (frames == 0) first_start_ns = start_ns;

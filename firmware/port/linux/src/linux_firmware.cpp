@@ -30,8 +30,7 @@ void LinuxFirmware::send_on_every_bus(const can::Frame& f) {
 
 void LinuxFirmware::announce() { send_on_every_bus(node_.heartbeat()); }
 
-LinuxFirmware::Poll LinuxFirmware::poll(const TickHook& on_tick) {
-  Poll result;
+void LinuxFirmware::read_buses(Poll& result) {
   bus::Received rx;
   for (std::size_t b = 0; b < ports_.size(); ++b) {
     while (ports_[b]->receive(rx, 0)) {
@@ -51,6 +50,18 @@ LinuxFirmware::Poll LinuxFirmware::poll(const TickHook& on_tick) {
       node_.on_frame(rx.frame, b, node_.next_tick());
     }
   }
+}
+
+void LinuxFirmware::drain() {
+  Poll ignored;
+  read_buses(ignored);
+  for (const auto& [f, b] : late_) node_.on_frame(f, b, node_.last_sync_tick());
+  late_.clear();
+}
+
+LinuxFirmware::Poll LinuxFirmware::poll(const TickHook& on_tick) {
+  Poll result;
+  read_buses(result);
   if (!node_.inputs_accounted()) return result;
   const std::uint32_t tick = node_.begin_tick();
   node_.supervise(tick);

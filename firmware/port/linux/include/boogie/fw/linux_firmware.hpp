@@ -94,14 +94,24 @@ class LinuxFirmware {
   /// The controller's output before the first tick: the initial pose's targets.
   const core::TickOutput<double>& initial_output() const { return driver_.output(); }
 
+  /// At the end of a run (after run() has returned, once the buses have handed on all they
+  /// carried): reads and checks every frame still waiting, without a tick, so that the counters
+  /// hold every frame that reached the node (a duplicate or a corrupted copy in the last tick's
+  /// tail would otherwise go uncounted).
+  void drain();
+
   /// What it did so far (call after run() has returned).
   FirmwareReport report();
+  /// Frames sent on each bus so far (call after run() has returned).
+  const std::vector<std::uint64_t>& sent_on_bus() const { return report_.sent_on_bus; }
 
   /// Test-only (TestSeam); before the first tick.
   void set_test_seam(TestSeam seam) { seam_ = std::move(seam); }
 
  private:
   void send_on_every_bus(const can::Frame& f);
+  /// Reads every frame waiting on each port into the node; late ones into late_.
+  void read_buses(Poll& result);
 
   Driver driver_;
   core::FirmwareNode<double> node_;
