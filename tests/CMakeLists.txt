@@ -28,13 +28,14 @@ boogie_unit_test(core_test
   unit/core/gait_switch_test.cpp
   unit/core/pd_test.cpp
   unit/core/controller_test.cpp
-  unit/core/firmware_node_test.cpp)
+  unit/core/firmware_node_test.cpp
+  unit/core/firmware_runner_test.cpp)
 
 boogie_unit_test(plant_test unit/plant/plant_test.cpp unit/plant/sensors_test.cpp)
 target_link_libraries(plant_test PRIVATE boogie_plant)
 
-boogie_unit_test(bus_test unit/bus/busload_test.cpp unit/bus/virtual_bus_test.cpp)
-target_link_libraries(bus_test PRIVATE boogie_bus)
+boogie_unit_test(bus_test unit/bus/busload_test.cpp unit/bus/virtual_bus_test.cpp unit/bus/lock_step_gate_test.cpp)
+target_link_libraries(bus_test PRIVATE boogie_bus boogie_core)
 
 boogie_unit_test(nodes_test unit/nodes/plant_nodes_test.cpp)
 target_link_libraries(nodes_test PRIVATE boogie_nodes)

@@ -20,7 +20,8 @@ CandumpLog::~CandumpLog() {
 }
 
 void CandumpLog::write(const can::Frame& f, std::uint64_t t_ns) {
-  std::fputs(candump_line(f, t_ns, iface_).c_str(), file_);
+  char line[kMaxCandumpLineHead + 64 + 2 * can::kFdMaxData];
+  std::fwrite(line, 1, format_candump_line(line, f, t_ns, std::string_view(iface_).substr(0, 64)), file_);
   ++lines_;
 }
 

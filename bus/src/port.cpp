@@ -1,5 +1,8 @@
 #include "boogie/bus/port.hpp"
 
+#include <algorithm>
+#include <charconv>
+
 #include <poll.h>
 
 #include <cctype>
@@ -91,17 +94,51 @@ std::uint64_t monotonic_ns() {
   return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000ULL + static_cast<std::uint64_t>(ts.tv_nsec);
 }
 
-std::string candump_line(const can::Frame& f, std::uint64_t t_ns, const std::string& iface) {
-  char head[64];
-  std::snprintf(head, sizeof head, "(%010llu.%06llu) %s %03X#%s", static_cast<unsigned long long>(t_ns / 1'000'000'000ULL),
-                static_cast<unsigned long long>((t_ns / 1000ULL) % 1'000'000ULL), iface.c_str(), f.id, f.fd ? "#1" : "");
-  std::string line = head;
-  static const char* kHex = "0123456789ABCDEF";
-  for (std::size_t i = 0; i < f.len; ++i) {
-    line += kHex[f.data[i] >> 4];
-    line += kHex[f.data[i] & 0xF];
+std::size_t format_candump_line(char* out, const can::Frame& f, std::uint64_t t_ns, std::string_view iface) {
+  // By hand with std::to_chars, not snprintf: a walk's logs hold a million lines, and snprintf's
+  // parsing of the format was most of what writing them cost (docs/ARCHITECTURE.md, "Performance").
+  char* p = out;
+  const auto padded = [&](std::uint64_t v, int width) {
+    char digits[20];
+    const auto [end, ec] = std::to_chars(digits, digits + sizeof digits, v);
+    for (auto n = end - digits; n < width; ++n) *p++ = '0';
+    p = std::copy(digits, end, p);
+  };
+  *p++ = '(';
+  padded(t_ns / 1'000'000'000ULL, 10);
+  *p++ = '.';
+  padded((t_ns / 1000ULL) % 1'000'000ULL, 6);
+  *p++ = ')';
+  *p++ = ' ';
+  p = std::copy(iface.begin(), iface.end(), p);
+  *p++ = ' ';
+  static constexpr char kHex[] = "0123456789ABCDEF";
+  if (f.id > 0xFFF) {  // never a standard id; as %03X prints it
+    const auto [end, ec] = std::to_chars(p, p + 8, f.id, 16);
+    for (char* c = p; c < end; ++c) *c = static_cast<char>(*c >= 'a' ? *c - 'a' + 'A' : *c);
+    p = end;
+  } else {
+    *p++ = kHex[(f.id >> 8) & 0xF];
+    *p++ = kHex[(f.id >> 4) & 0xF];
+    *p++ = kHex[f.id & 0xF];
   }
-  line += '\n';
+  *p++ = '#';
+  if (f.fd) {
+    *p++ = '#';
+    *p++ = '1';
+  }
+  const std::size_t n = f.len < f.data.size() ? f.len : f.data.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    *p++ = kHex[f.data[i] >> 4];
+    *p++ = kHex[f.data[i] & 0xF];
+  }
+  *p++ = '\n';
+  return static_cast<std::size_t>(p - out);
+}
+
+std::string candump_line(const can::Frame& f, std::uint64_t t_ns, const std::string& iface) {
+  std::string line(kMaxCandumpLineHead + iface.size() + 2 * can::kFdMaxData, '\0');
+  line.resize(format_candump_line(line.data(), f, t_ns, iface));
   return line;
 }
 

@@ -41,10 +41,13 @@ std::vector<Node> leg_nodes(std::size_t leg) { return {can::servo_node(leg), can
 
 Topology Topology::default_fd() {
   Topology t;
-  for (std::size_t b = 0; b < 3; ++b) {
-    std::vector<Node> nodes = leg_nodes(2 * b);
-    const std::vector<Node> second = leg_nodes(2 * b + 1);
-    nodes.insert(nodes.end(), second.begin(), second.end());
+  for (std::size_t b = 0; b < can::kDefaultBuses; ++b) {
+    std::vector<Node> nodes;
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+      if (can::default_bus_of_leg(leg) != b) continue;
+      const std::vector<Node> own = leg_nodes(leg);
+      nodes.insert(nodes.end(), own.begin(), own.end());
+    }
     if (b == 0) nodes.push_back(Node::kHost);
     if (b == 1) nodes.push_back(Node::kImu);
     t.buses.push_back(fd_bus("can" + std::to_string(b), nodes));

@@ -8,13 +8,12 @@
 
 namespace {
 
-using boogie::walk::BusPath;
 using boogie::walk::WalkSpec;
 
 WalkSpec bus_walk(double duration_s, bool real_time) {
   WalkSpec spec;
   spec.duration_s = duration_s;
-  spec.bus.path = BusPath::kBus;
+  spec.bus.can_url.clear();  // a virtual bus served here, the firmware in its thread
   spec.bus.real_time = real_time;
   return spec;
 }
@@ -52,17 +51,10 @@ void BM_LockStepLocalBusWalk(benchmark::State& state) {
   lock_step_walk(state, spec);
 }
 
-/// The anchor: the same walk by direct call (`--bus inproc`: no frames at all).
-void BM_DirectCallWalk(benchmark::State& state) {
-  WalkSpec spec = bus_walk(static_cast<double>(state.range(0)) * 1e-3, false);
-  spec.bus.path = BusPath::kInproc;
-  lock_step_walk(state, spec);
-}
 
 BENCHMARK(BM_RealTimeLatency)->Arg(3000)->ArgName("ms")->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_LockStepBusWalk)->Arg(3000)->ArgName("ms")->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_LockStepLocalBusWalk)->Arg(3000)->ArgName("ms")->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
-BENCHMARK(BM_DirectCallWalk)->Arg(3000)->ArgName("ms")->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 }  // namespace
 

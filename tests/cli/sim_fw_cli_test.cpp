@@ -72,19 +72,19 @@ std::vector<std::pair<std::int64_t, std::string>> channel_events(const std::file
   return events;
 }
 
-TEST(SimAndFw, TwoProcessesWalkExactlyLikeTheDirectCall) {
+TEST(SimAndFw, TwoProcessesWalkExactlyLikeTheLocalBus) {
   const auto dir = fresh_dir("simfw");
   const std::string bus = "simfw-" + std::to_string(::getpid());
   Background fw("fw --can virtual:" + bus + " --json --telemetry " + (dir / "fw.lcmlog").string(), dir / "fw.json");
   const CliResult sim = run_boogie("sim --can virtual:" + bus + " --duration 2 --no-plots --out " + (dir / "sim").string());
   ASSERT_EQ(sim.exit_code, 0) << sim.err;
   ASSERT_EQ(fw.wait(), 0) << slurp(dir / "fw.json.err");
-  ASSERT_EQ(run_boogie("walk --bus inproc --duration 2 --no-plots --out " + (dir / "inproc").string()).exit_code, 0);
-  const CliResult fixed = run_boogie("walk --bus inproc --policy none --duration 2 --no-plots --out " + (dir / "fixed").string());
+  ASSERT_EQ(run_boogie("walk --duration 2 --no-plots --out " + (dir / "local").string()).exit_code, 0);
+  const CliResult fixed = run_boogie("walk --policy none --duration 2 --no-plots --out " + (dir / "fixed").string());
   ASSERT_EQ(fixed.exit_code, 0);
-  EXPECT_NE(metrics(dir / "fixed" / "summary.json"), metrics(dir / "inproc" / "summary.json"))
+  EXPECT_NE(metrics(dir / "fixed" / "summary.json"), metrics(dir / "local" / "summary.json"))
       << "the policy should make a difference, or the comparison shows nothing";
-  EXPECT_EQ(metrics(dir / "sim" / "summary.json"), metrics(dir / "inproc" / "summary.json"));
+  EXPECT_EQ(metrics(dir / "sim" / "summary.json"), metrics(dir / "local" / "summary.json"));
 
   const std::string summary = slurp(dir / "sim" / "summary.json");
   EXPECT_NE(summary.find("\"firmware\": \"process\""), std::string::npos);
@@ -103,15 +103,15 @@ TEST(SimAndFw, TwoProcessesWalkExactlyLikeTheDirectCall) {
   EXPECT_EQ(field(summary, "frames_from_plant"), field(report, "frames_heard"));
   EXPECT_EQ(field(summary, "frames_to_plant"), field(report, "frames_sent"));
   // The firmware process's own largest controller torque is the direct call's (the limit: 10 N m).
-  const std::string inproc = slurp(dir / "inproc" / "summary.json");
+  const std::string local = slurp(dir / "local" / "summary.json");
   ASSERT_FALSE(field(report, "max_abs_controller_torque_Nm").empty()) << report;
-  EXPECT_DOUBLE_EQ(std::stod(field(report, "max_abs_controller_torque_Nm")), std::stod(field(inproc, "max_abs_controller_torque_Nm")));
+  EXPECT_DOUBLE_EQ(std::stod(field(report, "max_abs_controller_torque_Nm")), std::stod(field(local, "max_abs_controller_torque_Nm")));
   // The firmware process's telemetry: its CPG every tick and each policy action, message for
   // message what the firmware of the direct call recorded.
   for (const char* channel : {telemetry::kCpgChannel, telemetry::kPolicyChannel}) {
     const auto from_fw = channel_events(dir / "fw.lcmlog", channel);
     EXPECT_EQ(from_fw.size(), std::string(channel) == telemetry::kCpgChannel ? 2000U : 40U) << channel;
-    EXPECT_TRUE(from_fw == channel_events(dir / "inproc" / "telemetry.lcmlog", channel)) << channel;
+    EXPECT_TRUE(from_fw == channel_events(dir / "local" / "telemetry.lcmlog", channel)) << channel;
   }
   std::filesystem::remove_all(dir);
 }

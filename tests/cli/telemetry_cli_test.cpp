@@ -169,7 +169,7 @@ TEST(PlotCli, DrawsEveryFigureOfATrainingRunAndNoneIsEmpty) {
   EXPECT_EQ(index.find("Not drawn"), std::string::npos);
   EXPECT_NE(slurp(dir / "train" / "reward.svg").find("training reward"), std::string::npos);  // the environment's, with shaping
 
-  ASSERT_EQ(run_boogie("walk --gait wave --duration 2 --bus inproc --no-plots --out " + (dir / "wave").string()).exit_code, 0);
+  ASSERT_EQ(run_boogie("walk --gait wave --duration 2 --no-plots --out " + (dir / "wave").string()).exit_code, 0);
   const CliResult wave = run_boogie("plot " + (dir / "wave" / "telemetry.lcmlog").string() + " --out " + (dir / "wave-plots").string());
   ASSERT_EQ(wave.exit_code, 0) << wave.err;
   const std::string cpg = slurp(dir / "wave-plots" / "cpg.svg");

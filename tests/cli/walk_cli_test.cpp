@@ -92,7 +92,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(BadInput{"walk --gait gallop --out DIR", "gallop"}, BadInput{"walk --terrain lava --out DIR", "lava"},
                       BadInput{"walk --gravity jupiterish --out DIR", "jupiterish"},
                       BadInput{"walk --gravity 20 --out DIR", "gravity 20 m/s^2 scales the default controller"},
-                      BadInput{"walk --bus pigeon --out DIR", "unknown --bus 'pigeon'"},
+                      BadInput{"walk --bus can --out DIR", "were not expected: can --bus"},
                       BadInput{"walk --can tcp:vcan0 --out DIR", "expected socketcan:IFACE or virtual:NAME"},
                       BadInput{"walk --topology /nonexistent.json --out DIR", "/nonexistent.json"},
                       BadInput{"walk --duration -3 --out DIR", "duration"},
@@ -102,14 +102,14 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"walk --faults loss=1.5 --out DIR", "--faults loss: must be in [0, 1], got 1.5"},
                       BadInput{"walk --faults drop=0.1 --out DIR", "unknown fault 'drop'"},
                       BadInput{"walk --faults bus-off=can9@1+0.1 --out DIR", "--faults bus-off: unknown bus 'can9' (can0, can1, can2, or an index)"},
-                      BadInput{"walk --faults loss=0.1 --bus inproc --out DIR", "--faults needs --bus can in lock-step"},
-                      BadInput{"walk --faults loss=0.1 --mode real-time --out DIR", "--faults needs --bus can in lock-step"},
+                      BadInput{"walk --faults loss=0.1 --can local --out DIR", "--faults needs a virtual bus or SocketCAN"},
+                      BadInput{"walk --faults loss=0.1 --mode real-time --out DIR", "--faults needs --mode lock-step"},
                       BadInput{"walk --faults loss=0.1 --can socketcan:vcan0 --out DIR", "--faults on SocketCAN goes through a proxy"},
                       BadInput{"walk --firmware-can vcan0 --out DIR", "bad --firmware-can 'vcan0'"},
-                      BadInput{"walk --can local --mode real-time --out DIR", "--can local needs --bus can in lock-step"},
-                      BadInput{"walk --can local --faults loss=0.1 --out DIR", "not on --can local"},
+                      BadInput{"walk --can local --mode real-time --out DIR", "--mode real-time needs a virtual bus or SocketCAN"},
+                      BadInput{"walk --can local --firmware-can virtual:x --out DIR", "--firmware-can needs a virtual bus or SocketCAN"},
                       BadInput{"sim --can local --out DIR", "bad --can 'local'"},
-                      BadInput{"walk --firmware-can virtual:x --mode real-time --out DIR", "--firmware-can needs --bus can in lock-step"}));
+                      BadInput{"walk --firmware-can virtual:x --mode real-time --out DIR", "--firmware-can needs --mode lock-step"}));
 
 // `--faults` on the command line: the summary counts what each bus injected and lists the
 // firmware's state changes; the same command gives the same file.

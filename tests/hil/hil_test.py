@@ -1,12 +1,13 @@
 #!/usr/bin/python3
 """Hardware-in-the-loop: a lock-stepped tripod walk over real kernel SocketCAN (vcan0..2 in a
 QEMU VM), run as `boogie walk` and as `boogie sim` + `boogie fw` in two processes, gives the same
-summary metrics, to the last digit, as over the userspace virtual bus and with --bus inproc on
-the host; candump, an independent client in the VM, sees exactly the
+summary metrics, to the last digit, as over the userspace virtual bus and over the local bus (the
+default) on the host; candump, an independent client in the VM, sees exactly the
 frames boogie logged. Then faults on SocketCAN: the firmware on vcan0..2, the plant on vcan3..5,
 a proxy node between them injecting FAULTS gives the walk, fault counts and firmware reactions of
 the same faults on the host's virtual bus. Usage: hil_test.py BOOGIE_EXE WORK_DIR"""
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -43,9 +44,9 @@ def between(text: str, begin: str, end: str) -> str:
     return text.split(begin, 1)[1].split(end, 1)[0]
 
 
-def host_summary(boogie: str, bus: str, *extra: str) -> dict:
+def host_summary(boogie: str, *extra: str) -> dict:
     with tempfile.TemporaryDirectory(prefix="boogie-hil-host-") as out:
-        subprocess.run([boogie, "walk", "--duration", DURATION, "--bus", bus, "--policy", "none", "--no-plots", "--out", out, *extra],
+        subprocess.run([boogie, "walk", "--duration", DURATION, "--policy", "none", "--no-plots", "--out", out, *extra],
                        check=True, stdout=subprocess.DEVNULL)
         with open(f"{out}/summary.json") as f:
             return json.load(f)
@@ -71,20 +72,20 @@ def main() -> int:
         failures.append("boogie sim and boogie fw in the VM failed: " + between(console, "HIL-BEGIN-FW", "HIL-END-FW"))
     vcan = json.loads(between(console, "HIL-BEGIN-SUMMARY", "HIL-END-SUMMARY"))
     vcan_processes = json.loads(between(console, "HIL-BEGIN-SIM-SUMMARY", "HIL-END-SIM-SUMMARY"))
-    virtual = host_summary(boogie, "can")
-    inproc = host_summary(boogie, "inproc")
+    virtual = host_summary(boogie, "--can", f"virtual:hil-{os.getpid()}")
+    local = host_summary(boogie)
     report = json.loads(between(console, "HIL-BEGIN-FW", "HIL-END-FW"))
     # With `boogie fw` as its own process the simulator cannot see the controller: the firmware reports it.
     vcan_processes[CONTROLLER_TORQUE] = report[CONTROLLER_TORQUE]
     for key in sorted(set(vcan) - SKIP):
-        if not (vcan[key] == vcan_processes[key] == virtual[key] == inproc[key]):
-            failures.append(f"{key}: vcan {vcan[key]} vcan with sim and fw {vcan_processes[key]} virtual {virtual[key]} inproc {inproc[key]}")
+        if not (vcan[key] == vcan_processes[key] == virtual[key] == local[key]):
+            failures.append(f"{key}: vcan {vcan[key]} vcan with sim and fw {vcan_processes[key]} virtual {virtual[key]} local {local[key]}")
     failures += torque_failures("the walk over vcan", vcan) + torque_failures("boogie sim and boogie fw over vcan", vcan_processes)
     if "HIL-FAULTS-EXIT 0" not in console:
         failures.append("the faulty walk through the proxy failed: " + between(console, "HIL-BEGIN-FAULTS-WALK", "HIL-END-FAULTS-WALK"))
     else:
         proxied = json.loads(between(console, "HIL-BEGIN-FAULTS-SUMMARY", "HIL-END-FAULTS-SUMMARY"))
-        faulty = host_summary(boogie, "can", "--faults", FAULTS)
+        faulty = host_summary(boogie, "--faults", FAULTS)
         for key in sorted(set(proxied) - SKIP):
             if proxied[key] != faulty[key]:
                 failures.append(f"faults, {key}: through the proxy on vcan {proxied[key]}, on the faulty virtual bus {faulty[key]}")
@@ -126,7 +127,7 @@ def main() -> int:
         print(f, file=sys.stderr)
     print(f"[figure] HIL: {DURATION} s tripod walk over vcan0..2 in a TCG VM ({seconds:.0f} s in all): {frames} frames, "
           f"candump agrees on every bus, metrics of the walk and of boogie sim + boogie fw as two processes equal to the "
-          f"virtual bus and inproc: {not failures}")
+          f"virtual and the local bus: {not failures}")
     print(f"{0 if failures else 1} passed, {1 if failures else 0} failed")
     return 1 if failures else 0
 

@@ -56,7 +56,7 @@ copy_with_libs "$boogie" bin/boogie
   echo 'echo HIL-BOOTED'
   echo 'for i in 0 1 2; do candump -L vcan$i > /out/candump-vcan$i.log & done'
   echo 'sleep 1'
-  printf 'boogie walk --bus can --policy none --can socketcan:vcan0 --no-plots --out /out'
+  printf 'boogie walk --policy none --can socketcan:vcan0 --no-plots --out /out'
   printf ' %q' "${walk_args[@]}"
   echo ' > /out/walk.txt 2>&1; echo "HIL-WALK-EXIT $?"'
   echo 'sleep 1; kill %1 %2 %3 2>/dev/null; sleep 1'
@@ -69,7 +69,7 @@ copy_with_libs "$boogie" bin/boogie
   echo 'wait $fw; echo "HIL-FW-EXIT $?"'
   # Faults on SocketCAN: the firmware's buses vcan0..2, the plant's vcan3..5, the proxy between.
   echo 'mkdir -p /out/faults'
-  printf 'boogie walk --bus can --policy none --can socketcan:vcan3 --firmware-can socketcan:vcan0 --faults %q --no-plots --out /out/faults' "$faults"
+  printf 'boogie walk --policy none --can socketcan:vcan3 --firmware-can socketcan:vcan0 --faults %q --no-plots --out /out/faults' "$faults"
   printf ' %q' "${walk_args[@]}"
   echo ' > /out/faults.txt 2>&1; echo "HIL-FAULTS-EXIT $?"'
   echo 'echo HIL-BEGIN-FAULTS-SUMMARY; cat /out/faults/summary.json; echo HIL-END-FAULTS-SUMMARY'

@@ -1,4 +1,5 @@
-// The host side of the recorded-run replay: the stimulus file through the same firmware code.
+// The host side of the recorded-run replay: the stimulus file through the firmware image's own
+// loop (firmware/port/mps2/include/boogie/mps2/app.hpp), on a board whose timer and watchdog do nothing.
 // With the SIL run's own commands (make_stimulus.py's STIMULUS.commands) it also compares the
 // replay's commands with them, tick by tick and leg by leg: the SIL run's firmware (the Linux
 // port) computes in double, the replay (as the MCU) in float, so a torque may differ by a few
@@ -13,8 +14,8 @@
 #include <vector>
 
 #include "boogie/common/can/protocol.hpp"
+#include "boogie/mps2/app.hpp"
 #include "boogie/mps2/stimulus_can.hpp"
-#include "replay.hpp"
 
 namespace {
 
@@ -23,19 +24,27 @@ std::vector<std::uint8_t> read_file(const char* path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-/// The stimulus driver, keeping every frame the firmware sends.
-class RecordingCan final : public boogie::core::CanDriver {
+/// The stimulus driver, keeping every leg command the firmware sends.
+class RecordingCan {
  public:
   explicit RecordingCan(boogie::mps2::StimulusCan& stimulus) : stimulus_(stimulus) {}
-  bool receive(boogie::can::Frame& f, std::size_t& bus) override { return stimulus_.receive(f, bus); }
-  void send(std::size_t bus, const boogie::can::Frame& f) override {
+  bool latch() { return stimulus_.latch(); }
+  const boogie::can::Frame* receive(std::size_t& bus) { return stimulus_.receive(bus); }
+  void send(std::size_t bus, const boogie::can::Frame& f) {
     stimulus_.send(bus, f);
-    sent.push_back(f);
+    if (f.id >= boogie::can::leg_command_id(0) && f.id < boogie::can::leg_command_id(boogie::robot::kNumLegs)) commands.push_back(f);
   }
-  std::vector<boogie::can::Frame> sent;
+  std::vector<boogie::can::Frame> commands;
 
  private:
   boogie::mps2::StimulusCan& stimulus_;
+};
+
+/// A board without a clock: nothing to wait for, nothing to time.
+struct HostBoard {
+  void wait_tick() {}
+  void feed_watchdog() {}
+  std::uint32_t now() const { return 0; }
 };
 
 /// Compares the replay's commands with the SIL run's; prints one line; false if they disagree
@@ -88,10 +97,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   RecordingCan can(stimulus);
-  static boogie::mcu_test::Firmware fw;
-  const auto r = boogie::mcu_test::replay(fw, can, [] { return std::uint32_t{0}; });
+  HostBoard board;
+  const boogie::mps2::AppReport r = boogie::mps2::run_app(boogie::mps2::g_app_runner, can, board);
   std::printf("frames %u ticks %u commands %u %x actions %x dropped %u\n", stimulus.count(), r.ticks, stimulus.sent(), stimulus.sent_hash(),
-              r.action_hash, r.dropped_frames);
-  if (argc == 3 && !compare_with_sil(can.sent, read_file(argv[2]))) return 1;
+              r.action_hash, stimulus.dropped());
+  if (argc == 3 && !compare_with_sil(can.commands, read_file(argv[2]))) return 1;
   return 0;
 }

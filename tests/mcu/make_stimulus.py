@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """The stimulus of the MCU replay from a recorded SIL run: every frame the plant's nodes sent on the
-buses (the candump logs of `boogie walk --bus can --out DIR`, one per bus), in the order the buses
+buses (the candump logs of `boogie walk --out DIR`, one per bus), in the order the buses
 delivered them, as fixed 16-byte records the firmware's stimulus driver reads
 (firmware/port/mps2/include/boogie/mps2/stimulus_can.hpp):
 

@@ -1,8 +1,8 @@
 // The same closed sequence on the host and on the MCU, hashed: servo feedback frames (angles from
-// a fixed integer pattern, as the servos would send them) go through the firmware's CAN node
-// (E2E, supervisor) into the shipped policy (int16, policies/default_policy.hpp) and the float
-// controller, whose six leg-command frames, joint targets and the policy's actions are hashed
-// every tick; the fixed-point controller runs on the same angles. Integers and the
+// a fixed integer pattern, as the servos would send them) go through the firmware's runner (the
+// node's E2E and supervisor, the shipped policy in int16 from policies/default_policy.hpp, the
+// float controller), whose frames sent, joint targets and the policy's actions are hashed every
+// tick; the fixed-point controller runs on the same angles. Integers and the
 // core only: no double, no libc, so the two builds must agree bit for bit.
 #pragma once
 
@@ -11,8 +11,7 @@
 
 #include "boogie/common/can/protocol.hpp"
 #include "boogie/core/controller.hpp"
-#include "boogie/core/firmware_node.hpp"
-#include "boogie/core/policy_runner.hpp"
+#include "boogie/core/firmware_runner.hpp"
 #include "default_policy.hpp"
 
 namespace boogie::mcu_test {
@@ -49,39 +48,62 @@ struct Result {
   std::uint32_t fixed_hash;
 };
 
-/// The firmware's objects, in static storage as a firmware holds them (the stack keeps frames only).
+/// The closed sequence's CAN driver: tick k's 18 feedback frames (angle_counts, encoded and
+/// E2E-protected as the servos send them, one at a time as a receive FIFO is read), and what the
+/// firmware sends, hashed.
+class PatternCan {
+ public:
+  void start_tick(std::uint32_t k) {
+    k_ = k;
+    next_ = 0;
+  }
+  const can::Frame* receive(std::size_t& bus) {
+    if (next_ == robot::kNumJoints) return nullptr;
+    const std::size_t j = next_++;
+    frame_ = can::encode(can::ServoFeedback{static_cast<std::uint8_t>(j), can::kServoEnabled, angle_counts(j, k_), 0, 0}, tx_[j]);
+    bus = 0;
+    return &frame_;
+  }
+  void send(std::size_t bus, const can::Frame& f) {
+    const auto b = static_cast<std::uint32_t>(bus);  // size_t differs between host and MCU
+    hash.add(&b, sizeof b);
+    hash.add(&f.id, sizeof f.id);
+    hash.add(f.data.data(), f.len);
+  }
+  Hash hash;
+
+ private:
+  std::uint32_t k_ = 0;
+  std::size_t next_ = 0;
+  can::Frame frame_{};
+  std::array<can::E2eSender, robot::kNumJoints> tx_{};
+};
+
+/// The firmware's objects, in static storage as a firmware holds them (the stack keeps frames
+/// only): the runner as the firmware image has it, and a fixed-point controller beside it.
 struct Firmware {
-  core::FirmwareNode<float> node{};
-  core::PolicyRunner<std::int16_t, float> policy{policy_data::kNet, policy_data::kMapping};
-  core::Controller<float> controller{core::ControllerConfig{}, core::Gait::kTripod};
+  core::FirmwareRunner<float> runner{core::FirmwareNodeConfig{}, core::BusWiring{}, core::ControllerConfig{}, core::Gait::kTripod,
+                                     policy_data::kNet, policy_data::kMapping};
   core::Controller<Q7_24> fixed{core::ControllerConfig{}, core::Gait::kTripod};
+  PatternCan can;
 };
 
 /// `ticks` control ticks of both number types on `fw` (fresh); `mark` is called around them
 /// (for the MCU's timer).
 template <class Mark>
 Result run(Firmware& fw, std::uint32_t ticks, Mark&& mark) {
-  Hash fh, qh;
-  auto& [node, policy, controller, fixed] = fw;
+  Hash qh;
+  auto& [runner, fixed, can] = fw;
   const core::CpgInput<Q7_24> qinput = tripod_input<Q7_24>();
-  std::array<can::E2eSender, robot::kNumJoints> tx{};
   core::JointSensors<Q7_24> qs{};
   constexpr std::int32_t kAngleLsbRaw = Q7_24::from_double(can::kAngleLsb_rad).raw();  // the wire's LSB in Q7.24
   mark(true);
   for (std::uint32_t k = 0; k < ticks; ++k) {
-    for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
-      const std::int16_t a = angle_counts(j, k);
-      node.on_frame(can::encode(can::ServoFeedback{static_cast<std::uint8_t>(j), can::kServoEnabled, a, 0, 0}, tx[j]), 0, k);
-      qs.q_rad[j] = Q7_24::from_raw(static_cast<std::int32_t>(a) * kAngleLsbRaw);
-    }
-    node.supervise(k);
-    const auto& out = controller.tick(node.sensors(), policy.tick(k, node.sensors(), node.body()));
-    fh.add(policy.action().data(), sizeof policy.action());
-    for (const can::Frame& f : node.commands(out.tau_Nm)) {
-      fh.add(&f.id, sizeof f.id);
-      fh.add(f.data.data(), f.len);
-    }
-    fh.add(out.q_ref_rad.data(), sizeof out.q_ref_rad);
+    can.start_tick(k);
+    runner.step(can);
+    can.hash.add(runner.law().policy()->action().data(), sizeof runner.law().policy()->action());
+    can.hash.add(runner.output().q_ref_rad.data(), sizeof runner.output().q_ref_rad);
+    for (std::size_t j = 0; j < robot::kNumJoints; ++j) qs.q_rad[j] = Q7_24::from_raw(static_cast<std::int32_t>(angle_counts(j, k)) * kAngleLsbRaw);
     const auto& qo = fixed.tick(qs, qinput);
     for (const Q7_24& t : qo.tau_Nm) {
       const std::int32_t raw = t.raw();
@@ -89,7 +111,7 @@ Result run(Firmware& fw, std::uint32_t ticks, Mark&& mark) {
     }
   }
   mark(false);
-  return {fh.h, qh.h};
+  return {can.hash.h, qh.h};
 }
 
 }  // namespace boogie::mcu_test

@@ -59,10 +59,10 @@ void run(const FwOptions& input) {
   const double rate_hz = control.spec.control.rate_hz;
   fw::LinuxFirmware::TickHook on_tick;
   if (!sinks.empty()) {
-    on_tick = [&](std::uint32_t tick, const core::TickOutput<double>& out, const fw::Driver& driver) {
+    on_tick = [&](std::uint32_t tick, const core::TickOutput<double>& out, const core::ControlLaw<double>& law) {
       const double t_s = static_cast<double>(tick + 1) / rate_hz;  // the plant's time once this tick's torques have acted
       telemetry.commands(t_s, out);
-      telemetry.control(t_s, driver.state());
+      telemetry.control(t_s, fw::control_state(law));
     };
   }
   const std::string url = buses.can_url.empty() ? bus::default_can_url() : buses.can_url;

@@ -36,7 +36,6 @@ struct WalkOptions {
   bool sensor_noise = false;
   bool timing = false;
   bool no_plots = false;
-  std::string bus = "can";
   std::string mode = "lock-step";
   double wait_firmware_s = 30.0;
   std::string lcm_live;  ///< empty: the log file only
@@ -59,29 +58,27 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   if (o.substeps < 1 || o.substeps > 20) throw std::runtime_error("substeps must be in 1..20, got " + std::to_string(o.substeps));
   if (o.sensor_noise) spec.sensors = plant::SensorConfig::realistic(o.control.gait.seed);
   spec.substeps = o.substeps;
-  if (o.bus == "can") {
-    spec.bus.path = walk::BusPath::kBus;
-  } else if (o.bus != "inproc") {
-    throw std::runtime_error("unknown --bus '" + o.bus + "' (can or inproc)");
-  }
   if (o.mode == "real-time") {
-    if (o.bus != "can") throw std::runtime_error("--mode real-time needs --bus can");
     spec.bus.real_time = true;
   } else if (o.mode != "lock-step") {
     throw std::runtime_error("unknown --mode '" + o.mode + "' (lock-step or real-time)");
   }
-  const auto need_lock_step_can = [&](const char* option) {
-    if (o.bus != "can" || spec.bus.real_time) throw std::runtime_error(std::string(option) + " needs --bus can in lock-step");
-  };
-  // `boogie walk --can local`: the in-process bus, the firmware's node driven by the walk's thread.
+  // No --can: `boogie walk` runs on the local bus (in this process, the firmware's node driven by
+  // the walk's own thread), or serves a virtual bus of its own for what the local bus cannot do
+  // (real time, faults, a proxy); `boogie sim` takes SocketCAN vcan0 where it exists, else the
+  // virtual bus `boogie fw` looks for by default.
   const BusChoice buses = resolve_bus(o.bus_options, !o.sim);
-  const bool local = buses.can_url == walk::kLocalBusUrl;
-  if (local) need_lock_step_can("--can local");
   spec.bus.topology = buses.topology;
-  spec.bus.can_url = buses.can_url;
-  // No --can: SocketCAN vcan0 where it exists; otherwise `walk` serves a virtual bus of its own
-  // and `sim` the one `boogie fw` looks for by default.
-  if (spec.bus.can_url.empty() && (o.sim || bus::default_can_url().rfind("socketcan:", 0) == 0)) spec.bus.can_url = bus::default_can_url();
+  const bool needs_a_wire = spec.bus.real_time || !o.faults.empty() || !o.firmware_can.empty();
+  spec.bus.can_url = !buses.can_url.empty() ? buses.can_url : o.sim ? bus::default_can_url() : needs_a_wire ? "" : walk::kLocalBusUrl;
+  const bool local = spec.bus.can_url == walk::kLocalBusUrl;
+  const auto need_lock_step_can = [&](const char* option) {
+    if (spec.bus.real_time) throw std::runtime_error(std::string(option) + " needs --mode lock-step");
+    if (local) throw std::runtime_error(std::string(option) + " needs a virtual bus or SocketCAN (--can virtual:NAME or socketcan:IFACE), not --can local");
+  };
+  if (spec.bus.real_time && local) {
+    throw std::runtime_error("--mode real-time needs a virtual bus or SocketCAN (--can virtual:NAME or socketcan:IFACE), not --can local");
+  }
   if (!o.firmware_can.empty()) {
     need_lock_step_can("--firmware-can");
     check_can_url("--firmware-can", o.firmware_can);
@@ -89,7 +86,6 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   }
   if (!o.faults.empty()) {
     need_lock_step_can("--faults");
-    if (local) throw std::runtime_error("--faults runs on a virtual bus or through a proxy, not on --can local");
     if (spec.bus.can_url.rfind("socketcan:", 0) == 0 && o.firmware_can.empty()) {
       throw std::runtime_error("--faults on SocketCAN goes through a proxy: give --firmware-can socketcan:IFACE (or --can virtual:NAME)");
     }
@@ -136,7 +132,7 @@ void run(const WalkOptions& input) {
     if (tty) std::fprintf(stderr, "\r  simulating... %3.0f%%", 100.0 * f);
   };
   walk::WalkSpec run_spec = spec;
-  if (run_spec.bus.path == walk::BusPath::kBus) run_spec.bus.log_dir = dir.string();  // candump logs, one per bus
+  run_spec.bus.log_dir = dir.string();  // candump logs, one per bus
   // SIGINT or SIGTERM: the walk ends after the tick it is in and everything up to it is written.
   const std::atomic<bool>& stop = catch_stop_signals();
   const walk::WalkResult result = walk::run_walk(run_spec, progress, [&](const walk::WalkSample& s) { telemetry.sample(s); }, &stop);
@@ -223,19 +219,18 @@ void add_walk_command(CLI::App& app) {
   auto o = std::make_shared<WalkOptions>();
   CLI::App* cmd = app.add_subcommand(
       "walk",
-      "Walk the simulated robot: the firmware and the ODE plant as two nodes on CAN buses (the\n"
-      "firmware in a thread), or by direct call with --bus inproc; lock-stepped at the control\n"
-      "rate (1 kHz) by default. The tripod walks with the shipped trained policy unless --policy\n"
+      "Walk the simulated robot: the firmware (the same runner as the MCU image's) and the ODE\n"
+      "plant as nodes on CAN buses, every frame encoded, E2E-protected and decoded; by default\n"
+      "on the local bus (in this process, the firmware's node run by the walk's thread),\n"
+      "lock-stepped at the control rate (1 kHz). The tripod walks with the shipped trained policy unless --policy\n"
       "none. Writes DIR/summary.json, DIR/trace.csv, DIR/telemetry.lcmlog (LCM: trunk, joints,\n"
       "torques, CPG, policy actions, reward terms, bus statistics; lcm-logplayer and lcm-spy read\n"
       "it; `boogie plot DIR` draws it), a candump log per bus and plots of the CG path, the\n"
       "footfall pattern and leg 1's joint tracking.");
-  cmd->add_option("--bus", o->bus, "can: firmware and plant as two bus nodes (the firmware in its own thread); "
-                  "inproc: the direct call, with the same quantisation")
-      ->capture_default_str();
   add_bus_options(*cmd, o->bus_options,
-                  "or local (the buses inside this process, the firmware's node run by the walk's own thread: "
-                  "the fastest bus path, lock-step, no faults); default: socketcan:vcan0 where it exists, else a virtual bus served here");
+                  "or local (the buses inside this process, the firmware's node run by the walk's own thread; lock-step, no faults). "
+                  "Default: local, or a virtual bus served here (the firmware in its own thread) for --mode real-time, --faults "
+                  "or --firmware-can");
   add_firmware_policy_option(*cmd, o->policy);
   add_walk_options(cmd, o);
 }

@@ -52,8 +52,7 @@ ctest --test-dir build/release -L mcu -V 2>&1 | grep '\[figure\]' >"$work/mcu.tx
 
 echo "benchmarks: hyperfine (whole walks over each bus path)" >&2
 walk="$boogie walk --duration 5 --policy none --no-plots --out $work/walk"
-hyperfine --runs "$reps" --warmup 1 --export-json "$work/hyperfine.json" -n inproc "$walk --bus inproc" -n local "$walk --can local" \
-  -n virtual "$walk --can virtual:bench-$$" >/dev/null
+hyperfine --runs "$reps" --warmup 1 --export-json "$work/hyperfine.json" -n local "$walk" -n virtual "$walk --can virtual:bench-$$" >/dev/null
 
 echo "benchmarks: training across MPI ranks (1, 2, 3; and two threads)" >&2
 # The training loop's own rate (the "budget done" line's steps/s: without start-up, the final

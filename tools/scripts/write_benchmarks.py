@@ -51,15 +51,15 @@ def main() -> int:
         f"{ode['real_time_ns'] / quick['real_time_ns']:.2f}×")
     row("plant real-time factor walking (plant + core, `BM_WalkTick`)", f"{walk_tick['rtf']:.1f}× ({us(walk_tick)} a tick)", "real time: 1 ms a tick",
         f"{walk_tick['rtf']:.1f}×")
-    direct = bus["BM_DirectCallWalk/ms:3000"]["rtf"]
-    for name, label in (("BM_LockStepLocalBusWalk/ms:3000", "local bus (`--can local`, one thread)"),
-                        ("BM_LockStepBusWalk/ms:3000", "virtual bus (`--can virtual:NAME`, three threads)")):
-        row(f"SIL real-time factor, lock-step 3 s tripod, {label} (`bus_bench`)", f"{bus[name]['rtf']:.2f}×",
-            f"direct call (`--bus inproc`): {direct:.2f}×", f"{bus[name]['rtf'] / direct:.2f}")
-    for name in ("local", "virtual"):
-        a, b = hyper[name], hyper["inproc"]
-        row(f"`boogie walk --duration 5` over the {name} bus, whole command (hyperfine, mean of {len(a['times'])})", f"{a['mean']:.2f} s",
-            f"`--bus inproc`: {b['mean']:.2f} s", f"{a['mean'] / b['mean']:.2f}")
+    local = bus["BM_LockStepLocalBusWalk/ms:3000"]["rtf"]
+    row("SIL real-time factor, lock-step 3 s tripod, local bus (the default; one thread: `bus_bench`)", f"{local:.2f}×",
+        "real time: 1×", f"{local:.2f}×")
+    virtual = bus["BM_LockStepBusWalk/ms:3000"]["rtf"]
+    row("SIL real-time factor, lock-step 3 s tripod, virtual bus (`--can virtual:NAME`, three threads)", f"{virtual:.2f}×",
+        f"local bus: {local:.2f}×", f"{virtual / local:.2f}")
+    a, b = hyper["virtual"], hyper["local"]
+    row(f"`boogie walk --duration 5`, whole command, virtual bus against the default local bus (hyperfine, mean of {len(a['times'])})",
+        f"{a['mean']:.2f} s", f"`boogie walk`: {b['mean']:.2f} s", f"{a['mean'] / b['mean']:.2f}")
     rt = bus["BM_RealTimeLatency/ms:3000"]
     row("command→feedback latency, real time over the virtual bus, p50 / p99 / max (`bus_bench`)",
         f"{rt['p50_us']:.0f} / {rt['p99_us']:.0f} / {rt['max_us']:.0f} µs; {rt['late_pct']:.1f} % of ticks late", "the tick: 1000 µs",

@@ -30,72 +30,6 @@ namespace boogie::walk {
 
 namespace {
 
-/// The wire's rounding of what the firmware commands.
-double wire_torque(double tau) { return can::dequantize(can::torque_command(tau), can::kTorqueLsb_Nm); }
-
-}  // namespace
-
-FirmwareView wire_view(const FirmwareView& last, std::uint32_t tick, const plant::SensorReadings& r) {
-  // As core::FirmwareNode decodes: counts times the LSB.
-  const auto wire = [](double v, double lsb) { return static_cast<double>(can::quantize<std::int16_t>(v, lsb)) * lsb; };
-  FirmwareView v = last;
-  for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
-    v.joints.q_rad[i] = wire(r.q_rad[i], can::kAngleLsb_rad);
-    v.joints.qd_rad_s[i] = wire(r.qd_rad_s[i], can::kRateLsb_rad_s);
-    v.body.tau_Nm[i] = wire(r.tau_Nm[i], can::kTorqueLsb_Nm);
-  }
-  v.body.contact = r.foot_contact;
-  if (tick % can::find_message(can::kIdImuAttitude)->period_ticks == 0) {
-    for (int k = 0; k < 3; ++k) {
-      v.body.rpy_rad[static_cast<std::size_t>(k)] = wire(r.rpy_rad[k], can::kAngleLsb_rad);
-      v.body.rate_rad_s[static_cast<std::size_t>(k)] = wire(r.angular_rate_rad_s[k], can::kRateLsb_rad_s);
-    }
-  }
-  return v;
-}
-
-namespace {
-
-class InprocLink final : public Link {
- public:
-  explicit InprocLink(const WalkSpec& spec) : driver_(control_spec(spec)), seam_(spec.bus.firmware_test_seam) {}
-  const plant::JointArray& exchange(std::uint32_t tick, const plant::SensorReadings& r) override {
-    view_ = wire_view(view_, tick, r);
-    const auto& out = driver_.tick(tick, view_.joints, view_.body);
-    std::array<double, robot::kNumJoints> tau_Nm = out.tau_Nm;
-    if (seam_.torques) seam_.torques(tick, tau_Nm);
-    for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
-      tau_[i] = wire_torque(tau_Nm[i]);
-      targets_[i] = out.q_ref_rad[i];
-      max_controller_Nm_ = std::max(max_controller_Nm_, std::abs(tau_Nm[i]));
-      max_command_Nm_ = std::max(max_command_Nm_, std::abs(tau_[i]));
-    }
-    return tau_;
-  }
-  void report(WalkSummary& s) override {
-    s.max_abs_controller_torque_Nm = max_controller_Nm_;
-    s.max_abs_command_torque_Nm = max_command_Nm_;
-  }
-  void set_input(const core::CpgInput<double>& input) override { driver_.set_input(input); }
-  const FirmwareView* view() const override { return &view_; }
-  std::optional<fw::ControlState> control() const override { return driver_.state(); }
-  const plant::JointArray& targets() const override { return targets_; }
-  plant::JointArray initial_targets() const override {
-    plant::JointArray q{};
-    for (std::size_t i = 0; i < robot::kNumJoints; ++i) q[i] = driver_.output().q_ref_rad[i];
-    return q;
-  }
-
- private:
-  fw::Driver driver_;
-  fw::TestSeam seam_;
-  double max_controller_Nm_ = 0.0;
-  double max_command_Nm_ = 0.0;
-  FirmwareView view_{};
-  plant::JointArray tau_{};
-  plant::JointArray targets_{};
-};
-
 /// Writes every frame it hears on each bus to that bus's candump log (SocketCAN; a virtual bus
 /// logs what it carries itself).
 class BusLogger {
@@ -225,8 +159,8 @@ class BusLink final : public Link {
     } else {
       // The robot is placed in the pose the firmware's controller starts from: the same options
       // give the same pose here. The firmware's targets are not on the wire: NaN in the trace.
-      const fw::Driver driver(control_spec(spec));
-      for (std::size_t i = 0; i < robot::kNumJoints; ++i) initial_targets_[i] = driver.output().q_ref_rad[i];
+      const core::ControlLaw<double> law = fw::control_law(control_spec(spec));
+      for (std::size_t i = 0; i < robot::kNumJoints; ++i) initial_targets_[i] = law.output().q_ref_rad[i];
       targets_.fill(std::numeric_limits<double>::quiet_NaN());
       fw_targets_ = targets_;
     }
@@ -259,28 +193,30 @@ class BusLink final : public Link {
   void make_firmware(std::vector<std::unique_ptr<bus::Port>> ports) {
     firmware_ = std::make_unique<fw::LinuxFirmware>(control_spec(spec_), spec_.bus.firmware, spec_.bus.topology, std::move(ports));
     firmware_->set_test_seam(spec_.bus.firmware_test_seam);
-    const auto& q0 = firmware_->initial_output().q_ref_rad;
+    const auto& q0 = firmware_->output().q_ref_rad;
     for (std::size_t i = 0; i < robot::kNumJoints; ++i) initial_targets_[i] = q0[i];
   }
 
+  FirmwareView firmware_view(std::uint32_t tick, const plant::SensorReadings& r) override {
+    if (!local_) throw std::logic_error("walk: the firmware's view is known on the local bus only (the firmware here, in the walk's thread)");
+    if (sent_ahead_ != tick) {
+      if (!firmware_heard_) wait_for_firmware();
+      send_tick(tick, r);
+      firmware_->receive();
+      sent_ahead_ = tick;
+    }
+    return {firmware_->node().sensors(), firmware_->node().body()};
+  }
+
   const plant::JointArray& exchange(std::uint32_t tick, const plant::SensorReadings& r) override {
-    if (tick == 0) wait_for_firmware();
+    if (!firmware_heard_) wait_for_firmware();
     if (spec_.bus.real_time) {  // the tick starts on the wall clock
       if (tick == 0) t0_ns_ = bus::monotonic_ns() + 10 * period_ns_;
       sleep_until_ns(t0_ns_ + tick * period_ns_);
     }
     const std::uint64_t tick_start_ns = spec_.bus.real_time ? bus::monotonic_ns() : 0;
-    frames_.clear();
-    nodes_.emit(tick, r, frames_);
-    for (std::size_t b = 0; b < sim_ports_.size(); ++b) {  // each bus's frames in one batch
-      burst_.clear();
-      for (const nodes::BusFrame& bf : frames_) {
-        if (bf.first == b) burst_.push_back(bf.second);
-      }
-      sim_ports_[b]->send(burst_.data(), burst_.size());
-      frames_sent_ += burst_.size();
-      sent_on_bus_[b] += burst_.size();
-    }
+    if (sent_ahead_ != tick) send_tick(tick, r);
+    sent_ahead_.reset();
     // Lock-step: the plant waits for this tick's commands from every leg. Real time: until the
     // next tick starts; what has not come by then is a deadline miss (the servos keep their last
     // valid command until it times out).
@@ -305,7 +241,7 @@ class BusLink final : public Link {
         const int wait_ms = static_cast<int>((deadline_ns - now + 999'999) / 1'000'000);
         if (!bus::wait_any(sim_ports_, wait_ms)) continue;
       } else if (local_) {  // the firmware's node runs here, on what the plant just sent
-        if (!firmware_->poll(on_firmware_tick_).ticked) throw std::runtime_error("the firmware did not answer tick " + std::to_string(tick));
+        if (!firmware_->poll().ticked) throw std::runtime_error("the firmware did not answer tick " + std::to_string(tick));
       } else {
         if (std::chrono::steady_clock::now() > give_up) throw std::runtime_error("the firmware did not answer tick " + std::to_string(tick) + " within 10 s");
         if (!bus::wait_any(sim_ports_, 100)) continue;
@@ -339,7 +275,9 @@ class BusLink final : public Link {
     tau_ = nodes_.torques(tick);
     for (const auto& [f, b] : late_) nodes_.on_frame(f, tick, b);
     late_.clear();
-    {
+    if (local_) {  // the firmware ran in this thread: read it directly
+      for (std::size_t i = 0; i < robot::kNumJoints; ++i) targets_[i] = firmware_->output().q_ref_rad[i];
+    } else {
       std::lock_guard<std::mutex> lock(targets_mutex_);
       targets_ = fw_targets_;
       control_ = fw_control_;
@@ -354,7 +292,10 @@ class BusLink final : public Link {
     firmware_->set_input(input);
   }
   const plant::JointArray& targets() const override { return targets_; }
-  std::optional<fw::ControlState> control() const override { return control_; }
+  std::optional<fw::ControlState> control() const override {
+    if (local_) return fw::control_state(firmware_->law());
+    return control_;
+  }
   plant::JointArray initial_targets() const override { return initial_targets_; }
 
   void report(WalkSummary& s) override {
@@ -422,8 +363,24 @@ class BusLink final : public Link {
   }
 
  private:
+  /// Tick `tick`'s frames carrying `r`, from the plant's nodes, each bus's in one batch.
+  void send_tick(std::uint32_t tick, const plant::SensorReadings& r) {
+    frames_.clear();
+    nodes_.emit(tick, r, frames_);
+    for (std::size_t b = 0; b < sim_ports_.size(); ++b) {
+      burst_.clear();
+      for (const nodes::BusFrame& bf : frames_) {
+        if (bf.first == b) burst_.push_back(bf.second);
+      }
+      sim_ports_[b]->send(burst_.data(), burst_.size());
+      frames_sent_ += burst_.size();
+      sent_on_bus_[b] += burst_.size();
+    }
+  }
+
   /// Before the first tick: the firmware's heartbeat on every bus says it is there to answer.
   void wait_for_firmware() {
+    firmware_heard_ = true;
     std::vector<bool> heard(sim_ports_.size(), false);
     const double wait_s = firmware_ ? 10.0 : spec_.bus.firmware_wait_s;
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
@@ -574,14 +531,16 @@ class BusLink final : public Link {
   std::optional<fw::ControlState> fw_control_;  // guarded by targets_mutex_
   /// What the firmware's ticks leave for the trace: its targets and control state (made once,
   /// not at every tick).
-  const fw::LinuxFirmware::TickHook on_firmware_tick_ = [this](std::uint32_t, const core::TickOutput<double>& out, const fw::Driver& driver) {
-    const fw::ControlState control = driver.state();
+  const fw::LinuxFirmware::TickHook on_firmware_tick_ = [this](std::uint32_t, const core::TickOutput<double>& out, const core::ControlLaw<double>& law) {
+    const fw::ControlState control = fw::control_state(law);
     std::lock_guard<std::mutex> lock(targets_mutex_);
     for (std::size_t i = 0; i < robot::kNumJoints; ++i) fw_targets_[i] = out.q_ref_rad[i];
     fw_control_ = control;
   };
   plant::JointArray targets_{};
-  std::optional<fw::ControlState> control_;  // the last exchange's
+  std::optional<fw::ControlState> control_;  // the last exchange's (the firmware in its thread)
+  bool firmware_heard_ = false;               // its heartbeat came on every bus: it is there to answer
+  std::optional<std::uint32_t> sent_ahead_;   // the tick whose frames firmware_view() sent
   plant::JointArray tau_{};
   std::uint64_t frames_sent_ = 0;
   std::uint64_t frames_received_ = 0;
@@ -601,9 +560,6 @@ class BusLink final : public Link {
 
 }  // namespace
 
-std::unique_ptr<Link> make_link(const WalkSpec& spec) {
-  if (spec.bus.path == BusPath::kInproc) return std::make_unique<InprocLink>(spec);
-  return std::make_unique<BusLink>(spec);
-}
+std::unique_ptr<Link> make_link(const WalkSpec& spec) { return std::make_unique<BusLink>(spec); }
 
 }  // namespace boogie::walk

@@ -1,5 +1,6 @@
-// How the firmware and the plant of a walk talk: a direct call, or frames over CAN buses with
-// the firmware in its own thread. Both quantise like the wire, so every path gives the same numbers.
+// How the firmware and the plant of a walk talk: frames over CAN buses, always — the local bus
+// (the firmware's node run by the walk's thread), the virtual bus or SocketCAN (the firmware in
+// its own thread, or another process), a proxy between two segments.
 #pragma once
 
 #include <memory>
@@ -22,12 +23,13 @@ class Link {
   virtual plant::JointArray initial_targets() const = 0;
   /// The CPG input from the next exchange on.
   virtual void set_input(const core::CpgInput<double>& input) = 0;
-  /// Bus figures for the summary (nothing for the direct call).
+  /// Bus figures for the summary.
   virtual void report(WalkSummary&) {}
   /// The controller's state after the last exchange, where the firmware runs in this process.
   virtual std::optional<fw::ControlState> control() const { return std::nullopt; }
-  /// The firmware's view after the last exchange (the direct call only; else null).
-  virtual const FirmwareView* view() const { return nullptr; }
+  /// Tick `tick`'s frames carrying `r` sent and decoded by the firmware's node (exchange() then
+  /// does not send them again); what it knows then. The local bus only.
+  virtual FirmwareView firmware_view(std::uint32_t tick, const plant::SensorReadings& r) = 0;
 };
 
 std::unique_ptr<Link> make_link(const WalkSpec& spec);

@@ -195,11 +195,7 @@ long Walk::ticks_done() const { return impl_->n; }
 bool Walk::ended() const { return impl_->ended; }
 const plant::PlantState& Walk::state() const { return impl_->st; }
 const plant::SensorReadings& Walk::reading() const { return impl_->reading; }
-FirmwareView Walk::firmware_view() const {
-  const FirmwareView* v = impl_->link->view();
-  if (v == nullptr) throw std::logic_error("walk: the firmware's view is known on the in-process path only");
-  return wire_view(*v, static_cast<std::uint32_t>(impl_->n), impl_->reading);
-}
+FirmwareView Walk::firmware_view() { return impl_->link->firmware_view(static_cast<std::uint32_t>(impl_->n), impl_->reading); }
 double Walk::ground_height_m() const { return impl_->plant.ground_height_m(impl_->st.position_m.x(), impl_->st.position_m.y()); }
 const std::optional<std::string>& Walk::done_reason() const { return impl_->result.summary.done_reason; }
 void Walk::on_sample(SampleHook hook) { impl_->sample_hook = std::move(hook); }

@@ -26,7 +26,7 @@ constexpr double kRateHz = 1000.0;
 WalkSpec bus_walk(double duration_s, const bus::FaultPlan& faults) {
   WalkSpec spec;
   spec.duration_s = duration_s;
-  spec.bus.path = BusPath::kBus;
+  spec.bus.can_url.clear();  // a virtual bus served here (it injects the faults)
   spec.bus.faults = faults;
   return spec;
 }

@@ -255,14 +255,15 @@ TEST(Walk, LongRunsKeepABoundedTrace) {
 namespace boogie::walk {
 namespace {
 
-// Lock-stepped, the firmware as a bus node in its own thread gives the very numbers of the
-// direct call: both quantise like the wire, and the tick's inputs are the same.
-TEST(Walk, TheBusPathGivesTheDirectCallsNumbers) {
-  WalkSpec inproc;
-  inproc.duration_s = 3.0;
-  WalkSpec over_bus = inproc;
-  over_bus.bus.path = BusPath::kBus;
-  const WalkResult a = run_walk(inproc);
+// Lock-stepped, the firmware in its own thread on the virtual bus gives the very numbers of the
+// default, the local bus (its node run by the walk's thread): every frame is encoded, protected
+// and decoded alike, and the tick's inputs are the same.
+TEST(Walk, TheVirtualBusGivesTheLocalBussNumbers) {
+  WalkSpec local;
+  local.duration_s = 3.0;
+  WalkSpec over_bus = local;
+  over_bus.bus.can_url.clear();  // a virtual bus served here
+  const WalkResult a = run_walk(local);
   const WalkResult b = run_walk(over_bus);
   EXPECT_EQ(a.summary.distance_m, b.summary.distance_m);
   EXPECT_EQ(a.summary.mean_forward_velocity_mps, b.summary.mean_forward_velocity_mps);
@@ -276,6 +277,19 @@ TEST(Walk, TheBusPathGivesTheDirectCallsNumbers) {
   const BusReport& r = *b.summary.bus;
   EXPECT_EQ(r.path, "virtual");
   ASSERT_TRUE(r.firmware.has_value());  // the firmware ran here, as a thread
+  const BusReport& l = *a.summary.bus;
+  EXPECT_EQ(l.path, "local");
+  ASSERT_TRUE(l.firmware.has_value());
+  // The same frames, but for the firmware's announcements before the first SYNC (one on the
+  // local bus; every 100 ms of the wall clock from the firmware's thread).
+  EXPECT_EQ(l.frames_sent_by_plant, r.frames_sent_by_plant);
+  EXPECT_EQ(l.frames_received_by_plant, r.frames_received_by_plant - (r.firmware->heartbeats_sent - l.firmware->heartbeats_sent));
+  EXPECT_EQ(l.firmware->node.frames, r.firmware->node.frames);
+  EXPECT_EQ(l.firmware->node.rejected + l.plant_rejected, 0U);
+  ASSERT_EQ(l.buses.size(), r.buses.size());
+  for (std::size_t i = 0; i < l.buses.size(); ++i) {
+    EXPECT_DOUBLE_EQ(l.buses[i].load, r.buses[i].load) << "bus " << i;  // the same frames' worst-case times
+  }
   const fw::FirmwareReport& f = *r.firmware;
   // Six leg commands a tick, and the heartbeats: at least one announcement before the first
   // SYNC and one every 100 ticks, on each of the three buses.
@@ -300,42 +314,19 @@ TEST(Walk, TheBusPathGivesTheDirectCallsNumbers) {
 }
 
 
-// The in-process bus (bus/local_bus.hpp, `--can local`): the firmware's node run by the walk's
-// own thread, every frame encoded, protected and decoded as over the virtual bus — the same walk
-// to the last digit, the same frames and the same measured loads, with no thread or socket.
-TEST(Walk, TheLocalBusGivesTheVirtualBussNumbers) {
-  WalkSpec over_virtual;
-  over_virtual.duration_s = 2.0;
-  over_virtual.bus.path = BusPath::kBus;
-  WalkSpec over_local = over_virtual;
-  over_local.bus.can_url = kLocalBusUrl;
-  const WalkResult a = run_walk(over_virtual);
-  const WalkResult b = run_walk(over_local);
-  EXPECT_EQ(a.summary.distance_m, b.summary.distance_m);
-  EXPECT_EQ(a.summary.max_abs_torque_Nm, b.summary.max_abs_torque_Nm);
-  EXPECT_EQ(a.summary.max_abs_controller_torque_Nm, b.summary.max_abs_controller_torque_Nm);
-  EXPECT_EQ(a.summary.max_abs_command_torque_Nm, b.summary.max_abs_command_torque_Nm);
-  expect_same_trace(a, b);
-  const BusReport& v = *a.summary.bus;
-  const BusReport& l = *b.summary.bus;
-  EXPECT_EQ(l.path, "local");
-  ASSERT_TRUE(l.firmware.has_value());
-  EXPECT_EQ(l.frames_sent_by_plant, v.frames_sent_by_plant);
-  EXPECT_EQ(l.frames_received_by_plant, v.frames_received_by_plant);
-  EXPECT_EQ(l.firmware->node.frames, v.firmware->node.frames);
-  EXPECT_EQ(l.firmware->node.rejected + l.plant_rejected, 0U);
-  ASSERT_EQ(l.buses.size(), v.buses.size());
-  for (std::size_t i = 0; i < l.buses.size(); ++i) {
-    EXPECT_EQ(l.buses[i].frames_by_id, v.buses[i].frames_by_id) << "bus " << i;
-    EXPECT_DOUBLE_EQ(l.buses[i].load, v.buses[i].load) << "bus " << i;  // the same frames' worst-case times
-  }
-  EXPECT_THROW(
-      {
-        WalkSpec real_time = over_local;
-        real_time.bus.real_time = true;
-        run_walk(real_time);
-      },
-      std::invalid_argument);
+// The local bus refuses what it cannot do: real time (it has no wall clock), faults, a proxy.
+TEST(Walk, TheLocalBusRefusesRealTimeFaultsAndAProxy) {
+  WalkSpec local;
+  local.duration_s = 0.01;
+  WalkSpec real_time = local;
+  real_time.bus.real_time = true;
+  EXPECT_THROW(run_walk(real_time), std::invalid_argument);
+  WalkSpec faulty = local;
+  faulty.bus.faults.loss = 0.1;
+  EXPECT_THROW(run_walk(faulty), std::invalid_argument);
+  WalkSpec proxied = local;
+  proxied.bus.firmware_can_url = "virtual:x";
+  EXPECT_THROW(run_walk(proxied), std::invalid_argument);
 }
 
 // A touchdown is a step: contact regained after at least kMinSwing_s (20 ms) off the ground.
@@ -362,62 +353,63 @@ TEST(Walk, ATouchdownIsAStepAndChatterIsReportedApart) {
               s.contact_chatter[5]);
 }
 
-// With the shipped policy running in the firmware (20 Hz, int16), the bus path still gives the
-// direct call's numbers: the node ticks once every frame of the tick has come, so the policy
-// observes the same values on both paths.
+// With the shipped policy running in the firmware (20 Hz, int16), the virtual bus with the
+// firmware's thread still gives the local bus's numbers: the node ticks once every frame of the
+// tick has come, so the policy observes the same values on both paths.
 TEST(Walk, ThePolicyInTheFirmwareActsAlikeOnEveryPath) {
-  WalkSpec inproc;
-  inproc.duration_s = 2.0;
-  inproc.policy = std::make_shared<const fw::QuantisedPolicy>(fw::load_policy_blob(BOOGIE_DEFAULT_POLICY));
-  WalkSpec over_bus = inproc;
-  over_bus.bus.path = BusPath::kBus;
-  const WalkResult a = run_walk(inproc);
+  WalkSpec local;
+  local.duration_s = 2.0;
+  local.policy = std::make_shared<const fw::QuantisedPolicy>(fw::load_policy_blob(BOOGIE_DEFAULT_POLICY));
+  WalkSpec over_bus = local;
+  over_bus.bus.can_url.clear();
+  const WalkResult a = run_walk(local);
   const WalkResult b = run_walk(over_bus);
   EXPECT_EQ(a.summary.distance_m, b.summary.distance_m);
   ASSERT_EQ(a.trace.size(), b.trace.size());
   for (std::size_t i = 0; i < a.trace.size(); ++i) ASSERT_EQ(a.trace[i].q_ref_rad, b.trace[i].q_ref_rad) << "tick " << i;
   // And the policy does act: its walk is not the fixed CPG's.
-  WalkSpec fixed = inproc;
+  WalkSpec fixed = local;
   fixed.policy.reset();
   EXPECT_NE(run_walk(fixed).summary.distance_m, a.summary.distance_m);
 }
 
-// The in-process path's view of the sensors (and so the training environment's firmware
-// observation) is what the firmware node decodes from the plant nodes' frames, value for value,
-// IMU period included.
+// The firmware's view (and so the training environment's observation) is what its node decoded
+// of the plant nodes' frames: the wire's value of each reading, the IMU's only every 4th tick.
+// Taking it sends the tick's frames once: the walk, its frames and its summary are the same as
+// without.
 TEST(Walk, TheFirmwareViewIsWhatTheNodeDecodes) {
-  nodes::PlantNodes plant_nodes(bus::Topology::default_fd());
-  core::FirmwareNode<double> node;
-  FirmwareView view{};
-  std::vector<nodes::BusFrame> frames;
-  for (std::uint32_t tick = 0; tick < 9; ++tick) {
-    plant::SensorReadings r{};
+  WalkSpec spec;
+  spec.duration_s = 0.05;
+  const WalkResult plain = run_walk(spec);
+  Walk walk(spec);
+  const auto wire = [](double v, double lsb) { return can::dequantize(can::quantize<std::int16_t>(v, lsb), lsb); };
+  std::array<double, 3> last_rpy{};
+  int ticks = 0;
+  do {
+    const plant::SensorReadings r = walk.reading();
+    const FirmwareView v = walk.firmware_view();
+    const FirmwareView again = walk.firmware_view();  // the same tick: nothing sent again
     for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
-      r.q_rad[j] = 0.01 * static_cast<double>(j) + 0.123456 * tick;
-      r.qd_rad_s[j] = -0.3 * static_cast<double>(j) + 0.05 * tick;
-      r.tau_Nm[j] = 0.2 * static_cast<double>(j) - 1.7 + 0.01 * tick;
+      ASSERT_EQ(v.joints.q_rad[j], wire(r.q_rad[j], can::kAngleLsb_rad)) << ticks;
+      ASSERT_EQ(v.joints.qd_rad_s[j], wire(r.qd_rad_s[j], can::kRateLsb_rad_s)) << ticks;
+      ASSERT_EQ(v.body.tau_Nm[j], wire(r.tau_Nm[j], can::kTorqueLsb_Nm)) << ticks;
+      ASSERT_EQ(again.joints.q_rad[j], v.joints.q_rad[j]);
     }
-    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) r.foot_contact[leg] = (leg + tick) % 3 != 0;
-    r.rpy_rad = Eigen::Vector3d(0.01 * tick, -0.02 * tick, 0.3 + 0.001 * tick);
-    r.angular_rate_rad_s = Eigen::Vector3d(0.5 - 0.1 * tick, 0.02 * tick, -0.7);
-    frames.clear();
-    plant_nodes.emit(tick, r, frames);
-    for (const nodes::BusFrame& f : frames) node.on_frame(f.second, f.first, tick);
-    view = wire_view(view, tick, r);
-    for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
-      EXPECT_EQ(view.joints.q_rad[j], node.sensors().q_rad[j]) << tick;
-      EXPECT_EQ(view.joints.qd_rad_s[j], node.sensors().qd_rad_s[j]) << tick;
-      EXPECT_EQ(view.body.tau_Nm[j], node.body().tau_Nm[j]) << tick;
+    ASSERT_EQ(v.body.contact, r.foot_contact) << ticks;
+    if (ticks % 4 == 0) {
+      for (int k = 0; k < 3; ++k) ASSERT_EQ(v.body.rpy_rad[static_cast<std::size_t>(k)], wire(r.rpy_rad[k], can::kAngleLsb_rad)) << ticks;
+      last_rpy = v.body.rpy_rad;
+    } else {
+      ASSERT_EQ(v.body.rpy_rad, last_rpy) << ticks;  // the last IMU frames' until the next
     }
-    EXPECT_EQ(view.body.contact, node.body().contact) << tick;
-    EXPECT_EQ(view.body.rpy_rad, node.body().rpy_rad) << tick;
-    EXPECT_EQ(view.body.rate_rad_s, node.body().rate_rad_s) << tick;
-    // The IMU is read every 4th tick: in between, the view keeps the last one.
-    if (tick % 4 != 0) {
-      EXPECT_NE(view.body.rpy_rad[0], can::dequantize(can::quantize<std::int16_t>(r.rpy_rad[0], can::kAngleLsb_rad), can::kAngleLsb_rad));
-    }
-  }
-  EXPECT_EQ(node.counters().rejected, 0U);
+    ++ticks;
+  } while (walk.tick());
+  const WalkResult viewed = walk.finish();
+  EXPECT_EQ(viewed.summary.distance_m, plain.summary.distance_m);
+  expect_same_trace(viewed, plain);
+  EXPECT_EQ(viewed.summary.bus->frames_sent_by_plant, plain.summary.bus->frames_sent_by_plant);
+  EXPECT_EQ(viewed.summary.bus->firmware->node.frames, plain.summary.bus->firmware->node.frames);
+  EXPECT_EQ(viewed.summary.bus->firmware->node.rejected, 0U);
 }
 
 // Real time: the plant keeps the wall clock and the virtual bus the frames' transmission times,
@@ -444,7 +436,7 @@ constexpr double kMaxPlantOverrunShare = 0.50;
 TEST(Walk, RealTimeModeKeepsTheWallClockAndTheWiresTimes) {
   WalkSpec spec;
   spec.duration_s = 1.0;
-  spec.bus.path = BusPath::kBus;
+  spec.bus.can_url.clear();  // a virtual bus served here, the firmware in its thread
   spec.bus.real_time = true;
   const WalkResult w = run_walk(spec);
   EXPECT_GE(w.summary.wall_time_s, 1.0);
@@ -482,17 +474,16 @@ namespace {
 constexpr int kPlantedTick = 500;
 constexpr std::size_t kPlantedJoint = 4;  // leg 2's knee
 
-WalkSpec planted_walk(BusPath path, const std::string& can_url) {
+WalkSpec planted_walk(const std::string& can_url) {
   WalkSpec spec;
   spec.duration_s = 1.0;
-  spec.bus.path = path;
   spec.bus.can_url = can_url;
   return spec;
 }
 
 TEST(TorqueLimit, AnOverLimitControllerTorqueFailsTheControllerCheck) {
-  for (const auto& [path, url] : {std::pair{BusPath::kInproc, std::string()}, std::pair{BusPath::kBus, kLocalBusUrl}}) {
-    WalkSpec spec = planted_walk(path, url);
+  for (const std::string& url : {kLocalBusUrl, std::string()}) {  // the local bus, and the virtual bus with the firmware's thread
+    WalkSpec spec = planted_walk(url);
     spec.bus.firmware_test_seam.torques = [](std::uint32_t tick, std::array<double, robot::kNumJoints>& tau_Nm) {
       if (tick == kPlantedTick) tau_Nm[kPlantedJoint] = 12.5;
     };
@@ -508,7 +499,7 @@ TEST(TorqueLimit, AnOverLimitControllerTorqueFailsTheControllerCheck) {
 
 TEST(TorqueLimit, AnOverLimitCommandFrameFailsTheCommandFrameCheck) {
   for (const std::string& url : {kLocalBusUrl, std::string()}) {  // the local bus, and the virtual bus with the firmware's thread
-    WalkSpec spec = planted_walk(BusPath::kBus, url);
+    WalkSpec spec = planted_walk(url);
     spec.bus.firmware_test_seam.frames = [](std::uint32_t tick, std::array<can::Frame, robot::kNumLegs>& commands) {
       if (tick == kPlantedTick) test::set_command_torque(commands[kPlantedJoint / robot::kJointsPerLeg], kPlantedJoint % robot::kJointsPerLeg, 12000);
     };

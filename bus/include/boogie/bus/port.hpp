@@ -8,6 +8,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "boogie/bus/topology.hpp"
@@ -97,5 +98,9 @@ std::uint64_t monotonic_ns();
 /// One candump log line: "(seconds.micro) iface id#data", and "id##1data" for CAN FD (with
 /// bit-rate switch); newline-terminated.
 std::string candump_line(const can::Frame& f, std::uint64_t t_ns, const std::string& iface);
+/// The same line written to `out`, which holds kMaxCandumpLineHead + iface.size() + 128 bytes;
+/// returns its length (no terminating NUL).
+inline constexpr std::size_t kMaxCandumpLineHead = 48;
+std::size_t format_candump_line(char* out, const can::Frame& f, std::uint64_t t_ns, std::string_view iface);
 
 }  // namespace boogie::bus

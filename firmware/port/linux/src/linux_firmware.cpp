@@ -1,6 +1,5 @@
 #include "boogie/fw/linux_firmware.hpp"
 
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -12,30 +11,65 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr auto kAnnouncePeriod = std::chrono::milliseconds(100);
 
+/// The topology's wiring as the runner needs it: the bus count, and each leg command's bus.
+core::BusWiring wiring(const bus::Topology& topology, std::size_t buses) {
+  core::BusWiring w;
+  w.buses = buses;
+  const std::vector<std::size_t> bus_of_id = bus::bus_by_id(topology);
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) w.leg_bus[leg] = static_cast<std::uint8_t>(bus_of_id[can::leg_command_id(leg)]);
+  return w;
+}
+
 }  // namespace
+
+const can::Frame* PortsCan::receive(std::size_t& bus) {
+  if (next_ == held_.size()) {
+    held_.clear();
+    next_ = 0;
+    return nullptr;
+  }
+  const auto& [f, b] = held_[next_++];
+  bus = b;
+  return &f;
+}
 
 LinuxFirmware::LinuxFirmware(const ControlSpec& control, const core::FirmwareNodeConfig& node, const bus::Topology& topology,
                              std::vector<std::unique_ptr<bus::Port>> ports)
-    : driver_(control), node_(node), bus_of_id_(bus::bus_by_id(topology)), ports_(std::move(ports)), bursts_(ports_.size()) {
+    : policy_(control.policy),
+      runner_(node, wiring(topology, ports.size()), control_law(control)),
+      gate_(ports.size()),
+      ports_(std::move(ports)),
+      can_(ports_.size()) {
   report_.sent_on_bus.assign(ports_.size(), 0);
-  node_.set_bus_count(ports_.size());
 }
 
-void LinuxFirmware::send_on_every_bus(const can::Frame& f) {
-  for (std::size_t b = 0; b < ports_.size(); ++b) ports_[b]->send(f);
-  report_.frames_sent += ports_.size();
-  report_.heartbeats_sent += ports_.size();
-  for (std::uint64_t& n : report_.sent_on_bus) ++n;
+void LinuxFirmware::flush() {
+  for (std::size_t b = 0; b < ports_.size(); ++b) {
+    std::vector<can::Frame>& burst = can_.bursts()[b];
+    if (burst.empty()) continue;
+    ports_[b]->send(burst.data(), burst.size());
+    report_.frames_sent += burst.size();
+    report_.sent_on_bus[b] += burst.size();
+    for (const can::Frame& f : burst) report_.heartbeats_sent += f.id == can::heartbeat_id(can::Node::kFirmware) ? 1U : 0U;
+    burst.clear();
+  }
 }
 
-void LinuxFirmware::announce() { send_on_every_bus(node_.heartbeat()); }
+void LinuxFirmware::announce() {
+  runner_.announce(can_);
+  flush();
+}
+
+void LinuxFirmware::take_held() {
+  while (!can_.empty()) runner_.receive(can_);
+}
 
 void LinuxFirmware::read_buses(Poll& result) {
   bus::Received rx;
   for (std::size_t b = 0; b < ports_.size(); ++b) {
     while (ports_[b]->receive(rx, 0)) {
       if (rx.withheld) {  // lock-step under faults: that frame is not coming this tick
-        node_.on_withheld(rx.frame.id, b);
+        gate_.on_withheld(rx.frame.id, b);
         continue;
       }
       if (rx.late) {  // past this tick's deadline: read after the tick
@@ -43,59 +77,67 @@ void LinuxFirmware::read_buses(Poll& result) {
         continue;
       }
       if (rx.frame.id == can::kIdSync) result.heard_sync = true;
-      // The tick the frame belongs to, whichever bus's SYNC was read first: when a bus's SYNC
-      // is lost, its frames are still the coming tick's (last_sync_tick() would still be the
-      // old one until another bus's SYNC is read, and the order buses are read in is the
-      // threads' timing).
-      node_.on_frame(rx.frame, b, node_.next_tick());
+      gate_.on_frame(rx.frame, b);
+      can_.hold(rx.frame, b);
     }
   }
+  // In the order read: each as a frame of the tick it belongs to, whichever bus's SYNC was read
+  // first (when a bus's SYNC is lost, its frames are still the coming tick's).
+  take_held();
+}
+
+LinuxFirmware::Poll LinuxFirmware::receive() {
+  Poll result;
+  read_buses(result);
+  return result;
 }
 
 void LinuxFirmware::drain() {
   Poll ignored;
   read_buses(ignored);
-  for (const auto& [f, b] : late_) node_.on_frame(f, b, node_.last_sync_tick());
+  for (const auto& [f, b] : late_) can_.hold(f, b);
   late_.clear();
+  take_held();
 }
 
 LinuxFirmware::Poll LinuxFirmware::poll(const TickHook& on_tick) {
   Poll result;
   read_buses(result);
-  if (!node_.inputs_accounted()) return result;
-  const std::uint32_t tick = node_.begin_tick();
-  node_.supervise(tick);
-  if (report_.state_changes.empty() ? node_.state() != core::FirmwareState::kOperational
-                                    : node_.state() != report_.state_changes.back().state) {
-    report_.state_changes.push_back({tick, node_.state()});
-  }
+  if (!gate_.accounted(runner_.node().next_tick())) return result;
   {
     std::lock_guard<std::mutex> lock(input_mutex_);
-    if (next_input_) driver_.set_input(*next_input_);
+    if (next_input_) runner_.law().set_input(*next_input_);
     next_input_.reset();
   }
-  const core::TickOutput<double>& out = driver_.tick(tick, node_.sensors(), node_.body());
-  if (on_tick) on_tick(tick, out, driver_);  // before the commands go: the plant reads it once they have come
+  const std::uint32_t tick = runner_.tick(can_);
+  gate_.close(tick);
+  const core::FirmwareState state = runner_.node().state();
+  if (report_.state_changes.empty() ? state != core::FirmwareState::kOperational : state != report_.state_changes.back().state) {
+    report_.state_changes.push_back({tick, state});
+  }
+  const core::TickOutput<double>& out = runner_.output();
+  if (on_tick) on_tick(tick, out, runner_.law());  // before the commands go: the plant reads it once they have come
   std::array<double, robot::kNumJoints> tau_Nm = out.tau_Nm;
   if (seam_.torques) seam_.torques(tick, tau_Nm);
   for (double t : tau_Nm) report_.max_abs_controller_torque_Nm = std::max(report_.max_abs_controller_torque_Nm, std::abs(t));
-  std::array<can::Frame, robot::kNumLegs> commands = node_.commands(tau_Nm);
-  if (seam_.frames) seam_.frames(tick, commands);
-  for (auto& burst : bursts_) burst.clear();
-  for (const can::Frame& f : commands) bursts_[bus_of_id_[f.id]].push_back(f);
-  const bool heartbeat = tick % core::FirmwareNode<double>::kHeartbeatPeriodTicks == 0;
-  if (heartbeat) {
-    const can::Frame h = node_.heartbeat();
-    for (auto& burst : bursts_) burst.push_back(h);
-    report_.heartbeats_sent += bursts_.size();
+  if (seam_.frames) {  // the six commands, wherever their buses' bursts hold them
+    std::array<can::Frame*, robot::kNumLegs> at{};
+    std::array<can::Frame, robot::kNumLegs> commands{};
+    for (auto& burst : can_.bursts()) {
+      for (can::Frame& f : burst) {
+        const std::size_t leg = f.id - can::leg_command_id(0);
+        if (f.id >= can::leg_command_id(0) && leg < robot::kNumLegs) at[leg] = &f;
+      }
+    }
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) commands[leg] = *at[leg];
+    seam_.frames(tick, commands);
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) *at[leg] = commands[leg];
   }
-  for (std::size_t b = 0; b < ports_.size(); ++b) {  // each bus's frames in one batch
-    ports_[b]->send(bursts_[b].data(), bursts_[b].size());
-    report_.frames_sent += bursts_[b].size();
-    report_.sent_on_bus[b] += bursts_[b].size();
-  }
-  for (const auto& [f, b] : late_) node_.on_frame(f, b, node_.last_sync_tick());
+  flush();
+  // Late frames of this tick: the node reads them now, as frames of the next.
+  for (const auto& [f, b] : late_) can_.hold(f, b);
   late_.clear();
+  take_held();
   result.ticked = true;
   return result;
 }
@@ -132,8 +174,8 @@ void LinuxFirmware::set_input(const core::CpgInput<double>& input) {
 }
 
 FirmwareReport LinuxFirmware::report() {
-  report_.node = node_.counters();
-  report_.state = node_.state();
+  report_.node = runner_.node().counters();
+  report_.state = runner_.node().state();
   return report_;
 }
 

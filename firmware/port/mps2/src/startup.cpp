@@ -14,6 +14,9 @@ extern void (*__init_array_end[])();
 int main();
 [[noreturn]] void Reset_Handler();
 [[noreturn]] void Fault_Handler();
+// An image that uses the NMI (the watchdog's) or SysTick defines its own handler.
+void NMI_Handler() __attribute__((weak, alias("Fault_Handler")));
+void SysTick_Handler() __attribute__((weak, alias("Fault_Handler")));
 }
 
 extern "C" [[noreturn]] void Reset_Handler() {
@@ -38,5 +41,5 @@ extern "C" [[noreturn]] void Fault_Handler() {
 
 // The first 16 entries: the initial stack pointer, reset, and the core's exceptions.
 __attribute__((section(".isr_vector"), used)) void (*const g_vectors[16])() = {
-    reinterpret_cast<void (*)()>(&_estack), Reset_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
-    nullptr, nullptr, nullptr, nullptr, Fault_Handler, Fault_Handler, nullptr, Fault_Handler, Fault_Handler};
+    reinterpret_cast<void (*)()>(&_estack), Reset_Handler, NMI_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
+    nullptr, nullptr, nullptr, nullptr, Fault_Handler, Fault_Handler, nullptr, Fault_Handler, SysTick_Handler};

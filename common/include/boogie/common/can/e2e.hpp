@@ -74,6 +74,12 @@ constexpr std::uint8_t e2e_crc(const Frame& f, std::uint16_t id16) {
 constexpr std::uint8_t e2e_counter(const Frame& f) { return static_cast<std::uint8_t>(f.data[1] & 0x0FU); }
 constexpr std::uint8_t e2e_nibble(const Frame& f) { return static_cast<std::uint8_t>(f.data[1] >> 4); }
 
+/// The frame's protection holds: long enough, a counter in range and the right CRC (what a
+/// receiver checks before the sequence; a lock-step gate reads a refused SYNC's place by it).
+constexpr bool e2e_intact(const Frame& f, std::uint16_t id16) {
+  return f.len >= kE2eBytes && e2e_counter(f) < kCounterModulo && f.data[0] == e2e_crc(f, id16);
+}
+
 /// Sender side: one per protected message a node sends.
 class E2eSender {
  public:
@@ -126,11 +132,11 @@ class E2eReceiver {
   explicit constexpr E2eReceiver(std::uint8_t max_lost) : max_lost_(max_lost) {}
 
   constexpr E2eStatus check(const Frame& f, std::uint16_t id16, std::uint32_t now_tick) {
-    const std::uint8_t c = e2e_counter(f);
-    if (f.len < kE2eBytes || c >= kCounterModulo || f.data[0] != e2e_crc(f, id16)) {
+    if (!e2e_intact(f, id16)) {
       ++counters_.crc_errors;
       return E2eStatus::kCrcError;
     }
+    const std::uint8_t c = e2e_counter(f);
     if (!synced_) return accept(c, now_tick, E2eStatus::kFirst);
     const auto delta = static_cast<std::uint8_t>((c + kCounterModulo - last_) % kCounterModulo);
     if (delta == 0) {

@@ -42,6 +42,11 @@ constexpr std::size_t servo_leg(Node n) {
   return v >= first && v < first + robot::kNumLegs ? v - first : robot::kNumLegs;
 }
 
+/// The default harness (bus::Topology::default_fd, and the MCU application's): three buses,
+/// legs 2b and 2b + 1 on bus b.
+inline constexpr std::size_t kDefaultBuses = 3;
+constexpr std::size_t default_bus_of_leg(std::size_t leg) { return leg / (robot::kNumLegs / kDefaultBuses); }
+
 /// What a node reports in its heartbeat.
 enum class NodeState : std::uint8_t { kInit = 0, kOperational = 1, kSafe = 2, kEStopped = 3 };
 

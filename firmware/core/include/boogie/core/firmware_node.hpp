@@ -1,6 +1,6 @@
 // The firmware as a CAN node: servo feedback, foot and IMU frames in, the control tick, leg
-// command frames out, with the E2E checks and the supervisor (OPERATIONAL, SAFE, E-STOPPED). Portable: the
-// port only moves frames between the bus and this class.
+// command frames out, with the E2E checks and the supervisor (OPERATIONAL, SAFE, E-STOPPED). It
+// knows frames, ticks and its own timeouts; the runner (firmware_runner.hpp) feeds it and ticks it.
 //
 // SAFE and E-STOPPED command zero torque with the servos disabled (the enable bit cleared), so
 // a servo that still hears the firmware goes limp exactly as one that hears nothing. Zero torque
@@ -67,9 +67,6 @@ class FirmwareNode {
         const can::E2eStatus st = check(sync_rx_[b], f, now_tick);
         const bool readable = can::decode(f, s);
         const bool newer = !ticked_ || s.tick > last_tick_;
-        // What comes on this bus from here is the new tick's: after its SYNC, or after a SYNC the
-        // CRC refused (a corrupted frame is its tick's own); not after a late one of an old tick.
-        if (st == can::E2eStatus::kCrcError || (readable && newer)) open_buses_ |= 1U << b;
         if (!accepted(st)) return;
         // A late SYNC of a tick already run (its own clock ran on) never turns the count back.
         if (readable && newer) {
@@ -81,7 +78,6 @@ class FirmwareNode {
       case can::Kind::kServoFeedback: {
         const std::size_t j = f.id - can::kIdServoFeedback;
         if (j >= robot::kNumJoints) return;  // the message table's ids: never
-        account(m->kind, f.id, b);
         can::ServoFeedback fb;
         const can::E2eStatus st = feedback_rx_[j].check(f, can::protection_id(f.id), now_tick);
         if (st == can::E2eStatus::kCrcError || st == can::E2eStatus::kRepeated || st == can::E2eStatus::kWrongSequence) {
@@ -97,7 +93,6 @@ class FirmwareNode {
         return;
       }
       case can::Kind::kFoot: {
-        account(m->kind, f.id, b);
         const std::size_t leg = f.id - can::kIdFoot;
         if (leg >= robot::kNumLegs) return;  // the message table's ids: never
         can::Foot foot;
@@ -109,7 +104,6 @@ class FirmwareNode {
       }
       case can::Kind::kImuAttitude:
       case can::Kind::kImuRate: {
-        account(m->kind, f.id, b);
         const bool attitude = f.id == can::kIdImuAttitude;
         can::ImuTriple v;
         if (!accept(imu_rx_[attitude ? 0 : 1], f, now_tick) || !can::decode(f, v)) return;
@@ -124,11 +118,9 @@ class FirmwareNode {
         return;
       }
       case can::Kind::kImuAccel:  // not read by the control law, but checked like every stream
-        account(m->kind, f.id, b);
         accept(imu_rx_[2], f, now_tick);
         return;
       case can::Kind::kHeartbeat: {  // the other nodes' states: checked, not acted on
-        account(m->kind, f.id, b);
         if (pending_count_ == kPendingHeartbeats || f.len > can::kClassicMaxData) {  // a flood, or not the protocol's: now
           check_heartbeat(f, b, now_tick);
           return;
@@ -150,45 +142,16 @@ class FirmwareNode {
     }
   }
 
-  /// Lock-step with fault injection only (bus/faults.hpp): the frame of `id` due now on bus
-  /// `bus` will not come. It counts towards inputs_accounted(), never towards what the firmware knows.
-  void on_withheld(std::uint16_t id, std::size_t bus) {
-    const std::size_t b = bus < kMaxBuses ? bus : kMaxBuses - 1;
-    const can::MessageSpec* m = can::find_message(id);
-    if (m == nullptr) return;
-    if (m->kind == can::Kind::kSync) open_buses_ |= 1U << b;
-    account(m->kind, id, b);
-  }
-
-  /// Lock-step: the number of buses the node sits on (the time master's heartbeat comes on each).
-  void set_bus_count(std::size_t n) { buses_ = n < kMaxBuses ? n : kMaxBuses; }
-
   /// Every joint has reported since the last tick.
   bool feedback_complete() const { return fresh_joints_ == kAllJoints; }
 
   /// Every frame the current tick (the last SYNC's) brings has come: the joints', the feet's,
-  /// and on the IMU's ticks (every 4th) its attitude and rates. A lock-stepped port ticks on
-  /// this, so that what the policy observes never depends on the order frames arrive in.
+  /// and on the IMU's ticks (every 4th) its attitude and rates.
   bool inputs_complete() const {
     if (!feedback_complete() || fresh_feet_ != kAllFeet) return false;
     return last_sync_tick_ % kImuPeriodTicks != 0 || fresh_imu_ == 3U;
   }
   static constexpr std::uint16_t kImuPeriodTicks = can::find_message(can::kIdImuAttitude)->period_ticks;
-
-  /// Every frame the current tick brings has come or will not come — the joints', the feet's,
-  /// on its ticks the IMU's three and the heartbeats of the time master (on each bus), the servo
-  /// nodes and the IMU: each either arrived, usable or not, or was withheld (on_withheld) after
-  /// its bus's SYNC (or the SYNC's notice). What a bus brings between the last tick and its next
-  /// SYNC — a repeated copy, or a late frame the port reads after its tick — is the old tick's.
-  /// A lock-stepped port ticks on this; without faults it holds once inputs_complete() does and
-  /// the tick's other frames (IMU acceleration, heartbeats) are in.
-  bool inputs_accounted() const {
-    if (seen_joints_ != kAllJoints || seen_feet_ != kAllFeet) return false;
-    const std::uint32_t t = next_tick();
-    if (t % kImuPeriodTicks == 0 && seen_imu_ != 7U) return false;
-    const std::uint32_t all_heartbeats = kDeviceHeartbeats | (((1U << buses_) - 1U) << 8);
-    return t % kHeartbeatPeriodTicks != 0 || seen_heartbeats_ == all_heartbeats;
-  }
 
   /// The tick about to run: the last SYNC's, or — when no SYNC has come on any bus since the
   /// last tick (every one lost) — the one after the last tick's, as the node's own clock runs on.
@@ -233,12 +196,7 @@ class FirmwareNode {
     fresh_joints_ = 0;
     fresh_feet_ = 0;
     fresh_imu_ = 0;
-    seen_joints_ = 0;
-    seen_feet_ = 0;
-    seen_imu_ = 0;
-    seen_heartbeats_ = 0;
     sync_since_tick_ = false;
-    open_buses_ = 0;
     ticked_ = true;
     last_tick_ = last_sync_tick_;
     return commands_;
@@ -345,52 +303,7 @@ class FirmwareNode {
   std::uint32_t fresh_joints_ = 0;
   std::uint32_t fresh_feet_ = 0;
   std::uint32_t fresh_imu_ = 0;
-  // What has come or been withheld since the last tick (inputs_accounted()), the same bits.
-  std::uint32_t seen_joints_ = 0;
-  std::uint32_t seen_feet_ = 0;
-  std::uint32_t seen_imu_ = 0;         // attitude, rate, acceleration
-  std::uint32_t seen_heartbeats_ = 0;  // servo nodes (bits 0-5), IMU (6), the time master's on each bus (8+)
-  static constexpr std::uint32_t kDeviceHeartbeats = 0x7FU;
-  /// Per heartbeat id (less kIdHeartbeat): its bit in seen_heartbeats_ (servo nodes 0-5, the IMU
-  /// 6), the time master's (8 + its bus), or none (the firmware's own, the host's).
-  static constexpr std::uint8_t kNotAccounted = 0xFF;
-  static constexpr std::uint8_t kMasterHeartbeat = 0xFE;
-  static constexpr std::array<std::uint8_t, 64> kHeartbeatSeenBit = [] {
-    std::array<std::uint8_t, 64> t{};
-    t.fill(kNotAccounted);
-    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) t[can::heartbeat_id(can::servo_node(leg)) - can::kIdHeartbeat] = static_cast<std::uint8_t>(leg);
-    t[can::heartbeat_id(can::Node::kImu) - can::kIdHeartbeat] = 6;
-    t[can::heartbeat_id(can::Node::kSimulator) - can::kIdHeartbeat] = kMasterHeartbeat;
-    return t;
-  }();
-  std::size_t buses_ = 1;
-  /// Notes that the frame of `id` (of kind `kind`) on open bus `b` has come (or will not): every
-  /// frame the time master's schedule sends in a tick, needed by the control law or not, so that
-  /// a lock-stepped tick ends only when its frames are all off the wire (the bus's clock then
-  /// never depends on which node answered first).
-  void account(can::Kind kind, std::uint16_t id, std::size_t b) {
-    if (!open(b)) return;
-    switch (kind) {
-      case can::Kind::kServoFeedback: seen_joints_ |= 1U << (id - can::kIdServoFeedback); return;
-      case can::Kind::kFoot: seen_feet_ |= 1U << (id - can::kIdFoot); return;
-      case can::Kind::kImuAttitude:
-      case can::Kind::kImuRate:
-      case can::Kind::kImuAccel: seen_imu_ |= 1U << (id - can::kIdImuAttitude); return;
-      case can::Kind::kHeartbeat: {
-        const std::uint8_t bit = kHeartbeatSeenBit[static_cast<std::size_t>(id - can::kIdHeartbeat) % kHeartbeatSeenBit.size()];
-        if (bit == kMasterHeartbeat) {
-          seen_heartbeats_ |= 1U << (8 + b);
-        } else if (bit != kNotAccounted) {
-          seen_heartbeats_ |= 1U << bit;
-        }
-        return;
-      }
-      default: return;
-    }
-  }
   bool sync_since_tick_ = false;
-  std::uint32_t open_buses_ = 0;  // buses whose SYNC (or its notice) has come since the last tick
-  bool open(std::size_t b) const { return (open_buses_ & (1U << b)) != 0; }
   bool ticked_ = false;
   std::uint32_t last_tick_ = 0;  // the tick the last commands answered
   std::array<can::E2eReceiver, robot::kNumJoints> feedback_rx_{};

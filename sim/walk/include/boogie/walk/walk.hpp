@@ -1,5 +1,7 @@
-// Walking in simulation: the firmware core drives the ODE plant in one process, lock-stepped at
-// the control rate (thesis 5-6). The in-process path for `boogie walk`, tests and training.
+// Walking in simulation: the firmware (the core's runner in its Linux port) drives the ODE plant
+// over CAN buses, lock-stepped at the control rate (thesis 5-6) or in real time. Every path goes
+// over the wire: by default the local bus, the firmware's node run by the walk's own thread (for
+// `boogie walk`, tests and training); or the virtual bus, SocketCAN, a proxy, another process.
 #pragma once
 
 #include <array>
@@ -49,20 +51,14 @@ struct DoneCriteria {
 /// The criterion that fired, or nullopt. Heights are above the ground under the CG.
 std::optional<std::string> check_done(const DoneCriteria& criteria, const plant::PlantState& s, double ground_height_m);
 
-enum class BusPath : std::uint8_t {
-  kInproc,  ///< the firmware core called directly, with the wire's quantisation
-  kBus,     ///< firmware and plant as bus nodes (the firmware in a thread here, or another process)
-};
-
 /// BusSetup::can_url for the in-process bus (bus/local_bus.hpp): the fastest bus path, one thread.
 inline const std::string kLocalBusUrl = "local";
 
 struct BusSetup {
-  BusPath path = BusPath::kInproc;
-  /// "virtual:NAME" (served here: buses NAME-<bus>), "socketcan:IFACE" (IFACE, IFACE+1, ...
-  /// for several buses) or kLocalBusUrl (in this process and thread: lock-step, the firmware
-  /// here, no faults); empty: a virtual bus named after this process.
-  std::string can_url;
+  /// kLocalBusUrl (in this process and thread: lock-step, the firmware here, no faults),
+  /// "virtual:NAME" (served here: buses NAME-<bus>) or "socketcan:IFACE" (IFACE, IFACE+1, ...
+  /// for several buses); empty: a virtual bus named after this process.
+  std::string can_url = kLocalBusUrl;
   bus::Topology topology = bus::Topology::default_fd();
   nodes::PlantNodesConfig nodes{};
   core::FirmwareNodeConfig firmware{};
@@ -85,7 +81,7 @@ struct BusSetup {
   /// too. Lock-step only.
   std::string firmware_can_url;
   /// Test-only: rewrites what the firmware in this process sends (fw::TestSeam), to show that the
-  /// torque checks fail when the limit is broken. The direct call applies its `torques` only.
+  /// torque checks fail when the limit is broken.
   fw::TestSeam firmware_test_seam;
 };
 
@@ -105,14 +101,12 @@ struct WalkSpec : fw::ControlSpec {
   BusSetup bus{};
 };
 
-/// What the firmware knows after a tick's frames, on every path alike: the wire's quantisation,
-/// the servos' and feet's frames every tick, the IMU's every 4th (the protocol's periods).
+/// What the firmware's node has decoded of a tick's frames: the wire's quantisation, the servos'
+/// and feet's frames every tick, the IMU's every 4th (the protocol's periods).
 struct FirmwareView {
   core::JointSensors<double> joints;
   core::BodySensors<double> body;
 };
-/// `last` updated with the frames of tick `tick` carrying reading `r`.
-FirmwareView wire_view(const FirmwareView& last, std::uint32_t tick, const plant::SensorReadings& r);
 
 /// The firmware's part of a walk spec: what its controller runs.
 inline const fw::ControlSpec& control_spec(const WalkSpec& spec) { return spec; }
@@ -131,7 +125,7 @@ struct WalkSample {
   std::optional<fw::ControlState> control;
 };
 
-/// What the buses carried (bus paths only).
+/// What the buses carried.
 struct BusReport {
   std::string path;  ///< "virtual", "socketcan" or "local"
   bool proxy = false;  ///< the firmware on its own buses, behind a proxy node (BusSetup::firmware_can_url)
@@ -193,8 +187,7 @@ struct WalkSummary {
   /// |torque| the firmware's controller computed, before the wire's quantisation and clamp
   /// (nullopt when the firmware is another process: `boogie fw` reports its own) ...
   std::optional<double> max_abs_controller_torque_Nm;
-  /// ... and the largest that a command frame the servos accepted carried (the direct call: the
-  /// wire's value of each command).
+  /// ... and the largest that a command frame the servos accepted carried.
   double max_abs_command_torque_Nm = 0.0;
   bool fell = false;
   std::optional<std::string> done_reason;
@@ -203,7 +196,7 @@ struct WalkSummary {
   double real_time_factor = 0.0;
   double joint_rate_rms_rad_s = 0.0;       ///< over all joints and ticks after settle_s
   double max_penetration_m = 0.0;
-  std::optional<BusReport> bus;  ///< set on the bus path
+  std::optional<BusReport> bus;
 };
 
 /// Called with each sample as the trace records it (live telemetry).
@@ -240,9 +233,10 @@ class Walk {
   const plant::PlantState& state() const;
   /// What the sensors read after the last tick (what the firmware gets next).
   const plant::SensorReadings& reading() const;
-  /// What the firmware will know at the next tick, once reading()'s frames have come (the
-  /// in-process path only: std::logic_error on a bus path).
-  FirmwareView firmware_view() const;
+  /// What the firmware knows at the next tick: reading()'s frames, sent and decoded by its node
+  /// now (the next tick() does not send them again). The local bus only: std::logic_error on
+  /// another path.
+  FirmwareView firmware_view();
   double ground_height_m() const;  ///< under the CG
   const std::optional<std::string>& done_reason() const;
   /// Called with each sample as the trace records it.

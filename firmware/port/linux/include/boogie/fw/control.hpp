@@ -1,16 +1,14 @@
-// What the firmware runs each tick, chosen at start-up: the two-layer CPG with a fixed μ and
-// θ_h^k or with an exported policy setting them (core::PolicyRunner, 20 Hz), or the thesis'
-// scripted validation gait (section 5.3).
+// What the firmware runs each tick, as the command line chooses it: the two-layer CPG with a
+// fixed μ and θ_h^k or with an exported policy setting them (core::PolicyRunner, 20 Hz), or the
+// thesis' scripted validation gait (section 5.3); made into the core's control law.
 #pragma once
 
 #include <cstdint>
 #include <memory>
 #include <optional>
 
-#include "boogie/common/kinematics.hpp"
+#include "boogie/core/control_law.hpp"
 #include "boogie/core/controller.hpp"
-#include "boogie/core/policy_runner.hpp"
-#include "boogie/core/validation_gait.hpp"
 #include "boogie/fw/policy_blob.hpp"
 
 namespace boogie::fw {
@@ -44,74 +42,15 @@ struct ControlState {
   std::array<double, core::kMaxPolicyActions> action{};  ///< the latest, as the network gave it, in [-1, 1]
 };
 
-/// Drives either controller through one interface.
-class Driver {
- public:
-  explicit Driver(const ControlSpec& spec) {
-    if (spec.controller == ControllerKind::kValidation) {
-      validation_.emplace(spec.control, validation_hip_height_m());
-    } else {
-      cpg_.emplace(spec.control, spec.gait);
-      core::CpgInput<double> input{spec.mu, {}};
-      const double theta = spec.theta_hk_rad.value_or(core::aligned_theta_hk_rad(core::gait_pattern(spec.gait).duty_factor, spec.control.step.lift_fraction));
-      for (double& t : input.theta_hk_rad) t = theta;
-      if (spec.policy) {
-        policy_blob_ = spec.policy;
-        policy_.emplace(policy_blob_->view(), policy_blob_->mapping);
-        input = policy_->input();
-      }
-      input_ = input;
-      cpg_->reset(input_);
-    }
-  }
+/// The control law `spec` chooses (the policy's weights are viewed in place: `spec.policy` must
+/// outlive it).
+core::ControlLaw<double> control_law(const ControlSpec& spec);
 
-  /// The hip height the validation gait's IK holds: that of a leg with knee 0 and ankle −90°,
-  /// foot on the ground.
-  static double validation_hip_height_m() {
-    const auto pts = kinematics::leg_points<double>(0, 0.0, 0.0, -0.5 * robot::kPi);
-    return -pts.foot.z + robot::kFootRadius_m;
-  }
+/// The hip height the validation gait's IK holds: that of a leg with knee 0 and ankle −90°, foot
+/// on the ground [m].
+double validation_hip_height_m();
 
-  /// Before the first tick: the initial pose's targets (the robot is placed in it).
-  const core::TickOutput<double>& output() const { return validation_ ? validation_->output() : cpg_->output(); }
-
-  /// The CPG's amplitude and lags from the next tick on (the validation gait has none; a policy
-  /// sets its own).
-  void set_input(const core::CpgInput<double>& input) { input_ = input; }
-
-  /// Control tick `tick`: the policy's step (if any) on the sensors, then the controller's.
-  const core::TickOutput<double>& tick(std::uint32_t tick, const core::JointSensors<double>& s, const core::BodySensors<double>& body) {
-    if (validation_) return validation_->tick(s);
-    if (policy_) input_ = policy_->tick(tick, s, body);
-    return cpg_->tick(s, input_);
-  }
-
-  ControlState state() const {
-    ControlState c;
-    if (!cpg_) return c;
-    c.cpg = true;
-    const auto& osc = cpg_->cpg().states();
-    for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
-      c.x[i] = osc[i].x;
-      c.y[i] = osc[i].y;
-    }
-    c.input = input_;
-    c.duty_factor = cpg_->cpg().duty_factor();
-    if (policy_) {
-      c.actions_done = policy_->actions_done();
-      c.action_size = policy_->action_count();
-      c.action = policy_->action();
-    }
-    return c;
-  }
-
-
- private:
-  std::shared_ptr<const QuantisedPolicy> policy_blob_;
-  std::optional<core::PolicyRunner<std::int16_t, double>> policy_;
-  std::optional<core::Controller<double>> cpg_;
-  std::optional<core::ValidationGait<double>> validation_;
-  core::CpgInput<double> input_{};
-};
+/// What `law` holds after a tick, for telemetry.
+ControlState control_state(const core::ControlLaw<double>& law);
 
 }  // namespace boogie::fw

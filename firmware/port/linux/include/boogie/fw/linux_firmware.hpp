@@ -1,15 +1,13 @@
-// The firmware's Linux port: the portable core's FirmwareNode and controller as a node on the
-// robot's CAN buses, reached through bus ports (SocketCAN or the virtual bus) and nothing else.
-// The same core runs in the MCU image; this port only moves frames and keeps time.
-//
-// Under fault injection (lock-step, bus/faults.hpp) a tick runs once each of its frames has
-// come or been withheld, and a tick whose every SYNC was lost keeps the node's own count.
+// The firmware's Linux port: the portable core's runner (core::FirmwareRunner: the node, the
+// control law, the tick) as a node on the robot's CAN buses, reached through bus ports
+// (SocketCAN, the virtual or the local bus) and nothing else. The same runner runs in the MCU
+// application; this port only moves frames and keeps time. In lock-step a tick runs once the gate (bus/lock_step_gate.hpp) has every frame it brings, come
+// or withheld under fault injection; a tick whose every SYNC was lost keeps the node's own count.
 //
 // Start-up handshake: until the first SYNC the node announces itself with its heartbeat on every
 // bus every 100 ms; the time master (`boogie sim`, or the walk's plant) starts ticking once it
-// has heard that heartbeat on every bus. Then, each time every joint has reported: the
-// supervisor's step, the control tick, the six leg commands (each bus's in one batch), and the
-// heartbeat every 100 ticks.
+// has heard that heartbeat on every bus. Then the runner's ticks, each bus's frames of a tick in
+// one batch.
 #pragma once
 
 #include <array>
@@ -22,9 +20,11 @@
 #include <utility>
 #include <vector>
 
+#include "boogie/bus/lock_step_gate.hpp"
 #include "boogie/bus/port.hpp"
 #include "boogie/bus/topology.hpp"
 #include "boogie/core/firmware_node.hpp"
+#include "boogie/core/firmware_runner.hpp"
 #include "boogie/fw/control.hpp"
 
 namespace boogie::fw {
@@ -63,11 +63,32 @@ enum class RunEnd : std::uint8_t {
   kIdle,       ///< SYNCs had come, then none for the idle time (the time master stopped)
 };
 
+/// The core's CanDriver over bus ports: what read_buses() took off the ports waits here for the
+/// runner, and what the runner sends goes out on each bus in one batch at flush().
+class PortsCan {
+ public:
+  explicit PortsCan(std::size_t buses) : bursts_(buses) {}
+  const can::Frame* receive(std::size_t& bus);
+  void send(std::size_t bus, const can::Frame& f) { bursts_.at(bus).push_back(f); }
+
+  /// A frame for the runner's next receive().
+  void hold(const can::Frame& f, std::size_t bus) { held_.emplace_back(f, bus); }
+  bool empty() const { return next_ == held_.size(); }
+  /// The frames each bus's burst holds (what the runner sent since the last flush()).
+  std::vector<std::vector<can::Frame>>& bursts() { return bursts_; }
+
+ private:
+  std::vector<std::pair<can::Frame, std::size_t>> held_;
+  std::size_t next_ = 0;
+  std::vector<std::vector<can::Frame>> bursts_;
+};
+
 class LinuxFirmware {
  public:
-  /// Called after every control tick `tick` with the controller's output (targets and torques)
-  /// and the driver, whose state() the telemetry reads.
-  using TickHook = std::function<void(std::uint32_t tick, const core::TickOutput<double>&, const Driver&)>;
+  using Runner = core::FirmwareRunner<double>;
+  /// Called after every control tick `tick`, before its commands go, with the controller's output
+  /// (targets and torques) and the control law, whose state the telemetry reads.
+  using TickHook = std::function<void(std::uint32_t tick, const core::TickOutput<double>&, const core::ControlLaw<double>&)>;
 
   /// `ports[b]` is the node's port on bus b of `topology`.
   LinuxFirmware(const ControlSpec& control, const core::FirmwareNodeConfig& node, const bus::Topology& topology,
@@ -79,20 +100,26 @@ class LinuxFirmware {
 
   /// One pass of run()'s loop, for a caller that drives the node from its own thread (the walk
   /// over the in-process bus): reads every frame waiting on each port without waiting, then runs
-  /// the tick if its inputs are all accounted for (and sends its commands).
+  /// the tick if the lock-step gate says its frames are all in (and sends its commands).
   struct Poll {
     bool heard_sync = false;  ///< a SYNC was among the frames
     bool ticked = false;      ///< a control tick ran
   };
   Poll poll(const TickHook& on_tick = {});
+  /// Reads every frame waiting on each port into the node, without a tick.
+  Poll receive();
   /// The heartbeat on every bus: "here I am", before the time master's first SYNC.
   void announce();
 
   /// The CPG input from the next tick on; callable from another thread while run() runs.
   void set_input(const core::CpgInput<double>& input);
 
-  /// The controller's output before the first tick: the initial pose's targets.
-  const core::TickOutput<double>& initial_output() const { return driver_.output(); }
+  /// The controller's output: before the first tick the initial pose's targets, then the last
+  /// tick's. With the law, for a caller in the firmware's thread (not while run() runs).
+  const core::TickOutput<double>& output() const { return runner_.output(); }
+  const core::ControlLaw<double>& law() const { return runner_.law(); }
+  /// The node: what it decoded so far (the sensors the next tick's law reads). Not while run() runs.
+  const core::FirmwareNode<double>& node() const { return runner_.node(); }
 
   /// At the end of a run (after run() has returned, once the buses have handed on all they
   /// carried): reads and checks every frame still waiting, without a tick, so that the counters
@@ -109,15 +136,18 @@ class LinuxFirmware {
   void set_test_seam(TestSeam seam) { seam_ = std::move(seam); }
 
  private:
-  void send_on_every_bus(const can::Frame& f);
-  /// Reads every frame waiting on each port into the node; late ones into late_.
+  /// Each bus's frames the runner sent, in one batch per bus.
+  void flush();
+  /// Takes every frame waiting on each port: to the gate and the node, late ones after the tick.
   void read_buses(Poll& result);
+  /// The runner's receive() until the driver is empty.
+  void take_held();
 
-  Driver driver_;
-  core::FirmwareNode<double> node_;
-  std::vector<std::size_t> bus_of_id_;
+  std::shared_ptr<const QuantisedPolicy> policy_;  // the weights the runner's policy views
+  Runner runner_;
+  bus::LockStepGate gate_;
   std::vector<std::unique_ptr<bus::Port>> ports_;
-  std::vector<std::vector<can::Frame>> bursts_;  // a tick's frames, by bus
+  PortsCan can_;
   std::vector<std::pair<can::Frame, std::size_t>> late_;  // late frames (faults) and their bus, read after the tick
   FirmwareReport report_;
   std::mutex input_mutex_;

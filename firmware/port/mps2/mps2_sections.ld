@@ -1,12 +1,5 @@
-/* The QEMU mps2 boards (AN386, AN500): code in ZBT SSRAM1 at 0x00000000, data in SSRAM2/3 at
-   0x20000000. The regions are the budget (128 KiB flash, 32 KiB RAM of which 4 KiB stack), not
-   the boards' 4 MiB: an image that outgrows them fails to link. */
-MEMORY
-{
-  FLASH (rx)  : ORIGIN = 0x00000000, LENGTH = 128K
-  RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 32K
-}
-_stack_size = 4K;
+/* The mps2 images' sections (mps2_app.ld, mps2_test.ld give the memory): the vector table and
+   code in FLASH, .data copied from it at start-up, .bss, and the stack at the top of RAM. */
 _estack = ORIGIN(RAM) + LENGTH(RAM);
 ENTRY(Reset_Handler)
 
@@ -39,5 +32,5 @@ SECTIONS
     . = ALIGN(4);
     _ebss = .;
   } > RAM
-  ASSERT(_estack - _ebss >= _stack_size, "RAM: no room for the 4 KiB stack")
+  ASSERT(_estack - _ebss >= _stack_size, "RAM: the static data leave no room for the stack")
 }
