@@ -81,6 +81,9 @@ std::vector<std::unique_ptr<Port>> open_ports(const std::vector<std::string>& ur
 }
 
 bool wait_any(const std::vector<std::unique_ptr<Port>>& ports, int timeout_ms) {
+  for (const auto& p : ports) {
+    if (p->holds_frames()) return true;
+  }
   std::vector<pollfd> fds;
   for (const auto& p : ports) fds.push_back({p->fd(), POLLIN, 0});
   return ::poll(fds.data(), fds.size(), timeout_ms) > 0;

@@ -66,7 +66,11 @@ void FaultProxy::run(const std::atomic<bool>& stop) {
   }
   Received r;
   while (!stop.load()) {
-    if (::poll(fds.data(), fds.size(), 20) <= 0) continue;
+    bool held = false;  // frames a port took off its descriptor with the last message
+    for (const auto& bp : buses_) {
+      for (const auto& p : bp->ports) held = held || p->holds_frames();
+    }
+    if (!held && ::poll(fds.data(), fds.size(), 20) <= 0) continue;
     for (auto& bp : buses_) {
       Bus& b = *bp;
       Sink sink(b);

@@ -48,12 +48,19 @@ struct Pending {
 
 }  // namespace
 
+/// A node on a bus, and what the bus has delivered to it since the last flush.
+struct Client {
+  int fd;
+  std::vector<WireFrame> out;
+};
+
 /// One bus's wire: its nodes, the frames waiting for it, the frame on it, what it measured.
 struct VirtualBusServer::Bus {
   std::string name;
   BusSpec spec;
   int listen_fd = -1;
-  std::vector<int> clients;
+  std::vector<Client> clients;
+  std::uint64_t unflushed = 0;  // frames settled whose deliveries wait in the clients' `out`
   std::vector<Pending> pending;
   bool busy = false;  // a frame is on the wire
   Pending in_flight{};
@@ -85,7 +92,7 @@ VirtualBusServer::VirtualBusServer(const std::vector<std::string>& names, const 
     b->spec = specs[i];
     if (faults.any()) b->faults = std::make_unique<FaultInjector>(faults, i, specs[i], tick_period_ns_);
     b->free_ns = t0;
-    b->listen_fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
+    b->listen_fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
     buses_.push_back(std::move(b));  // from here on the destructor closes it
     Bus& bus = *buses_.back();
     if (bus.listen_fd < 0) {
@@ -105,7 +112,7 @@ VirtualBusServer::VirtualBusServer(const std::vector<std::string>& names, const 
 
 void VirtualBusServer::close_all() {
   for (auto& b : buses_) {
-    for (int c : b->clients) ::close(c);
+    for (const Client& c : b->clients) ::close(c.fd);
     if (b->listen_fd >= 0) ::close(b->listen_fd);
     b->log.reset();  // never closed: a walk that failed leaves no half-written log
   }
@@ -153,8 +160,8 @@ struct VirtualBusServer::Sink final : FaultSink {
   Sink(VirtualBusServer& s, Bus& b) : server(s), bus(b) {}
   void deliver(const WireFrame& w, int from) override { server.deliver(bus, w, from); }
   void withhold(const WireFrame& notice, int from) override {
-    for (int c : bus.clients) {
-      if (c != from) ::send(c, &notice, sizeof notice, MSG_DONTWAIT | MSG_NOSIGNAL);
+    for (Client& c : bus.clients) {
+      if (c.fd != from) c.out.push_back(notice);
     }
   }
   VirtualBusServer& server;
@@ -177,8 +184,20 @@ void VirtualBusServer::finish_frame(Bus& b) {
   } else {
     deliver(b, out, b.in_flight.from);
   }
-  std::lock_guard<std::mutex> lock(stats_mutex_);
-  ++b.stats.settled;
+  ++b.unflushed;
+}
+
+void VirtualBusServer::flush(Bus& b) {
+  for (Client& c : b.clients) {
+    for (std::size_t done = 0; done < c.out.size(); done += kMaxFramesPerMessage) {
+      const std::size_t n = std::min(kMaxFramesPerMessage, c.out.size() - done);
+      ::send(c.fd, c.out.data() + done, n * sizeof(WireFrame), MSG_DONTWAIT | MSG_NOSIGNAL);
+    }
+    c.out.clear();
+  }
+  std::lock_guard<std::mutex> lock(stats_mutex_);  // settled: handed on, in the nodes' sockets
+  b.stats.settled += b.unflushed;
+  b.unflushed = 0;
 }
 
 void VirtualBusServer::deliver(Bus& b, const WireFrame& w, int from) {
@@ -188,8 +207,8 @@ void VirtualBusServer::deliver(Bus& b, const WireFrame& w, int from) {
       b.log->write(from_wire(w), w.t_ns);
     }
   }
-  for (int c : b.clients) {
-    if (c != from) ::send(c, &w, sizeof w, MSG_DONTWAIT | MSG_NOSIGNAL);
+  for (Client& c : b.clients) {
+    if (c.fd != from) c.out.push_back(w);
   }
 }
 
@@ -222,16 +241,27 @@ void VirtualBusServer::serve() {
   std::uint64_t seq = 0;
   std::vector<pollfd> fds;
   std::vector<Bus*> fd_bus;  // the bus of each entry of fds
+  std::vector<WireFrame> in(kMaxFramesPerMessage);  // one message as it arrives
   for (;;) {
     // 1. On each bus: finish the frame on the wire when its time has come (deliver it to every
-    //    other node), then start the next: the lowest id among those waiting wins.
+    //    other node), then start the next: the lowest id among those waiting wins. Virtual time
+    //    runs the wire until nothing waits; then each node gets what it was delivered, in one
+    //    message.
     const std::uint64_t now = clock_ == BusClock::kRealTime ? monotonic_ns() : 0;
     std::uint64_t next_end = std::numeric_limits<std::uint64_t>::max();
     for (auto& bp : buses_) {
       Bus& b = *bp;
-      if (b.busy && (clock_ == BusClock::kVirtual || now >= b.in_flight_end)) finish_frame(b);
-      if (!b.busy && !b.pending.empty()) start_frame(b);
-      if (b.busy) next_end = std::min(next_end, b.in_flight_end);
+      if (clock_ == BusClock::kVirtual) {
+        while (b.busy || !b.pending.empty()) {
+          if (b.busy) finish_frame(b);
+          if (!b.pending.empty()) start_frame(b);
+        }
+      } else {
+        if (b.busy && now >= b.in_flight_end) finish_frame(b);
+        if (!b.busy && !b.pending.empty()) start_frame(b);
+        if (b.busy) next_end = std::min(next_end, b.in_flight_end);
+      }
+      flush(b);
     }
     // 2. Wait for input, or for the first frame on a wire to end (virtual time never waits).
     fds.assign({{wake_fd_[0], POLLIN, 0}});
@@ -242,8 +272,8 @@ void VirtualBusServer::serve() {
     }
     const std::size_t first_client = fds.size();
     for (auto& b : buses_) {
-      for (int c : b->clients) {
-        fds.push_back({c, POLLIN, 0});
+      for (const Client& c : b->clients) {
+        fds.push_back({c.fd, POLLIN, 0});
         fd_bus.push_back(b.get());
       }
     }
@@ -261,30 +291,35 @@ void VirtualBusServer::serve() {
     // 3. New nodes, and the frames nodes sent.
     for (std::size_t i = 1; i < first_client; ++i) {
       if ((fds[i].revents & POLLIN) == 0) continue;
-      const int c = ::accept4(fds[i].fd, nullptr, nullptr, SOCK_CLOEXEC);
-      if (c >= 0) {
+      // Every node waiting, before any frame is read: a frame reaches every node connected before it was sent.
+      for (int c; (c = ::accept4(fds[i].fd, nullptr, nullptr, SOCK_CLOEXEC)) >= 0;) {
         const int buf = 1 << 20;
         ::setsockopt(c, SOL_SOCKET, SO_SNDBUF, &buf, sizeof buf);
-        fd_bus[i]->clients.push_back(c);
+        fd_bus[i]->clients.push_back({c, {}});
       }
     }
     for (std::size_t i = first_client; i < fds.size(); ++i) {
       if ((fds[i].revents & (POLLIN | POLLHUP | POLLERR)) == 0) continue;
       Bus& b = *fd_bus[i];
       for (;;) {
-        WireFrame w{};
-        const ssize_t n = ::recv(fds[i].fd, &w, sizeof w, MSG_DONTWAIT);
-        if (n == static_cast<ssize_t>(sizeof w)) {
-          const bool fd_frame = (w.flags & kWireFd) != 0;
-          if (!can::valid_length(w.len, fd_frame) || (fd_frame && b.spec.kind == BusKind::kClassic)) continue;  // not on this bus
-          b.pending.push_back({w, fds[i].fd, clock_ == BusClock::kRealTime ? monotonic_ns() : 0, seq++});
-          std::lock_guard<std::mutex> lock(stats_mutex_);
-          ++b.stats.queued;
+        const ssize_t n = ::recv(fds[i].fd, in.data(), in.size() * sizeof(WireFrame), MSG_DONTWAIT);
+        if (n > 0) {
+          const std::size_t frames = static_cast<std::size_t>(n) / sizeof(WireFrame);
+          if (static_cast<std::size_t>(n) != frames * sizeof(WireFrame)) continue;  // not the protocol's
+          for (std::size_t k = 0; k < frames; ++k) {
+            const WireFrame& w = in[k];
+            const bool fd_frame = (w.flags & kWireFd) != 0;
+            if (!can::valid_length(w.len, fd_frame) || (fd_frame && b.spec.kind == BusKind::kClassic)) continue;  // not on this bus
+            b.pending.push_back({w, fds[i].fd, clock_ == BusClock::kRealTime ? monotonic_ns() : 0, seq++});
+            std::lock_guard<std::mutex> lock(stats_mutex_);
+            ++b.stats.queued;
+          }
           continue;
         }
         if (n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
           ::close(fds[i].fd);
-          b.clients.erase(std::remove(b.clients.begin(), b.clients.end(), fds[i].fd), b.clients.end());
+          const int gone = fds[i].fd;
+          b.clients.erase(std::remove_if(b.clients.begin(), b.clients.end(), [gone](const Client& c) { return c.fd == gone; }), b.clients.end());
         }
         break;
       }
@@ -314,23 +349,20 @@ class VirtualPort final : public Port {
 
   void send(const can::Frame& f) override { send(&f, 1); }
 
+  /// The frames in one message (kMaxFramesPerMessage at a time): one system call.
   void send(const can::Frame* frames, std::size_t n) override {
-    constexpr std::size_t kBatch = 64;
+    std::array<WireFrame, kMaxFramesPerMessage> w{};
     for (std::size_t done = 0; done < n;) {
-      const std::size_t k = std::min(kBatch, n - done);
-      std::array<WireFrame, kBatch> w{};
-      std::array<iovec, kBatch> iov{};
-      std::array<mmsghdr, kBatch> msgs{};
+      const std::size_t k = std::min(kMaxFramesPerMessage, n - done);
       for (std::size_t i = 0; i < k; ++i) {
         w[i] = to_wire(frames[done + i]);
         if (fd_frames_) w[i].flags |= kWireFd;  // an FD node sends FD frames
-        iov[i] = {&w[i], sizeof(WireFrame)};
-        msgs[i].msg_hdr.msg_iov = &iov[i];
-        msgs[i].msg_hdr.msg_iovlen = 1;
       }
-      const int sent = ::sendmmsg(fd_, msgs.data(), static_cast<unsigned>(k), MSG_NOSIGNAL);
-      if (sent <= 0) throw std::runtime_error("virtual bus " + name_ + " is gone: " + std::strerror(errno));
-      done += static_cast<std::size_t>(sent);
+      const ssize_t bytes = static_cast<ssize_t>(k * sizeof(WireFrame));
+      if (::send(fd_, w.data(), static_cast<std::size_t>(bytes), MSG_NOSIGNAL) != bytes) {
+        throw std::runtime_error("virtual bus " + name_ + " is gone: " + std::strerror(errno));
+      }
+      done += k;
     }
   }
   using Port::send;
@@ -343,20 +375,23 @@ class VirtualPort final : public Port {
     }
   }
 
+  /// The next frame of the last message, or of the next one (one system call a message).
   bool receive(Received& r, int timeout_ms) override {
-    if (timeout_ms != 0) {  // "just look" needs no poll: one non-blocking recv (a syscall costs here)
-      pollfd p{fd_, POLLIN, 0};
-      if (::poll(&p, 1, timeout_ms) <= 0) return false;
-    }
-    WireFrame w{};
-    const ssize_t n = ::recv(fd_, &w, sizeof w, MSG_DONTWAIT);
-    if (n != static_cast<ssize_t>(sizeof w)) {
+    if (next_ == held_) {
+      if (timeout_ms != 0) {  // "just look" needs no poll: one non-blocking recv (a syscall costs here)
+        pollfd p{fd_, POLLIN, 0};
+        if (::poll(&p, 1, timeout_ms) <= 0) return false;
+      }
+      const ssize_t n = ::recv(fd_, in_.data(), in_.size() * sizeof(WireFrame), MSG_DONTWAIT);
       if (n == 0) throw BusClosed("virtual bus " + name_ + " closed");
-      return false;
+      if (n <= 0 || static_cast<std::size_t>(n) % sizeof(WireFrame) != 0) return false;
+      held_ = static_cast<std::size_t>(n) / sizeof(WireFrame);
+      next_ = 0;
     }
-    r = received_of(w);
+    r = received_of(in_[next_++]);
     return true;
   }
+  bool holds_frames() const override { return next_ < held_; }
 
   int fd() const override { return fd_; }
   std::string name() const override { return "virtual:" + name_; }
@@ -365,6 +400,9 @@ class VirtualPort final : public Port {
   std::string name_;
   bool fd_frames_;
   int fd_ = -1;
+  std::array<WireFrame, kMaxFramesPerMessage> in_{};  // the last message received
+  std::size_t held_ = 0;                              // its frames
+  std::size_t next_ = 0;                              // the next of them to hand out
 };
 
 }  // namespace

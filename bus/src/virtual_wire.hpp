@@ -1,5 +1,8 @@
-// The virtual bus's message between a node and the server (one frame, its marks and its delivery
-// time), and the wire arithmetic the bus, the proxy and the local bus share.
+// The virtual bus's messages between a node and the server, and the wire arithmetic the bus, the
+// proxy and the local bus share. A message (one SOCK_SEQPACKET record) holds 1 to
+// kMaxFramesPerMessage WireFrames back to back: a node sends a tick's frames for a bus in one,
+// and the server hands each node what a pass over its wire delivered in one, so that a tick costs
+// a few system calls per bus and direction instead of a few per frame.
 #pragma once
 
 #include <algorithm>
@@ -28,6 +31,9 @@ struct WireFrame {
   std::uint8_t data[can::kFdMaxData];
   std::uint64_t t_ns;  ///< set by the server: end of the frame's transmission
 };
+
+/// Frames one message holds at most (a tick brings 14 to a bus of the default topology).
+inline constexpr std::size_t kMaxFramesPerMessage = 64;
 
 inline WireFrame to_wire(const can::Frame& f) {
   WireFrame w{};

@@ -67,6 +67,33 @@ TEST(VirtualBus, DeliversToEveryOtherNodeAfterItsTransmissionTime) {
   EXPECT_DOUBLE_EQ(s.load(), 1.0);
 }
 
+// In lock-step a node's burst (one message) crosses the wire whole, and every other node gets
+// what it delivered in one message: a reader that waited once holds all of it, in id order, each
+// frame stamped with its own end on the wire.
+TEST(VirtualBus, ABurstArrivesInOneMessage) {
+  const std::string name = unique("burst");
+  VirtualBusServer server(name, fd_spec(), BusClock::kVirtual);
+  auto a = open_port("virtual:" + name, true);
+  auto b = open_port("virtual:" + name, true);
+  std::vector<can::Frame> burst;
+  for (const std::uint16_t id : std::vector<std::uint16_t>{0x205, 0x201, 0x203, 0x202, 0x204}) burst.push_back(frame(id, 8, true));
+  a->send(burst.data(), burst.size());
+  Received r;
+  ASSERT_TRUE(b->receive(r, kWaitMs));
+  EXPECT_EQ(r.frame.id, 0x201);
+  EXPECT_TRUE(b->holds_frames());  // the other four came with it
+  std::uint64_t last_ns = r.t_ns;
+  for (const std::uint16_t id : std::vector<std::uint16_t>{0x202, 0x203, 0x204, 0x205}) {
+    ASSERT_TRUE(b->holds_frames());
+    ASSERT_TRUE(b->receive(r, 0));
+    EXPECT_EQ(r.frame.id, id);
+    EXPECT_EQ(r.t_ns, last_ns + 55'800U);  // back to back, 8-byte FD frames
+    last_ns = r.t_ns;
+  }
+  EXPECT_FALSE(b->holds_frames());
+  EXPECT_FALSE(b->receive(r, 0));
+}
+
 TEST(VirtualBus, TheLowestIdWinsWhenTheBusFrees) {
   // A slow classic bus (2 kbit/s: 67.5 ms per 8-byte frame) in real time: the first frame is on
   // the wire while three more queue up (sent microseconds later); they follow in id order, back

@@ -54,6 +54,9 @@ class Port {
   virtual bool receive(Received& r, int timeout_ms) = 0;
   /// A descriptor that becomes readable when a frame is waiting (for poll over several buses).
   virtual int fd() const = 0;
+  /// Frames already taken off the descriptor wait here (a virtual bus's message holds several):
+  /// receive() has them though fd() is not readable.
+  virtual bool holds_frames() const { return false; }
   virtual std::string name() const = 0;
 };
 

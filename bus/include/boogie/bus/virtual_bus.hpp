@@ -91,6 +91,8 @@ class VirtualBusServer {
   void serve();
   /// The frame on the wire has ended: to every other node, through the faults if there are any.
   void finish_frame(Bus& b);
+  /// Hands each node of `b` what the wire delivered to it since the last flush, in one message.
+  void flush(Bus& b);
   void start_frame(Bus& b) const;
   void deliver(Bus& b, const WireFrame& w, int from);
   void close_all();

@@ -25,81 +25,13 @@
 #include "boogie/nodes/plant_nodes.hpp"
 #include "boogie/fw/control.hpp"
 #include "boogie/fw/linux_firmware.hpp"
+#include "bus_logger.hpp"
+#include "command_latency.hpp"
+#include "node_thread.hpp"
 
 namespace boogie::walk {
 
 namespace {
-
-/// Writes every frame it hears on each bus to that bus's candump log (SocketCAN; a virtual bus
-/// logs what it carries itself).
-class BusLogger {
- public:
-  BusLogger(const std::string& dir, const std::vector<std::string>& urls, const bus::Topology& t) {
-    for (std::size_t b = 0; b < urls.size(); ++b) {
-      const bool fd = t.buses[b].kind == bus::BusKind::kFd;
-      ports_.push_back(bus::open_port(urls[b], fd));
-      const std::string iface = urls[b].rfind("socketcan:", 0) == 0 ? urls[b].substr(10) : t.buses[b].name;
-      ifaces_.push_back(iface);
-      paths_.push_back(dir + "/" + t.buses[b].name + ".log");
-      files_.emplace_back(paths_.back() + ".tmp", std::ios::binary | std::ios::trunc);
-      if (!files_.back()) throw std::runtime_error("cannot write " + paths_.back() + ".tmp");
-    }
-    counts_.assign(urls.size(), 0);
-    thread_ = std::thread([this] { run(); });
-  }
-
-  /// Stops once nothing more has come for 0.5 s, then renames the logs into place; returns the
-  /// frames logged on each bus.
-  std::vector<std::uint64_t> finish() {
-    finishing_ = true;
-    thread_.join();
-    for (std::size_t b = 0; b < files_.size(); ++b) {
-      files_[b].close();
-      std::filesystem::rename(paths_[b] + ".tmp", paths_[b]);
-    }
-    return counts_;
-  }
-
-  ~BusLogger() {  // a walk that failed: leave no half-written log behind
-    if (thread_.joinable()) {
-      finishing_ = true;
-      thread_.join();
-      for (std::size_t b = 0; b < files_.size(); ++b) {
-        files_[b].close();
-        std::error_code ec;
-        std::filesystem::remove(paths_[b] + ".tmp", ec);
-      }
-    }
-  }
-
- private:
-  void run() {
-    bus::Received r;
-    auto idle_since = std::chrono::steady_clock::now();
-    for (;;) {
-      bool any = false;
-      for (std::size_t b = 0; b < ports_.size(); ++b) {
-        while (ports_[b]->receive(r, 0)) {
-          any = true;
-          if (r.withheld) continue;  // a proxy's notice, no frame
-          files_[b] << bus::candump_line(r.frame, r.t_ns, ifaces_[b]);
-          ++counts_[b];
-        }
-      }
-      if (any) idle_since = std::chrono::steady_clock::now();
-      if (finishing_ && std::chrono::steady_clock::now() - idle_since > std::chrono::milliseconds(500)) return;
-      if (!any) bus::wait_any(ports_, 20);
-    }
-  }
-
-  std::vector<std::unique_ptr<bus::Port>> ports_;
-  std::vector<std::string> ifaces_;
-  std::vector<std::string> paths_;
-  std::vector<std::ofstream> files_;
-  std::vector<std::uint64_t> counts_;
-  std::atomic<bool> finishing_{false};
-  std::thread thread_;
-};
 
 nodes::PlantNodesConfig nodes_config(const BusSetup& bus) {
   nodes::PlantNodesConfig c = bus.nodes;
@@ -141,7 +73,7 @@ class BusLink final : public Link {
       firmware_server_ = serve_if_virtual(firmware_urls, {});
       proxy_ = std::make_unique<bus::FaultProxy>(bus::open_ports(firmware_urls, spec.bus.topology), bus::open_ports(urls, spec.bus.topology),
                                                  spec.bus.topology.buses, period_ns_, spec.bus.faults);
-      proxy_thread_ = std::thread([this] { run_proxy(); });
+      proxy_thread_.start([this](const std::atomic<bool>& stop) { proxy_->run(stop); });
     }
     if (spec.bus.log_dir) {
       if (virtual_bus) {  // the bus logs what it carries: no extra node to wake for every frame
@@ -155,7 +87,7 @@ class BusLink final : public Link {
     sent_on_bus_.assign(urls.size(), 0);
     if (spec.bus.firmware_in_process) {
       make_firmware(bus::open_ports(firmware_urls, spec.bus.topology));
-      firmware_thread_ = std::thread([this] { run_firmware(); });
+      firmware_thread_.start([this](const std::atomic<bool>& stop) { firmware_->run(stop, 0.0, on_firmware_tick_); });
     } else {
       // The robot is placed in the pose the firmware's controller starts from: the same options
       // give the same pose here. The firmware's targets are not on the wire: NaN in the trace.
@@ -166,9 +98,9 @@ class BusLink final : public Link {
     }
   }
 
-  ~BusLink() override {
-    stop_firmware();
-    stop_proxy();
+  ~BusLink() override {  // the threads end before the nodes they run
+    firmware_thread_.stop();
+    proxy_thread_.stop();
   }
 
   /// The in-process bus (bus/local_bus.hpp): the firmware's node is driven from this thread.
@@ -227,11 +159,12 @@ class BusLink final : public Link {
     const std::uint64_t scheduled_deadline_ns = t0_ns_ + (static_cast<std::uint64_t>(tick) + 1) * period_ns_;
     const std::uint64_t deadline_ns = std::max(scheduled_deadline_ns, tick_start_ns + period_ns_);
     if (spec_.bus.real_time && tick_start_ns >= scheduled_deadline_ns) ++plant_overruns_;
-    if (spec_.bus.real_time) pending_[tick & 7U] = {tick_start_ns, 0, 0};
+    if (spec_.bus.real_time) latency_.start(tick, tick_start_ns);
     bus::Received rx;
     const auto all_answered = [&] { return spec_.bus.real_time ? nodes_.commands_complete(tick) : nodes_.commands_accounted(tick); };
     while (!all_answered()) {
-      rethrow_failures();
+      firmware_thread_.rethrow();
+      proxy_thread_.rethrow();
       if (spec_.bus.real_time) {
         const std::uint64_t now = bus::monotonic_ns();
         if (now >= deadline_ns) {
@@ -258,15 +191,7 @@ class BusLink final : public Link {
           }
           nodes_.on_frame(rx.frame, tick, b);
           ++frames_received_;
-          can::LegCommand c;
-          if (spec_.bus.real_time && can::decode(rx.frame, c)) {
-            // A command answers the tick it names, this one or (late) an earlier one.
-            Pending& answered = pending_[c.tick_mod8 & 7U];
-            answered.last_ns = std::max(answered.last_ns, rx.t_ns);
-            if (++answered.commands == robot::kNumLegs && answered.last_ns > answered.start_ns) {
-              latencies_ns_.push_back(answered.last_ns - answered.start_ns);
-            }
-          }
+          if (spec_.bus.real_time) latency_.heard(rx.frame, rx.t_ns);
         }
       }
     }
@@ -299,7 +224,7 @@ class BusLink final : public Link {
   plant::JointArray initial_targets() const override { return initial_targets_; }
 
   void report(WalkSummary& s) override {
-    stop_firmware();
+    firmware_thread_.stop();
     settle_buses();
     // What the buses carried in the last tick after each side had what it waited for (a
     // duplicate, a corrupted copy, a heartbeat): read and checked as the next tick would have.
@@ -310,16 +235,7 @@ class BusLink final : public Link {
     b.real_time = spec_.bus.real_time;
     b.deadline_misses = deadline_misses_;
     b.plant_overruns = plant_overruns_;
-    if (!latencies_ns_.empty()) {
-      std::vector<std::uint64_t> l = latencies_ns_;
-      std::sort(l.begin(), l.end());
-      const auto at = [&](double q) {
-        return static_cast<double>(l[std::min(l.size() - 1, static_cast<std::size_t>(q * static_cast<double>(l.size())))]) * 1e-9;
-      };
-      b.latency_p50_s = at(0.50);
-      b.latency_p99_s = at(0.99);
-      b.latency_max_s = static_cast<double>(l.back()) * 1e-9;
-    }
+    latency_.report(b);
     if (firmware_) {
       b.firmware = firmware_->report();
       s.max_abs_controller_torque_Nm = b.firmware->max_abs_controller_torque_Nm;
@@ -388,7 +304,8 @@ class BusLink final : public Link {
     const auto all = [&] { return std::all_of(heard.begin(), heard.end(), [](bool h) { return h; }); };
     if (local_) firmware_->announce();  // here at once: no thread to announce it
     while (!all()) {
-      rethrow_failures();
+      firmware_thread_.rethrow();
+      proxy_thread_.rethrow();
       if (std::chrono::steady_clock::now() > give_up) {
         const std::size_t missing = static_cast<std::size_t>(std::find(heard.begin(), heard.end(), false) - heard.begin());
         char within[32];
@@ -425,7 +342,7 @@ class BusLink final : public Link {
   void settle_buses() {
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
     const auto wait_for = [&](const auto& done) {
-      while (!done() && !proxy_failed_ && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      while (!done() && !proxy_thread_.failed() && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     };
     const std::vector<std::uint64_t> none(sent_on_bus_.size(), 0);
     const std::vector<std::uint64_t>& fw_sent = firmware_ ? firmware_->sent_on_bus() : none;
@@ -470,39 +387,6 @@ class BusLink final : public Link {
     }
   }
 
-  void run_proxy() {
-    try {
-      proxy_->run(proxy_stop_);
-    } catch (...) {
-      proxy_error_ = std::current_exception();
-      proxy_failed_ = true;
-    }
-  }
-
-  void stop_proxy() {
-    proxy_stop_ = true;
-    if (proxy_thread_.joinable()) proxy_thread_.join();
-  }
-
-  void run_firmware() {
-    try {
-      firmware_->run(stop_, 0.0, on_firmware_tick_);
-    } catch (...) {
-      firmware_error_ = std::current_exception();
-      firmware_failed_ = true;
-    }
-  }
-
-  void rethrow_failures() const {
-    if (firmware_failed_) std::rethrow_exception(firmware_error_);
-    if (proxy_failed_) std::rethrow_exception(proxy_error_);
-  }
-
-  void stop_firmware() {
-    stop_ = true;
-    if (firmware_thread_.joinable()) firmware_thread_.join();
-  }
-
   WalkSpec spec_;
   std::string path_;
   std::uint64_t period_ns_;
@@ -512,20 +396,12 @@ class BusLink final : public Link {
   std::unique_ptr<bus::VirtualBusServer> server_;  // the virtual buses (none on SocketCAN)
   std::unique_ptr<bus::VirtualBusServer> firmware_server_;  // the firmware's own virtual buses behind a proxy
   std::unique_ptr<bus::FaultProxy> proxy_;  // between the firmware's buses and the plant's (BusSetup::firmware_can_url)
-  std::thread proxy_thread_;
-  std::atomic<bool> proxy_stop_{false};
-  std::exception_ptr proxy_error_;  // set by the proxy's thread before proxy_failed_
-  std::atomic<bool> proxy_failed_{false};
   std::vector<std::unique_ptr<bus::Port>> sim_ports_;
   std::unique_ptr<BusLogger> logger_;
   std::vector<nodes::BusFrame> frames_;
   std::vector<can::Frame> burst_;  // one bus's share of frames_
   std::vector<std::pair<can::Frame, std::size_t>> late_;  // late commands (faults) and their bus, heard after the tick
   std::unique_ptr<fw::LinuxFirmware> firmware_;  // null when the firmware is another process
-  std::thread firmware_thread_;
-  std::atomic<bool> stop_{false};
-  std::exception_ptr firmware_error_;  // set by the firmware thread before firmware_failed_
-  std::atomic<bool> firmware_failed_{false};
   std::mutex targets_mutex_;
   plant::JointArray fw_targets_{};           // guarded by targets_mutex_
   std::optional<fw::ControlState> fw_control_;  // guarded by targets_mutex_
@@ -549,13 +425,10 @@ class BusLink final : public Link {
   std::uint64_t t0_ns_ = 0;
   std::uint32_t deadline_misses_ = 0;
   std::uint32_t plant_overruns_ = 0;
-  struct Pending {
-    std::uint64_t start_ns;  ///< when the tick's SYNC and feedback went out
-    std::uint64_t last_ns;   ///< the latest of its commands' deliveries so far
-    std::size_t commands;    ///< of its six commands, those delivered
-  };
-  std::array<Pending, 8> pending_{};  // by tick mod 8
-  std::vector<std::uint64_t> latencies_ns_;
+  CommandLatency latency_;  // real time
+  // Last: they end (in the destructor) before the nodes they run.
+  NodeThread proxy_thread_;
+  NodeThread firmware_thread_;
 };
 
 }  // namespace
