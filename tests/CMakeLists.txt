@@ -65,6 +65,7 @@ target_link_libraries(workers_test PRIVATE boogie_train)
 boogie_unit_test(export_test unit/train/export_test.cpp)
 find_package(ZLIB REQUIRED)
 target_link_libraries(export_test PRIVATE boogie_train ZLIB::ZLIB)
+target_compile_definitions(export_test PRIVATE BOOGIE_DEFAULT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.bqn")
 
 # The benchmarks' physics peer (tests/bench/mujoco_model.hpp) is the plant's robot.
 boogie_unit_test(mujoco_peer_test unit/bench/mujoco_peer_test.cpp)

@@ -16,6 +16,9 @@ namespace boogie::bus {
 
 std::unique_ptr<Port> open_socketcan_port(const std::string& iface, bool fd_frames);
 std::unique_ptr<Port> open_virtual_port(const std::string& name, bool fd_frames);
+/// Ports on the virtual buses `names` (one server's, in its order) over one group connection,
+/// `fd_frames[i]` for bus i; throws NoSuchBus if no server serves them as a group.
+std::vector<std::unique_ptr<Port>> open_virtual_group(const std::vector<std::string>& names, const std::vector<bool>& fd_frames);
 bool socketcan_available(const std::string& iface);
 
 namespace {
@@ -64,6 +67,30 @@ std::vector<std::string> bus_urls(const std::string& url, const Topology& t) {
 std::vector<std::unique_ptr<Port>> open_ports(const std::vector<std::string>& urls, const Topology& t, double wait_s) {
   std::vector<std::unique_ptr<Port>> ports;
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
+  // Virtual buses one server serves together: one connection for all (one message a tick each way).
+  const bool all_virtual = urls.size() > 1 && std::all_of(urls.begin(), urls.end(), [](const std::string& u) { return u.rfind("virtual:", 0) == 0; });
+  if (all_virtual) {
+    std::vector<std::string> names;
+    std::vector<bool> fd;
+    for (std::size_t b = 0; b < urls.size(); ++b) {
+      names.push_back(urls[b].substr(8));
+      fd.push_back(t.buses.at(b).kind == BusKind::kFd);
+    }
+    for (;;) {
+      try {
+        return open_virtual_group(names, fd);
+      } catch (const NoSuchBus&) {
+        try {  // served one by one (or not yet): the ports one by one, as below
+          for (std::size_t b = 0; b < urls.size(); ++b) ports.push_back(open_port(urls[b], fd[b]));
+          return ports;
+        } catch (const NoSuchBus&) {
+          ports.clear();
+          if (std::chrono::steady_clock::now() >= give_up) throw;
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+      }
+    }
+  }
   for (std::size_t b = 0; b < urls.size(); ++b) {
     const bool fd = t.buses.at(b).kind == BusKind::kFd;
     for (;;) {
@@ -82,6 +109,7 @@ std::vector<std::unique_ptr<Port>> open_ports(const std::vector<std::string>& ur
 
 bool wait_any(const std::vector<std::unique_ptr<Port>>& ports, int timeout_ms) {
   for (const auto& p : ports) {
+    p->flush();
     if (p->holds_frames()) return true;
   }
   std::vector<pollfd> fds;

@@ -68,7 +68,10 @@ void FaultProxy::run(const std::atomic<bool>& stop) {
   while (!stop.load()) {
     bool held = false;  // frames a port took off its descriptor with the last message
     for (const auto& bp : buses_) {
-      for (const auto& p : bp->ports) held = held || p->holds_frames();
+      for (const auto& p : bp->ports) {
+        p->flush();  // what the last pass forwarded
+        held = held || p->holds_frames();
+      }
     }
     if (!held && ::poll(fds.data(), fds.size(), 20) <= 0) continue;
     for (auto& bp : buses_) {

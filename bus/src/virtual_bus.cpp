@@ -12,6 +12,8 @@
 #include <array>
 #include <cerrno>
 #include <cstring>
+#include <cstdio>
+#include <deque>
 #include <ctime>
 #include <limits>
 #include <optional>
@@ -46,21 +48,51 @@ struct Pending {
   std::uint64_t seq;
 };
 
+/// FNV-1a, 64 bit, of the names joined: the group socket's name, short whatever the buses' names.
+std::string group_name(const std::vector<std::string>& names) {
+  std::uint64_t h = 14695981039346656037ULL;
+  for (const std::string& n : names) {
+    for (const char c : n + ",") h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return std::string("group-") + hex;
+}
+
+/// A non-blocking SEQPACKET socket listening on the abstract name of `name`; -1 with errno set.
+int listen_on(const std::string& name) {
+  const int fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+  if (fd < 0) return -1;
+  socklen_t len = 0;
+  const sockaddr_un a = abstract_address(name, len);
+  if (::bind(fd, reinterpret_cast<const sockaddr*>(&a), len) != 0 || ::listen(fd, 64) != 0) {
+    const int e = errno;
+    ::close(fd);
+    errno = e;
+    return -1;
+  }
+  return fd;
+}
+
 }  // namespace
 
-/// A node on a bus, and what the bus has delivered to it since the last flush.
-struct Client {
+/// A node's connection: to one bus, or (a group connection) to every bus of the server; and what
+/// the buses delivered to it since the last flush.
+struct VirtualBusServer::Connection {
   int fd;
+  bool group;
+  std::size_t bus;  // a one-bus connection's
   std::vector<WireFrame> out;
 };
 
 /// One bus's wire: its nodes, the frames waiting for it, the frame on it, what it measured.
 struct VirtualBusServer::Bus {
+  std::size_t index;
   std::string name;
   BusSpec spec;
   int listen_fd = -1;
-  std::vector<Client> clients;
-  std::uint64_t unflushed = 0;  // frames settled whose deliveries wait in the clients' `out`
+  std::vector<Connection*> clients;  // the connections on it (owned by the server)
+  std::uint64_t unflushed = 0;  // frames settled whose deliveries wait in the connections' `out`
   std::vector<Pending> pending;
   bool busy = false;  // a frame is on the wire
   Pending in_flight{};
@@ -86,33 +118,33 @@ VirtualBusServer::VirtualBusServer(const std::vector<std::string>& names, const 
   }
   if (::pipe2(wake_fd_, O_CLOEXEC) != 0) throw std::runtime_error(std::string("virtual bus: pipe: ") + std::strerror(errno));
   const std::uint64_t t0 = clock_ == BusClock::kRealTime ? monotonic_ns() : 0;
+  const auto listen_or_throw = [&](const std::string& name, const std::string& what) {
+    const int fd = listen_on(name);
+    if (fd >= 0) return fd;
+    const int e = errno;
+    close_all();
+    throw std::runtime_error("virtual bus '" + what + "': " + (e == EADDRINUSE ? std::string("already served by another process") : std::strerror(e)));
+  };
   for (std::size_t i = 0; i < names.size(); ++i) {
     auto b = std::make_unique<Bus>();
+    b->index = i;
     b->name = names[i];
     b->spec = specs[i];
     if (faults.any()) b->faults = std::make_unique<FaultInjector>(faults, i, specs[i], tick_period_ns_);
     b->free_ns = t0;
-    b->listen_fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
-    buses_.push_back(std::move(b));  // from here on the destructor closes it
-    Bus& bus = *buses_.back();
-    if (bus.listen_fd < 0) {
-      close_all();
-      throw std::runtime_error(std::string("virtual bus: socket: ") + std::strerror(errno));
-    }
-    socklen_t len = 0;
-    const sockaddr_un a = abstract_address(bus.name, len);
-    if (::bind(bus.listen_fd, reinterpret_cast<const sockaddr*>(&a), len) != 0 || ::listen(bus.listen_fd, 64) != 0) {
-      const int e = errno;
-      close_all();
-      throw std::runtime_error("virtual bus '" + names[i] + "': " + (e == EADDRINUSE ? std::string("already served by another process") : std::strerror(e)));
-    }
+    buses_.push_back(std::move(b));  // from here on the destructor closes its socket
+    buses_.back()->listen_fd = listen_or_throw(names[i], names[i]);
   }
+  if (names.size() > 1) group_listen_fd_ = listen_or_throw(group_name(names), names.front() + " (its group)");
   thread_ = std::thread([this] { serve(); });
 }
 
 void VirtualBusServer::close_all() {
+  for (const auto& c : connections_) ::close(c->fd);
+  connections_.clear();
+  if (group_listen_fd_ >= 0) ::close(group_listen_fd_);
+  group_listen_fd_ = -1;
   for (auto& b : buses_) {
-    for (const Client& c : b->clients) ::close(c.fd);
     if (b->listen_fd >= 0) ::close(b->listen_fd);
     b->log.reset();  // never closed: a walk that failed leaves no half-written log
   }
@@ -160,8 +192,10 @@ struct VirtualBusServer::Sink final : FaultSink {
   Sink(VirtualBusServer& s, Bus& b) : server(s), bus(b) {}
   void deliver(const WireFrame& w, int from) override { server.deliver(bus, w, from); }
   void withhold(const WireFrame& notice, int from) override {
-    for (Client& c : bus.clients) {
-      if (c.fd != from) c.out.push_back(notice);
+    WireFrame w = notice;
+    w.bus = static_cast<std::uint8_t>(bus.index);
+    for (Connection* c : bus.clients) {
+      if (c->fd != from) c->out.push_back(w);
     }
   }
   VirtualBusServer& server;
@@ -187,17 +221,49 @@ void VirtualBusServer::finish_frame(Bus& b) {
   ++b.unflushed;
 }
 
-void VirtualBusServer::flush(Bus& b) {
-  for (Client& c : b.clients) {
-    for (std::size_t done = 0; done < c.out.size(); done += kMaxFramesPerMessage) {
-      const std::size_t n = std::min(kMaxFramesPerMessage, c.out.size() - done);
-      ::send(c.fd, c.out.data() + done, n * sizeof(WireFrame), MSG_DONTWAIT | MSG_NOSIGNAL);
+void VirtualBusServer::flush() {
+  for (const auto& c : connections_) {
+    for (std::size_t done = 0; done < c->out.size(); done += kMaxFramesPerMessage) {
+      const std::size_t n = std::min(kMaxFramesPerMessage, c->out.size() - done);
+      ::send(c->fd, c->out.data() + done, n * sizeof(WireFrame), MSG_DONTWAIT | MSG_NOSIGNAL);
     }
-    c.out.clear();
+    c->out.clear();
   }
   std::lock_guard<std::mutex> lock(stats_mutex_);  // settled: handed on, in the nodes' sockets
-  b.stats.settled += b.unflushed;
-  b.unflushed = 0;
+  for (auto& b : buses_) {
+    b->stats.settled += b->unflushed;
+    b->unflushed = 0;
+  }
+}
+
+void VirtualBusServer::accept_all(int listen_fd, Bus* bus) {
+  // Every node waiting, before any frame is read: a frame reaches every node connected before it was sent.
+  for (int fd; (fd = ::accept4(listen_fd, nullptr, nullptr, SOCK_CLOEXEC)) >= 0;) {
+    const int buf = 1 << 20;
+    ::setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &buf, sizeof buf);
+    connections_.push_back(std::make_unique<Connection>(Connection{fd, bus == nullptr, bus != nullptr ? bus->index : 0, {}}));
+    Connection* c = connections_.back().get();
+    for (auto& b : buses_) {
+      if (bus == nullptr || b.get() == bus) b->clients.push_back(c);
+    }
+  }
+}
+
+void VirtualBusServer::take(Connection& c, const WireFrame& w, std::uint64_t seq) {
+  const std::size_t index = c.group ? w.bus : c.bus;
+  if (index >= buses_.size()) return;  // not the protocol's
+  Bus& b = *buses_[index];
+  const bool fd_frame = (w.flags & kWireFd) != 0;
+  if (!can::valid_length(w.len, fd_frame) || (fd_frame && b.spec.kind == BusKind::kClassic)) return;  // not on this bus
+  b.pending.push_back({w, c.fd, clock_ == BusClock::kRealTime ? monotonic_ns() : 0, seq});
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  ++b.stats.queued;
+}
+
+void VirtualBusServer::drop(Connection* c) {
+  ::close(c->fd);
+  for (auto& b : buses_) b->clients.erase(std::remove(b->clients.begin(), b->clients.end(), c), b->clients.end());
+  connections_.erase(std::remove_if(connections_.begin(), connections_.end(), [c](const auto& p) { return p.get() == c; }), connections_.end());
 }
 
 void VirtualBusServer::deliver(Bus& b, const WireFrame& w, int from) {
@@ -207,8 +273,10 @@ void VirtualBusServer::deliver(Bus& b, const WireFrame& w, int from) {
       b.log->write(from_wire(w), w.t_ns);
     }
   }
-  for (Client& c : b.clients) {
-    if (c.fd != from) c.out.push_back(w);
+  WireFrame out = w;
+  out.bus = static_cast<std::uint8_t>(b.index);
+  for (Connection* c : b.clients) {
+    if (c->fd != from) c->out.push_back(out);
   }
 }
 
@@ -240,13 +308,16 @@ void VirtualBusServer::serve() {
   ::prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
   std::uint64_t seq = 0;
   std::vector<pollfd> fds;
-  std::vector<Bus*> fd_bus;  // the bus of each entry of fds
-  std::vector<WireFrame> in(kMaxFramesPerMessage);  // one message as it arrives
+  std::vector<Connection*> fd_connection;  // the connection of each entry of fds from first_connection on
+  constexpr std::size_t kMessagesPerRead = 4;
+  std::vector<WireFrame> in(kMessagesPerRead * kMaxFramesPerMessage);  // the messages of one read
+  std::array<iovec, kMessagesPerRead> iov{};
+  std::array<mmsghdr, kMessagesPerRead> msgs{};
   for (;;) {
     // 1. On each bus: finish the frame on the wire when its time has come (deliver it to every
     //    other node), then start the next: the lowest id among those waiting wins. Virtual time
-    //    runs the wire until nothing waits; then each node gets what it was delivered, in one
-    //    message.
+    //    runs the wires until nothing waits; then each connection gets what was delivered to it,
+    //    on every bus, in one message.
     const std::uint64_t now = clock_ == BusClock::kRealTime ? monotonic_ns() : 0;
     std::uint64_t next_end = std::numeric_limits<std::uint64_t>::max();
     for (auto& bp : buses_) {
@@ -261,26 +332,22 @@ void VirtualBusServer::serve() {
         if (!b.busy && !b.pending.empty()) start_frame(b);
         if (b.busy) next_end = std::min(next_end, b.in_flight_end);
       }
-      flush(b);
     }
+    flush();
     // 2. Wait for input, or for the first frame on a wire to end (virtual time never waits).
     fds.assign({{wake_fd_[0], POLLIN, 0}});
-    fd_bus.assign({nullptr});
-    for (auto& b : buses_) {
-      fds.push_back({b->listen_fd, POLLIN, 0});
-      fd_bus.push_back(b.get());
-    }
-    const std::size_t first_client = fds.size();
-    for (auto& b : buses_) {
-      for (const Client& c : b->clients) {
-        fds.push_back({c.fd, POLLIN, 0});
-        fd_bus.push_back(b.get());
-      }
+    for (auto& b : buses_) fds.push_back({b->listen_fd, POLLIN, 0});
+    if (group_listen_fd_ >= 0) fds.push_back({group_listen_fd_, POLLIN, 0});
+    const std::size_t first_connection = fds.size();
+    fd_connection.clear();
+    for (const auto& c : connections_) {
+      fds.push_back({c->fd, POLLIN, 0});
+      fd_connection.push_back(c.get());
     }
     timespec timeout{};
     timespec* wait = nullptr;
     if (next_end != std::numeric_limits<std::uint64_t>::max()) {
-      const std::uint64_t t = clock_ == BusClock::kRealTime ? monotonic_ns() : next_end;
+      const std::uint64_t t = monotonic_ns();
       const std::uint64_t left = next_end > t ? next_end - t : 0;
       timeout.tv_sec = static_cast<time_t>(left / 1'000'000'000ULL);
       timeout.tv_nsec = static_cast<long>(left % 1'000'000'000ULL);
@@ -289,40 +356,30 @@ void VirtualBusServer::serve() {
     if (::ppoll(fds.data(), fds.size(), wait, nullptr) < 0 && errno != EINTR) return;
     if ((fds[0].revents & POLLIN) != 0) return;
     // 3. New nodes, and the frames nodes sent.
-    for (std::size_t i = 1; i < first_client; ++i) {
-      if ((fds[i].revents & POLLIN) == 0) continue;
-      // Every node waiting, before any frame is read: a frame reaches every node connected before it was sent.
-      for (int c; (c = ::accept4(fds[i].fd, nullptr, nullptr, SOCK_CLOEXEC)) >= 0;) {
-        const int buf = 1 << 20;
-        ::setsockopt(c, SOL_SOCKET, SO_SNDBUF, &buf, sizeof buf);
-        fd_bus[i]->clients.push_back({c, {}});
-      }
+    for (std::size_t i = 1; i < first_connection; ++i) {
+      if ((fds[i].revents & POLLIN) != 0) accept_all(fds[i].fd, i - 1 < buses_.size() ? buses_[i - 1].get() : nullptr);
     }
-    for (std::size_t i = first_client; i < fds.size(); ++i) {
+    for (std::size_t i = first_connection; i < fds.size(); ++i) {
       if ((fds[i].revents & (POLLIN | POLLHUP | POLLERR)) == 0) continue;
-      Bus& b = *fd_bus[i];
-      for (;;) {
-        const ssize_t n = ::recv(fds[i].fd, in.data(), in.size() * sizeof(WireFrame), MSG_DONTWAIT);
-        if (n > 0) {
-          const std::size_t frames = static_cast<std::size_t>(n) / sizeof(WireFrame);
-          if (static_cast<std::size_t>(n) != frames * sizeof(WireFrame)) continue;  // not the protocol's
-          for (std::size_t k = 0; k < frames; ++k) {
-            const WireFrame& w = in[k];
-            const bool fd_frame = (w.flags & kWireFd) != 0;
-            if (!can::valid_length(w.len, fd_frame) || (fd_frame && b.spec.kind == BusKind::kClassic)) continue;  // not on this bus
-            b.pending.push_back({w, fds[i].fd, clock_ == BusClock::kRealTime ? monotonic_ns() : 0, seq++});
-            std::lock_guard<std::mutex> lock(stats_mutex_);
-            ++b.stats.queued;
-          }
-          continue;
-        }
-        if (n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
-          ::close(fds[i].fd);
-          const int gone = fds[i].fd;
-          b.clients.erase(std::remove_if(b.clients.begin(), b.clients.end(), [gone](const Client& c) { return c.fd == gone; }), b.clients.end());
-        }
-        break;
+      Connection* c = fd_connection[i - first_connection];
+      // Every message waiting, in one call (recvmmsg returns what it has, at least the one poll saw).
+      for (std::size_t m = 0; m < kMessagesPerRead; ++m) {
+        iov[m] = {in.data() + m * kMaxFramesPerMessage, kMaxFramesPerMessage * sizeof(WireFrame)};
+        msgs[m] = {};
+        msgs[m].msg_hdr.msg_iov = &iov[m];
+        msgs[m].msg_hdr.msg_iovlen = 1;
       }
+      const int got = ::recvmmsg(c->fd, msgs.data(), kMessagesPerRead, MSG_DONTWAIT, nullptr);
+      if (got < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) continue;
+      bool closed = got < 0;
+      for (int m = 0; m < got; ++m) {
+        const std::size_t bytes = msgs[static_cast<std::size_t>(m)].msg_len;
+        if (bytes == 0) closed = true;  // an empty record: the peer is gone
+        if (bytes % sizeof(WireFrame) != 0) continue;  // not the protocol's
+        const WireFrame* frames = in.data() + static_cast<std::size_t>(m) * kMaxFramesPerMessage;
+        for (std::size_t k = 0; k < bytes / sizeof(WireFrame); ++k) take(*c, frames[k], seq++);
+      }
+      if (closed) drop(c);
     }
   }
 }
@@ -405,7 +462,107 @@ class VirtualPort final : public Port {
   std::size_t next_ = 0;                              // the next of them to hand out
 };
 
+/// One connection for a node's ports on every bus of a server: what they send waits here until
+/// flush() sends it all in one message; what arrives is sorted into each bus's queue.
+class GroupConnection {
+ public:
+  GroupConnection(int fd, std::vector<std::string> names) : fd_(fd), names_(std::move(names)), in_(names_.size()) {}
+  ~GroupConnection() {
+    try {
+      flush();
+    } catch (const std::exception&) {  // the bus is gone: nothing to tell it
+    }
+    ::close(fd_);
+  }
+  GroupConnection(const GroupConnection&) = delete;
+  GroupConnection& operator=(const GroupConnection&) = delete;
+
+  void stage(const WireFrame& w) { out_.push_back(w); }
+  void flush() {
+    for (std::size_t done = 0; done < out_.size(); done += kMaxFramesPerMessage) {
+      const std::size_t n = std::min(kMaxFramesPerMessage, out_.size() - done);
+      const auto bytes = static_cast<ssize_t>(n * sizeof(WireFrame));
+      if (::send(fd_, out_.data() + done, static_cast<std::size_t>(bytes), MSG_NOSIGNAL) != bytes) {
+        out_.clear();
+        throw std::runtime_error("virtual bus " + names_.front() + " is gone: " + std::strerror(errno));
+      }
+    }
+    out_.clear();
+  }
+  /// Bus `bus`'s next frame: from its queue, or from the messages waiting on the socket (one
+  /// system call each), waiting up to `timeout_ms` for one if none is.
+  bool next(std::size_t bus, Received& r, int timeout_ms) {
+    flush();
+    std::deque<Received>& q = in_[bus];
+    while (q.empty()) {
+      if (timeout_ms != 0) {
+        pollfd p{fd_, POLLIN, 0};
+        if (::poll(&p, 1, timeout_ms) <= 0) return false;
+      }
+      const ssize_t n = ::recv(fd_, buffer_.data(), buffer_.size() * sizeof(WireFrame), MSG_DONTWAIT);
+      if (n == 0) throw BusClosed("virtual bus " + names_[bus] + " closed");
+      if (n < 0) return false;
+      if (static_cast<std::size_t>(n) % sizeof(WireFrame) != 0) continue;  // not the protocol's
+      for (std::size_t k = 0; k < static_cast<std::size_t>(n) / sizeof(WireFrame); ++k) {
+        if (buffer_[k].bus < in_.size()) in_[buffer_[k].bus].push_back(received_of(buffer_[k]));
+      }
+    }
+    r = q.front();
+    q.pop_front();
+    return true;
+  }
+  bool holds(std::size_t bus) const { return !in_[bus].empty(); }
+  int fd() const { return fd_; }
+  const std::string& name(std::size_t bus) const { return names_[bus]; }
+
+ private:
+  int fd_;
+  std::vector<std::string> names_;
+  std::vector<WireFrame> out_;
+  std::vector<std::deque<Received>> in_;
+  std::array<WireFrame, kMaxFramesPerMessage> buffer_{};
+};
+
+class GroupPort final : public Port {
+ public:
+  GroupPort(std::shared_ptr<GroupConnection> c, std::size_t bus, bool fd_frames) : c_(std::move(c)), bus_(bus), fd_frames_(fd_frames) {}
+  /// Queued with the other buses' until flush() (or the next receive or wait) sends them.
+  void send(const can::Frame& f) override { stage(to_wire(f)); }
+  void forward(const Received& r) override { stage(to_wire(r)); }
+  void flush() override { c_->flush(); }
+  bool receive(Received& r, int timeout_ms) override { return c_->next(bus_, r, timeout_ms); }
+  bool holds_frames() const override { return c_->holds(bus_); }
+  int fd() const override { return c_->fd(); }
+  std::string name() const override { return "virtual:" + c_->name(bus_); }
+
+ private:
+  void stage(WireFrame w) {
+    if (fd_frames_) w.flags |= kWireFd;  // an FD node sends FD frames
+    w.bus = static_cast<std::uint8_t>(bus_);
+    c_->stage(w);
+  }
+  std::shared_ptr<GroupConnection> c_;
+  std::size_t bus_;
+  bool fd_frames_;
+};
+
 }  // namespace
+
+std::vector<std::unique_ptr<Port>> open_virtual_group(const std::vector<std::string>& names, const std::vector<bool>& fd_frames) {
+  const int fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
+  if (fd < 0) throw std::runtime_error(std::string("virtual bus: socket: ") + std::strerror(errno));
+  socklen_t len = 0;
+  const sockaddr_un a = abstract_address(group_name(names), len);
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&a), len) != 0) {
+    const int e = errno;
+    ::close(fd);
+    throw NoSuchBus("no virtual buses '" + names.front() + "'... served together on this host (" + std::strerror(e) + ")");
+  }
+  const auto c = std::make_shared<GroupConnection>(fd, names);
+  std::vector<std::unique_ptr<Port>> ports;
+  for (std::size_t b = 0; b < names.size(); ++b) ports.push_back(std::make_unique<GroupPort>(c, b, fd_frames.at(b)));
+  return ports;
+}
 
 std::unique_ptr<Port> open_virtual_port(const std::string& name, bool fd_frames) {
   return std::make_unique<VirtualPort>(name, fd_frames);

@@ -1,8 +1,9 @@
 // The virtual bus's messages between a node and the server, and the wire arithmetic the bus, the
 // proxy and the local bus share. A message (one SOCK_SEQPACKET record) holds 1 to
-// kMaxFramesPerMessage WireFrames back to back: a node sends a tick's frames for a bus in one,
-// and the server hands each node what a pass over its wire delivered in one, so that a tick costs
-// a few system calls per bus and direction instead of a few per frame.
+// kMaxFramesPerMessage WireFrames back to back. A node on all of a server's buses connects once
+// (a group connection, each frame tagged with its bus): it sends a tick's frames for every bus in
+// one message, and the server hands it what a pass over the wires delivered in one, so that a
+// tick costs one message per direction instead of one per frame.
 #pragma once
 
 #include <algorithm>
@@ -29,6 +30,7 @@ struct WireFrame {
   std::uint8_t len;
   std::uint8_t flags;
   std::uint8_t data[can::kFdMaxData];
+  std::uint8_t bus;    ///< on a group connection (one socket for all of a server's buses): the bus index
   std::uint64_t t_ns;  ///< set by the server: end of the frame's transmission
 };
 

@@ -4,6 +4,7 @@
 #include "boogie/common/can/quantize.hpp"
 #include "boogie/core/controller.hpp"
 #include "boogie/core/firmware_node.hpp"
+#include "boogie/core/policy_blob.hpp"
 
 namespace {
 
@@ -49,10 +50,18 @@ int run_node(float angle_rad) {
   return node.commands(out.tau_Nm)[0].data[2] + (node.feedback_complete() ? 1 : 0);
 }
 
+/// The exported policy's blob read in place, as a firmware loading one from flash would.
+int run_blob(std::uint8_t first) {
+  alignas(4) static std::uint8_t blob[64] = {};
+  blob[0] = first;
+  boogie::core::PolicyBlob b;
+  return static_cast<int>(boogie::core::parse_policy_blob(blob, sizeof blob, b).status);
+}
+
 int run_all() {
   volatile float tau_Nm = 1.5f;  // not a constant: the codec's arithmetic stays in the image
   return run_controller<float>(boogie::core::Gait::kTripod) + run_controller<boogie::Q7_24>(boogie::core::Gait::kWave) +
-         run_protocol(tau_Nm) + run_node(tau_Nm);
+         run_protocol(tau_Nm) + run_node(tau_Nm) + run_blob(static_cast<std::uint8_t>(tau_Nm));
 }
 
 }  // namespace

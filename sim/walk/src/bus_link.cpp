@@ -292,6 +292,7 @@ class BusLink final : public Link {
       frames_sent_ += burst_.size();
       sent_on_bus_[b] += burst_.size();
     }
+    for (const auto& p : sim_ports_) p->flush();  // ports that share a connection: every bus's in one message
   }
 
   /// Before the first tick: the firmware's heartbeat on every bus says it is there to answer.

@@ -4,12 +4,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include <gtest/gtest.h>
 
 #include <zlib.h>
 
+#include "boogie/core/policy_blob.hpp"
 #include "boogie/core/policy_net.hpp"
 #include "boogie/core/policy_runner.hpp"
 #include "boogie/fw/policy_blob.hpp"
@@ -244,6 +247,55 @@ TEST(Export, AThesisPolicyIsRefused) {
   std::mt19937_64 rng(1);
   const Policy p{"thesis", env::ActionSpace::kTripod, Mlp({75, 8, 3}, Output::kTanh, rng), "test"};
   EXPECT_THROW(quantise_policy(p, random_observations(10, 75, 1)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace boogie::train
+
+namespace boogie::train {
+namespace {
+
+// The blob's format is the core's (core/policy_blob.hpp): its CRC is zlib's, and the core reads
+// the shipped blob in place — the network it views is the loader's, array for array, and infers
+// the same actions — while a flipped byte, a short file or a misaligned start are refused.
+TEST(Export, TheCoreReadsTheShippedBlobInPlaceAsTheLoaderDoes) {
+  std::mt19937 rng(7);
+  std::vector<std::uint8_t> noise(1000);
+  for (auto& b : noise) b = static_cast<std::uint8_t>(rng());
+  EXPECT_EQ(core::crc32(noise.data(), noise.size()), static_cast<std::uint32_t>(::crc32(::crc32(0L, Z_NULL, 0), noise.data(), 1000)));
+
+  std::ifstream in(BOOGIE_DEFAULT_POLICY, std::ios::binary);
+  const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  ASSERT_GT(bytes.size(), 1000U);
+  core::PolicyBlob blob;
+  ASSERT_EQ(core::parse_policy_blob(bytes.data(), bytes.size(), blob).status, core::BlobStatus::kOk);
+  const fw::QuantisedPolicy loaded = fw::decode_policy_blob(bytes, "default.bqn");
+  const core::NetView<std::int16_t> v = loaded.view();
+  ASSERT_EQ(blob.net.layers, v.layers);
+  for (std::size_t l = 0; l < v.layers; ++l) {
+    const auto& a = blob.net.layer[l];
+    const auto& b = v.layer[l];
+    ASSERT_EQ(a.rows, b.rows);
+    ASSERT_EQ(a.stride, b.stride);
+    EXPECT_TRUE(std::equal(a.weights, a.weights + core::q15_weight_count(a.rows, a.stride), b.weights)) << "layer " << l;
+    EXPECT_TRUE(std::equal(a.bias, a.bias + a.rows, b.bias)) << "layer " << l;
+    EXPECT_GE(reinterpret_cast<const std::uint8_t*>(a.weights), bytes.data());  // in place
+    EXPECT_LT(reinterpret_cast<const std::uint8_t*>(a.weights), bytes.data() + bytes.size());
+  }
+  EXPECT_EQ(blob.mapping.period_ticks, loaded.mapping.period_ticks);
+  EXPECT_EQ(blob.mapping.smoothing, loaded.mapping.smoothing);
+  core::PolicyNet<std::int16_t> in_place(blob.net), copied(v);
+  std::array<float, core::kMaxObservation> obs{};
+  for (std::size_t i = 0; i < obs.size(); ++i) obs[i] = 0.02f * static_cast<float>(i % 40) - 0.4f;
+  EXPECT_EQ(in_place.infer(obs.data()), copied.infer(obs.data()));
+
+  std::vector<std::uint8_t> b = bytes;
+  b[b.size() / 3] ^= 0x01;
+  EXPECT_EQ(core::parse_policy_blob(b.data(), b.size(), blob).status, core::BlobStatus::kCrc);
+  EXPECT_EQ(core::parse_policy_blob(bytes.data(), 12, blob).status, core::BlobStatus::kTruncated);
+  std::vector<std::uint8_t> shifted(bytes.size() + 1);
+  std::copy(bytes.begin(), bytes.end(), shifted.begin() + 1);
+  EXPECT_EQ(core::parse_policy_blob(shifted.data() + 1, bytes.size(), blob).status, core::BlobStatus::kMisaligned);
 }
 
 }  // namespace

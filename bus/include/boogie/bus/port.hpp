@@ -50,6 +50,10 @@ class Port {
   /// late · 0x1000 | id (no node of the protocol sends extended ids), and receive() reads the
   /// marks back; the virtual bus carries them in its own message.
   virtual void forward(const Received& r) = 0;
+  /// Sends what waits: a port that shares its connection with other buses' (a virtual bus's
+  /// group connection) holds what it is given until then, so that a tick's frames for every bus
+  /// go in one message. receive() and wait_any() flush first; a node flushes each tick's end.
+  virtual void flush() {}
   /// Waits up to `timeout_ms` (0: just look, −1: forever) for a frame; false if none came.
   virtual bool receive(Received& r, int timeout_ms) = 0;
   /// A descriptor that becomes readable when a frame is waiting (for poll over several buses).

@@ -87,14 +87,21 @@ class VirtualBusServer {
 
  private:
   struct Bus;
+  struct Connection;
   struct Sink;  // a bus's fault injector delivers through it
   void serve();
   /// The frame on the wire has ended: to every other node, through the faults if there are any.
   void finish_frame(Bus& b);
-  /// Hands each node of `b` what the wire delivered to it since the last flush, in one message.
-  void flush(Bus& b);
+  /// Hands each connection what the wires delivered to it since the last flush, in one message.
+  void flush();
   void start_frame(Bus& b) const;
   void deliver(Bus& b, const WireFrame& w, int from);
+  /// Accepts every node waiting on `listen_fd`: bus `bus`'s, or (null) the group socket's.
+  void accept_all(int listen_fd, Bus* bus);
+  /// A frame `c` sent, onto its bus's queue.
+  void take(Connection& c, const WireFrame& w, std::uint64_t seq);
+  /// Closes a connection that is gone.
+  void drop(Connection* c);
   void close_all();
 
   BusClock clock_;
@@ -102,6 +109,8 @@ class VirtualBusServer {
   int wake_fd_[2] = {-1, -1};  // self-pipe to stop the thread
   mutable std::mutex stats_mutex_;  // guards every bus's stats and log
   std::vector<std::unique_ptr<Bus>> buses_;
+  int group_listen_fd_ = -1;  // the group socket (several buses), for nodes on all of them
+  std::vector<std::unique_ptr<Connection>> connections_;
   std::thread thread_;
 };
 

@@ -53,6 +53,7 @@ void LinuxFirmware::flush() {
     for (const can::Frame& f : burst) report_.heartbeats_sent += f.id == can::heartbeat_id(can::Node::kFirmware) ? 1U : 0U;
     burst.clear();
   }
+  for (const auto& p : ports_) p->flush();  // ports that share a connection: every bus's in one message
 }
 
 void LinuxFirmware::announce() {

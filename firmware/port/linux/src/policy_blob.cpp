@@ -1,7 +1,5 @@
 #include "boogie/fw/policy_blob.hpp"
 
-#include <zlib.h>
-
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -30,39 +28,7 @@ class Writer {
   std::vector<std::uint8_t> bytes;
 };
 
-class Reader {
- public:
-  Reader(const std::vector<std::uint8_t>& b, std::size_t end, const std::string& what) : bytes_(b), end_(end), what_(what) {}
-  template <class T>
-  T get() {
-    if (end_ - at_ < sizeof(T)) fail("is shorter than its layer sizes say (truncated?)");
-    T v;
-    std::memcpy(&v, bytes_.data() + at_, sizeof(T));
-    at_ += sizeof(T);
-    return v;
-  }
-  template <class T>
-  std::vector<T> get_array(std::size_t n) {
-    if ((end_ - at_) / sizeof(T) < n) fail("is shorter than its layer sizes say (truncated?)");
-    std::vector<T> v(n);
-    if (n > 0) std::memcpy(v.data(), bytes_.data() + at_, n * sizeof(T));  // an empty vector's data() may be null: memcpy(null, .., 0) is UB
-    at_ += n * sizeof(T);
-    at_ = std::min(end_, (at_ + 3) / 4 * 4);
-    return v;
-  }
-  [[noreturn]] void fail(const std::string& fault) const { throw std::runtime_error(what_ + ": " + fault); }
-  std::size_t at() const { return at_; }
-
- private:
-  const std::vector<std::uint8_t>& bytes_;
-  std::size_t end_;
-  const std::string& what_;
-  std::size_t at_ = 0;
-};
-
-std::uint32_t crc32_of(const std::uint8_t* p, std::size_t n) {
-  return static_cast<std::uint32_t>(::crc32(::crc32(0L, Z_NULL, 0), p, static_cast<uInt>(n)));
-}
+[[noreturn]] void fail(const std::string& what, const std::string& fault) { throw std::runtime_error(what + ": " + fault); }
 
 }  // namespace
 
@@ -150,64 +116,51 @@ std::vector<std::uint8_t> encode_policy_blob(const QuantisedPolicy& p) {
     }
     w.put_array(q.weights);
   }
-  w.put(crc32_of(w.bytes.data(), w.bytes.size()));
+  w.put(core::crc32(w.bytes.data(), w.bytes.size()));
   return w.bytes;
 }
 
 QuantisedPolicy decode_policy_blob(const std::vector<std::uint8_t>& bytes, const std::string& what) {
-  if (bytes.size() < 8 || std::memcmp(bytes.data(), kPolicyBlobMagic, 8) != 0) {
-    throw std::runtime_error(what + ": not an exported policy (no BOOGIEQN magic; `boogie export` writes one)");
+  core::PolicyBlob blob;
+  const core::BlobFault f = core::parse_policy_blob(bytes.data(), bytes.size(), blob);  // a vector's data are aligned
+  switch (f.status) {
+    case core::BlobStatus::kOk: break;
+    case core::BlobStatus::kNotABlob: fail(what, "not an exported policy (no BOOGIEQN magic; `boogie export` writes one)");
+    case core::BlobStatus::kTruncated: fail(what, "truncated (" + std::to_string(bytes.size()) + " bytes)");
+    case core::BlobStatus::kVersion:
+      fail(what, "version " + std::to_string(f.value) + ", this firmware reads version " + std::to_string(kPolicyBlobVersion));
+    case core::BlobStatus::kCrc: fail(what, "CRC-32 mismatch (corrupt or truncated)");
+    case core::BlobStatus::kSpace: fail(what, "has an unknown action space " + std::to_string(f.value));
+    case core::BlobStatus::kLayout:
+      fail(what, "observes layout " + std::to_string(f.value) + ", the firmware builds layout " + std::to_string(kObservationLayout));
+    case core::BlobStatus::kLayers: fail(what, "has " + std::to_string(f.value) + " layers (1.." + std::to_string(core::kMaxPolicyLayers) + ")");
+    case core::BlobStatus::kLayerShape:
+      fail(what, "has a layer of " + std::to_string(f.rows) + " × " + std::to_string(f.cols) + " (stride " + std::to_string(f.stride) +
+           "), beyond the firmware's " + std::to_string(core::kMaxPolicyWidth));
+    case core::BlobStatus::kShort: fail(what, "is shorter than its layer sizes say (truncated?)");
+    case core::BlobStatus::kSize: fail(what, "is " + std::to_string(f.value) + " bytes, its layer sizes say " + std::to_string(f.expected));
+    case core::BlobStatus::kMisaligned: fail(what, "is not on a 4-byte boundary");
   }
-  if (bytes.size() < 16) throw std::runtime_error(what + ": truncated (" + std::to_string(bytes.size()) + " bytes)");
-  std::uint32_t version = 0;
-  std::memcpy(&version, bytes.data() + 8, 4);
-  if (version != kPolicyBlobVersion) {
-    throw std::runtime_error(what + ": version " + std::to_string(version) + ", this firmware reads version " + std::to_string(kPolicyBlobVersion));
-  }
-  std::uint32_t crc = 0;
-  std::memcpy(&crc, bytes.data() + bytes.size() - 4, 4);
-  if (crc != crc32_of(bytes.data(), bytes.size() - 4)) throw std::runtime_error(what + ": CRC-32 mismatch (corrupt or truncated)");
-  Reader r(bytes, bytes.size() - 4, what);
-  r.get_array<std::uint8_t>(12);  // magic and version, checked above
+  // Arrays of its own: the blob's bytes need not outlive the policy.
   QuantisedPolicy p;
-  const auto layers = r.get<std::uint8_t>();
-  const auto space = r.get<std::uint8_t>();
-  const auto residual = r.get<std::uint8_t>();
-  const auto layout = r.get<std::uint8_t>();
-  if (space > static_cast<std::uint8_t>(core::ActionSpace::kTripod)) r.fail("has an unknown action space " + std::to_string(space));
-  if (layout != kObservationLayout) r.fail("observes layout " + std::to_string(layout) + ", the firmware builds layout " + std::to_string(kObservationLayout));
-  if (layers == 0 || layers > core::kMaxPolicyLayers) r.fail("has " + std::to_string(layers) + " layers (1.." + std::to_string(core::kMaxPolicyLayers) + ")");
-  core::ActionMapping& m = p.mapping;
-  m.space = static_cast<core::ActionSpace>(space);
-  m.residual = residual != 0;
-  m.period_ticks = r.get<std::uint16_t>();
-  r.get<std::uint16_t>();
-  for (double* f : {&m.mu_nominal, &m.mu_span, &m.mu_max, &m.theta_nominal_rad, &m.theta_span_rad, &m.theta_max_rad, &m.smoothing}) {
-    *f = static_cast<double>(r.get<float>());
+  p.mapping = blob.mapping;
+  for (std::size_t l = 0; l < blob.net.layers; ++l) {
+    const core::LayerView<std::int16_t>& v = blob.net.layer[l];
+    QuantisedLayer& q = p.layers.emplace_back();
+    q.rows = v.rows;
+    q.cols = v.cols;
+    q.stride = v.stride;
+    // Copied as bytes (memcpy): the blob's storage holds bytes, not objects of the arrays' types.
+    const auto copy = [](auto& to, const void* from, std::size_t n) {
+      to.resize(n);
+      if (n > 0) std::memcpy(to.data(), from, n * sizeof(to[0]));
+    };
+    copy(q.bias, v.bias, v.rows);
+    if (v.shift != nullptr) copy(q.shift, v.shift, v.rows);
+    if (v.out_scale != nullptr) copy(q.out_scale, v.out_scale, v.rows);
+    copy(q.weights, v.weights, core::q15_weight_count(v.rows, v.stride));
   }
-  p.layers.resize(layers);
-  for (QuantisedLayer& q : p.layers) {
-    q.rows = r.get<std::uint16_t>();
-    q.cols = r.get<std::uint16_t>();
-    q.stride = r.get<std::uint16_t>();
-    r.get<std::uint16_t>();
-    if (q.rows == 0 || q.rows > core::kMaxPolicyWidth || q.stride > core::kMaxPolicyWidth || q.cols > q.stride) {
-      r.fail("has a layer of " + std::to_string(q.rows) + " × " + std::to_string(q.cols) + " (stride " + std::to_string(q.stride) +
-             "), beyond the firmware's " + std::to_string(core::kMaxPolicyWidth));
-    }
-  }
-  for (std::size_t l = 0; l < p.layers.size(); ++l) {
-    QuantisedLayer& q = p.layers[l];
-    q.bias = r.get_array<std::int32_t>(q.rows);
-    if (l + 1 < p.layers.size()) {
-      q.shift = r.get_array<std::int8_t>(q.rows);
-    } else {
-      q.out_scale = r.get_array<float>(q.rows);
-    }
-    q.weights = r.get_array<std::int16_t>(core::q15_weight_count(q.rows, q.stride));
-  }
-  if (r.at() != bytes.size() - 4) r.fail("is " + std::to_string(bytes.size()) + " bytes, its layer sizes say " + std::to_string(r.at() + 4));
-  if (const std::string fault = p.check(); !fault.empty()) r.fail(fault);
+  if (const std::string fault = p.check(); !fault.empty()) fail(what, fault);
   return p;
 }
 

@@ -1,21 +1,8 @@
 // The exported policy as the Linux port loads it: the quantised network (core::PolicyNet<int16>)
-// and its action mapping, in a versioned blob that `boogie export` writes.
-//
-// Layout, little-endian, every section starting on a 4-byte boundary:
-//   u8[8]  magic "BOOGIEQN"
-//   u32    version (kPolicyBlobVersion)
-//   u8     layers L (1..core::kMaxPolicyLayers), u8 action space (core::ActionSpace),
-//   u8     residual (0/1), u8 observation layout (kObservationLayout)
-//   u16    period_ticks, u16 reserved (0)
-//   f32 ×7 μ nominal, μ span, μ max, θ nominal, θ span, θ max [rad], smoothing
-//   per layer: u16 rows, u16 cols, u16 stride, u16 reserved (0)
-//   per layer: i32 bias[rows]; hidden: i8 shift[rows]; output: f32 out_scale[rows];
-//              i16 weights[core::q15_weight_count(rows, stride)], in the int16 kernel's
-//              blocks of rows (core::q15_weight_index; each section zero-padded to 4 bytes)
-//   u32    CRC-32 (zlib) of every byte before it
-// The loader rejects a wrong magic, version, size or CRC, and a network that does not fit the
-// firmware's buffers, its observation and actions, or the no-overflow bound, with a one-line
-// message.
+// and its action mapping, in arrays of its own, read from and written to the blob whose format
+// core/policy_blob.hpp defines. The loader rejects a wrong magic, version, size or CRC, and a
+// network that does not fit the firmware's buffers, its observation and actions, or the
+// no-overflow bound, with a one-line message.
 #pragma once
 
 #include <cstdint>
@@ -23,16 +10,15 @@
 #include <string>
 #include <vector>
 
-#include "boogie/core/policy_net.hpp"
+#include "boogie/core/policy_blob.hpp"
 #include "boogie/core/policy_io.hpp"
+#include "boogie/core/policy_net.hpp"
 
 namespace boogie::fw {
 
-inline constexpr char kPolicyBlobMagic[9] = "BOOGIEQN";
-/// 2: the weights in blocks of rows (version 1 had them row by row).
-inline constexpr std::uint32_t kPolicyBlobVersion = 2;
-/// The observation the network takes: 1 = core::observe's.
-inline constexpr std::uint8_t kObservationLayout = 1;
+using core::kObservationLayout;
+using core::kPolicyBlobMagic;
+using core::kPolicyBlobVersion;
 
 /// A quantised network that owns its arrays.
 struct QuantisedLayer {
