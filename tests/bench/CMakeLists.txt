@@ -36,6 +36,6 @@ add_test(NAME bench.train_smoke COMMAND train_bench --benchmark_min_time=0.01)
 # (release build only: the script runs build/release's benchmarks, the mcu tests' QEMU runs and
 # training under mpirun; 2.5 min on 2 cores). The table has 25 rows.
 if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
-  add_test(NAME Benchmarks.QuickRunWritesEveryRow COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks_smoke.sh ${PROJECT_SOURCE_DIR} 24)
+  add_test(NAME Benchmarks.QuickRunWritesEveryRow COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks_smoke.sh ${PROJECT_SOURCE_DIR} 25)
   set_tests_properties(Benchmarks.QuickRunWritesEveryRow PROPERTIES TIMEOUT 900 COST 400)
 endif()

@@ -52,7 +52,10 @@ ctest --test-dir build/release -L mcu -V 2>&1 | grep '\[figure\]' >"$work/mcu.tx
 
 echo "benchmarks: hyperfine (whole walks over each bus path)" >&2
 walk="$boogie walk --duration 5 --policy none --no-plots --out $work/walk"
-hyperfine --runs "$reps" --warmup 1 --export-json "$work/hyperfine.json" -n local "$walk" -n virtual "$walk --can virtual:bench-$$" >/dev/null
+# The two-process run: the firmware (boogie fw) and the simulator (boogie sim) over a virtual bus.
+two="$boogie fw --can virtual:bench2-\$\$ --policy none --json >/dev/null & $boogie sim --can virtual:bench2-\$\$ --duration 5 --policy none --no-plots --out $work/two; wait"
+hyperfine --runs "$reps" --warmup 1 --export-json "$work/hyperfine.json" -n local "$walk" -n virtual "$walk --can virtual:bench-$$" \
+  -n two-process "bash -c '$two'" >/dev/null
 
 echo "benchmarks: training across MPI ranks (1, 2, 3; and two threads)" >&2
 # The training loop's own rate (the "budget done" line's steps/s: without start-up, the final

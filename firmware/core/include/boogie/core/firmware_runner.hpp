@@ -22,7 +22,8 @@
 
 namespace boogie::core {
 
-/// How the firmware is wired: how many buses it sits on, and the bus each leg's command goes on.
+/// How the firmware is wired: how many buses it sits on (at most kMaxBuses), and the bus each
+/// leg's command goes on.
 struct BusWiring {
   std::size_t buses = can::kDefaultBuses;
   std::array<std::uint8_t, robot::kNumLegs> leg_bus = [] {
@@ -94,7 +95,7 @@ class FirmwareRunner {
   template <CanDriver Can>
   void announce(Can& can) {
     const can::Frame h = node_.heartbeat();
-    for (std::size_t b = 0; b < wiring_.buses; ++b) can.send(b, h);
+    for (std::size_t b = 0; b < wiring_.buses && b < kMaxBuses; ++b) can.send(b, h);
   }
 
   /// The last tick's targets and torques (before the first: the initial pose's).
