@@ -1,9 +1,10 @@
 // Runs both number types of the controller so that every core function is referenced by the
-// image; see CMakeLists.txt. This image is linked, not run (the QEMU port is its own issue).
+// image; see CMakeLists.txt. This image is linked, not run (the firmware image, firmware/port/mps2,
+// runs in QEMU).
 #include "boogie/common/can/protocol.hpp"
 #include "boogie/common/can/quantize.hpp"
 #include "boogie/core/controller.hpp"
-#include "boogie/core/firmware_node.hpp"
+#include "boogie/core/firmware_runner.hpp"
 #include "boogie/core/policy_blob.hpp"
 
 namespace {
@@ -36,18 +37,33 @@ int run_protocol(float tau_Nm) {
   return (ok ? 0 : 1) + (can::decode(f, feedback) ? feedback.angle : 0);
 }
 
-/// The firmware node around the float controller: feedback in, supervisor, commands out.
+/// The firmware's runner around the float controller: feedback in, supervisor, commands out.
+struct FeedbackCan {
+  boogie::can::Frame frames[18];
+  std::size_t next = 0;
+  std::uint8_t first_command_byte = 0;
+  std::size_t sent = 0;
+  const boogie::can::Frame* receive(std::size_t& bus) {
+    if (next == 18) return nullptr;
+    bus = 0;
+    return &frames[next++];
+  }
+  void send(std::size_t, const boogie::can::Frame& f) {
+    if (sent++ == 0) first_command_byte = f.data[2];
+  }
+};
+boogie::core::FirmwareRunner<float> g_runner(boogie::core::FirmwareNodeConfig{}, boogie::core::BusWiring{}, boogie::core::ControllerConfig{},
+                                             boogie::core::Gait::kTripod, boogie::core::CpgInput<float>{});
+FeedbackCan g_can;
+
 int run_node(float angle_rad) {
   namespace can = boogie::can;
-  boogie::core::FirmwareNode<float> node;
-  boogie::core::Controller<float> controller(boogie::core::ControllerConfig{}, boogie::core::Gait::kTripod);
   can::E2eSender tx;
   for (std::uint8_t j = 0; j < 18; ++j) {
-    node.on_frame(can::encode(can::ServoFeedback{j, can::kServoEnabled, can::quantize<std::int16_t>(angle_rad, 1e-4f), 0, 0}, tx), 0, 1);
+    g_can.frames[j] = can::encode(can::ServoFeedback{j, can::kServoEnabled, can::quantize<std::int16_t>(angle_rad, 1e-4f), 0, 0}, tx);
   }
-  node.supervise(1);
-  const auto& out = controller.tick(node.sensors(), boogie::core::CpgInput<float>{});
-  return node.commands(out.tau_Nm)[0].data[2] + (node.feedback_complete() ? 1 : 0);
+  g_runner.step(g_can);
+  return g_can.first_command_byte + (g_runner.node().feedback_complete() ? 1 : 0);
 }
 
 /// The exported policy's blob read in place, as a firmware loading one from flash would.
