@@ -59,7 +59,7 @@ std::string metrics(const std::filesystem::path& summary) {
 }
 
 // The firmware started first waits for the simulator's bus; the simulator waits for the
-// firmware's heartbeat; the walk then gives the direct call's numbers to the last digit. Both
+// firmware's heartbeat; the walk then gives the local bus walk's numbers to the last digit. Both
 // sides by default: the firmware runs the shipped policy (the simulator places the robot as it
 // starts), as `boogie walk` does.
 /// A channel's events in an LCM log: (timestamp, payload) in order.
@@ -102,12 +102,12 @@ TEST(SimAndFw, TwoProcessesWalkExactlyLikeTheLocalBus) {
   };
   EXPECT_EQ(field(summary, "frames_from_plant"), field(report, "frames_heard"));
   EXPECT_EQ(field(summary, "frames_to_plant"), field(report, "frames_sent"));
-  // The firmware process's own largest controller torque is the direct call's (the limit: 10 N m).
+  // The firmware process's own largest controller torque is the local bus walk's (the limit: 10 N m).
   const std::string local = slurp(dir / "local" / "summary.json");
   ASSERT_FALSE(field(report, "max_abs_controller_torque_Nm").empty()) << report;
   EXPECT_DOUBLE_EQ(std::stod(field(report, "max_abs_controller_torque_Nm")), std::stod(field(local, "max_abs_controller_torque_Nm")));
   // The firmware process's telemetry: its CPG every tick and each policy action, message for
-  // message what the firmware of the direct call recorded.
+  // message what the firmware of the local bus walk recorded.
   for (const char* channel : {telemetry::kCpgChannel, telemetry::kPolicyChannel}) {
     const auto from_fw = channel_events(dir / "fw.lcmlog", channel);
     EXPECT_EQ(from_fw.size(), std::string(channel) == telemetry::kCpgChannel ? 2000U : 40U) << channel;

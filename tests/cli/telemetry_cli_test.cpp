@@ -32,6 +32,12 @@ std::map<std::string, int> count_log(const std::filesystem::path& path) {
 
 /// Runs `script` under `sh` in a new network namespace (only a loopback, no route out) and
 /// returns its standard output.
+/// The subscriber's socket buffer (LCM's recv_buf_size, up to the kernel's rmem_max): a walk that
+/// cannot keep real time (under ASan, or on a loaded machine) sends as fast as it runs, and the
+/// default 208 KiB (about 160 of its datagrams) dropped up to a fifth of a 0.3 s walk's 1,210
+/// messages when the subscriber lost the CPU for a moment.
+constexpr const char* kSubscriberBuffer = "&recv_buf_size=4194304";
+
 std::string in_private_network(const std::string& script) {
   const std::string cmd = "unshare -n sh -c '" + script + "'";
   std::unique_ptr<FILE, int (*)(FILE*)> p(::popen(cmd.c_str(), "r"), ::pclose);
@@ -89,7 +95,7 @@ TEST(Telemetry, TheWalksLcmLogReplaysEveryMessageToASubscriberInAPrivateNetwork)
   // buffer: at full speed, with the whole suite beside it, 2 of 1,503 were lost once); the
   // subscriber ends when every message has come (or after 30 s).
   const std::string script = "set -e; ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo; "
-                             "mkfifo " + fifo + "; " + BOOGIE_LCM_COUNT + " \"" + url + "\" " + std::to_string(total) +
+                             "mkfifo " + fifo + "; " + BOOGIE_LCM_COUNT + " \"" + url + kSubscriberBuffer + "\" " + std::to_string(total) +
                              " 30 > " + fifo + " & exec 3< " + fifo + "; read -r ready <&3; "
                              "lcm-logplayer -s 0.2 -l \"" + url + "\" " + log.string() + " > /dev/null; read -r got <&3; wait; echo $ready $got";
   const std::string out = in_private_network(script);
@@ -110,7 +116,7 @@ TEST(Telemetry, AWalkSendsItLiveToASubscriberInAPrivateNetwork) {
   // their deadline has no CPG of its own), 6 policy actions, 5 reward steps; last, the three
   // buses' statistics, which end the subscriber's count (or 30 s).
   const std::string script = "set -e; ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo; "
-                             "mkfifo " + fifo + "; " + BOOGIE_LCM_COUNT + " \"" + url + "\" 3 30 " + telemetry::kBusChannel + " > " + fifo +
+                             "mkfifo " + fifo + "; " + BOOGIE_LCM_COUNT + " \"" + url + kSubscriberBuffer + "\" 3 30 " + telemetry::kBusChannel + " > " + fifo +
                              " & exec 3< " + fifo + "; read -r ready <&3; " + boogie + " walk --mode real-time --duration 0.3 --no-plots --lcm-live \"" +
                              url + "\" --out " + dir.string() + " > /dev/null; read -r got <&3; wait; echo $ready $got";
   const std::string out = in_private_network(script);

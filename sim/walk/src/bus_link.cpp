@@ -211,8 +211,8 @@ class BusLink final : public Link {
   }
 
   void set_input(const core::CpgInput<double>& input) override {
-    // Applied by the firmware thread at the tick whose SYNC goes out next: the same tick as the
-    // direct call. A firmware process takes its input over the bus, not from here.
+    // Applied by the firmware (its thread, or this one on the local bus) at the tick whose SYNC
+    // goes out next, on every path alike. A firmware process takes its input over the bus, not from here.
     if (!firmware_) throw std::runtime_error("a CPG input (a policy) needs the firmware in this process: use boogie walk");
     firmware_->set_input(input);
   }

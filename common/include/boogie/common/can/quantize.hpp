@@ -1,6 +1,6 @@
 // Physical values to the protocol's integer fields and back: round to the nearest count,
-// saturate at the field's range (never wrap), NaN to 0. Every path — the buses and `--bus
-// inproc` — quantises with these, so they all see the same numbers.
+// saturate at the field's range (never wrap), NaN to 0. Every node — the firmware's, the plant's,
+// on whatever bus — quantises with these, so they all see the same numbers.
 #pragma once
 
 #include <cstdint>
