@@ -85,6 +85,17 @@ struct VirtualBusServer::Connection {
   std::vector<WireFrame> out;
 };
 
+/// The serving loop's buffers, kept between iterations.
+struct VirtualBusServer::Io {
+  static constexpr std::size_t kMessagesPerRead = 4;
+  std::uint64_t seq = 0;
+  std::vector<pollfd> fds;
+  std::vector<Connection*> fd_connection;  // the connection of each entry of fds from the first connection on
+  std::vector<WireFrame> in = std::vector<WireFrame>(kMessagesPerRead * kMaxFramesPerMessage);  // the messages of one read
+  std::array<iovec, kMessagesPerRead> iov{};
+  std::array<mmsghdr, kMessagesPerRead> msgs{};
+};
+
 /// One bus's wire: its nodes, the frames waiting for it, the frame on it, what it measured.
 struct VirtualBusServer::Bus {
   std::size_t index;
@@ -110,7 +121,7 @@ VirtualBusServer::VirtualBusServer(const std::string& name, const BusSpec& spec,
     : VirtualBusServer(std::vector<std::string>{name}, std::vector<BusSpec>{spec}, clock, tick_period_ns) {}
 
 VirtualBusServer::VirtualBusServer(const std::vector<std::string>& names, const std::vector<BusSpec>& specs, BusClock clock,
-                                   std::uint64_t tick_period_ns, const FaultPlan& faults)
+                                   std::uint64_t tick_period_ns, const FaultPlan& faults, Serving serving)
     : clock_(clock), tick_period_ns_(tick_period_ns) {
   if (names.size() != specs.size() || names.empty()) throw std::invalid_argument("virtual bus: one name per bus, at least one bus");
   if (faults.any() && (clock_ != BusClock::kVirtual || tick_period_ns_ == 0)) {
@@ -136,7 +147,8 @@ VirtualBusServer::VirtualBusServer(const std::vector<std::string>& names, const 
     buses_.back()->listen_fd = listen_or_throw(names[i], names[i]);
   }
   if (names.size() > 1) group_listen_fd_ = listen_or_throw(group_name(names), names.front() + " (its group)");
-  thread_ = std::thread([this] { serve(); });
+  io_ = std::make_unique<Io>();
+  if (serving == Serving::kOwnThread) thread_ = std::thread([this] { serve(); });
 }
 
 void VirtualBusServer::close_all() {
@@ -303,47 +315,78 @@ void VirtualBusServer::start_frame(Bus& b) const {
   b.in_flight_end = start + wire_frame_ns(b.in_flight.w, b.spec);
 }
 
+std::uint64_t VirtualBusServer::run_wires() {
+  // On each bus: finish the frame on the wire when its time has come (deliver it to every other
+  // node), then start the next: the lowest id among those waiting wins. Virtual time runs the
+  // wires until nothing waits; then each connection gets what was delivered to it, on every bus,
+  // in one message. Returns when the first frame on a wire ends (real time), or the maximum.
+  const std::uint64_t now = clock_ == BusClock::kRealTime ? monotonic_ns() : 0;
+  std::uint64_t next_end = std::numeric_limits<std::uint64_t>::max();
+  for (auto& bp : buses_) {
+    Bus& b = *bp;
+    if (clock_ == BusClock::kVirtual) {
+      while (b.busy || !b.pending.empty()) {
+        if (b.busy) finish_frame(b);
+        if (!b.pending.empty()) start_frame(b);
+      }
+    } else {
+      if (b.busy && now >= b.in_flight_end) finish_frame(b);
+      if (!b.busy && !b.pending.empty()) start_frame(b);
+      if (b.busy) next_end = std::min(next_end, b.in_flight_end);
+    }
+  }
+  flush();
+  return next_end;
+}
+
+bool VirtualBusServer::wait_and_read(const timespec* wait) {
+  Io& io = *io_;
+  io.fds.assign({{wake_fd_[0], POLLIN, 0}});
+  for (auto& b : buses_) io.fds.push_back({b->listen_fd, POLLIN, 0});
+  if (group_listen_fd_ >= 0) io.fds.push_back({group_listen_fd_, POLLIN, 0});
+  const std::size_t first_connection = io.fds.size();
+  io.fd_connection.clear();
+  for (const auto& c : connections_) {
+    io.fds.push_back({c->fd, POLLIN, 0});
+    io.fd_connection.push_back(c.get());
+  }
+  if (::ppoll(io.fds.data(), io.fds.size(), wait, nullptr) < 0 && errno != EINTR) return false;
+  if ((io.fds[0].revents & POLLIN) != 0) return false;
+  // New nodes, and the frames nodes sent.
+  for (std::size_t i = 1; i < first_connection; ++i) {
+    if ((io.fds[i].revents & POLLIN) != 0) accept_all(io.fds[i].fd, i - 1 < buses_.size() ? buses_[i - 1].get() : nullptr);
+  }
+  for (std::size_t i = first_connection; i < io.fds.size(); ++i) {
+    if ((io.fds[i].revents & (POLLIN | POLLHUP | POLLERR)) == 0) continue;
+    Connection* c = io.fd_connection[i - first_connection];
+    // Every message waiting, in one call (recvmmsg returns what it has, at least the one poll saw).
+    for (std::size_t m = 0; m < Io::kMessagesPerRead; ++m) {
+      io.iov[m] = {io.in.data() + m * kMaxFramesPerMessage, kMaxFramesPerMessage * sizeof(WireFrame)};
+      io.msgs[m] = {};
+      io.msgs[m].msg_hdr.msg_iov = &io.iov[m];
+      io.msgs[m].msg_hdr.msg_iovlen = 1;
+    }
+    const int got = ::recvmmsg(c->fd, io.msgs.data(), Io::kMessagesPerRead, MSG_DONTWAIT, nullptr);
+    if (got < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) continue;
+    bool closed = got < 0;
+    for (int m = 0; m < got; ++m) {
+      const std::size_t bytes = io.msgs[static_cast<std::size_t>(m)].msg_len;
+      if (bytes == 0) closed = true;  // an empty record: the peer is gone
+      if (bytes % sizeof(WireFrame) != 0) continue;  // not the protocol's
+      const WireFrame* frames = io.in.data() + static_cast<std::size_t>(m) * kMaxFramesPerMessage;
+      for (std::size_t k = 0; k < bytes / sizeof(WireFrame); ++k) take(*c, frames[k], io.seq++);
+    }
+    if (closed) drop(c);
+  }
+  return true;
+}
+
 void VirtualBusServer::serve() {
   // Frames last tens of microseconds; Linux's default 50 µs timer slack would stretch each one.
   ::prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
-  std::uint64_t seq = 0;
-  std::vector<pollfd> fds;
-  std::vector<Connection*> fd_connection;  // the connection of each entry of fds from first_connection on
-  constexpr std::size_t kMessagesPerRead = 4;
-  std::vector<WireFrame> in(kMessagesPerRead * kMaxFramesPerMessage);  // the messages of one read
-  std::array<iovec, kMessagesPerRead> iov{};
-  std::array<mmsghdr, kMessagesPerRead> msgs{};
   for (;;) {
-    // 1. On each bus: finish the frame on the wire when its time has come (deliver it to every
-    //    other node), then start the next: the lowest id among those waiting wins. Virtual time
-    //    runs the wires until nothing waits; then each connection gets what was delivered to it,
-    //    on every bus, in one message.
-    const std::uint64_t now = clock_ == BusClock::kRealTime ? monotonic_ns() : 0;
-    std::uint64_t next_end = std::numeric_limits<std::uint64_t>::max();
-    for (auto& bp : buses_) {
-      Bus& b = *bp;
-      if (clock_ == BusClock::kVirtual) {
-        while (b.busy || !b.pending.empty()) {
-          if (b.busy) finish_frame(b);
-          if (!b.pending.empty()) start_frame(b);
-        }
-      } else {
-        if (b.busy && now >= b.in_flight_end) finish_frame(b);
-        if (!b.busy && !b.pending.empty()) start_frame(b);
-        if (b.busy) next_end = std::min(next_end, b.in_flight_end);
-      }
-    }
-    flush();
-    // 2. Wait for input, or for the first frame on a wire to end (virtual time never waits).
-    fds.assign({{wake_fd_[0], POLLIN, 0}});
-    for (auto& b : buses_) fds.push_back({b->listen_fd, POLLIN, 0});
-    if (group_listen_fd_ >= 0) fds.push_back({group_listen_fd_, POLLIN, 0});
-    const std::size_t first_connection = fds.size();
-    fd_connection.clear();
-    for (const auto& c : connections_) {
-      fds.push_back({c->fd, POLLIN, 0});
-      fd_connection.push_back(c.get());
-    }
+    const std::uint64_t next_end = run_wires();
+    // Wait for input, or for the first frame on a wire to end (virtual time never waits for one).
     timespec timeout{};
     timespec* wait = nullptr;
     if (next_end != std::numeric_limits<std::uint64_t>::max()) {
@@ -353,35 +396,16 @@ void VirtualBusServer::serve() {
       timeout.tv_nsec = static_cast<long>(left % 1'000'000'000ULL);
       wait = &timeout;
     }
-    if (::ppoll(fds.data(), fds.size(), wait, nullptr) < 0 && errno != EINTR) return;
-    if ((fds[0].revents & POLLIN) != 0) return;
-    // 3. New nodes, and the frames nodes sent.
-    for (std::size_t i = 1; i < first_connection; ++i) {
-      if ((fds[i].revents & POLLIN) != 0) accept_all(fds[i].fd, i - 1 < buses_.size() ? buses_[i - 1].get() : nullptr);
-    }
-    for (std::size_t i = first_connection; i < fds.size(); ++i) {
-      if ((fds[i].revents & (POLLIN | POLLHUP | POLLERR)) == 0) continue;
-      Connection* c = fd_connection[i - first_connection];
-      // Every message waiting, in one call (recvmmsg returns what it has, at least the one poll saw).
-      for (std::size_t m = 0; m < kMessagesPerRead; ++m) {
-        iov[m] = {in.data() + m * kMaxFramesPerMessage, kMaxFramesPerMessage * sizeof(WireFrame)};
-        msgs[m] = {};
-        msgs[m].msg_hdr.msg_iov = &iov[m];
-        msgs[m].msg_hdr.msg_iovlen = 1;
-      }
-      const int got = ::recvmmsg(c->fd, msgs.data(), kMessagesPerRead, MSG_DONTWAIT, nullptr);
-      if (got < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) continue;
-      bool closed = got < 0;
-      for (int m = 0; m < got; ++m) {
-        const std::size_t bytes = msgs[static_cast<std::size_t>(m)].msg_len;
-        if (bytes == 0) closed = true;  // an empty record: the peer is gone
-        if (bytes % sizeof(WireFrame) != 0) continue;  // not the protocol's
-        const WireFrame* frames = in.data() + static_cast<std::size_t>(m) * kMaxFramesPerMessage;
-        for (std::size_t k = 0; k < bytes / sizeof(WireFrame); ++k) take(*c, frames[k], seq++);
-      }
-      if (closed) drop(c);
-    }
+    if (!wait_and_read(wait)) return;
   }
+}
+
+void VirtualBusServer::pump(int timeout_ms) {
+  if (thread_.joinable()) throw std::logic_error("virtual bus: pump() serves a bus that has no thread of its own");
+  run_wires();
+  const timespec wait{timeout_ms / 1000, static_cast<long>(timeout_ms % 1000) * 1'000'000L};
+  wait_and_read(&wait);
+  run_wires();  // what came, on the wires and handed on at once
 }
 
 // ---- the client side ---------------------------------------------------------------------
@@ -491,10 +515,22 @@ class GroupConnection {
   }
   /// Bus `bus`'s next frame: from its queue, or from the messages waiting on the socket (one
   /// system call each), waiting up to `timeout_ms` for one if none is.
+  ///
+  /// A look (timeout 0) at an empty queue while another bus's still holds frames reads nothing:
+  /// those frames came in the last message, so a sweep over the ports makes one read that
+  /// finds the socket empty, not one per bus. A reader that must see everything repeats its
+  /// sweep until one reads nothing (LinuxFirmware::drain does).
   bool next(std::size_t bus, Received& r, int timeout_ms) {
     flush();
     std::deque<Received>& q = in_[bus];
+    const auto others_hold = [&] {
+      for (const auto& other : in_) {
+        if (!other.empty()) return true;
+      }
+      return false;
+    };
     while (q.empty()) {
+      if (timeout_ms == 0 && others_hold()) return false;
       if (timeout_ms != 0) {
         pollfd p{fd_, POLLIN, 0};
         if (::poll(&p, 1, timeout_ms) <= 0) return false;

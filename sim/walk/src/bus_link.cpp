@@ -64,13 +64,16 @@ class BusLink final : public Link {
     const bool virtual_bus = url.rfind("virtual:", 0) == 0;
     path_ = virtual_bus ? "virtual" : "socketcan";
     // With a proxy, it injects the faults and the buses carry what they are given.
-    server_ = serve_if_virtual(urls, proxied ? bus::FaultPlan{} : spec.bus.faults);
+    // In lock-step the walk's thread serves its buses while it waits for their frames (pump()):
+    // a tick's frames then cross no thread of this process. Real time needs the bus's own clock.
+    server_ = serve_if_virtual(urls, proxied ? bus::FaultPlan{} : spec.bus.faults,
+                               spec.bus.real_time ? bus::Serving::kOwnThread : bus::Serving::kCaller);
     sim_ports_ = bus::open_ports(urls, spec.bus.topology);
     std::vector<std::string> firmware_urls = urls;
     if (proxied) {
       if (spec.bus.firmware_can_url == url) throw std::invalid_argument("the firmware's buses behind the proxy must differ from the plant's");
       firmware_urls = bus::bus_urls(spec.bus.firmware_can_url, spec.bus.topology);
-      firmware_server_ = serve_if_virtual(firmware_urls, {});
+      firmware_server_ = serve_if_virtual(firmware_urls, {}, bus::Serving::kOwnThread);
       proxy_ = std::make_unique<bus::FaultProxy>(bus::open_ports(firmware_urls, spec.bus.topology), bus::open_ports(urls, spec.bus.topology),
                                                  spec.bus.topology.buses, period_ns_, spec.bus.faults);
       proxy_thread_.start([this](const std::atomic<bool>& stop) { proxy_->run(stop); });
@@ -177,7 +180,7 @@ class BusLink final : public Link {
         if (!firmware_->poll().ticked) throw std::runtime_error("the firmware did not answer tick " + std::to_string(tick));
       } else {
         if (std::chrono::steady_clock::now() > give_up) throw std::runtime_error("the firmware did not answer tick " + std::to_string(tick) + " within 10 s");
-        if (!bus::wait_any(sim_ports_, 100)) continue;
+        if (!wait_for_frames(100)) continue;
       }
       for (std::size_t b = 0; b < sim_ports_.size(); ++b) {
         while (sim_ports_[b]->receive(rx, 0)) {
@@ -279,6 +282,20 @@ class BusLink final : public Link {
   }
 
  private:
+  /// This thread serves the plant's virtual buses (lock-step).
+  bool pumped() const { return server_ != nullptr && !server_->has_own_thread(); }
+  /// Up to `timeout_ms` for frames on the plant's ports: the buses served meanwhile when this
+  /// thread serves them (then true: whatever came is on the ports), else a wait on the ports.
+  bool wait_for_frames(int timeout_ms) {
+    if (!pumped()) return bus::wait_any(sim_ports_, timeout_ms);
+    for (const auto& p : sim_ports_) {
+      p->flush();
+      if (p->holds_frames()) return true;  // taken off the socket with another bus's: read it first
+    }
+    server_->pump(timeout_ms);
+    return true;
+  }
+
   /// Tick `tick`'s frames carrying `r`, from the plant's nodes, each bus's in one batch.
   void send_tick(std::uint32_t tick, const plant::SensorReadings& r) {
     frames_.clear();
@@ -314,7 +331,7 @@ class BusLink final : public Link {
         throw std::runtime_error("no firmware heartbeat on " + sim_ports_[missing]->name() + " within " + within +
                                  ": start `boogie fw` with the same --can and --topology");
       }
-      if (!local_ && !bus::wait_any(sim_ports_, 20)) continue;
+      if (!local_ && !wait_for_frames(20)) continue;
       for (std::size_t b = 0; b < sim_ports_.size(); ++b) {
         while (sim_ports_[b]->receive(rx, 0)) {
           if (rx.withheld) continue;
@@ -327,13 +344,14 @@ class BusLink final : public Link {
   }
 
   /// The lock-step (or real-time) virtual buses of `urls` when they are virtual, else none.
-  std::unique_ptr<bus::VirtualBusServer> serve_if_virtual(const std::vector<std::string>& urls, const bus::FaultPlan& faults) const {
+  std::unique_ptr<bus::VirtualBusServer> serve_if_virtual(const std::vector<std::string>& urls, const bus::FaultPlan& faults,
+                                                          bus::Serving serving) const {
     if (urls.front().rfind("virtual:", 0) != 0) return nullptr;
     std::vector<std::string> names;
     for (const std::string& u : urls) names.push_back(u.substr(8));
     return std::make_unique<bus::VirtualBusServer>(names, spec_.bus.topology.buses,
                                                    spec_.bus.real_time ? bus::BusClock::kRealTime : bus::BusClock::kVirtual,
-                                                   spec_.bus.real_time ? 0 : period_ns_, faults);
+                                                   spec_.bus.real_time ? 0 : period_ns_, faults, serving);
   }
 
   /// Waits (at most 5 s) until each virtual bus has carried and handed on every frame sent on
@@ -343,7 +361,13 @@ class BusLink final : public Link {
   void settle_buses() {
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
     const auto wait_for = [&](const auto& done) {
-      while (!done() && !proxy_thread_.failed() && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      while (!done() && !proxy_thread_.failed() && std::chrono::steady_clock::now() < give_up) {
+        if (pumped()) {
+          server_->pump(1);  // the buses it waits on are served by this thread
+        } else {
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+      }
     };
     const std::vector<std::uint64_t> none(sent_on_bus_.size(), 0);
     const std::vector<std::uint64_t>& fw_sent = firmware_ ? firmware_->sent_on_bus() : none;
@@ -376,14 +400,18 @@ class BusLink final : public Link {
   void drain_plant_ports() {
     bus::Received rx;
     const std::uint32_t last_tick = ticks_ > 0 ? static_cast<std::uint32_t>(ticks_ - 1) : 0;
-    for (std::size_t b = 0; b < sim_ports_.size(); ++b) {
-      while (sim_ports_[b]->receive(rx, 0)) {
-        if (rx.withheld) {
-          nodes_.on_withheld(rx.frame.id, b);
-          continue;
+    for (bool any = true; any;) {  // until a sweep reads nothing (a group port may leave a message for the next)
+      any = false;
+      for (std::size_t b = 0; b < sim_ports_.size(); ++b) {
+        while (sim_ports_[b]->receive(rx, 0)) {
+          any = true;
+          if (rx.withheld) {
+            nodes_.on_withheld(rx.frame.id, b);
+            continue;
+          }
+          nodes_.on_frame(rx.frame, last_tick, b);
+          if (!rx.late) ++frames_received_;
         }
-        nodes_.on_frame(rx.frame, last_tick, b);
-        if (!rx.late) ++frames_received_;
       }
     }
   }

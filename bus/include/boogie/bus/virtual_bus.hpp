@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <ctime>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -54,6 +55,7 @@ struct VirtualBusStats {
 };
 
 enum class BusClock : std::uint8_t { kRealTime, kVirtual };
+enum class Serving : std::uint8_t { kOwnThread, kCaller };
 
 class VirtualBusServer {
  public:
@@ -67,13 +69,20 @@ class VirtualBusServer {
   /// thread per bus (they are expensive on this machine, see ARCHITECTURE.md).
   /// `faults` (faults.hpp) are injected into every bus; they need the virtual clock and a tick
   /// period (std::invalid_argument otherwise).
+  /// `serving`: a thread of its own serves the buses, or (kCaller) the owner's thread does, in
+  /// pump(): a lock-stepped plant that waits for its answers anyway serves the buses meanwhile,
+  /// and a tick's frames then cross no thread of this process (virtual time only).
   VirtualBusServer(const std::vector<std::string>& names, const std::vector<BusSpec>& specs, BusClock clock,
-                   std::uint64_t tick_period_ns = 0, const FaultPlan& faults = {});
+                   std::uint64_t tick_period_ns = 0, const FaultPlan& faults = {}, Serving serving = Serving::kOwnThread);
   ~VirtualBusServer();
   VirtualBusServer(const VirtualBusServer&) = delete;
   VirtualBusServer& operator=(const VirtualBusServer&) = delete;
 
   std::size_t size() const { return buses_.size(); }
+  /// Serving::kCaller: one pass — what waits on the wires, then up to `timeout_ms` for the nodes'
+  /// frames and what they bring. std::logic_error on a server with its own thread.
+  void pump(int timeout_ms);
+  bool has_own_thread() const { return thread_.joinable(); }
   VirtualBusStats stats(std::size_t bus = 0) const;
   /// What the fault injection did on bus `bus`.
   FaultCounters fault_counters(std::size_t bus = 0) const;
@@ -88,8 +97,14 @@ class VirtualBusServer {
  private:
   struct Bus;
   struct Connection;
+  struct Io;
   struct Sink;  // a bus's fault injector delivers through it
   void serve();
+  /// The wires' pass and the flush; returns when the first frame on a wire ends (real time).
+  std::uint64_t run_wires();
+  /// Waits (up to `wait`; null: until something comes) and reads new nodes and frames; false
+  /// once the server is stopping.
+  bool wait_and_read(const timespec* wait);
   /// The frame on the wire has ended: to every other node, through the faults if there are any.
   void finish_frame(Bus& b);
   /// Hands each connection what the wires delivered to it since the last flush, in one message.
@@ -111,6 +126,7 @@ class VirtualBusServer {
   std::vector<std::unique_ptr<Bus>> buses_;
   int group_listen_fd_ = -1;  // the group socket (several buses), for nodes on all of them
   std::vector<std::unique_ptr<Connection>> connections_;
+  std::unique_ptr<Io> io_;
   std::thread thread_;
 };
 

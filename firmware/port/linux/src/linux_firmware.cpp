@@ -65,10 +65,12 @@ void LinuxFirmware::take_held() {
   while (!can_.empty()) runner_.receive(can_);
 }
 
-void LinuxFirmware::read_buses(Poll& result) {
+std::size_t LinuxFirmware::read_buses(Poll& result) {
   bus::Received rx;
+  std::size_t taken = 0;
   for (std::size_t b = 0; b < ports_.size(); ++b) {
     while (ports_[b]->receive(rx, 0)) {
+      ++taken;
       if (rx.withheld) {  // lock-step under faults: that frame is not coming this tick
         gate_.on_withheld(rx.frame.id, b);
         continue;
@@ -85,6 +87,7 @@ void LinuxFirmware::read_buses(Poll& result) {
   // In the order read: each as a frame of the tick it belongs to, whichever bus's SYNC was read
   // first (when a bus's SYNC is lost, its frames are still the coming tick's).
   take_held();
+  return taken;
 }
 
 LinuxFirmware::Poll LinuxFirmware::receive() {
@@ -95,7 +98,9 @@ LinuxFirmware::Poll LinuxFirmware::receive() {
 
 void LinuxFirmware::drain() {
   Poll ignored;
-  read_buses(ignored);
+  // Until a sweep reads nothing: a port that shares its connection may leave a message for the next.
+  while (read_buses(ignored) > 0) {
+  }
   for (const auto& [f, b] : late_) can_.hold(f, b);
   late_.clear();
   take_held();

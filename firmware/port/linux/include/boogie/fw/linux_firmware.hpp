@@ -138,8 +138,9 @@ class LinuxFirmware {
  private:
   /// Each bus's frames the runner sent, in one batch per bus.
   void flush();
-  /// Takes every frame waiting on each port: to the gate and the node, late ones after the tick.
-  void read_buses(Poll& result);
+  /// Takes every frame waiting on each port: to the gate and the node, late ones after the tick;
+  /// returns how many it took (frames and notices).
+  std::size_t read_buses(Poll& result);
   /// The runner's receive() until the driver is empty.
   void take_held();
 
