@@ -1,5 +1,5 @@
-// The firmware's tick, written once: every port runs it (the Linux port, the MCU application,
-// the MCU tests and the simulator's in-process walk).
+// The firmware's tick, written once: every port runs it (the Linux port, and through it every
+// walk of the simulator; the MCU firmware image and its host replay; the MCU tests).
 //
 //   receive(): every frame the driver holds, through the node (E2E checks, decoding);
 //   tick():    the supervisor's step, the control law (the policy's slice, CPG and PD), the six
