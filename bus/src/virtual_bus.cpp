@@ -59,6 +59,15 @@ std::string group_name(const std::vector<std::string>& names) {
   return std::string("group-") + hex;
 }
 
+/// Sends `n` frames on `fd` as messages of up to kMaxFramesPerMessage each; false if one did not go whole.
+bool send_messages(int fd, const WireFrame* frames, std::size_t n, int flags) {
+  for (std::size_t done = 0; done < n; done += kMaxFramesPerMessage) {
+    const std::size_t k = std::min(kMaxFramesPerMessage, n - done);
+    if (::send(fd, frames + done, k * sizeof(WireFrame), flags | MSG_NOSIGNAL) != static_cast<ssize_t>(k * sizeof(WireFrame))) return false;
+  }
+  return true;
+}
+
 /// A non-blocking SEQPACKET socket listening on the abstract name of `name`; -1 with errno set.
 int listen_on(const std::string& name) {
   const int fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
@@ -235,10 +244,7 @@ void VirtualBusServer::finish_frame(Bus& b) {
 
 void VirtualBusServer::flush() {
   for (const auto& c : connections_) {
-    for (std::size_t done = 0; done < c->out.size(); done += kMaxFramesPerMessage) {
-      const std::size_t n = std::min(kMaxFramesPerMessage, c->out.size() - done);
-      ::send(c->fd, c->out.data() + done, n * sizeof(WireFrame), MSG_DONTWAIT | MSG_NOSIGNAL);
-    }
+    send_messages(c->fd, c->out.data(), c->out.size(), MSG_DONTWAIT);  // a node that does not read loses what it did not take
     c->out.clear();
   }
   std::lock_guard<std::mutex> lock(stats_mutex_);  // settled: handed on, in the nodes' sockets
@@ -439,10 +445,7 @@ class VirtualPort final : public Port {
         w[i] = to_wire(frames[done + i]);
         if (fd_frames_) w[i].flags |= kWireFd;  // an FD node sends FD frames
       }
-      const ssize_t bytes = static_cast<ssize_t>(k * sizeof(WireFrame));
-      if (::send(fd_, w.data(), static_cast<std::size_t>(bytes), MSG_NOSIGNAL) != bytes) {
-        throw std::runtime_error("virtual bus " + name_ + " is gone: " + std::strerror(errno));
-      }
+      if (!send_messages(fd_, w.data(), k, 0)) throw std::runtime_error("virtual bus " + name_ + " is gone: " + std::strerror(errno));
       done += k;
     }
   }
@@ -451,9 +454,7 @@ class VirtualPort final : public Port {
   void forward(const Received& r) override {
     WireFrame w = to_wire(r);
     if (fd_frames_) w.flags |= kWireFd;
-    if (::send(fd_, &w, sizeof w, MSG_NOSIGNAL) != static_cast<ssize_t>(sizeof w)) {
-      throw std::runtime_error("virtual bus " + name_ + " is gone: " + std::strerror(errno));
-    }
+    if (!send_messages(fd_, &w, 1, 0)) throw std::runtime_error("virtual bus " + name_ + " is gone: " + std::strerror(errno));
   }
 
   /// The next frame of the last message, or of the next one (one system call a message).
@@ -503,15 +504,9 @@ class GroupConnection {
 
   void stage(const WireFrame& w) { out_.push_back(w); }
   void flush() {
-    for (std::size_t done = 0; done < out_.size(); done += kMaxFramesPerMessage) {
-      const std::size_t n = std::min(kMaxFramesPerMessage, out_.size() - done);
-      const auto bytes = static_cast<ssize_t>(n * sizeof(WireFrame));
-      if (::send(fd_, out_.data() + done, static_cast<std::size_t>(bytes), MSG_NOSIGNAL) != bytes) {
-        out_.clear();
-        throw std::runtime_error("virtual bus " + names_.front() + " is gone: " + std::strerror(errno));
-      }
-    }
+    const bool sent = send_messages(fd_, out_.data(), out_.size(), 0);
     out_.clear();
+    if (!sent) throw std::runtime_error("virtual bus " + names_.front() + " is gone: " + std::strerror(errno));
   }
   /// Bus `bus`'s next frame: from its queue, or from the messages waiting on the socket (one
   /// system call each), waiting up to `timeout_ms` for one if none is.

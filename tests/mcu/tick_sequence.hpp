@@ -12,18 +12,12 @@
 #include "boogie/common/can/protocol.hpp"
 #include "boogie/core/controller.hpp"
 #include "boogie/core/firmware_runner.hpp"
+#include "boogie/mps2/fnv1a.hpp"
 #include "default_policy.hpp"
 
 namespace boogie::mcu_test {
 
-/// FNV-1a, 32 bit.
-struct Hash {
-  std::uint32_t h = 2166136261U;
-  void add(const void* p, std::size_t n) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 16777619U;
-  }
-};
+using Hash = mps2::Fnv1a;
 
 /// The encoder angle of joint j at tick k [counts of can::kAngleLsb_rad]: near the standing
 /// pose, with a slow pattern that keeps every joint moving.

@@ -1,8 +1,9 @@
 // The firmware's Linux port: the portable core's runner (core::FirmwareRunner: the node, the
 // control law, the tick) as a node on the robot's CAN buses, reached through bus ports
 // (SocketCAN, the virtual or the local bus) and nothing else. The same runner runs in the MCU
-// application; this port only moves frames and keeps time. In lock-step a tick runs once the gate (bus/lock_step_gate.hpp) has every frame it brings, come
-// or withheld under fault injection; a tick whose every SYNC was lost keeps the node's own count.
+// application; this port only moves frames and keeps time. In lock-step a tick runs once the
+// gate (bus/lock_step_gate.hpp) has every frame it brings, come or withheld under fault
+// injection; a tick whose every SYNC was lost keeps the node's own count.
 //
 // Start-up handshake: until the first SYNC the node announces itself with its heartbeat on every
 // bus every 100 ms; the time master (`boogie sim`, or the walk's plant) starts ticking once it

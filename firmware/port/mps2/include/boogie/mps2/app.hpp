@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "boogie/core/firmware_runner.hpp"
+#include "boogie/mps2/fnv1a.hpp"
 #include "default_policy.hpp"
 
 namespace boogie::mps2 {
@@ -31,7 +32,7 @@ struct TickCost {
 /// What the application did over a recording, for the board's console.
 struct AppReport {
   std::uint32_t ticks = 0;
-  std::uint32_t action_hash = 2166136261U;  ///< FNV-1a of the policy's actions, every tick
+  std::uint32_t action_hash = 0;  ///< FNV-1a of the policy's actions, every tick
   /// The firmware's work in a tick: its frames through the node, the supervisor, the policy's
   /// slice, the controller, the six commands made. Not the driver's: the tick's frames are
   /// latched before, and the commands sent after, the clock runs.
@@ -48,6 +49,7 @@ struct AppReport {
 template <class Can, class Board>
 AppReport run_app(AppRunner& runner, Can& can, Board& board) {
   AppReport r;
+  Fnv1a actions;
   while (can.latch()) {
     board.wait_tick();
     board.feed_watchdog();
@@ -69,10 +71,10 @@ AppReport run_app(AppRunner& runner, Can& can, Board& board) {
     }
     r.control.add(control);
     const auto& action = runner.law().policy()->action();
-    const auto* bytes = reinterpret_cast<const unsigned char*>(action.data());
-    for (std::size_t i = 0; i < sizeof action; ++i) r.action_hash = (r.action_hash ^ bytes[i]) * 16777619U;
+    actions.add(action.data(), sizeof action);
     ++r.ticks;
   }
+  r.action_hash = actions.h;
   return r;
 }
 
