@@ -1,4 +1,5 @@
 add_subdirectory(plant)
 add_subdirectory(nodes)
+add_subdirectory(host)
 add_subdirectory(walk)
 add_subdirectory(env)

@@ -29,6 +29,7 @@ boogie_unit_test(core_test
   unit/core/pd_test.cpp
   unit/core/controller_test.cpp
   unit/core/firmware_node_test.cpp
+  unit/core/motion_test.cpp
   unit/core/firmware_runner_test.cpp)
 
 boogie_unit_test(plant_test unit/plant/plant_test.cpp unit/plant/sensors_test.cpp)
@@ -53,6 +54,10 @@ target_compile_definitions(walk_test PRIVATE BOOGIE_DEFAULT_POLICY="${PROJECT_SO
 # The fault-injection campaign on the lock-step virtual bus (issue 8).
 boogie_unit_test(fault_test unit/walk/fault_test.cpp)
 target_link_libraries(fault_test PRIVATE boogie_walk)
+
+# A host commanding the walk over the bus (issue 21).
+boogie_unit_test(command_test unit/walk/command_test.cpp)
+target_link_libraries(command_test PRIVATE boogie_walk)
 
 boogie_unit_test(env_test unit/env/env_test.cpp)
 target_link_libraries(env_test PRIVATE boogie_env)

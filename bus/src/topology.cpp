@@ -295,7 +295,7 @@ bool carries(const BusSpec& b, const can::MessageSpec& m) {
     case can::Kind::kSync: return true;
     case can::Kind::kLegCommand: return has(b, can::servo_node(m.id - can::kIdLegCommand));
     case can::Kind::kHostMode:
-    case can::Kind::kHostParameter: return has(b, Node::kHost);
+    case can::Kind::kHostMotion: return has(b, Node::kHost);
     case can::Kind::kServoFeedback: return has(b, can::servo_node((m.id - can::kIdServoFeedback) / robot::kJointsPerLeg));
     case can::Kind::kFoot: return has(b, can::foot_node(m.id - can::kIdFoot));
     case can::Kind::kImuAttitude:

@@ -7,4 +7,4 @@
 #   command_latency.hpp  real time: each tick's command latency
 add_library(boogie_walk STATIC src/walk.cpp src/bus_link.cpp)
 target_include_directories(boogie_walk PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(boogie_walk PUBLIC boogie_core boogie_fw_linux boogie_plant boogie_bus boogie_nodes PRIVATE boogie_warnings)
+target_link_libraries(boogie_walk PUBLIC boogie_core boogie_fw_linux boogie_plant boogie_bus boogie_nodes boogie_host PRIVATE boogie_warnings)

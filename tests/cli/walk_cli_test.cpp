@@ -109,7 +109,41 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"walk --can local --mode real-time --out DIR", "--mode real-time needs a virtual bus or SocketCAN"},
                       BadInput{"walk --can local --firmware-can virtual:x --out DIR", "--firmware-can needs a virtual bus or SocketCAN"},
                       BadInput{"sim --can local --out DIR", "bad --can 'local'"},
-                      BadInput{"walk --firmware-can virtual:x --mode real-time --out DIR", "--firmware-can needs --mode lock-step"}));
+                      BadInput{"walk --firmware-can virtual:x --mode real-time --out DIR", "--firmware-can needs --mode lock-step"},
+                      BadInput{"walk --command 0.5,0 --out DIR", "--command '0.5,0': vx 0.5 m/s is outside [-0.15, 0.35]"},
+                      BadInput{"walk --command=0.1,2 --out DIR", "--command '0.1,2': wz 2 rad/s is outside"},
+                      BadInput{"walk --command fast --out DIR", "--command 'fast': expected VX,WZ"},
+                      BadInput{"walk --command 0.1,0 --mission /dev/null --out DIR", "--command, --commands and --mission are alternatives"},
+                      BadInput{"walk --commands /nonexistent.csv --out DIR", "/nonexistent.csv: cannot be read"},
+                      BadInput{"walk --mission /dev/null --out DIR", "/dev/null: no waypoints"},
+                      BadInput{"walk --controller validation --command 0.1,0 --out DIR", "the validation gait takes no commands"}));
+
+// A script with a bad row, an out-of-range command or an unknown mode: one line naming the file,
+// the line and the problem, and nothing run.
+TEST(WalkCli, ABadScriptIsRefusedWithOneLineNamingTheRow) {
+  const auto scripts = fresh_dir("walkscripts");
+  struct Bad {
+    const char* text;
+    const char* names;
+  };
+  const Bad bad[] = {
+      {"t_s,vx_mps,wz_radps\n0,0.1,0\n1,0.1\n", ":3: expected 3 fields, got 2"},
+      {"t_s,vx_mps,wz_radps\n0,0.1,0\n1,0.4,0\n", ":3: vx 0.4 m/s is outside [-0.15, 0.35]"},
+      {"t_s,vx_mps,wz_radps,mode\n0,0.1,0,walk\n1,0,0,jump\n", ":3: unknown mode 'jump'"},
+      {"t_s,vx_mps,wz_radps\n0,0.1,0\n0,0.2,0\n", ":3: t_s 0 must be >= 0 and later than the row before"},
+      {"t_s,vx_mps,wz_radps\n0,0.1,abc\n", ":2: '0,0.1,abc' is not three numbers"},
+      {"time,vx,wz\n0,0.1,0\n", ":1: expected the header t_s,vx_mps,wz_radps"},
+  };
+  int n = 0;
+  for (const Bad& b : bad) {
+    const auto file = scripts / ("bad" + std::to_string(n++) + ".csv");
+    { std::ofstream(file) << b.text; }
+    const auto dir = fresh_dir("walkbadscript");
+    expect_rejected("walk --commands " + file.string() + " --out DIR", "DIR", dir, dir, dir / "summary.json", file.string() + b.names);
+    std::filesystem::remove_all(dir);
+  }
+  std::filesystem::remove_all(scripts);
+}
 
 // `--faults` on the command line: the summary counts what each bus injected and lists the
 // firmware's state changes; the same command gives the same file.

@@ -43,13 +43,11 @@ void decode_all(const Frame& f) {
   }
   if (can::HostMode m; can::decode(f, m)) {
     can::E2eSender s;
-    Frame back = can::encode(m, s);
-    back.data[3] = f.data[3];  // reserved: the codec neither reads nor writes it
-    same_payload(f, back, 0xF, "host mode does not round-trip");
+    same_payload(f, can::encode(m, s), 0xF, "host mode does not round-trip");
   }
-  if (can::HostParameter m; can::decode(f, m)) {
+  if (can::HostMotion m; can::decode(f, m)) {
     can::E2eSender s;
-    same_payload(f, can::encode(m, s), 0, "host parameter does not round-trip");
+    same_payload(f, can::encode(m, s), 0, "host motion does not round-trip");
   }
   if (can::ServoFeedback m; can::decode(f, m)) {
     can::E2eSender s;

@@ -182,13 +182,13 @@ inline DbcSignals codec_signals(const can::MessageSpec& m, const can::Frame& f, 
     case Kind::kHostMode: {
       HostMode h;
       ok = decode(f, h);
-      out = {{"Mode", static_cast<double>(h.mode)}, {"Gait", h.gait}, {"Mu", h.mu * kAmplitudeLsb}, {"ThetaHk", h.theta_hk * kLagLsb_rad}};
+      out = {{"Mode", static_cast<double>(h.mode)}, {"Gait", h.gait}};
       break;
     }
-    case Kind::kHostParameter: {
-      HostParameter h;
+    case Kind::kHostMotion: {
+      HostMotion h;
       ok = decode(f, h);
-      out = {{"ParameterId", h.parameter}, {"Value", h.value * kParameterLsb}};
+      out = {{"Vx", h.vx * kSpeedLsb_mps}, {"Vy", h.vy * kSpeedLsb_mps}, {"Wz", h.wz * kRateLsb_rad_s}};
       break;
     }
     case Kind::kServoFeedback: {

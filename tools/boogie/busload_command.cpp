@@ -25,7 +25,7 @@ const char* kind_name(can::Kind k) {
     case can::Kind::kSync: return "sync";
     case can::Kind::kLegCommand: return "leg torque command";
     case can::Kind::kHostMode: return "host mode";
-    case can::Kind::kHostParameter: return "host parameter";
+    case can::Kind::kHostMotion: return "host motion";
     case can::Kind::kServoFeedback: return "servo feedback";
     case can::Kind::kFoot: return "foot sensor";
     case can::Kind::kImuAttitude: return "imu attitude";

@@ -42,7 +42,38 @@ struct WalkOptions {
   std::string faults;    ///< empty: none
   std::string firmware_can;  ///< empty: the firmware on the plant's buses
   FirmwarePolicyOptions policy;
+  std::string command;   ///< VX,WZ held for the whole walk
+  std::string commands;  ///< a script
+  std::string mission;   ///< a waypoint file
 };
+
+/// The host the options ask for, or null. Every value is checked against the firmware's own
+/// bounds (Froude-scaled with the controller under another gravity).
+std::shared_ptr<const host::HostPlan> host_plan(const WalkOptions& o, const walk::WalkSpec& spec) {
+  const int given = (o.command.empty() ? 0 : 1) + (o.commands.empty() ? 0 : 1) + (o.mission.empty() ? 0 : 1);
+  if (given == 0) return nullptr;
+  if (given > 1) throw std::runtime_error("--command, --commands and --mission are alternatives: give one");
+  if (spec.controller == walk::ControllerKind::kValidation) throw std::runtime_error("the validation gait takes no commands");
+  const core::MotionConfig& m = spec.control.motion;
+  const host::CommandBounds bounds{m.vx_min_mps, m.vx_max_mps, m.wz_max_rad_s};
+  auto plan = std::make_shared<host::HostPlan>();
+  plan->gait = spec.gait;
+  try {
+    if (!o.command.empty()) plan->script.push_back({0.0, host::parse_command(o.command, bounds)});
+    if (!o.commands.empty()) plan->script = host::read_script(o.commands, bounds);
+    if (!o.mission.empty()) {
+      plan->mission = host::read_waypoints(o.mission);
+      // The follower's speeds follow the firmware's bounds (Froude-scaled under another gravity).
+      const double s = m.vx_max_mps / core::MotionConfig{}.vx_max_mps;
+      plan->follower.speed_mps *= s;
+      plan->follower.wz_max_rad_s = std::min(plan->follower.wz_max_rad_s * s, m.wz_max_rad_s);
+    }
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());
+  }
+  for (host::Segment& seg : plan->script) seg.command.gait = spec.gait;
+  return plan;
+}
 
 walk::WalkSpec to_spec(const WalkOptions& o) {
   const ControlChoice control = resolve_control(o.control);
@@ -104,6 +135,7 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
     spec.bus.firmware_in_process = false;
     spec.bus.firmware_wait_s = o.wait_firmware_s;
   }
+  spec.host = host_plan(o, spec);
   return spec;
 }
 
@@ -207,6 +239,17 @@ void add_walk_options(CLI::App* cmd, const std::shared_ptr<WalkOptions>& o) {
                   "put the firmware on buses of its own (socketcan:IFACE or virtual:NAME, served here if virtual) behind a proxy "
                   "node that carries every frame to the plant's --can buses and injects --faults there: faults on SocketCAN "
                   "(e.g. --can socketcan:vcan3 --firmware-can socketcan:vcan0); lock-step only");
+  cmd->add_option("--command", o->command,
+                  "a host on the bus commands VX,WZ for the whole walk: forward speed [m/s] along the heading and yaw rate "
+                  "[rad/s], e.g. 0.2,0.3 (within the firmware's bounds, -0.15..0.35 m/s and +-0.6 rad/s on earth, Froude-scaled "
+                  "under other gravities)");
+  cmd->add_option("--commands", o->commands,
+                  "a host on the bus plays FILE.csv: header t_s,vx_mps,wz_radps[,mode], one row per command from t_s on; "
+                  "mode: walk (default), stand, sit, idle, safe, silent (the host sends nothing) or estop. summary.json's "
+                  "command_tracking has each row's RMS error");
+  cmd->add_option("--mission", o->mission,
+                  "a host on the bus follows waypoints (FILE: x_m,y_m per line, metres from the start, x ahead) by pure pursuit "
+                  "and stands at the last; summary.json's mission has the path error and the waypoints reached");
   cmd->add_option("--lcm-live", o->lcm_live,
                   "also send the telemetry live as it is made, to an LCM URL on this host only: udpm://ADDR:PORT?ttl=0 "
                   "(e.g. udpm://239.255.76.67:7667?ttl=0; lcm-spy shows it)");

@@ -89,6 +89,32 @@ std::string bus_json(const walk::BusReport& b) {
          (b.latency_p99_s ? "{\"p50\": " + num(*b.latency_p50_s) + ", \"p99\": " + num(*b.latency_p99_s) + ", \"max\": " + num(*b.latency_max_s) + "}" : std::string("null")) + "}";
 }
 
+namespace {
+
+std::string opt(const std::optional<double>& v) { return v ? num(*v) : "null"; }
+
+std::string tracking_json(const std::vector<walk::CommandTracking>& segments) {
+  std::string j = "[";
+  for (const walk::CommandTracking& t : segments) {
+    j += (j.size() > 1 ? ", " : "") + std::string("{\"t_start_s\": ") + num(t.t_start_s) + ", \"t_end_s\": " + num(t.t_end_s) +
+         ", \"mode\": \"" + t.mode + "\", \"vx_command_mps\": " + num(t.vx_command_mps) + ", \"wz_command_radps\": " +
+         num(t.wz_command_rad_s) + ", \"cycles\": " + std::to_string(t.cycles) + ", \"vx_mean_mps\": " + opt(t.vx_mean_mps) +
+         ", \"wz_mean_radps\": " + opt(t.wz_mean_rad_s) + ", \"vx_rms_error_mps\": " + opt(t.vx_rms_error_mps) +
+         ", \"wz_rms_error_radps\": " + opt(t.wz_rms_error_rad_s) + "}";
+  }
+  return j + "]";
+}
+
+std::string mission_json(const walk::MissionReport& m) {
+  std::string points = "[";
+  for (const auto& [x, y] : m.waypoints) points += (points.size() > 1 ? ", " : "") + std::string("[") + num(x) + ", " + num(y) + "]";
+  return "{\"waypoints\": " + points + "], \"reached\": " + std::to_string(m.reached) + ", \"all_reached\": " +
+         (m.all_reached ? "true" : "false") + ", \"path_error_rms_m\": " + num(m.path_error_rms_m) + ", \"path_error_max_m\": " +
+         num(m.path_error_max_m) + ", \"end_error_m\": " + num(m.end_error_m) + "}";
+}
+
+}  // namespace
+
 std::string summary_json(const walk::WalkSummary& s, bool with_timing) {
   std::string j = "{\n";
   const auto field = [&](const char* name, const std::string& value, bool last = false) {
@@ -128,6 +154,8 @@ std::string summary_json(const walk::WalkSummary& s, bool with_timing) {
   field("done_reason", s.done_reason ? "\"" + *s.done_reason + "\"" : "null");
   field("joint_rate_rms_rad_s", num(s.joint_rate_rms_rad_s));
   field("max_penetration_m", num(s.max_penetration_m));
+  field("command_tracking", tracking_json(s.command_tracking));
+  field("mission", s.mission ? mission_json(*s.mission) : "null");
   field("bus", s.bus ? bus_json(*s.bus) : "null");
   field("sim_time_s", num(s.sim_time_s));
   field("wall_time_s", with_timing ? num(s.wall_time_s) : "null");
@@ -160,6 +188,23 @@ std::string summary_text(const walk::WalkSummary& s) {
                 duty.c_str(), s.stance_legs_min, 100.0 * s.stance_3plus_fraction, steps.c_str(), controller, s.max_abs_command_torque_Nm, s.max_abs_torque_Nm, s.fell ? "FELL" : "no fall",
                 s.done_reason ? (" (stopped: " + *s.done_reason + ")").c_str() : "", s.real_time_factor, s.wall_time_s);
   std::string out = buf;
+  for (const walk::CommandTracking& t : s.command_tracking) {
+    if (t.vx_rms_error_mps) {
+      std::snprintf(buf, sizeof buf, "  command %.1f-%.1f s %s vx %+.3f m/s wz %+.3f rad/s: measured %+.3f m/s %+.3f rad/s over %d cycles, RMS error %.3f m/s %.3f rad/s\n",
+                    t.t_start_s, t.t_end_s, t.mode.c_str(), t.vx_command_mps, t.wz_command_rad_s, *t.vx_mean_mps, *t.wz_mean_rad_s, t.cycles,
+                    *t.vx_rms_error_mps, *t.wz_rms_error_rad_s);
+    } else {
+      std::snprintf(buf, sizeof buf, "  command %.1f-%.1f s %s vx %+.3f m/s wz %+.3f rad/s: no whole cycle after %.0f s of settling\n", t.t_start_s,
+                    t.t_end_s, t.mode.c_str(), t.vx_command_mps, t.wz_command_rad_s, walk::kTrackingSettle_s);
+    }
+    out += buf;
+  }
+  if (s.mission) {
+    const walk::MissionReport& m = *s.mission;
+    std::snprintf(buf, sizeof buf, "  mission: %zu of %zu waypoints reached%s; path error RMS %.3f m, max %.3f m; %.3f m from the last waypoint at the end\n",
+                  m.reached, m.waypoints.size(), m.all_reached ? " (all)" : "", m.path_error_rms_m, m.path_error_max_m, m.end_error_m);
+    out += buf;
+  }
   if (s.bus) {
     const walk::BusReport& b = *s.bus;
     std::string loads;

@@ -38,6 +38,16 @@ ConfigError validate(const ControllerConfig& c) {
       !(c.step.lift_fraction > 0.05 && c.step.lift_fraction <= 1.0)) {
     return ConfigError::kStep;
   }
+  const MotionConfig& m = c.motion;
+  if (!(m.vx_min_mps <= 0.0 && m.vx_max_mps >= 0.0 && m.vx_max_mps - m.vx_min_mps <= 10.0) || !in_range(m.wz_max_rad_s, 0.0, 10.0) ||
+      !(m.accel_mps2 > 0.0 && m.accel_mps2 <= 100.0) || !(m.yaw_accel_rad_s2 > 0.0 && m.yaw_accel_rad_s2 <= 100.0) ||
+      !in_range(m.host_timeout_s, 0.01, 10.0) || !in_range(m.still_vx_mps, 0.0, 1.0) || !in_range(m.still_wz_rad_s, 0.0, 1.0) ||
+      !in_range(m.gait_fade_s, 0.01, 10.0) || !in_range(m.stand_up_s, 0.01, 60.0) || !in_range(m.sit_down_s, 0.01, 60.0) ||
+      !in_range(m.speed_per_stride_mps, 0.01, 10.0) || !in_range(m.yaw_rate_per_stride_rad_s, 0.01, 100.0) ||
+      !in_range(m.stride_max, 0.0, 2.0) || static_cast<std::uint8_t>(m.start_mode) >= kRobotModeCount ||
+      !in_range(m.start_vx_mps, m.vx_min_mps, m.vx_max_mps) || !in_range(m.start_wz_rad_s, -m.wz_max_rad_s, m.wz_max_rad_s)) {
+    return ConfigError::kMotion;
+  }
   return ConfigError::kOk;
 }
 
@@ -54,6 +64,14 @@ ControllerConfig for_gravity(const ControllerConfig& config, double gravity_mps2
     g.kp_Nm_per_rad *= s * s;
     g.kd_Nms_per_rad *= s;
   }
+  MotionConfig& m = c.motion;
+  for (double* v : {&m.vx_min_mps, &m.vx_max_mps, &m.wz_max_rad_s, &m.still_vx_mps, &m.still_wz_rad_s, &m.speed_per_stride_mps,
+                    &m.yaw_rate_per_stride_rad_s, &m.start_vx_mps, &m.start_wz_rad_s}) {
+    *v *= s;
+  }
+  m.accel_mps2 *= s * s;
+  m.yaw_accel_rad_s2 *= s * s;
+  for (double* t : {&m.gait_fade_s, &m.stand_up_s, &m.sit_down_s}) *t /= s;
   return c;
 }
 
@@ -70,6 +88,9 @@ const char* config_error_field(ConfigError error) {
     case ConfigError::kTargetRate: return "max_target_rate_rad_s (0..1000]";
     case ConfigError::kMuMax: return "mu_max (0..3.5]";
     case ConfigError::kCpgTicksPerStep: return "cpg_ticks_per_step (1..10)";
+    case ConfigError::kMotion:
+      return "motion (vx_min <= 0 <= vx_max, wz_max in [0, 10], positive accelerations, timeout in [0.01, 10] s, "
+             "glides in [0.01, 60] s, per-stride speeds positive, stride_max in [0, 2], the start command within the bounds)";
     case ConfigError::kStep:
       return "step (hip amplitudes in (0, 45 deg], splay_rad >= 0 with amplitude + splay <= 45 deg, "
              "knee_lift_rad in (0, 30 deg], lift_fraction in (0.05, 1])";
@@ -160,14 +181,20 @@ void Controller<T>::map_targets(const std::array<T, robot::kNumJoints>& cpg_x, b
       const std::size_t i = leg * robot::kJointsPerLeg + j;
       const JointMap<T>& m = map_[j];
       const T x = cpg_x[i];
-      const T offset = j == 0 ? m.offset_rad + hip_splay_rad_[leg] : m.offset_rad;
-      const T raw = offset + m.gain_rad * x;
+      const bool hip = j == 0;
+      const T offset = hip ? m.offset_rad + hip_splay_rad_[leg] : m.offset_rad;
+      const T gain = hip ? m.gain_rad * shape_.stride[leg] : m.gain_rad;  // the stride scales the hip's swing
+      const T raw = offset + gain * x;
       const T lo = q_min_rad_[j];
       const T hi = q_max_rad_[j];
       const bool outside = raw < lo || hi < raw;
       T q_ref = outside ? clamp(raw, lo, hi) : raw;
-      T qd_ref = outside ? T{} : m.gain_rad * per_second(x - x_prev_[i]);
+      T qd_ref = outside ? T{} : gain * per_second(x - x_prev_[i]);
       if (!m.feeds_descent && qd_ref < T{}) qd_ref = T{};
+      if (j == 1) {  // the lift scales the knee's rise above its stop
+        q_ref = lo + shape_.lift * (q_ref - lo);
+        qd_ref = shape_.lift * qd_ref;
+      }
       if (rate_limit) {
         const T prev = out_.q_ref_rad[i];
         const T step = q_ref - prev;
@@ -185,7 +212,7 @@ void Controller<T>::map_targets(const std::array<T, robot::kNumJoints>& cpg_x, b
 }
 
 template <Scalar T>
-const TickOutput<T>& Controller<T>::tick(const JointSensors<T>& sensors, const CpgInput<T>& input) {
+void Controller<T>::advance(const CpgInput<T>& input) {
   accept_input(input);
   if (ticks_per_step_ == 1) {
     cpg_.step(input_);
@@ -214,6 +241,32 @@ const TickOutput<T>& Controller<T>::tick(const JointSensors<T>& sensors, const C
     for (std::size_t i = 0; i < robot::kNumJoints; ++i) x[i] = x_from_[i] + (x_to_[i] - x_from_[i]) * w;
     map_targets(x, true);
   }
+}
+
+template <Scalar T>
+void Controller<T>::set_shape(const GaitShape<T>& shape) {
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    if (is_finite(shape.stride[leg])) {
+      shape_.stride[leg] = clamp(shape.stride[leg], lit<T>(-2.0), lit<T>(2.0));
+    } else {
+      ++counters_.rejected_input;
+    }
+  }
+  if (is_finite(shape.lift)) {
+    shape_.lift = clamp(shape.lift, T{}, lit<T>(1.0));
+  } else {
+    ++counters_.rejected_input;
+  }
+}
+
+template <Scalar T>
+void Controller<T>::set_targets(const std::array<T, robot::kNumJoints>& q_ref_rad) {
+  out_.q_ref_rad = q_ref_rad;
+  out_.qd_ref_rad_s = {};
+}
+
+template <Scalar T>
+const TickOutput<T>& Controller<T>::drive(const JointSensors<T>& sensors) {
   counters_.non_finite_sensor +=
       pd_all_joints(pd_, out_.q_ref_rad, out_.qd_ref_rad_s, sensors.q_rad, sensors.qd_rad_s, out_.tau_Nm);
   return out_;

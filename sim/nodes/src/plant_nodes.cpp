@@ -126,7 +126,7 @@ void PlantNodes::on_frame(const can::Frame& f, std::uint32_t tick, std::size_t b
   }
   const can::MessageSpec* m = can::find_message(f.id);
   const bool heard = m != nullptr && (m->kind == can::Kind::kHeartbeat || m->kind == can::Kind::kHostMode ||
-                                      m->kind == can::Kind::kHostParameter || m->kind == can::Kind::kSync);
+                                      m->kind == can::Kind::kHostMotion || m->kind == can::Kind::kSync);
   if (!heard) ++counters_.unexpected;  // the plant's own frames come back on no bus; others are not for it
 }
 

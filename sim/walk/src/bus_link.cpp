@@ -22,6 +22,7 @@
 #include "boogie/bus/proxy.hpp"
 #include "boogie/bus/virtual_bus.hpp"
 #include "boogie/common/can/quantize.hpp"
+#include "boogie/host/host_node.hpp"
 #include "boogie/nodes/plant_nodes.hpp"
 #include "boogie/fw/control.hpp"
 #include "boogie/fw/linux_firmware.hpp"
@@ -219,6 +220,7 @@ class BusLink final : public Link {
     if (!firmware_) throw std::runtime_error("a CPG input (a policy) needs the firmware in this process: use boogie walk");
     firmware_->set_input(input);
   }
+  void set_host_command(const host::HostCommand& command) override { host_command_ = command; }
   const plant::JointArray& targets() const override { return targets_; }
   std::optional<fw::ControlState> control() const override {
     if (local_) return fw::control_state(firmware_->law());
@@ -300,6 +302,11 @@ class BusLink final : public Link {
   void send_tick(std::uint32_t tick, const plant::SensorReadings& r) {
     frames_.clear();
     nodes_.emit(tick, r, frames_);
+    if (host_command_) {
+      host_frames_.clear();
+      host_node_.emit(tick, *host_command_, host_frames_);
+      for (const can::Frame& f : host_frames_) frames_.emplace_back(host_bus_, f);
+    }
     for (std::size_t b = 0; b < sim_ports_.size(); ++b) {
       burst_.clear();
       for (const nodes::BusFrame& bf : frames_) {
@@ -428,6 +435,10 @@ class BusLink final : public Link {
   std::vector<std::unique_ptr<bus::Port>> sim_ports_;
   std::unique_ptr<BusLogger> logger_;
   std::vector<nodes::BusFrame> frames_;
+  host::HostNode host_node_{};
+  std::optional<host::HostCommand> host_command_;  ///< none: no host on the bus
+  std::vector<can::Frame> host_frames_;
+  std::size_t host_bus_ = nodes_.bus_of(can::kIdHostMotion);
   std::vector<can::Frame> burst_;  // one bus's share of frames_
   std::vector<std::pair<can::Frame, std::size_t>> late_;  // late commands (faults) and their bus, heard after the tick
   std::unique_ptr<fw::LinuxFirmware> firmware_;  // null when the firmware is another process

@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 
+#include "boogie/host/command.hpp"
 #include "boogie/plant/sensors.hpp"
 #include "boogie/walk/walk.hpp"
 
@@ -23,6 +24,9 @@ class Link {
   virtual plant::JointArray initial_targets() const = 0;
   /// The CPG input from the next exchange on.
   virtual void set_input(const core::CpgInput<double>& input) = 0;
+  /// What the host commands at the tick sent next (the walk's host node sends it with the
+  /// plant's frames).
+  virtual void set_host_command(const host::HostCommand& command) = 0;
   /// Bus figures for the summary.
   virtual void report(WalkSummary&) {}
   /// The controller's state after the last exchange, where the firmware runs in this process.

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "links.hpp"
 
@@ -34,6 +35,24 @@ double gait_cycle_s(const WalkSpec& spec) {
 struct Walk::Impl {
   explicit Impl(const WalkSpec& s)
       : spec(s), plant(plant_config(s)), link(make_link(s)), sensor_model(s.sensors), st(plant.state()) {
+    if (spec.host) {
+      driver.emplace(*spec.host);
+      spec.done.max_abs_yaw_rad = std::numeric_limits<double>::infinity();
+      spec.done.max_lateral_m = std::numeric_limits<double>::infinity();
+      cycle_ticks_tracking = std::max(1L, std::lround(gait_cycle_s(spec) * spec.control.rate_hz));
+      for (const host::Segment& seg : spec.host->script) {
+        CommandTracking t;
+        t.t_start_s = seg.t_s;
+        t.mode = host::action_name(seg.command.action);
+        t.vx_command_mps = seg.command.vx_mps;
+        t.wz_command_rad_s = seg.command.wz_rad_s;
+        tracking.push_back(t);
+      }
+      if (spec.host->mission) {
+        result.summary.mission.emplace();
+        result.summary.mission->waypoints = *spec.host->mission;
+      }
+    }
     plant.reset(link->initial_targets());
     ticks = static_cast<long>(std::llround(spec.duration_s * spec.control.rate_hz));
     trace_every = spec.max_trace_samples == 0
@@ -61,9 +80,21 @@ struct Walk::Impl {
     return c;
   }
 
+  /// The host's command for the tick about to run, given to the link once (the firmware's view
+  /// may send the tick's frames ahead of tick()).
+  void command_host() {
+    if (!driver || commanded_tick == n) return;
+    commanded_tick = n;
+    const host::Pose2 pose{st.position_m.x() - start.x(), st.position_m.y() - start.y(), yaw_unwrapped};
+    command = driver->at(static_cast<double>(n) / spec.control.rate_hz, pose);
+    link->set_host_command(*command);
+  }
+
   bool tick() {
     if (ended) return false;
     WalkSummary& sum = result.summary;
+    command_host();
+    const Eigen::Vector3d before = st.position_m;
     const plant::JointArray& tau = link->exchange(static_cast<std::uint32_t>(n), reading);
     for (int k = 0; k < spec.substeps; ++k) plant.step(tau);
     reading = sensor_model.read(st);
@@ -71,13 +102,14 @@ struct Walk::Impl {
     if (trace_every > 0 && (n + 1) % trace_every == 0) {
       const double t = static_cast<double>(n + 1) / spec.control.rate_hz;
       result.trace.push_back({t, {st.position_m.x(), st.position_m.y(), st.position_m.z()}, {st.rpy_rad.x(), st.rpy_rad.y(), st.rpy_rad.z()},
-                              st.q_rad, link->targets(), st.tau_Nm, st.foot_contact, link->control()});
+                              st.q_rad, link->targets(), st.tau_Nm, st.foot_contact, link->control(), command});
       if (sample_hook) sample_hook(result.trace.back());
     }
 
     const double dyaw = std::remainder(st.rpy_rad.z() - yaw_prev, 2.0 * kPi);
     yaw_unwrapped += dyaw;
     yaw_prev = st.rpy_rad.z();
+    if (driver) track(st.position_m - before, dyaw);
     for (double t : st.tau_Nm) sum.max_abs_torque_Nm = std::max(sum.max_abs_torque_Nm, std::abs(t));
     sum.max_abs_roll_rad = std::max(sum.max_abs_roll_rad, std::abs(st.rpy_rad.x()));
     sum.max_abs_pitch_rad = std::max(sum.max_abs_pitch_rad, std::abs(st.rpy_rad.y()));
@@ -120,6 +152,66 @@ struct Walk::Impl {
     return !ended;
   }
 
+  /// A tick's motion against the command: per CPG cycle of the segment, after its settling.
+  void track(const Eigen::Vector3d& moved, double dyaw) {
+    const double rate = spec.control.rate_hz;
+    const double t = static_cast<double>(n) / rate;  // the tick's start
+    if (result.summary.mission) {
+      const host::Pose2 pose{st.position_m.x() - start.x(), st.position_m.y() - start.y(), yaw_unwrapped};
+      const double e = driver->follower()->path_error_m(pose);
+      path_error_sq += e * e;
+      ++path_ticks;
+      result.summary.mission->path_error_max_m = std::max(result.summary.mission->path_error_max_m, e);
+    }
+    if (tracking.empty()) return;
+    while (segment + 1 < tracking.size() && tracking[segment + 1].t_start_s <= t + 1e-12) {
+      ++segment;
+      cycle_n = 0;
+      cycle_vx = cycle_wz = 0.0;
+    }
+    if (t < tracking[segment].t_start_s + kTrackingSettle_s - 1e-12) return;
+    const double vx = (moved.x() * std::cos(yaw_unwrapped) + moved.y() * std::sin(yaw_unwrapped)) * rate;
+    cycle_vx += vx;
+    cycle_wz += dyaw * rate;
+    if (++cycle_n < cycle_ticks_tracking) return;
+    cycle_means.resize(tracking.size());
+    cycle_means[segment].emplace_back(cycle_vx / static_cast<double>(cycle_n), cycle_wz / static_cast<double>(cycle_n));
+    cycle_n = 0;
+    cycle_vx = cycle_wz = 0.0;
+  }
+
+  void report_tracking(WalkSummary& sum) {
+    cycle_means.resize(tracking.size());
+    for (std::size_t i = 0; i < tracking.size(); ++i) {
+      CommandTracking& t = tracking[i];
+      t.t_end_s = i + 1 < tracking.size() ? tracking[i + 1].t_start_s : sum.sim_time_s;
+      const auto& m = cycle_means[i];
+      t.cycles = static_cast<int>(m.size());
+      if (m.empty()) continue;
+      double ev = 0.0, ew = 0.0, sv = 0.0, sw = 0.0;
+      for (const auto& [vx, wz] : m) {
+        ev += (vx - t.vx_command_mps) * (vx - t.vx_command_mps);
+        ew += (wz - t.wz_command_rad_s) * (wz - t.wz_command_rad_s);
+        sv += vx;
+        sw += wz;
+      }
+      const double k = static_cast<double>(m.size());
+      t.vx_rms_error_mps = std::sqrt(ev / k);
+      t.wz_rms_error_rad_s = std::sqrt(ew / k);
+      t.vx_mean_mps = sv / k;
+      t.wz_mean_rad_s = sw / k;
+    }
+    sum.command_tracking = tracking;
+    if (sum.mission) {
+      MissionReport& r = *sum.mission;
+      r.reached = driver->follower()->reached() - 1;  // the follower counts the start as its first point
+      r.all_reached = driver->follower()->done();
+      r.path_error_rms_m = path_ticks > 0 ? std::sqrt(path_error_sq / static_cast<double>(path_ticks)) : 0.0;
+      const auto [lx, ly] = r.waypoints.back();
+      r.end_error_m = std::hypot(st.position_m.x() - start.x() - lx, st.position_m.y() - start.y() - ly);
+    }
+  }
+
   WalkResult finish() {
     WalkSummary& sum = result.summary;
     link->report(sum);
@@ -153,6 +245,7 @@ struct Walk::Impl {
     }
     sum.joint_rate_rms_rad_s =
         judged_ticks > 0 ? std::sqrt(rate_sq / (static_cast<double>(judged_ticks) * robot::kNumJoints)) : 0.0;
+    if (driver) report_tracking(sum);
     return std::move(result);
   }
 
@@ -185,6 +278,19 @@ struct Walk::Impl {
   long duty_from_tick = 0;
   long duty_ticks = 0;
   double rate_sq = 0.0;
+  // The host (WalkSpec::host).
+  std::optional<host::HostDriver> driver;
+  std::optional<host::HostCommand> command;  // this tick's
+  long commanded_tick = -1;
+  std::vector<CommandTracking> tracking;
+  std::vector<std::vector<std::pair<double, double>>> cycle_means;  // per segment: each cycle's mean vx, ωz
+  std::size_t segment = 0;
+  long cycle_ticks_tracking = 1;
+  long cycle_n = 0;
+  double cycle_vx = 0.0;
+  double cycle_wz = 0.0;
+  double path_error_sq = 0.0;
+  long path_ticks = 0;
 };
 
 Walk::Walk(const WalkSpec& spec) : impl_(std::make_unique<Impl>(spec)) {}
@@ -195,7 +301,10 @@ long Walk::ticks_done() const { return impl_->n; }
 bool Walk::ended() const { return impl_->ended; }
 const plant::PlantState& Walk::state() const { return impl_->st; }
 const plant::SensorReadings& Walk::reading() const { return impl_->reading; }
-FirmwareView Walk::firmware_view() { return impl_->link->firmware_view(static_cast<std::uint32_t>(impl_->n), impl_->reading); }
+FirmwareView Walk::firmware_view() {
+  impl_->command_host();
+  return impl_->link->firmware_view(static_cast<std::uint32_t>(impl_->n), impl_->reading);
+}
 double Walk::ground_height_m() const { return impl_->plant.ground_height_m(impl_->st.position_m.x(), impl_->st.position_m.y()); }
 const std::optional<std::string>& Walk::done_reason() const { return impl_->result.summary.done_reason; }
 void Walk::on_sample(SampleHook hook) { impl_->sample_hook = std::move(hook); }

@@ -50,14 +50,13 @@ Frame encode_random(const MessageSpec& m, std::mt19937& rng, E2eSender& e2e, Sig
       return encode(c, e2e);
     }
     case Kind::kHostMode: {
-      const HostMode h{HostModeKind::kWalk, static_cast<std::uint8_t>(rng() % 3U), static_cast<std::uint16_t>(rng()),
-                       static_cast<std::uint16_t>(rng())};
-      expect = {{"Mode", 1.0}, {"Gait", h.gait}, {"Mu", h.mu * kAmplitudeLsb}, {"ThetaHk", h.theta_hk * kLagLsb_rad}};
+      const HostMode h{static_cast<HostModeKind>(rng() % kHostModeCount), static_cast<std::uint8_t>(rng() % 3U)};
+      expect = {{"Mode", static_cast<double>(h.mode)}, {"Gait", h.gait}};
       return encode(h, e2e);
     }
-    case Kind::kHostParameter: {
-      const HostParameter h{static_cast<std::uint16_t>(rng()), static_cast<std::int32_t>(rng())};
-      expect = {{"ParameterId", h.parameter}, {"Value", h.value * kParameterLsb}};
+    case Kind::kHostMotion: {
+      const HostMotion h{i16(), i16(), i16()};
+      expect = {{"Vx", h.vx * kSpeedLsb_mps}, {"Vy", h.vy * kSpeedLsb_mps}, {"Wz", h.wz * kRateLsb_rad_s}};
       return encode(h, e2e);
     }
     case Kind::kServoFeedback: {

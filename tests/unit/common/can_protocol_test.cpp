@@ -32,7 +32,7 @@ TEST(Protocol, IdsAreUniqueInOrderAndFollowUrgency) {
       case Kind::kSync: return 1;
       case Kind::kLegCommand:
       case Kind::kHostMode:
-      case Kind::kHostParameter: return 2;
+      case Kind::kHostMotion: return 2;
       case Kind::kServoFeedback:
       case Kind::kFoot:
       case Kind::kImuAttitude:
@@ -74,10 +74,10 @@ std::vector<Frame> random_frames(std::mt19937& rng) {
         break;
       }
       case Kind::kHostMode:
-        frames.push_back(encode(HostMode{HostModeKind::kWalk, 2, static_cast<std::uint16_t>(rng()), static_cast<std::uint16_t>(rng())}, e2e));
+        frames.push_back(encode(HostMode{HostModeKind::kWalk, 2}, e2e));
         break;
-      case Kind::kHostParameter:
-        frames.push_back(encode(HostParameter{static_cast<std::uint16_t>(rng()), static_cast<std::int32_t>(rng())}, e2e));
+      case Kind::kHostMotion:
+        frames.push_back(encode(HostMotion{static_cast<std::int16_t>(i16(rng)), static_cast<std::int16_t>(i16(rng)), static_cast<std::int16_t>(i16(rng))}, e2e));
         break;
       case Kind::kServoFeedback:
         frames.push_back(encode(ServoFeedback{static_cast<std::uint8_t>(m.id - kIdServoFeedback), static_cast<std::uint8_t>(rng() & 0xFU),
@@ -139,20 +139,18 @@ TEST(Protocol, EveryMessageRoundTrips) {
     ASSERT_TRUE(decode(encode(sync, e2e), sync2));
     EXPECT_EQ(sync2.tick, sync.tick);
 
-    const HostMode mode{static_cast<HostModeKind>(round % 3), static_cast<std::uint8_t>(round % 3), static_cast<std::uint16_t>(rng()),
-                        static_cast<std::uint16_t>(rng())};
+    const HostMode mode{static_cast<HostModeKind>(round % 16), static_cast<std::uint8_t>(rng())};
     HostMode mode2;
     ASSERT_TRUE(decode(encode(mode, e2e), mode2));
-    EXPECT_EQ(mode2.mode, mode.mode);
+    EXPECT_EQ(mode2.mode, mode.mode);  // a value past the modes arrives as sent: the firmware judges it
     EXPECT_EQ(mode2.gait, mode.gait);
-    EXPECT_EQ(mode2.mu, mode.mu);
-    EXPECT_EQ(mode2.theta_hk, mode.theta_hk);
 
-    const HostParameter param{static_cast<std::uint16_t>(rng()), static_cast<std::int32_t>(rng())};
-    HostParameter param2;
-    ASSERT_TRUE(decode(encode(param, e2e), param2));
-    EXPECT_EQ(param2.parameter, param.parameter);
-    EXPECT_EQ(param2.value, param.value);
+    const HostMotion motion{static_cast<std::int16_t>(rng()), static_cast<std::int16_t>(rng()), static_cast<std::int16_t>(rng())};
+    HostMotion motion2;
+    ASSERT_TRUE(decode(encode(motion, e2e), motion2));
+    EXPECT_EQ(motion2.vx, motion.vx);
+    EXPECT_EQ(motion2.vy, motion.vy);
+    EXPECT_EQ(motion2.wz, motion.wz);
 
     ImuTriple imu;
     for (auto& v : imu.v) v = static_cast<std::int16_t>(rng());

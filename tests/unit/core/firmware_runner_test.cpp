@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "vector_can.hpp"
+
 #include "boogie/common/can/protocol.hpp"
 #include "boogie/common/can/quantize.hpp"
 #include "boogie/core/firmware_runner.hpp"
@@ -13,19 +15,7 @@
 namespace boogie::core {
 namespace {
 
-/// A driver over vectors: frames to hand out, frames sent with their bus.
-struct VectorCan {
-  std::vector<std::pair<can::Frame, std::size_t>> inbox;
-  std::size_t next = 0;
-  std::vector<std::pair<can::Frame, std::size_t>> sent;
-  const can::Frame* receive(std::size_t& bus) {
-    if (next == inbox.size()) return nullptr;
-    bus = inbox[next].second;
-    return &inbox[next++].first;
-  }
-  void send(std::size_t bus, const can::Frame& f) { sent.emplace_back(f, bus); }
-};
-static_assert(CanDriver<VectorCan>);
+using test::VectorCan;
 
 CpgInput<double> tripod_input() {
   CpgInput<double> in{1.0, {}};

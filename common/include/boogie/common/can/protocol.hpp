@@ -56,7 +56,7 @@ inline constexpr std::uint16_t kIdEStop = 0x001;
 inline constexpr std::uint16_t kIdSync = 0x010;
 inline constexpr std::uint16_t kIdLegCommand = 0x100;     ///< + leg (0..5)
 inline constexpr std::uint16_t kIdHostMode = 0x180;
-inline constexpr std::uint16_t kIdHostParameter = 0x181;
+inline constexpr std::uint16_t kIdHostMotion = 0x181;
 inline constexpr std::uint16_t kIdServoFeedback = 0x200;  ///< + joint (0..17)
 inline constexpr std::uint16_t kIdFoot = 0x220;           ///< + leg (0..5)
 inline constexpr std::uint16_t kIdImuAttitude = 0x230;
@@ -76,9 +76,7 @@ inline constexpr double kAngleLsb_rad = 1e-4;         ///< int16: ±3.2767 rad
 inline constexpr double kRateLsb_rad_s = 1e-3;        ///< int16: ±32.767 rad/s
 inline constexpr double kForceLsb_N = 0.01;           ///< uint16: 0..655.35 N
 inline constexpr double kAccelLsb_mps2 = 0.01;        ///< int16: ±327.67 m/s²
-inline constexpr double kAmplitudeLsb = 0.001;        ///< uint16: μ 0..65.535
-inline constexpr double kLagLsb_rad = 1e-4;           ///< uint16: θ_h^k 0..6.5535 rad
-inline constexpr double kParameterLsb = 1e-6;         ///< int32
+inline constexpr double kSpeedLsb_mps = 1e-3;         ///< int16: ±32.767 m/s (host motion commands)
 
 // ---- payloads (integers, in the LSBs above) --------------------------------------------------
 
@@ -98,18 +96,24 @@ struct LegCommand {
   std::uint8_t tick_mod8 = 0;           ///< the control tick (mod 8) whose feedback this answers
 };
 
-enum class HostModeKind : std::uint8_t { kIdle = 0, kWalk = 1, kSafe = 2 };
+/// The mode a host asks for (the firmware's state machine: core/robot_mode.hpp). Values past
+/// kSafe are not modes: the firmware rejects and counts them.
+enum class HostModeKind : std::uint8_t { kIdle = 0, kStand = 1, kWalk = 2, kSit = 3, kSafe = 4 };
+inline constexpr std::uint8_t kHostModeCount = 5;
 
+/// The host's mode and gait: sent every period (so that a restarted firmware learns them), and at
+/// once on a change.
 struct HostMode {
-  HostModeKind mode = HostModeKind::kIdle;
-  std::uint8_t gait = 0;      ///< core::Gait
-  std::uint16_t mu = 1000;    ///< [kAmplitudeLsb]
-  std::uint16_t theta_hk = 0; ///< [kLagLsb_rad]; 0xFFFF: the gait's aligned default
+  HostModeKind mode = HostModeKind::kIdle;  ///< decoded as sent: may hold a value >= kHostModeCount
+  std::uint8_t gait = 0;                    ///< core::Gait
 };
 
-struct HostParameter {
-  std::uint16_t parameter = 0;
-  std::int32_t value = 0;  ///< [kParameterLsb]
+/// The host's motion command in the body frame, every period while it commands (its silence is
+/// the firmware's host timeout).
+struct HostMotion {
+  std::int16_t vx = 0;  ///< forward speed [kSpeedLsb_mps]
+  std::int16_t vy = 0;  ///< lateral speed [kSpeedLsb_mps]
+  std::int16_t wz = 0;  ///< yaw rate [kRateLsb_rad_s]
 };
 
 /// Status nibble of servo feedback.
@@ -142,7 +146,7 @@ struct Heartbeat {
 
 // ---- the message table -----------------------------------------------------------------------
 
-enum class Kind : std::uint8_t { kEStop, kSync, kLegCommand, kHostMode, kHostParameter, kServoFeedback, kFoot, kImuAttitude, kImuRate, kImuAccel, kHeartbeat };
+enum class Kind : std::uint8_t { kEStop, kSync, kLegCommand, kHostMode, kHostMotion, kServoFeedback, kFoot, kImuAttitude, kImuRate, kImuAccel, kHeartbeat };
 
 struct MessageSpec {
   Kind kind;
@@ -169,8 +173,8 @@ constexpr std::array<MessageSpec, kMessageCount> message_table() {
   t[i++] = {Kind::kEStop, kIdEStop, 4, 10, false, Node::kHost};
   t[i++] = {Kind::kSync, kIdSync, 6, 1, true, Node::kSimulator};
   for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) t[i++] = {Kind::kLegCommand, leg_command_id(leg), 8, 1, true, Node::kFirmware};
-  t[i++] = {Kind::kHostMode, kIdHostMode, 8, 10, false, Node::kHost};
-  t[i++] = {Kind::kHostParameter, kIdHostParameter, 8, 10, false, Node::kHost};
+  t[i++] = {Kind::kHostMode, kIdHostMode, 3, 100, true, Node::kHost};
+  t[i++] = {Kind::kHostMotion, kIdHostMotion, 8, 10, true, Node::kHost};
   for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
     t[i++] = {Kind::kServoFeedback, servo_feedback_id(j), 8, 1, true, servo_node(j / robot::kJointsPerLeg)};
   }
@@ -286,16 +290,15 @@ constexpr Frame encode(const LegCommand& m, E2eSender& e2e) {
 constexpr Frame encode(const HostMode& m, E2eSender& e2e) {
   Frame f = detail::start(kIdHostMode);
   f.data[2] = m.gait;
-  detail::put_u16(f, 4, m.mu);
-  detail::put_u16(f, 6, m.theta_hk);
-  e2e.protect(f, protection_id(f.id), static_cast<std::uint8_t>(m.mode));
+  e2e.protect(f, protection_id(f.id), static_cast<std::uint8_t>(static_cast<std::uint8_t>(m.mode) & 0xFU));
   return f;
 }
 
-constexpr Frame encode(const HostParameter& m, E2eSender& e2e) {
-  Frame f = detail::start(kIdHostParameter);
-  detail::put_u16(f, 2, m.parameter);
-  detail::put_u32(f, 4, static_cast<std::uint32_t>(m.value));
+constexpr Frame encode(const HostMotion& m, E2eSender& e2e) {
+  Frame f = detail::start(kIdHostMotion);
+  detail::put_i16(f, 2, m.vx);
+  detail::put_i16(f, 4, m.vy);
+  detail::put_i16(f, 6, m.wz);
   e2e.protect(f, protection_id(f.id));
   return f;
 }
@@ -360,15 +363,14 @@ constexpr bool decode(const Frame& f, HostMode& m) {
   if (!detail::shaped(f, kIdHostMode)) return false;
   m.mode = static_cast<HostModeKind>(e2e_nibble(f));
   m.gait = f.data[2];
-  m.mu = detail::get_u16(f, 4);
-  m.theta_hk = detail::get_u16(f, 6);
   return true;
 }
 
-constexpr bool decode(const Frame& f, HostParameter& m) {
-  if (!detail::shaped(f, kIdHostParameter)) return false;
-  m.parameter = detail::get_u16(f, 2);
-  m.value = static_cast<std::int32_t>(detail::get_u32(f, 4));
+constexpr bool decode(const Frame& f, HostMotion& m) {
+  if (!detail::shaped(f, kIdHostMotion)) return false;
+  m.vx = detail::get_i16(f, 2);
+  m.vy = detail::get_i16(f, 4);
+  m.wz = detail::get_i16(f, 6);
   return true;
 }
 

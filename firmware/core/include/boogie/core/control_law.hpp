@@ -1,13 +1,15 @@
 // What the firmware computes each tick, chosen at start-up: the two-layer CPG with a fixed μ and
 // θ_h^k, the CPG with an exported policy setting them (PolicyRunner, 20 Hz, int16 weights), or
 // the thesis' scripted validation gait (section 5.3). The runner (firmware_runner.hpp) ticks it;
-// the ports only choose which.
+// the ports only choose which. The CPG obeys the host (motion.hpp): its mode machine chooses the
+// pose or the gait, and the command sets the strides and the lift.
 #pragma once
 
 #include <cstdint>
 #include <optional>
 
 #include "boogie/core/controller.hpp"
+#include "boogie/core/motion.hpp"
 #include "boogie/core/policy_io.hpp"
 #include "boogie/core/policy_net.hpp"
 #include "boogie/core/policy_runner.hpp"
@@ -37,21 +39,29 @@ class ControlLaw {
  public:
   using Policy = PolicyRunner<std::int16_t, T>;
 
-  /// The CPG on `gait`, at `input` until set_input() changes it. `config` must have passed validate().
-  ControlLaw(const ControllerConfig& config, Gait gait, const CpgInput<T>& input) : input_(input) {
+  /// The CPG on `gait`, at `input` (μ, lags) until set_input() changes it. `config` must have
+  /// passed validate().
+  ControlLaw(const ControllerConfig& config, Gait gait, const CpgInput<T>& input)
+      : modes_(config.motion, config.rate_hz), strides_(StrideMap<T>::from(config.motion)), gait_(gait), input_(input) {
     cpg_.emplace(config, gait);
-    cpg_->reset(input_);
+    start_cpg();
   }
-  /// The CPG with a policy setting its input from its first action on; until then the mapping's
-  /// a = 0 input. `net` must fit the mapping (the loader checks) and outlive this.
-  ControlLaw(const ControllerConfig& config, Gait gait, const NetView<std::int16_t>& net, const ActionMapping& mapping) {
+  /// The CPG with a policy setting its μ and lags from its first action on; until then the
+  /// mapping's a = 0 input. `net` must fit the mapping (the loader checks) and outlive this. The
+  /// policy acts while the CPG walks `gait`; on another gait the host chose, the CPG walks at that
+  /// gait's aligned lags and μ = 1.
+  ControlLaw(const ControllerConfig& config, Gait gait, const NetView<std::int16_t>& net, const ActionMapping& mapping)
+      : modes_(config.motion, config.rate_hz), strides_(StrideMap<T>::from(config.motion)), gait_(gait), policy_gait_(gait) {
     cpg_.emplace(config, gait);
     policy_.emplace(net, mapping);
     input_ = policy_->input();
-    cpg_->reset(input_);
+    start_cpg();
   }
-  /// The validation gait (no oscillators, no input).
-  ControlLaw(const ControllerConfig& config, const ValidationGaitSpec& validation) { validation_.emplace(config, validation.hip_height_m); }
+  /// The validation gait (no oscillators, no input, no host).
+  ControlLaw(const ControllerConfig& config, const ValidationGaitSpec& validation)
+      : modes_(config.motion, config.rate_hz), strides_(StrideMap<T>::from(config.motion)) {
+    validation_.emplace(config, validation.hip_height_m);
+  }
 
   /// Before the first tick: the initial pose's targets (the robot is placed in it).
   const TickOutput<T>& output() const { return validation_ ? validation_->output() : cpg_->output(); }
@@ -60,18 +70,33 @@ class ControlLaw {
   /// sets its own each tick).
   void set_input(const CpgInput<T>& input) { input_ = input; }
 
-  /// Control tick `tick` on what the node decoded: the policy's slice (if any), then the CPG and
-  /// PD (or the validation gait). `probe` is called around the policy's slice.
+  /// Control tick `tick` on what the node decoded: the host's frames through the mode machine,
+  /// the policy's slice (if any), then the CPG and PD (or the validation gait), the targets glided
+  /// to a posture while standing up or sitting down. `probe` is called around the policy's slice.
   template <class Probe = NoProbe>
-  const TickOutput<T>& tick(std::uint32_t tick, const JointSensors<T>& joints, const BodySensors<T>& body, Probe&& probe = {}) {
+  const TickOutput<T>& tick(std::uint32_t tick, const JointSensors<T>& joints, const BodySensors<T>& body, const HostInbox& host = {},
+                            Probe&& probe = {}) {
     if (validation_) return validation_->tick(joints);
+    const bool mode_changed = modes_.tick(host, tick);
+    if (mode_changed && modes_.mode() == RobotMode::kStandingUp) posture_from_ = joints.q_rad;
+    follow_gait();
     if (policy_) {
       probe(TickStage::kPolicyBegin);
-      input_ = policy_->tick(tick, joints, body);
+      const CpgInput<T>& acted = policy_->tick(tick, joints, body);
       probe(TickStage::kPolicyEnd);
+      if (gait_ == policy_gait_) input_ = acted;
     }
-    return cpg_->tick(joints, input_);
+    follow_command();
+    cpg_->advance(input_);
+    glide_posture();
+    return cpg_->drive(joints);
   }
+
+  /// The mode machine: the robot's mode, the command in force, the host's counts.
+  const ModeMachine<T>& modes() const { return modes_; }
+  /// False in IDLE and SAFE: the node then sends zero torque with the servos disabled.
+  bool servos_on() const { return validation_ || modes_.servos_on(); }
+  Gait gait() const { return gait_; }
 
   /// The CPG controller (null for the validation gait), the policy (null without one), and the
   /// CPG input in force.
@@ -80,6 +105,66 @@ class ControlLaw {
   const CpgInput<T>& input() const { return input_; }
 
  private:
+  void start_cpg() {
+    cpg_->set_shape(strides_.shape(modes_.command(), modes_.activity()));
+    cpg_->reset(input_);
+    shaped_for_ = modes_.command();
+    shaped_activity_ = modes_.activity();
+  }
+
+  /// The command's strides and lift, made again only when the command or the activity moved (in
+  /// steady walking, never: a tick's budget on the MCU is tight).
+  void follow_command() {
+    const MotionCommand<T>& c = modes_.command();
+    if (c.vx_mps == shaped_for_.vx_mps && c.wz_rad_s == shaped_for_.wz_rad_s && modes_.activity() == shaped_activity_) return;
+    shaped_for_ = c;
+    shaped_activity_ = modes_.activity();
+    cpg_->set_shape(strides_.shape(c, shaped_activity_));
+  }
+
+  /// A gait the host chose: the CPG glides there; without the policy's gait, at its aligned lags.
+  void follow_gait() {
+    Gait g = gait_;
+    if (!modes_.gait_requested(g) || g == gait_) return;
+    gait_ = g;
+    cpg_->set_gait(g);
+    if (policy_ && g == policy_gait_) return;
+    const T theta = kAlignedLag[static_cast<std::size_t>(g)];
+    if (policy_) input_.mu = lit<T>(1.0);
+    for (T& t : input_.theta_hk_rad) t = theta;
+  }
+
+  /// While standing up, the targets glide from the pose the robot was in to the stand pose (the
+  /// CPG's at zero activity); while sitting down from there to the sit pose, and stay in SIT.
+  void glide_posture() {
+    const RobotMode m = modes_.mode();
+    if (m != RobotMode::kStandingUp && m != RobotMode::kSittingDown && m != RobotMode::kSit) return;
+    const T p = modes_.posture_progress();
+    const T w = p * p * (lit<T>(3.0) - lit<T>(2.0) * p);  // smoothstep: no jerk at either end
+    std::array<T, robot::kNumJoints> q = cpg_->output().q_ref_rad;
+    for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
+      const T sit = kSit[i % robot::kJointsPerLeg];
+      if (m == RobotMode::kStandingUp) {
+        q[i] = posture_from_[i] + w * (q[i] - posture_from_[i]);
+      } else {
+        q[i] = q[i] + (m == RobotMode::kSit ? lit<T>(1.0) : w) * (sit - q[i]);
+      }
+    }
+    cpg_->set_targets(q);
+  }
+
+  static constexpr std::array<T, robot::kJointsPerLeg> kSit{lit<T>(kSitPose_rad[0]), lit<T>(kSitPose_rad[1]), lit<T>(kSitPose_rad[2])};
+  static constexpr std::array<T, kAllGaits.size()> kAlignedLag{lit<T>(aligned_theta_hk_rad(gait_pattern(Gait::kTripod).duty_factor)),
+                                                               lit<T>(aligned_theta_hk_rad(gait_pattern(Gait::kRipple).duty_factor)),
+                                                               lit<T>(aligned_theta_hk_rad(gait_pattern(Gait::kWave).duty_factor))};
+
+  ModeMachine<T> modes_;
+  StrideMap<T> strides_;
+  Gait gait_ = Gait::kTripod;
+  Gait policy_gait_ = Gait::kTripod;
+  std::array<T, robot::kNumJoints> posture_from_{};
+  MotionCommand<T> shaped_for_{};
+  T shaped_activity_{};
   std::optional<Controller<T>> cpg_;
   std::optional<Policy> policy_;
   std::optional<ValidationGait<T>> validation_;

@@ -10,6 +10,7 @@
 #include "boogie/common/scalar.hpp"
 #include "boogie/core/cpg.hpp"
 #include "boogie/core/joint_map.hpp"
+#include "boogie/core/motion.hpp"
 #include "boogie/core/pd.hpp"
 
 namespace boogie::core {
@@ -33,6 +34,8 @@ struct ControllerConfig {
   /// gait) keeps every tick within the MCU's budget; the thesis steps at the tick rate (1)
   /// (docs/ARCHITECTURE.md, "MCU").
   std::uint32_t cpg_ticks_per_step = 4;
+  /// The host's command: bounds, rates, timeout, the map to the strides, the start-up mode.
+  MotionConfig motion{};
 
   static constexpr ControllerConfig thesis() {
     ControllerConfig c;
@@ -57,12 +60,14 @@ enum class ConfigError : std::uint8_t {
   kMuMax,
   kStep,
   kCpgTicksPerStep,
+  kMotion,
 };
 
 /// The controller `config` (tuned under earth gravity) for gravity g [m/s²], by dynamic similarity
 /// (equal Froude number): with s = √(g/g_earth) every rate runs s times as fast (ω_sw, α, the
 /// coupling gains, the target slew limit; the gait transition takes 1/s as long) and the PD gains
-/// follow the weight they hold, Kp·s² and Kd·s. Measured on the plant (docs/ARCHITECTURE.md,
+/// follow the weight they hold, Kp·s² and Kd·s. The command follows: speeds and yaw rates ·s,
+/// accelerations ·s², times /s. Measured on the plant (docs/ARCHITECTURE.md,
 /// "Walking"): with the earth tuning unscaled the robot hops under mars and moon gravity.
 /// g must be positive; the result still goes through validate().
 ControllerConfig for_gravity(const ControllerConfig& config, double gravity_mps2);
@@ -104,10 +109,24 @@ class Controller {
   void reset(const CpgInput<T>& input);
   void set_gait(Gait gait) { cpg_.set_gait(gait); }
 
-  /// Advances one tick. Non-finite μ, and θ_h^k that is not finite or beyond ±4π, keep their
-  /// previous value; μ is clamped to [0, mu_max]; the CPG reads them when it begins a step.
+  /// Advances one tick: advance() then drive(). Non-finite μ, and θ_h^k that is not finite or
+  /// beyond ±4π, keep their previous value; μ is clamped to [0, mu_max]; the CPG reads them when
+  /// it begins a step.
   /// Cost: this tick's share of a Cpg step plus 18 map/limit/PD evaluations.
-  const TickOutput<T>& tick(const JointSensors<T>& sensors, const CpgInput<T>& input);
+  const TickOutput<T>& tick(const JointSensors<T>& sensors, const CpgInput<T>& input) {
+    advance(input);
+    return drive(sensors);
+  }
+  /// The tick's targets from the CPG (output().q_ref_rad).
+  void advance(const CpgInput<T>& input);
+  /// The strides and lift the map applies from the next advance() on (until then every stride and
+  /// the lift are 1). A value that is not finite keeps its previous one; strides are clamped to ±2,
+  /// the lift to [0, 1].
+  void set_shape(const GaitShape<T>& shape);
+  /// Replaces the tick's targets (a posture the control law glides through), at rest.
+  void set_targets(const std::array<T, robot::kNumJoints>& q_ref_rad);
+  /// The PD's torques towards the tick's targets.
+  const TickOutput<T>& drive(const JointSensors<T>& sensors);
 
   const Cpg<CpgT>& cpg() const { return cpg_; }
   Cpg<CpgT>& cpg() { return cpg_; }
@@ -135,6 +154,7 @@ class Controller {
   T tripod_hip_amplitude_rad_;
   T knee_lift_rad_;
   T lift_fraction_;
+  GaitShape<T> shape_{};
   PdTable<T> pd_;
   std::array<T, robot::kJointsPerLeg> q_min_rad_{};  ///< joint ranges, converted once
   std::array<T, robot::kJointsPerLeg> q_max_rad_{};

@@ -28,6 +28,15 @@ struct CpgInput {
   std::array<T, robot::kNumLegs> theta_hk_rad{};   ///< knee lags hip by this much of a period ·2π
 };
 
+/// What the command sets (motion.hpp): each leg's stride and the feet's lift, read by the joint
+/// map only (Controller), not by the oscillators.
+template <Scalar T>
+struct GaitShape {
+  /// Each hip's swing as a multiple of the gait's (±2 at most); negative: the leg walks backwards.
+  std::array<T, robot::kNumLegs> stride{lit<T>(1.0), lit<T>(1.0), lit<T>(1.0), lit<T>(1.0), lit<T>(1.0), lit<T>(1.0)};
+  T lift{lit<T>(1.0)};  ///< the knees' lift as a fraction of the gait's, in [0, 1]: 0 keeps every foot down
+};
+
 template <Scalar T>
 class Cpg {
  public:

@@ -16,6 +16,7 @@
 #include "boogie/common/can/protocol.hpp"
 #include "boogie/common/can/quantize.hpp"
 #include "boogie/core/controller.hpp"
+#include "boogie/core/motion.hpp"
 #include "boogie/core/policy_io.hpp"
 
 namespace boogie::core {
@@ -37,7 +38,7 @@ struct FirmwareNodeCounters {
   std::uint32_t ticks = 0;
   std::uint32_t safe_entries = 0;
   can::E2eCounters feedback_e2e{};  ///< summed over the 18 feedback streams
-  can::E2eCounters e2e{};           ///< summed over every stream it checks (feedback, SYNC, e-stop, feet, IMU, heartbeats)
+  can::E2eCounters e2e{};           ///< summed over every stream it checks (feedback, SYNC, e-stop, feet, IMU, heartbeats, host)
 };
 
 inline constexpr std::size_t kMaxBuses = 8;
@@ -136,9 +137,22 @@ class FirmwareNode {
       case can::Kind::kLegCommand:  // its own kind: another firmware on the bus
         ++counters_.unexpected;
         return;
-      case can::Kind::kHostMode:
-      case can::Kind::kHostParameter:
+      case can::Kind::kHostMode: {
+        can::HostMode mode;
+        if (accept(host_mode_rx_, f, now_tick) && can::decode(f, mode)) {
+          host_.mode = mode;
+          host_.mode_new = true;
+        }
         return;
+      }
+      case can::Kind::kHostMotion: {
+        can::HostMotion motion;
+        if (accept(host_motion_rx_, f, now_tick) && can::decode(f, motion)) {
+          host_.motion = motion;
+          host_.motion_new = true;
+        }
+        return;
+      }
     }
   }
 
@@ -183,9 +197,10 @@ class FirmwareNode {
   }
 
   /// The six command frames for the torques the control law computed (zero and disabled unless
-  /// OPERATIONAL); clears the feedback- and inputs-complete flags for the next tick.
-  const std::array<can::Frame, robot::kNumLegs>& commands(const std::array<T, robot::kNumJoints>& tau_Nm) {
-    const bool enabled = state_ == FirmwareState::kOperational;
+  /// OPERATIONAL and the law powers the servos); clears the feedback- and inputs-complete flags and
+  /// the host's inbox for the next tick.
+  const std::array<can::Frame, robot::kNumLegs>& commands(const std::array<T, robot::kNumJoints>& tau_Nm, bool servos_on = true) {
+    const bool enabled = state_ == FirmwareState::kOperational && servos_on;
     for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
       can::LegCommand c{static_cast<std::uint8_t>(leg), enabled, {}, static_cast<std::uint8_t>(last_sync_tick_ & 7U)};
       for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
@@ -196,6 +211,8 @@ class FirmwareNode {
     fresh_joints_ = 0;
     fresh_feet_ = 0;
     fresh_imu_ = 0;
+    host_.mode_new = false;
+    host_.motion_new = false;
     sync_since_tick_ = false;
     ticked_ = true;
     last_tick_ = last_sync_tick_;
@@ -204,12 +221,13 @@ class FirmwareNode {
 
   /// The firmware's heartbeat frame, carrying its state. The port sends it on every bus at the
   /// message table's period (kHeartbeatPeriodTicks), and before the first SYNC to announce the
-  /// node: the time master starts ticking once it has heard it on every bus.
-  can::Frame heartbeat() {
+  /// node: the time master starts ticking once it has heard it on every bus. `flags`: the robot's
+  /// mode (core::RobotMode), for the host.
+  can::Frame heartbeat(std::uint8_t flags = 0) {
     can::NodeState st = can::NodeState::kOperational;
     if (state_ == FirmwareState::kSafe) st = can::NodeState::kSafe;
     if (state_ == FirmwareState::kEStopped) st = can::NodeState::kEStopped;
-    return can::encode(can::Heartbeat{can::Node::kFirmware, st, 0}, heartbeat_tx_);
+    return can::encode(can::Heartbeat{can::Node::kFirmware, st, flags}, heartbeat_tx_);
   }
   static constexpr std::uint16_t kHeartbeatPeriodTicks = can::find_message(can::heartbeat_id(can::Node::kFirmware))->period_ticks;
 
@@ -226,6 +244,8 @@ class FirmwareNode {
     for (const can::E2eReceiver& r : imu_rx_) counters_.e2e += r.counters();
     for (const can::E2eReceiver& r : heartbeat_rx_) counters_.e2e += r.counters();
     for (const can::E2eReceiver& r : master_heartbeat_rx_) counters_.e2e += r.counters();
+    counters_.e2e += host_mode_rx_.counters();
+    counters_.e2e += host_motion_rx_.counters();
     return counters_;
   }
   std::uint32_t last_sync_tick() const { return last_sync_tick_; }
@@ -234,6 +254,8 @@ class FirmwareNode {
   const JointSensors<T>& sensors() const { return sensors_; }
   /// The latest measured torques, attitude, rates and foot contacts (what the policy observes).
   const BodySensors<T>& body() const { return body_; }
+  /// The host's frames accepted since the last tick's commands.
+  const HostInbox& host() const { return host_; }
 
  private:
   // The wire's LSBs in T, converted at compile time (no double arithmetic at run time on the MCU).
@@ -319,6 +341,9 @@ class FirmwareNode {
   }
   std::array<can::E2eReceiver, can::kHeartbeatNodes.size()> heartbeat_rx_{};
   std::array<can::E2eReceiver, kMaxBuses> master_heartbeat_rx_{};
+  can::E2eReceiver host_mode_rx_{};
+  can::E2eReceiver host_motion_rx_{};
+  HostInbox host_{};
   std::array<can::E2eSender, robot::kNumLegs> command_tx_{};
   can::E2eSender heartbeat_tx_{};
   std::array<can::Frame, robot::kNumLegs> commands_{};

@@ -2,9 +2,9 @@
 // walk of the simulator; the MCU firmware image and its host replay; the MCU tests).
 //
 //   receive(): every frame the driver holds, through the node (E2E checks, decoding);
-//   tick():    the supervisor's step, the control law (the policy's slice, CPG and PD), the six
-//              leg commands on their buses, and every kHeartbeatPeriodTicks-th tick the heartbeat
-//              on every bus;
+//   tick():    the supervisor's step, the control law (the host's frames through the mode
+//              machine, the policy's slice, CPG and PD), the six leg commands on their buses, and
+//              every kHeartbeatPeriodTicks-th tick the heartbeat (with the robot's mode) on every bus;
 //   step():    both, as a firmware on a timer runs them: at each tick, what came since the last.
 //
 // When a tick is due is the caller's: the MCU application's 1 kHz timer, or in the simulator's
@@ -72,7 +72,8 @@ class FirmwareRunner {
   std::uint32_t tick(Can& can, Probe&& probe = {}) {
     const std::uint32_t tick = node_.begin_tick();
     node_.supervise(tick);
-    const auto& commands = node_.commands(law_.tick(tick, node_.sensors(), node_.body(), probe).tau_Nm);
+    const auto& out = law_.tick(tick, node_.sensors(), node_.body(), node_.host(), probe);
+    const auto& commands = node_.commands(out.tau_Nm, law_.servos_on());
     probe(TickStage::kCommandsMade);
     for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) can.send(wiring_.leg_bus[leg], commands[leg]);
     if (tick % FirmwareNode<T>::kHeartbeatPeriodTicks == 0) announce(can);
@@ -94,7 +95,7 @@ class FirmwareRunner {
   /// a port before the first SYNC to announce the node (the time master starts once it has heard it).
   template <CanDriver Can>
   void announce(Can& can) {
-    const can::Frame h = node_.heartbeat();
+    const can::Frame h = node_.heartbeat(static_cast<std::uint8_t>(law_.modes().mode()));
     for (std::size_t b = 0; b < wiring_.buses && b < kMaxBuses; ++b) can.send(b, h);
   }
 

@@ -21,6 +21,7 @@
 #include "boogie/core/firmware_node.hpp"
 #include "boogie/fw/control.hpp"
 #include "boogie/fw/linux_firmware.hpp"
+#include "boogie/host/command.hpp"
 #include "boogie/nodes/plant_nodes.hpp"
 #include "boogie/plant/plant.hpp"
 #include "boogie/plant/sensors.hpp"
@@ -99,6 +100,10 @@ struct WalkSpec : fw::ControlSpec {
   /// use every tick.
   std::size_t max_trace_samples = 200000;
   BusSetup bus{};
+  /// A host on the bus (a script or a mission), its frames sent with the plant's; null: none, and
+  /// the firmware walks its start command. A commanded walk turns and drifts by design: the yaw
+  /// and lateral isdone criteria do not apply to it.
+  std::shared_ptr<const host::HostPlan> host;
 };
 
 /// What the firmware's node has decoded of a tick's frames: the wire's quantisation, the servos'
@@ -123,6 +128,34 @@ struct WalkSample {
   /// The controller's oscillators, CPG input and policy action, where the firmware runs in this
   /// process (not for a firmware process: `boogie fw` records its own).
   std::optional<fw::ControlState> control;
+  std::optional<host::HostCommand> command;  ///< what the host commanded at this tick (a commanded walk)
+};
+
+/// How a command segment was tracked (WalkSpec::host's script). Measured after the first
+/// kTrackingSettle_s of the segment, one value per CPG cycle (the cycle's mean), so that the sway
+/// within a stride does not count: vx along the heading, ωz the heading's rate.
+struct CommandTracking {
+  double t_start_s = 0.0;
+  double t_end_s = 0.0;
+  std::string mode;
+  double vx_command_mps = 0.0;
+  double wz_command_rad_s = 0.0;
+  int cycles = 0;  ///< whole CPG cycles measured
+  std::optional<double> vx_rms_error_mps;  ///< nullopt: no whole cycle after the settling
+  std::optional<double> wz_rms_error_rad_s;
+  std::optional<double> vx_mean_mps;
+  std::optional<double> wz_mean_rad_s;
+};
+inline constexpr double kTrackingSettle_s = 1.0;
+
+/// How a mission went (WalkSpec::host's mission).
+struct MissionReport {
+  std::vector<std::pair<double, double>> waypoints;
+  std::size_t reached = 0;
+  bool all_reached = false;
+  double path_error_rms_m = 0.0;  ///< distance of the CG to the path, over every tick
+  double path_error_max_m = 0.0;
+  double end_error_m = 0.0;       ///< the CG's distance from the last waypoint at the end
 };
 
 /// What the buses carried.
@@ -197,6 +230,8 @@ struct WalkSummary {
   double joint_rate_rms_rad_s = 0.0;       ///< over all joints and ticks after settle_s
   double max_penetration_m = 0.0;
   std::optional<BusReport> bus;
+  std::vector<CommandTracking> command_tracking;  ///< a scripted walk's segments
+  std::optional<MissionReport> mission;
 };
 
 /// Called with each sample as the trace records it (live telemetry).
