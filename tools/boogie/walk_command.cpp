@@ -71,7 +71,6 @@ std::shared_ptr<const host::HostPlan> host_plan(const WalkOptions& o, const walk
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(e.what());
   }
-  for (host::Segment& seg : plan->script) seg.command.gait = spec.gait;
   return plan;
 }
 
@@ -239,10 +238,13 @@ void add_walk_options(CLI::App* cmd, const std::shared_ptr<WalkOptions>& o) {
                   "put the firmware on buses of its own (socketcan:IFACE or virtual:NAME, served here if virtual) behind a proxy "
                   "node that carries every frame to the plant's --can buses and injects --faults there: faults on SocketCAN "
                   "(e.g. --can socketcan:vcan3 --firmware-can socketcan:vcan0); lock-step only");
+  const core::MotionConfig bounds;
+  char within[160];
+  std::snprintf(within, sizeof within, "within the firmware's bounds, %g..%g m/s and +-%g rad/s on earth, Froude-scaled under other gravities",
+                bounds.vx_min_mps, bounds.vx_max_mps, bounds.wz_max_rad_s);
   cmd->add_option("--command", o->command,
                   "a host on the bus commands VX,WZ for the whole walk: forward speed [m/s] along the heading and yaw rate "
-                  "[rad/s], e.g. 0.2,0.3 (within the firmware's bounds, -0.15..0.35 m/s and +-0.6 rad/s on earth, Froude-scaled "
-                  "under other gravities)");
+                  "[rad/s], e.g. 0.2,0.3 (" + std::string(within) + "; a negative value as --command=-0.1,0)");
   cmd->add_option("--commands", o->commands,
                   "a host on the bus plays FILE.csv: header t_s,vx_mps,wz_radps[,mode], one row per command from t_s on; "
                   "mode: walk (default), stand, sit, idle, safe, silent (the host sends nothing) or estop. summary.json's "

@@ -171,30 +171,23 @@ void Controller<T>::accept_input(const CpgInput<T>& input) {
 template <Scalar T>
 void Controller<T>::map_targets(const std::array<T, robot::kNumJoints>& cpg_x, bool rate_limit) {
   const T beta = scalar_cast<T>(cpg_.duty_factor());
-  if (!(map_beta_ == beta)) {  // only while a gait change glides
+  if (!(map_beta_ == beta) || leg_maps_stale_) {  // only while a gait change glides, or the shape moves
     map_beta_ = beta;
     const T stride = hip_amplitude_for(map_beta_, tripod_hip_amplitude_rad_, hip_amplitude_rad_);
-    map_ = joint_map_table(config_.mapping, map_beta_, stride, knee_lift_rad_, lift_fraction_);
+    make_leg_maps(joint_map_table(config_.mapping, map_beta_, stride, knee_lift_rad_, lift_fraction_));
   }
   for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
     for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
       const std::size_t i = leg * robot::kJointsPerLeg + j;
-      const JointMap<T>& m = map_[j];
+      const JointMap<T>& m = leg_map_[leg][j];
       const T x = cpg_x[i];
-      const bool hip = j == 0;
-      const T offset = hip ? m.offset_rad + hip_splay_rad_[leg] : m.offset_rad;
-      const T gain = hip ? m.gain_rad * shape_.stride[leg] : m.gain_rad;  // the stride scales the hip's swing
-      const T raw = offset + gain * x;
+      const T raw = m.offset_rad + m.gain_rad * x;
       const T lo = q_min_rad_[j];
-      const T hi = q_max_rad_[j];
+      const T hi = j == 1 ? knee_top_rad_ : q_max_rad_[j];
       const bool outside = raw < lo || hi < raw;
       T q_ref = outside ? clamp(raw, lo, hi) : raw;
-      T qd_ref = outside ? T{} : gain * per_second(x - x_prev_[i]);
+      T qd_ref = outside ? T{} : m.gain_rad * per_second(x - x_prev_[i]);
       if (!m.feeds_descent && qd_ref < T{}) qd_ref = T{};
-      if (j == 1) {  // the lift scales the knee's rise above its stop
-        q_ref = lo + shape_.lift * (q_ref - lo);
-        qd_ref = shape_.lift * qd_ref;
-      }
       if (rate_limit) {
         const T prev = out_.q_ref_rad[i];
         const T step = q_ref - prev;
@@ -244,6 +237,24 @@ void Controller<T>::advance(const CpgInput<T>& input) {
 }
 
 template <Scalar T>
+void Controller<T>::make_leg_maps(const JointMapTable<T>& map) {
+  // The lift scales the knee's rise above its stop: lo + lift·(clamp(off + g·x, lo, hi) − lo) is
+  // clamp(lo + lift·(off − lo) + lift·g·x, lo, lo + lift·(hi − lo)). At stride 1 and lift 1 these
+  // are the map's own numbers, exactly.
+  const T lo = q_min_rad_[1];
+  const T lift = shape_.lift;
+  knee_top_rad_ = lo + lift * (q_max_rad_[1] - lo);
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    leg_map_[leg] = map;
+    leg_map_[leg][0].offset_rad = map[0].offset_rad + hip_splay_rad_[leg];
+    leg_map_[leg][0].gain_rad = map[0].gain_rad * shape_.stride[leg];  // the stride scales the hip's swing
+    leg_map_[leg][1].offset_rad = lo + lift * (map[1].offset_rad - lo);
+    leg_map_[leg][1].gain_rad = lift * map[1].gain_rad;
+  }
+  leg_maps_stale_ = false;
+}
+
+template <Scalar T>
 void Controller<T>::set_shape(const GaitShape<T>& shape) {
   for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
     if (is_finite(shape.stride[leg])) {
@@ -257,6 +268,7 @@ void Controller<T>::set_shape(const GaitShape<T>& shape) {
   } else {
     ++counters_.rejected_input;
   }
+  leg_maps_stale_ = true;
 }
 
 template <Scalar T>

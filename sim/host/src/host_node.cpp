@@ -1,22 +1,11 @@
 #include "boogie/host/host_node.hpp"
 
-#include <cmath>
-
 #include "boogie/common/can/quantize.hpp"
 
 namespace boogie::host {
 
-namespace {
-
-std::int16_t counts(double v, double lsb) {
-  const double c = std::round(v / lsb);
-  return static_cast<std::int16_t>(std::fmax(-32768.0, std::fmin(32767.0, c)));
-}
-
-}  // namespace
-
 can::HostMotion HostNode::motion(const HostCommand& c) {
-  return {counts(c.vx_mps, can::kSpeedLsb_mps), 0, counts(c.wz_rad_s, can::kRateLsb_rad_s)};
+  return {can::quantize<std::int16_t>(c.vx_mps, can::kSpeedLsb_mps), 0, can::quantize<std::int16_t>(c.wz_rad_s, can::kRateLsb_rad_s)};
 }
 
 void HostNode::emit(std::uint32_t tick, const HostCommand& c, std::vector<can::Frame>& out) {

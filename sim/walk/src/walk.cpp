@@ -48,6 +48,7 @@ struct Walk::Impl {
         t.wz_command_rad_s = seg.command.wz_rad_s;
         tracking.push_back(t);
       }
+      cycle_means.resize(tracking.size());
       if (spec.host->mission) {
         result.summary.mission.emplace();
         result.summary.mission->waypoints = *spec.host->mission;
@@ -85,8 +86,7 @@ struct Walk::Impl {
   void command_host() {
     if (!driver || commanded_tick == n) return;
     commanded_tick = n;
-    const host::Pose2 pose{st.position_m.x() - start.x(), st.position_m.y() - start.y(), yaw_unwrapped};
-    command = driver->at(static_cast<double>(n) / spec.control.rate_hz, pose);
+    command = driver->at(static_cast<double>(n) / spec.control.rate_hz, pose());
     link->set_host_command(*command);
   }
 
@@ -152,13 +152,15 @@ struct Walk::Impl {
     return !ended;
   }
 
+  /// The CG in the plane from where it started, and the heading: what the host's follower reads.
+  host::Pose2 pose() const { return {st.position_m.x() - start.x(), st.position_m.y() - start.y(), yaw_unwrapped}; }
+
   /// A tick's motion against the command: per CPG cycle of the segment, after its settling.
   void track(const Eigen::Vector3d& moved, double dyaw) {
     const double rate = spec.control.rate_hz;
     const double t = static_cast<double>(n) / rate;  // the tick's start
     if (result.summary.mission) {
-      const host::Pose2 pose{st.position_m.x() - start.x(), st.position_m.y() - start.y(), yaw_unwrapped};
-      const double e = driver->follower()->path_error_m(pose);
+      const double e = driver->follower()->path_error_m(pose());
       path_error_sq += e * e;
       ++path_ticks;
       result.summary.mission->path_error_max_m = std::max(result.summary.mission->path_error_max_m, e);
@@ -174,14 +176,12 @@ struct Walk::Impl {
     cycle_vx += vx;
     cycle_wz += dyaw * rate;
     if (++cycle_n < cycle_ticks_tracking) return;
-    cycle_means.resize(tracking.size());
     cycle_means[segment].emplace_back(cycle_vx / static_cast<double>(cycle_n), cycle_wz / static_cast<double>(cycle_n));
     cycle_n = 0;
     cycle_vx = cycle_wz = 0.0;
   }
 
   void report_tracking(WalkSummary& sum) {
-    cycle_means.resize(tracking.size());
     for (std::size_t i = 0; i < tracking.size(); ++i) {
       CommandTracking& t = tracking[i];
       t.t_end_s = i + 1 < tracking.size() ? tracking[i + 1].t_start_s : sum.sim_time_s;
@@ -208,7 +208,8 @@ struct Walk::Impl {
       r.all_reached = driver->follower()->done();
       r.path_error_rms_m = path_ticks > 0 ? std::sqrt(path_error_sq / static_cast<double>(path_ticks)) : 0.0;
       const auto [lx, ly] = r.waypoints.back();
-      r.end_error_m = std::hypot(st.position_m.x() - start.x() - lx, st.position_m.y() - start.y() - ly);
+      const host::Pose2 end = pose();
+      r.end_error_m = std::hypot(end.x_m - lx, end.y_m - ly);
     }
   }
 

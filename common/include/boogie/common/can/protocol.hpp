@@ -96,7 +96,7 @@ struct LegCommand {
   std::uint8_t tick_mod8 = 0;           ///< the control tick (mod 8) whose feedback this answers
 };
 
-/// The mode a host asks for (the firmware's state machine: core/robot_mode.hpp). Values past
+/// The mode a host asks for (the firmware's state machine: core/motion.hpp). Values past
 /// kSafe are not modes: the firmware rejects and counts them.
 enum class HostModeKind : std::uint8_t { kIdle = 0, kStand = 1, kWalk = 2, kSit = 3, kSafe = 4 };
 inline constexpr std::uint8_t kHostModeCount = 5;
@@ -290,7 +290,7 @@ constexpr Frame encode(const LegCommand& m, E2eSender& e2e) {
 constexpr Frame encode(const HostMode& m, E2eSender& e2e) {
   Frame f = detail::start(kIdHostMode);
   f.data[2] = m.gait;
-  e2e.protect(f, protection_id(f.id), static_cast<std::uint8_t>(static_cast<std::uint8_t>(m.mode) & 0xFU));
+  e2e.protect(f, protection_id(f.id), static_cast<std::uint8_t>(m.mode));  // the nibble: protect() keeps its low 4 bits
   return f;
 }
 

@@ -42,7 +42,8 @@ class ControlLaw {
   /// The CPG on `gait`, at `input` (μ, lags) until set_input() changes it. `config` must have
   /// passed validate().
   ControlLaw(const ControllerConfig& config, Gait gait, const CpgInput<T>& input)
-      : modes_(config.motion, config.rate_hz), strides_(StrideMap<T>::from(config.motion)), gait_(gait), input_(input) {
+      : modes_(config.motion, config.rate_hz), strides_(StrideMap<T>::from(config.motion)), aligned_lag_(aligned_lags(config)), gait_(gait),
+        input_(input) {
     cpg_.emplace(config, gait);
     start_cpg();
   }
@@ -51,7 +52,8 @@ class ControlLaw {
   /// policy acts while the CPG walks `gait`; on another gait the host chose, the CPG walks at that
   /// gait's aligned lags and μ = 1.
   ControlLaw(const ControllerConfig& config, Gait gait, const NetView<std::int16_t>& net, const ActionMapping& mapping)
-      : modes_(config.motion, config.rate_hz), strides_(StrideMap<T>::from(config.motion)), gait_(gait), policy_gait_(gait) {
+      : modes_(config.motion, config.rate_hz), strides_(StrideMap<T>::from(config.motion)), aligned_lag_(aligned_lags(config)), gait_(gait),
+        policy_gait_(gait) {
     cpg_.emplace(config, gait);
     policy_.emplace(net, mapping);
     input_ = policy_->input();
@@ -129,7 +131,7 @@ class ControlLaw {
     gait_ = g;
     cpg_->set_gait(g);
     if (policy_ && g == policy_gait_) return;
-    const T theta = kAlignedLag[static_cast<std::size_t>(g)];
+    const T theta = aligned_lag_[static_cast<std::size_t>(g)];
     if (policy_) input_.mu = lit<T>(1.0);
     for (T& t : input_.theta_hk_rad) t = theta;
   }
@@ -154,12 +156,18 @@ class ControlLaw {
   }
 
   static constexpr std::array<T, robot::kJointsPerLeg> kSit{lit<T>(kSitPose_rad[0]), lit<T>(kSitPose_rad[1]), lit<T>(kSitPose_rad[2])};
-  static constexpr std::array<T, kAllGaits.size()> kAlignedLag{lit<T>(aligned_theta_hk_rad(gait_pattern(Gait::kTripod).duty_factor)),
-                                                               lit<T>(aligned_theta_hk_rad(gait_pattern(Gait::kRipple).duty_factor)),
-                                                               lit<T>(aligned_theta_hk_rad(gait_pattern(Gait::kWave).duty_factor))};
+  /// Each gait's aligned lag for the configuration's lift (set-up only).
+  static std::array<T, kAllGaits.size()> aligned_lags(const ControllerConfig& config) {
+    std::array<T, kAllGaits.size()> lags{};
+    for (Gait g : kAllGaits) {
+      lags[static_cast<std::size_t>(g)] = from_double<T>(aligned_theta_hk_rad(gait_pattern(g).duty_factor, config.step.lift_fraction));
+    }
+    return lags;
+  }
 
   ModeMachine<T> modes_;
   StrideMap<T> strides_;
+  std::array<T, kAllGaits.size()> aligned_lag_{};
   Gait gait_ = Gait::kTripod;
   Gait policy_gait_ = Gait::kTripod;
   std::array<T, robot::kNumJoints> posture_from_{};

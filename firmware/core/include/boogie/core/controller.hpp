@@ -121,7 +121,7 @@ class Controller {
   void advance(const CpgInput<T>& input);
   /// The strides and lift the map applies from the next advance() on (until then every stride and
   /// the lift are 1). A value that is not finite keeps its previous one; strides are clamped to ±2,
-  /// the lift to [0, 1].
+  /// the lift to [0, 1]. They are folded into each leg's map once, not applied every tick.
   void set_shape(const GaitShape<T>& shape);
   /// Replaces the tick's targets (a posture the control law glides through), at rest.
   void set_targets(const std::array<T, robot::kNumJoints>& q_ref_rad);
@@ -139,6 +139,8 @@ class Controller {
   void accept_input(const CpgInput<T>& input);
   /// The CPG's outputs x, one per joint, in T.
   std::array<T, robot::kNumJoints> cpg_outputs() const;
+  /// Each leg's map from the gait's `map`: its hip's splay and stride, the knee's lift.
+  void make_leg_maps(const JointMapTable<T>& map);
   /// Targets from the CPG outputs `x` (one per joint).
   void map_targets(const std::array<T, robot::kNumJoints>& x, bool rate_limit);
 
@@ -161,8 +163,10 @@ class Controller {
   std::array<T, robot::kNumLegs> hip_splay_rad_{};  ///< per-leg hip offset of the default map
   Cpg<CpgT> cpg_;
   CpgInput<CpgT> input_{};
-  JointMapTable<T> map_{};
-  T map_beta_{};  ///< β the map table was made for
+  std::array<JointMapTable<T>, robot::kNumLegs> leg_map_{};  ///< the gait's map with each leg's splay, stride and lift
+  T knee_top_rad_{};     ///< the lifted knee's upper clamp
+  bool leg_maps_stale_ = true;  ///< the shape moved since leg_map_ was made
+  T map_beta_{};  ///< β the maps were made for
   std::array<T, robot::kNumJoints> x_prev_{};  ///< the outputs the targets followed last tick
   std::uint32_t ticks_per_step_;
   std::uint32_t oscillators_per_tick_;  ///< advanced in each tick after a step's first

@@ -46,6 +46,10 @@ constexpr const char* robot_mode_name(RobotMode m) {
   return "?";
 }
 
+/// The bare tripod's speed at stride 1 (μ = 1, its aligned lags) on flat ground under earth
+/// gravity [m/s] (docs/MEASUREMENTS.md, "Commanding the robot").
+inline constexpr double kTunedTripodSpeed_mps = 0.2114;
+
 /// The command's bounds, its rates, the host timeout and the map to the gait. Tuned under earth
 /// gravity; for_gravity() scales it by Froude number with the rest of the controller.
 struct MotionConfig {
@@ -71,19 +75,20 @@ struct MotionConfig {
   /// other strides: kSpeedOfStride), and a stride of ±1 on the right and ∓1 on the left legs turns
   /// this fast on the spot (measured: docs/MEASUREMENTS.md, "Commanding the robot"). A leg's
   /// stride is clamped to ±stride_max.
-  double speed_per_stride_mps = 0.2114;
+  double speed_per_stride_mps = kTunedTripodSpeed_mps;
   double yaw_rate_per_stride_rad_s = 1.03;
   double stride_max = 1.5;
   /// Before any host has been heard the robot is in this mode (IDLE on a robot that waits for its
   /// host; WALK for the simulator's walks that have none), in WALK with this command.
   RobotMode start_mode = RobotMode::kWalk;
-  double start_vx_mps = 0.212;
+  double start_vx_mps = kTunedTripodSpeed_mps;  ///< stride 1: the tuned tripod
   double start_wz_rad_s = 0.0;
 };
 
-/// The sit pose: knees up 20°, ankles at −90°: the hips 3.7 cm above the ground (8.3 cm standing),
-/// the feet still carrying the body.
-inline constexpr std::array<double, robot::kJointsPerLeg> kSitPose_rad{0.0, 20.0 * robot::kDegToRad, -90.0 * robot::kDegToRad};
+/// The sit pose: hips centred, knees up 20°, ankles at the middle of their range (−90°) as they
+/// stand: the hips 3.7 cm above the ground (8.3 cm standing), the feet still carrying the body.
+inline constexpr std::array<double, robot::kJointsPerLeg> kSitPose_rad{robot::kHipRange.mid_rad(), 20.0 * robot::kDegToRad,
+                                                                        robot::kAnkleRange.mid_rad()};
 
 /// A motion command in the body frame.
 template <Scalar T>
@@ -282,8 +287,9 @@ constexpr int turn_side(std::size_t leg) { return robot::is_left(leg) ? -1 : 1; 
 /// earth gravity (10 s walks, the cycles' means after 1 s; docs/MEASUREMENTS.md, "Commanding the
 /// robot"): {stride, speed / speed at stride 1}. Short strides walk less than in proportion (the
 /// lift and set-down take the same time whatever the stride); backwards mirrors forwards within
-/// 1 %. The map inverts it piecewise linearly.
-inline constexpr std::array<std::array<double, 2>, 12> kSpeedOfStride{{{0.0, 0.0},
+/// 1 %. Stride 1 is the unit: its speed is speed_per_stride_mps, by definition (interpolated
+/// between its neighbours it is 0.2114 m/s). The map inverts it piecewise linearly.
+inline constexpr std::array<std::array<double, 2>, 13> kSpeedOfStride{{{0.0, 0.0},
                                                                         {0.0943, 0.0279},
                                                                         {0.2358, 0.1069},
                                                                         {0.3774, 0.1868},
@@ -291,6 +297,7 @@ inline constexpr std::array<std::array<double, 2>, 12> kSpeedOfStride{{{0.0, 0.0
                                                                         {0.6604, 0.4948},
                                                                         {0.8019, 0.7010},
                                                                         {0.9434, 0.9111},
+                                                                        {1.0, 1.0},
                                                                         {1.0849, 1.1339},
                                                                         {1.2264, 1.3482},
                                                                         {1.3679, 1.5326},
@@ -303,13 +310,13 @@ inline constexpr std::array<std::array<double, 2>, 12> kSpeedOfStride{{{0.0, 0.0
 template <Scalar T>
 struct StrideMap {
   static constexpr std::size_t kPoints = kSpeedOfStride.size();
-  T inverse_speed, inverse_yaw, stride_max;
+  T speed_per_stride, inverse_yaw, stride_max;
   std::array<T, kPoints> speed{};  ///< kSpeedOfStride's speeds, per speed at stride 1
   std::array<T, kPoints> stride{};
   std::array<T, kPoints> slope{};  ///< d stride / d speed from point k to k + 1
 
   static constexpr StrideMap from(const MotionConfig& c) {
-    StrideMap m{from_double<T>(1.0 / c.speed_per_stride_mps), from_double<T>(1.0 / c.yaw_rate_per_stride_rad_s), from_double<T>(c.stride_max)};
+    StrideMap m{from_double<T>(c.speed_per_stride_mps), from_double<T>(1.0 / c.yaw_rate_per_stride_rad_s), from_double<T>(c.stride_max)};
     for (std::size_t k = 0; k < kPoints; ++k) {
       m.stride[k] = from_double<T>(kSpeedOfStride[k][0]);
       m.speed[k] = from_double<T>(kSpeedOfStride[k][1]);
@@ -329,7 +336,7 @@ struct StrideMap {
 
   /// The gait's shape for command `c` at `activity` (the lift is the activity).
   constexpr GaitShape<T> shape(const MotionCommand<T>& c, T activity) const {
-    const T u = c.vx_mps * inverse_speed;
+    const T u = c.vx_mps / speed_per_stride;  // a division, not a product: the start command is exactly stride 1
     const T forward = u < T{} ? -stride_for(-u) : stride_for(u);
     const T turn = c.wz_rad_s * inverse_yaw;
     GaitShape<T> s;

@@ -36,14 +36,13 @@ struct Segment {
   HostCommand command;
 };
 
-/// The bounds a command line or a script is checked against (the firmware clamps beyond its own
-/// bounds; the tools refuse beyond these). `scale` multiplies them, as Froude scaling does the
-/// firmware's under another gravity.
+/// The bounds a command line or a script is checked against: the firmware's own
+/// (core::MotionConfig, Froude-scaled with the controller), which it would clamp to; the tools
+/// refuse beyond them.
 struct CommandBounds {
-  double vx_min_mps = -0.15;
-  double vx_max_mps = 0.35;
-  double wz_max_rad_s = 0.6;
-  CommandBounds scaled(double s) const { return {vx_min_mps * s, vx_max_mps * s, wz_max_rad_s * s}; }
+  double vx_min_mps;
+  double vx_max_mps;
+  double wz_max_rad_s;
 };
 
 /// "VX,WZ" (m/s, rad/s): std::invalid_argument naming the problem when it is not two numbers
