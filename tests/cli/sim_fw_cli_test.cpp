@@ -2,7 +2,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -114,6 +116,53 @@ TEST(SimAndFw, TwoProcessesWalkExactlyLikeTheLocalBus) {
     EXPECT_TRUE(from_fw == channel_events(dir / "local" / "telemetry.lcmlog", channel)) << channel;
   }
   std::filesystem::remove_all(dir);
+}
+
+// Three processes: the host (`boogie host`, a script in simulated time) turns the robot that
+// `boogie fw` drives in `boogie sim`'s plant; the simulator, hearing a host, drops the yaw isdone.
+TEST(SimAndFw, AHostProcessCommandsTheRobotOverTheBus) {
+  const auto dir = fresh_dir("simfwhost");
+  const std::string bus = "simfwhost-" + std::to_string(::getpid());
+  { std::ofstream(dir / "turn.csv") << "t_s,vx_mps,wz_radps\n0,0,0.5\n"; }
+  Background fw("fw --can virtual:" + bus + " --policy none --json", dir / "fw.json");
+  Background host("host --can virtual:" + bus + " --commands " + (dir / "turn.csv").string(), dir / "host.txt");
+  const CliResult sim = run_boogie("sim --can virtual:" + bus + " --policy none --duration 6 --no-plots --json --out " + (dir / "sim").string());
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  ASSERT_EQ(fw.wait(), 0) << slurp(dir / "fw.json.err");
+  ASSERT_EQ(host.wait(), 0) << slurp(dir / "host.txt.err");
+  const std::string summary = slurp(dir / "sim" / "summary.json");
+  const auto at = summary.find("\"heading_change_rad\": ");
+  ASSERT_NE(at, std::string::npos);
+  const double heading = std::stod(summary.substr(at + 22));
+  std::printf("[figure] boogie host turning the robot at 0.5 rad/s for 6 s: heading change %.2f rad\n", heading);
+  EXPECT_GT(heading, 2.5);  // 0.5 rad/s for 6 s, less the start and the ramp
+  EXPECT_LT(heading, 3.1);
+  EXPECT_NE(summary.find("\"fell\": false"), std::string::npos);
+  EXPECT_NE(summary.find("\"done_reason\": null"), std::string::npos) << "the yaw criterion must not end a commanded walk";
+  // The host hears every SYNC from the one it first reads (it may join a few ticks late: the
+  // simulator waits for the firmware, not for a host).
+  const std::string said = slurp(dir / "host.txt");
+  ASSERT_EQ(said.rfind("host: ", 0), 0U) << said << slurp(dir / "host.txt.err");
+  const int ticks = std::stoi(said.substr(6));
+  EXPECT_GT(ticks, 5000) << said;
+  EXPECT_LE(ticks, 6000) << said;
+  EXPECT_NE(slurp(dir / "fw.json").find("\"rejected\": 0,"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SimAndFw, TheHostRejectsBadInputInOneLine) {
+  for (const auto& [args, names] : {std::pair<std::string, std::string>{"host --command 0.5,0", "--command '0.5,0': vx 0.5 m/s is outside"},
+                                    {"host", "give one of --command, --commands or --keyboard"},
+                                    {"host --command 0,0 --keyboard", "give one of --command, --commands or --keyboard"},
+                                    {"host --gait gallop --command 0,0", "unknown gait 'gallop'"},
+                                    {"host --commands /nonexistent.csv", "/nonexistent.csv: cannot be read"},
+                                    {"host --gravity jupiterish --command 0,0", "jupiterish"},
+                                    {"host --can virtual:nobody-" + std::to_string(::getpid()) + " --wait-bus 0 --command 0,0", "no virtual bus 'nobody-"}}) {
+    const CliResult r = run_boogie(args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_EQ(count_lines(r.err), 1) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(names), std::string::npos) << args << ": " << r.err;
+  }
 }
 
 TEST(SimAndFw, ASimulatorWithoutFirmwareSaysWhatToStart) {

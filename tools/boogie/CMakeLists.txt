@@ -18,6 +18,7 @@ add_executable(boogie
   cpg_trace.cpp
   export_command.cpp
   fw_command.cpp
+  host_command.cpp
   gnuplot.cpp
   log_command.cpp
   options.cpp

@@ -9,6 +9,7 @@
 #include "cpg_command.hpp"
 #include "export_command.hpp"
 #include "fw_command.hpp"
+#include "host_command.hpp"
 #include "log_command.hpp"
 #include "plot_command.hpp"
 #include "train_command.hpp"
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
   boogie::cli::add_walk_command(app);
   boogie::cli::add_sim_command(app);
   boogie::cli::add_fw_command(app);
+  boogie::cli::add_host_command(app);
   boogie::cli::add_train_command(app);
   boogie::cli::add_eval_command(app);
   boogie::cli::add_export_command(app);

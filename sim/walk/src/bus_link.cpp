@@ -194,6 +194,7 @@ class BusLink final : public Link {
             continue;
           }
           nodes_.on_frame(rx.frame, tick, b);
+          host_heard_ = host_heard_ || rx.frame.id == can::kIdHostMotion;
           ++frames_received_;
           if (spec_.bus.real_time) latency_.heard(rx.frame, rx.t_ns);
         }
@@ -221,6 +222,7 @@ class BusLink final : public Link {
     firmware_->set_input(input);
   }
   void set_host_command(const host::HostCommand& command) override { host_command_ = command; }
+  bool host_heard() const override { return host_heard_; }
   const plant::JointArray& targets() const override { return targets_; }
   std::optional<fw::ControlState> control() const override {
     if (local_) return fw::control_state(firmware_->law());
@@ -438,6 +440,7 @@ class BusLink final : public Link {
   host::HostNode host_node_{};
   std::optional<host::HostCommand> host_command_;  ///< none: no host on the bus
   std::vector<can::Frame> host_frames_;
+  bool host_heard_ = false;  ///< a host process's motion frame came
   std::size_t host_bus_ = nodes_.bus_of(can::kIdHostMotion);
   std::vector<can::Frame> burst_;  // one bus's share of frames_
   std::vector<std::pair<can::Frame, std::size_t>> late_;  // late commands (faults) and their bus, heard after the tick

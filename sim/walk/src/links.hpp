@@ -27,6 +27,8 @@ class Link {
   /// What the host commands at the tick sent next (the walk's host node sends it with the
   /// plant's frames).
   virtual void set_host_command(const host::HostCommand& command) = 0;
+  /// A host's motion frame has been heard on the plant's buses (a host in another process).
+  virtual bool host_heard() const { return false; }
   /// Bus figures for the summary.
   virtual void report(WalkSummary&) {}
   /// The controller's state after the last exchange, where the firmware runs in this process.

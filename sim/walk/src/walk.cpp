@@ -37,8 +37,7 @@ struct Walk::Impl {
       : spec(s), plant(plant_config(s)), link(make_link(s)), sensor_model(s.sensors), st(plant.state()) {
     if (spec.host) {
       driver.emplace(*spec.host);
-      spec.done.max_abs_yaw_rad = std::numeric_limits<double>::infinity();
-      spec.done.max_lateral_m = std::numeric_limits<double>::infinity();
+      commanded();
       cycle_ticks_tracking = std::max(1L, std::lround(gait_cycle_s(spec) * spec.control.rate_hz));
       for (const host::Segment& seg : spec.host->script) {
         CommandTracking t;
@@ -79,6 +78,12 @@ struct Walk::Impl {
     plant::PlantConfig c = s.plant;
     c.step_s = 1.0 / (s.control.rate_hz * s.substeps);
     return c;
+  }
+
+  /// A commanded walk turns and drifts by design: the yaw and lateral isdone criteria are off.
+  void commanded() {
+    spec.done.max_abs_yaw_rad = std::numeric_limits<double>::infinity();
+    spec.done.max_lateral_m = std::numeric_limits<double>::infinity();
   }
 
   /// The host's command for the tick about to run, given to the link once (the firmware's view
@@ -142,6 +147,7 @@ struct Walk::Impl {
     }
     was_down = st.foot_contact;
     ++n;
+    if (!driver && link->host_heard()) commanded();  // a host in another process (`boogie host`)
     const auto done = check_done(spec.done, st, ground);
     if (done) {
       sum.done_reason = done;

@@ -101,8 +101,9 @@ struct WalkSpec : fw::ControlSpec {
   std::size_t max_trace_samples = 200000;
   BusSetup bus{};
   /// A host on the bus (a script or a mission), its frames sent with the plant's; null: none, and
-  /// the firmware walks its start command. A commanded walk turns and drifts by design: the yaw
-  /// and lateral isdone criteria do not apply to it.
+  /// the firmware walks its start command (or what a host process, `boogie host`, commands). A
+  /// commanded walk turns and drifts by design: the yaw and lateral isdone criteria do not apply
+  /// to it, nor from the first motion frame of a host process on.
   std::shared_ptr<const host::HostPlan> host;
 };
 
