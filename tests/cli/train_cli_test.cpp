@@ -141,6 +141,8 @@ TEST(TrainCli, BadFilesGetOneLineAndNothingIsOverwritten) {
            {"eval --policy " + (dir / "run" / "checkpoint.bin").string(), "wrong magic number"},
            {"train --algo ppo --out " + (dir / "x").string(), "unknown --algo 'ppo'"},
            {"train --preset fast --out " + (dir / "x").string(), "unknown preset 'fast'"},
+           {"eval --policy " + std::string(BOOGIE_DEFAULT_POLICY) + " --command 0.9,0", "--command '0.9,0': vx 0.9 m/s is outside"},
+           {"eval --policy " + std::string(BOOGIE_DEFAULT_POLICY) + " --command 0,0 --duration -1", "--duration must be in (0, 3600] s"},
        }) {
     r = run_boogie(args);
     EXPECT_NE(r.exit_code, 0) << args;
@@ -214,6 +216,29 @@ TEST(ShippedPolicy, WalksARegularTripodOnUnseenSeeds) {
 
 namespace boogie::test {
 namespace {
+
+// `boogie eval --command`: a host holds the command in every episode, over the wire, and the
+// report gives its tracking (per-cycle RMS error after 1 s) and how far the CG strayed.
+TEST(TrainCli, EvalHoldsACommandAndReportsItsTracking) {
+  const CliResult r = run_boogie(std::string("eval --policy ") + BOOGIE_DEFAULT_POLICY + " --episodes 2 --duration 5 --command 0.2,0 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_NE(r.out.find("\"command_tracking\": {\"command\": \"0.2,0\""), std::string::npos) << r.out;
+  const double vx_error = json_number(r.out, "vx_rms_error_mps");
+  const double worst = json_number(r.out, "worst_vx_rms_error_mps");
+  const double v = json_number(r.out, "mean_forward_velocity_mps");
+  const double farthest = json_number(r.out, "max_distance_from_start_m");
+  std::printf("[figure] eval --command 0.2,0 (the shipped policy, 2 episodes of 5 s): %.3f m/s, RMS error %.4f m/s\n", v, vx_error);
+  // The shipped policy predates the command (it observes none and walks its μ = 1.25): the report,
+  // not its tracking, is checked here; the tracking of the bare CPG is Commands.*'s.
+  EXPECT_GT(vx_error, 0.0);
+  EXPECT_LT(vx_error, 0.2);
+  EXPECT_GE(worst, vx_error);
+  EXPECT_GT(farthest, 0.5);  // it walked
+  EXPECT_LT(farthest, 0.35 * 5.0);
+  const CliResult none = run_boogie(std::string("eval --policy ") + BOOGIE_DEFAULT_POLICY + " --episodes 1 --duration 2 --json");
+  ASSERT_EQ(none.exit_code, 0) << none.err;
+  EXPECT_NE(none.out.find("\"command_tracking\": null"), std::string::npos) << none.out;
+}
 
 // `boogie export` of the shipped trained policy gives the shipped blob and header byte for byte,
 // and its int16 actions stay within 1e-2 of the float network's over 10,000 observations of

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Records a SIL run (`boogie walk`: 10 s, the shipped policy in the firmware, lock-step on the
+# Records a SIL run (`boogie walk`: 10 s, the shipped policy in the firmware, commanded by the host
+# script replay_commands.csv (a turn, a speed change, a stop: host frames and ramps), lock-step on the
 # local bus, every bus logged), turns the frames the plant's nodes sent into a
 # stimulus (make_stimulus.py), replays it through the firmware image's loop on the host and
 # through the firmware image itself in QEMU (the stimulus loaded into the board's PSRAM, its
@@ -18,7 +19,7 @@ if [[ ! -f $image ]]; then
 fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-"$boogie" walk --duration 10 --no-plots --out "$work/sil" >/dev/null
+"$boogie" walk --duration 10 --commands "$here/replay_commands.csv" --no-plots --out "$work/sil" >/dev/null
 "$here/make_stimulus.py" "$work/sil" "$work/stimulus.bin" >/dev/null
 case $machine in
   mps2-an386) addr=0x21000000 ;;

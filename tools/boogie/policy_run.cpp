@@ -12,8 +12,8 @@
 namespace boogie::cli {
 
 env::EnvConfig policy_env(const train::Policy& policy, const walk::WalkSpec& world, bool randomise) {
-  env::EnvConfig c = train::env_preset(policy.preset);
-  if (c.action_space != policy.action_space) throw std::runtime_error("the policy's action space is not its preset's");
+  env::EnvConfig c = train::policy_preset(policy);
+  c.commands.on = false;  // an evaluation draws no commands: it holds world.host's, or none
   const env::Randomisation preset_randomisation = c.randomisation;
   c.walk = world;
   c.steps = static_cast<int>(std::lround(world.duration_s / c.sample_s));
@@ -40,7 +40,7 @@ PolicyRun run_firmware_policy(env::Env& env, std::uint64_t seed) {
 }
 
 void record_policy_episode(const train::Policy& policy, std::uint64_t seed, telemetry::Publisher& log) {
-  env::EnvConfig c = train::env_preset(policy.preset);
+  env::EnvConfig c = train::policy_preset(policy);
   c.walk.max_trace_samples = 200000;  // every tick
   c.randomisation = {};
   env::Env env(c);

@@ -212,6 +212,8 @@ struct EvalOptions {
   std::string terrain = "flat";
   int threads = 2;
   bool json = false;
+  std::string command;      ///< VX,WZ held by a host; empty: none (the firmware's start command)
+  double duration_s = 0.0;  ///< 0: the preset's episode
 };
 
 struct EvalEpisode {
@@ -245,7 +247,18 @@ void run_eval(const EvalOptions& o) {
   world.plant.gravity_mps2 = parse_gravity_option(o.gravity);
   world.plant.terrain = parse_terrain_option(o.terrain, o.seed);
   world.control = controller_for_gravity(policy.preset, world.control, world.plant.gravity_mps2, o.gravity);
-  world.duration_s = preset.steps * preset.sample_s;
+  world.duration_s = o.duration_s > 0.0 ? o.duration_s : preset.steps * preset.sample_s;
+  if (!(o.duration_s >= 0.0 && o.duration_s <= 3600.0)) throw std::runtime_error("--duration must be in (0, 3600] s");
+  if (!o.command.empty()) {
+    const core::MotionConfig& m = world.control.motion;  // the firmware's bounds under this gravity
+    auto plan = std::make_shared<host::HostPlan>();
+    try {
+      plan->script.push_back({0.0, host::parse_command(o.command, {m.vx_min_mps, m.vx_max_mps, m.wz_max_rad_s})});
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(e.what());
+    }
+    world.host = plan;
+  }
   world.policy = blob;
   const env::EnvConfig config = policy_env(policy, world, true);
   std::vector<EvalEpisode> episodes(static_cast<std::size_t>(o.episodes));
@@ -308,6 +321,24 @@ void run_eval(const EvalOptions& o) {
   const double heading = mean_of(episodes, [](const EvalEpisode& e) { return e.s.heading_change_rad; });
   const double drift = mean_of(episodes, [](const EvalEpisode& e) { return e.s.lateral_drift_m; });
   const bool tripod = preset.walk.gait == core::Gait::kTripod;
+  // Under a command: each episode's tracking of it (whole cycles after 1 s) and how far it strayed.
+  double vx_rms = 0.0, wz_rms = 0.0, vx_rms_worst = 0.0, wz_rms_worst = 0.0, farthest = 0.0;
+  for (const EvalEpisode& e : episodes) {
+    farthest = std::max(farthest, e.s.max_distance_from_start_m);
+    if (e.s.command_tracking.empty() || !e.s.command_tracking.front().vx_rms_error_mps) continue;
+    const walk::CommandTracking& t = e.s.command_tracking.front();
+    vx_rms += *t.vx_rms_error_mps / static_cast<double>(episodes.size());
+    wz_rms += *t.wz_rms_error_rad_s / static_cast<double>(episodes.size());
+    vx_rms_worst = std::max(vx_rms_worst, *t.vx_rms_error_mps);
+    wz_rms_worst = std::max(wz_rms_worst, *t.wz_rms_error_rad_s);
+  }
+  char tracking[256] = "null";
+  if (!o.command.empty()) {
+    std::snprintf(tracking, sizeof tracking,
+                  "{\"command\": \"%s\", \"vx_rms_error_mps\": %.6g, \"wz_rms_error_radps\": %.6g, \"worst_vx_rms_error_mps\": %.6g, "
+                  "\"worst_wz_rms_error_radps\": %.6g, \"max_distance_from_start_m\": %.6g}",
+                  o.command.c_str(), vx_rms, wz_rms, vx_rms_worst, wz_rms_worst, farthest);
+  }
   if (o.json) {
     std::printf("{\"policy\": \"%s\", \"preset\": \"%s\", \"gravity\": \"%s\", \"terrain\": \"%s\", \"episodes\": %d, \"first_seed\": %llu, "
                 "\"reward_mean\": %.6g, \"reward_std\": %.6g, \"falls\": %d, \"mean_forward_velocity_mps\": %.6g, "
@@ -315,12 +346,13 @@ void run_eval(const EvalOptions& o) {
                 "\"worst_duty_factor_error\": %.6g, \"min_stance_3plus_fraction\": %.6g, \"min_touchdowns_per_cycle\": %.6g, "
                 "\"max_touchdowns_per_cycle\": %.6g, \"touchdowns_per_cycle_by_leg\": [%s], \"contact_chatter_by_leg\": [%s], "
                 "\"criteria\": {\"no_falls\": %s, \"reward_above_70_84\": %s, \"touchdowns_per_cycle_0_9_to_1_1\": %s, \"duty_0_5_within_0_1\": %s, "
-                "\"three_feet_95_percent\": %s, \"drift_under_10_percent\": %s}}\n",
+                "\"three_feet_95_percent\": %s, \"drift_under_10_percent\": %s}, \"command_tracking\": %s}\n",
                 o.policy.c_str(), policy.preset.c_str(), o.gravity.c_str(), o.terrain.c_str(), o.episodes, static_cast<unsigned long long>(o.seed),
                 reward, std_reward, falls, v, heading, drift, worst_drift_ratio, worst_duty_error, min_3plus, min_steps, max_steps,
                 per_leg(steps_by_leg, ", ", "%.6g").c_str(), per_leg(chatter_by_leg, ", ", "%.6g").c_str(),
                 falls == 0 ? "true" : "false", reward > 70.84 ? "true" : "false", one_step_per_cycle ? "true" : "false",
-                tripod && worst_duty_error <= 0.1 ? "true" : "false", min_3plus >= 0.95 ? "true" : "false", worst_drift_ratio < 0.1 ? "true" : "false");
+                tripod && worst_duty_error <= 0.1 ? "true" : "false", min_3plus >= 0.95 ? "true" : "false", worst_drift_ratio < 0.1 ? "true" : "false",
+                tracking);
     return;
   }
   std::printf("policy %s (preset %s), %d episodes from seed %llu, %s gravity, %s terrain\n", o.policy.c_str(), policy.preset.c_str(), o.episodes,
@@ -332,6 +364,11 @@ void run_eval(const EvalOptions& o) {
   std::printf("  touchdowns per CPG cycle, legs 1-6 (mean of the episodes): %s; fewest %.2f, most %.2f (regular: 0.9 .. 1.1)\n",
               per_leg(steps_by_leg, " ", "%.2f").c_str(), min_steps, max_steps);
   std::printf("  contact chatter in stance (contact lost < 20 ms), legs 1-6, per episode: %s\n", per_leg(chatter_by_leg, " ", "%.1f").c_str());
+  if (!o.command.empty()) {
+    std::printf("  command %s: RMS error of the cycles' means after 1 s, mean %.4f m/s %.4f rad/s, worst %.4f m/s %.4f rad/s; "
+                "the CG at most %.3f m from its start\n",
+                o.command.c_str(), vx_rms, wz_rms, vx_rms_worst, wz_rms_worst, farthest);
+  }
 }
 
 }  // namespace
@@ -351,6 +388,11 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--gravity", o->gravity, "earth, mars, moon or m/s^2 (the default preset's controller is scaled to it)")->capture_default_str();
   cmd->add_option("--terrain", o->terrain, "flat, rough or slope:DEG")->capture_default_str();
   cmd->add_option("--threads", o->threads, "episodes run in parallel, 1..64")->capture_default_str();
+  cmd->add_option("--command", o->command,
+                  "a host holds VX,WZ (m/s, rad/s) in every episode, over the wire; the report adds its tracking (the RMS error "
+                  "of the cycles' means after 1 s) and how far the CG strayed from its start. Absolute: under another gravity "
+                  "give the Froude-scaled values. A negative value as --command=-0.1,0");
+  cmd->add_option("--duration", o->duration_s, "episode length [s]; default: the preset's (10 s)");
   cmd->add_flag("--json", o->json, "print one JSON object");
   cmd->callback([o] { run_eval(*o); });
 }

@@ -125,6 +125,7 @@ std::string summary_json(const walk::WalkSummary& s, bool with_timing) {
     j += last ? "\n" : ",\n";
   };
   field("distance_m", num(s.distance_m));
+  field("max_distance_from_start_m", num(s.max_distance_from_start_m));
   field("mean_forward_velocity_mps", num(s.mean_forward_velocity_mps));
   field("lateral_drift_m", num(s.lateral_drift_m));
   field("heading_change_rad", num(s.heading_change_rad));

@@ -44,7 +44,7 @@ ConfigError validate(const ControllerConfig& c) {
       !in_range(m.host_timeout_s, 0.01, 10.0) || !in_range(m.still_vx_mps, 0.0, 1.0) || !in_range(m.still_wz_rad_s, 0.0, 1.0) ||
       !in_range(m.gait_fade_s, 0.01, 10.0) || !in_range(m.stand_up_s, 0.01, 60.0) || !in_range(m.sit_down_s, 0.01, 60.0) ||
       !in_range(m.speed_per_stride_mps, 0.01, 10.0) || !in_range(m.yaw_rate_per_stride_rad_s, 0.01, 100.0) ||
-      !in_range(m.stride_max, 0.0, 2.0) || static_cast<std::uint8_t>(m.start_mode) >= kRobotModeCount ||
+      !in_range(m.stride_max, 0.0, 2.0) || !in_range(m.heading_gain_per_s, 0.01, 100.0) || !in_range(m.heading_trim_max_rad_s, 0.0, 10.0) || static_cast<std::uint8_t>(m.start_mode) >= kRobotModeCount ||
       !in_range(m.start_vx_mps, m.vx_min_mps, m.vx_max_mps) || !in_range(m.start_wz_rad_s, -m.wz_max_rad_s, m.wz_max_rad_s)) {
     return ConfigError::kMotion;
   }
@@ -66,7 +66,7 @@ ControllerConfig for_gravity(const ControllerConfig& config, double gravity_mps2
   }
   MotionConfig& m = c.motion;
   for (double* v : {&m.vx_min_mps, &m.vx_max_mps, &m.wz_max_rad_s, &m.still_vx_mps, &m.still_wz_rad_s, &m.speed_per_stride_mps,
-                    &m.yaw_rate_per_stride_rad_s, &m.start_vx_mps, &m.start_wz_rad_s}) {
+                    &m.yaw_rate_per_stride_rad_s, &m.start_vx_mps, &m.start_wz_rad_s, &m.heading_gain_per_s, &m.heading_trim_max_rad_s}) {
     *v *= s;
   }
   m.accel_mps2 *= s * s;
@@ -171,22 +171,26 @@ void Controller<T>::accept_input(const CpgInput<T>& input) {
 template <Scalar T>
 void Controller<T>::map_targets(const std::array<T, robot::kNumJoints>& cpg_x, bool rate_limit) {
   const T beta = scalar_cast<T>(cpg_.duty_factor());
-  if (!(map_beta_ == beta) || leg_maps_stale_) {  // only while a gait change glides, or the shape moves
+  if (!(map_beta_ == beta)) {  // only while a gait change glides
     map_beta_ = beta;
     const T stride = hip_amplitude_for(map_beta_, tripod_hip_amplitude_rad_, hip_amplitude_rad_);
-    make_leg_maps(joint_map_table(config_.mapping, map_beta_, stride, knee_lift_rad_, lift_fraction_));
+    map_ = joint_map_table(config_.mapping, map_beta_, stride, knee_lift_rad_, lift_fraction_);
+    shaped_map_stale_ = true;
   }
+  if (shaped_map_stale_) shape_map();  // ... or the command moves the strides or the lift
   for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
     for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
       const std::size_t i = leg * robot::kJointsPerLeg + j;
-      const JointMap<T>& m = leg_map_[leg][j];
+      const JointMap<T>& m = shaped_map_[j];
       const T x = cpg_x[i];
-      const T raw = m.offset_rad + m.gain_rad * x;
+      const bool hip = j == 0;
+      const T gain = hip ? hip_gain_[leg] : m.gain_rad;
+      const T raw = (hip ? hip_offset_[leg] : m.offset_rad) + gain * x;
       const T lo = q_min_rad_[j];
       const T hi = j == 1 ? knee_top_rad_ : q_max_rad_[j];
       const bool outside = raw < lo || hi < raw;
       T q_ref = outside ? clamp(raw, lo, hi) : raw;
-      T qd_ref = outside ? T{} : m.gain_rad * per_second(x - x_prev_[i]);
+      T qd_ref = outside ? T{} : gain * per_second(x - x_prev_[i]);
       if (!m.feeds_descent && qd_ref < T{}) qd_ref = T{};
       if (rate_limit) {
         const T prev = out_.q_ref_rad[i];
@@ -237,21 +241,21 @@ void Controller<T>::advance(const CpgInput<T>& input) {
 }
 
 template <Scalar T>
-void Controller<T>::make_leg_maps(const JointMapTable<T>& map) {
-  // The lift scales the knee's rise above its stop: lo + lift·(clamp(off + g·x, lo, hi) − lo) is
-  // clamp(lo + lift·(off − lo) + lift·g·x, lo, lo + lift·(hi − lo)). At stride 1 and lift 1 these
-  // are the map's own numbers, exactly.
+void Controller<T>::shape_map() {
+  // The stride scales each hip's swing. The lift scales the knee's rise above its stop:
+  // lo + lift·(clamp(off + g·x, lo, hi) − lo) is clamp(lo + lift·(off − lo) + lift·g·x, lo,
+  // lo + lift·(hi − lo)). At stride 1 and lift 1 these are the map's own numbers, exactly.
+  shaped_map_ = map_;
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    hip_offset_[leg] = map_[0].offset_rad + hip_splay_rad_[leg];
+    hip_gain_[leg] = map_[0].gain_rad * shape_.stride[leg];
+  }
   const T lo = q_min_rad_[1];
   const T lift = shape_.lift;
   knee_top_rad_ = lo + lift * (q_max_rad_[1] - lo);
-  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
-    leg_map_[leg] = map;
-    leg_map_[leg][0].offset_rad = map[0].offset_rad + hip_splay_rad_[leg];
-    leg_map_[leg][0].gain_rad = map[0].gain_rad * shape_.stride[leg];  // the stride scales the hip's swing
-    leg_map_[leg][1].offset_rad = lo + lift * (map[1].offset_rad - lo);
-    leg_map_[leg][1].gain_rad = lift * map[1].gain_rad;
-  }
-  leg_maps_stale_ = false;
+  shaped_map_[1].offset_rad = lo + lift * (map_[1].offset_rad - lo);
+  shaped_map_[1].gain_rad = lift * map_[1].gain_rad;
+  shaped_map_stale_ = false;
 }
 
 template <Scalar T>
@@ -268,7 +272,7 @@ void Controller<T>::set_shape(const GaitShape<T>& shape) {
   } else {
     ++counters_.rejected_input;
   }
-  leg_maps_stale_ = true;
+  shaped_map_stale_ = true;
 }
 
 template <Scalar T>

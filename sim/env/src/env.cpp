@@ -21,6 +21,34 @@ constexpr double kJointRate_rad_s = 10.0;  // the joint-rate shaping's scale
 
 double clip1(double v) { return std::isfinite(v) ? std::clamp(v, -1.0, 1.0) : 0.0; }
 
+/// One command of the sampling's distribution.
+host::HostCommand draw_command(const CommandSampling& c, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  host::HostCommand cmd{host::Action::kWalk, core::Gait::kTripod, c.vx_min_mps + (c.vx_max_mps - c.vx_min_mps) * u(rng),
+                        c.wz_max_rad_s * (2.0 * u(rng) - 1.0)};
+  const double kind = u(rng);
+  if (kind < c.still_share) {
+    cmd.vx_mps = cmd.wz_rad_s = 0.0;
+  } else if (kind < c.still_share + c.spot_share) {
+    cmd.vx_mps = 0.0;
+  } else if (kind < c.still_share + c.spot_share + c.straight_share) {
+    cmd.wz_rad_s = 0.0;
+  }
+  return cmd;
+}
+
+/// An episode's host: one command, and for a share of the episodes a second from U(3, 7) s on.
+std::shared_ptr<const host::HostPlan> sample_commands(const CommandSampling& c, std::mt19937_64& rng, double episode_s) {
+  auto plan = std::make_shared<host::HostPlan>();
+  plan->script.push_back({0.0, draw_command(c, rng)});
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  if (u(rng) < c.change_share) {
+    const double t = std::min(episode_s, 3.0 + 4.0 * u(rng));
+    plan->script.push_back({std::round(t * 1000.0) / 1000.0, draw_command(c, rng)});
+  }
+  return plan;
+}
+
 }  // namespace
 
 EnvConfig EnvConfig::thesis() {
@@ -50,6 +78,9 @@ EnvConfig EnvConfig::project_default() {
   c.randomisation.sensor_noise = true;
   c.randomisation.mass_fraction = 0.05;
   c.randomisation.friction_fraction = 0.1;
+  // The policy is conditioned on the host's command, drawn per episode (issue 21).
+  c.action_space = ActionSpace::kTripodCommand;
+  c.commands.on = true;
   return c;
 }
 
@@ -61,6 +92,9 @@ Env::Env(const EnvConfig& config) : config_(config) {
   }
   if (!(config_.action_smoothing > 0.0 && config_.action_smoothing <= 1.0)) throw std::invalid_argument("env: action_smoothing must be in (0, 1]");
   if (!(config_.episode_s > 0.0)) throw std::invalid_argument("env: episode_s must be positive");
+  if (core::observes_command(config_.action_space) && config_.observation != Observation::kFirmware) {
+    throw std::invalid_argument("env: a command-conditioned policy observes what the firmware receives");
+  }
   ticks_per_step_ = static_cast<int>(std::lround(ticks));
   config_.walk.duration_s = config_.steps * config_.sample_s;
   map_ = core::ActionMap<double>::from(config_.action_mapping());
@@ -102,6 +136,11 @@ const std::vector<double>& Env::reset(std::uint64_t seed) {
     spec.plant.terrain.kind = plant::TerrainKind::kRough;
     spec.plant.terrain.seed = seed;
   }
+  plan_ = spec.host;
+  if (config_.commands.on && !plan_) {
+    plan_ = sample_commands(config_.commands, rng, config_.steps * config_.sample_s);
+    spec.host = plan_;
+  }
   // The episode starts from the nominal action (a = 0 on the residual mapping, the middle of
   // the range otherwise), which is also the "previous action" of the first observation.
   action_prev_.assign(action_size(), 0.0);
@@ -114,6 +153,10 @@ const std::vector<double>& Env::reset(std::uint64_t seed) {
   steps_ = 0;
   observe();
   return obs_;
+}
+
+double tracking_reward(const CommandReward& w, double vx, double wz_cmd, double along, double across, double wz) {
+  return w.vx * (std::abs(vx) - std::abs(along - vx)) + w.wz * (std::abs(wz_cmd) - std::abs(wz - wz_cmd)) - w.lateral * across * across;
 }
 
 RewardTerms thesis_reward_terms(const RewardWeights& w, double sample_s, double episode_s, double vx_mps, double dy_m, double dz_m,
@@ -140,7 +183,10 @@ StepResult Env::step(std::span<const double> action) {
     input_ = to_cpg_input(action_state_);
     walk_->set_input(input_);
   }
-  const double x0 = walk_->state().position_m.x();
+  const double t0_s = static_cast<double>(walk_->ticks_done()) / config_.walk.control.rate_hz;
+  const Eigen::Vector3d p0 = walk_->state().position_m;
+  const double x0 = p0.x();
+  const double yaw0 = walk_->state().rpy_rad.z();
   int ticks = 0;
   double joint_rate_sq = 0.0;
   int few_feet_ticks = 0;
@@ -162,7 +208,18 @@ StepResult Env::step(std::span<const double> action) {
   const double pitch = s.rpy_rad.y();
   result.terms = thesis_reward_terms(w, config_.sample_s, config_.episode_s, vx, dy, dz, pitch);
   result.thesis_reward = result.terms.sum();
-  result.reward = result.thesis_reward - config_.shaping.action_rate * rate_sq -
+  double task = result.thesis_reward;
+  if (const auto c = command_at(t0_s)) {  // tracking in place of eq. 4.1's forward and lateral terms
+    const double yaw = s.rpy_rad.z();
+    const double wz = std::remainder(yaw - yaw0, 2.0 * kPi) / dt_s;
+    const double heading = yaw0 + 0.5 * std::remainder(yaw - yaw0, 2.0 * kPi);
+    const Eigen::Vector3d d = (s.position_m - p0) / dt_s;
+    const double along = d.x() * std::cos(heading) + d.y() * std::sin(heading);
+    const double across = -d.x() * std::sin(heading) + d.y() * std::cos(heading);
+    task = tracking_reward(config_.command_reward, c->vx_mps, c->wz_rad_s, along, across, wz) + result.terms.alive + result.terms.height +
+           result.terms.pitch;
+  }
+  result.reward = task - config_.shaping.action_rate * rate_sq -
                   config_.shaping.joint_rate * joint_rate_sq / static_cast<double>(robot::kNumJoints) -
                   config_.shaping.few_feet * static_cast<double>(few_feet_ticks) / std::max(1, ticks);
   result.terminal = walk_->done_reason().has_value();
@@ -197,7 +254,16 @@ void Env::observe() {
   }
   // What the firmware's policy sees: its view of the wire.
   const walk::FirmwareView& v = walk_->firmware_view();
-  core::observe(v.joints, v.body, config_.action_space, action_prev_.data(), obs_.data());
+  core::observe(v.joints, v.body, config_.action_space, action_prev_.data(), obs_.data(), v.command);
+}
+
+std::optional<host::HostCommand> Env::command_at(double t_s) const {
+  if (!plan_ || plan_->script.empty()) return std::nullopt;
+  std::size_t i = 0;
+  while (i + 1 < plan_->script.size() && plan_->script[i + 1].t_s <= t_s + 1e-12) ++i;
+  host::HostCommand c = plan_->script[i].command;
+  if (c.action != host::Action::kWalk) c.vx_mps = c.wz_rad_s = 0.0;
+  return c;
 }
 
 walk::WalkResult Env::finish() {

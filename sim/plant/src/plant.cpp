@@ -451,9 +451,24 @@ struct Plant::Impl {
     const int n = dCollide(a, b, kMax, &contact[0].geom, sizeof(dContact));
     if (n <= 0) return;
     if (ta->kind != GeomTag::Kind::kFoot) state.non_foot_contact = true;
+    // ODE's friction is a pyramid, its edges along the first friction direction and the normal ×
+    // it; left to ODE (dPlaneSpace), they are the world's y and x on level ground, so the grip
+    // depended on the heading: after a quarter turn the same gait yawed back by 0.06 rad/s. The
+    // pyramid turns with the trunk instead: fdir1 = heading × normal, which is ODE's own −y at
+    // heading 0.
+    const dReal* r = dBodyGetRotation(trunk);
+    const Vector3d heading(r[0], r[4], r[8]);  // the trunk's x axis in the world
     for (int k = 0; k < n; ++k) {
       dContact& c = contact[k];
       c.surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1;
+      const Vector3d fdir = heading.cross(to_eigen(c.geom.normal));
+      if (fdir.norm() > 1e-6) {
+        const Vector3d u = fdir.normalized();
+        c.surface.mode |= dContactFDir1;
+        c.fdir1[0] = u.x();
+        c.fdir1[1] = u.y();
+        c.fdir1[2] = u.z();
+      }
       c.surface.mu = config.contact.friction;
       c.surface.soft_erp = contact_erp;
       c.surface.soft_cfm = contact_cfm;

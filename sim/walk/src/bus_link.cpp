@@ -141,7 +141,7 @@ class BusLink final : public Link {
       firmware_->receive();
       sent_ahead_ = tick;
     }
-    return {firmware_->node().sensors(), firmware_->node().body()};
+    return {firmware_->node().sensors(), firmware_->node().body(), firmware_->law().modes().command()};
   }
 
   const plant::JointArray& exchange(std::uint32_t tick, const plant::SensorReadings& r) override {

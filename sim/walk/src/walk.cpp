@@ -1,5 +1,6 @@
 #include "boogie/walk/walk.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -34,7 +35,7 @@ double gait_cycle_s(const WalkSpec& spec) {
 
 struct Walk::Impl {
   explicit Impl(const WalkSpec& s)
-      : spec(s), plant(plant_config(s)), link(make_link(s)), sensor_model(s.sensors), st(plant.state()) {
+      : spec(starting_as_commanded(s)), plant(plant_config(s)), link(make_link(spec)), sensor_model(s.sensors), st(plant.state()) {
     if (spec.host) {
       driver.emplace(*spec.host);
       commanded();
@@ -43,8 +44,9 @@ struct Walk::Impl {
         CommandTracking t;
         t.t_start_s = seg.t_s;
         t.mode = host::action_name(seg.command.action);
-        t.vx_command_mps = seg.command.vx_mps;
-        t.wz_command_rad_s = seg.command.wz_rad_s;
+        const bool walks = seg.command.action == host::Action::kWalk;  // any other row asks the robot to stay
+        t.vx_command_mps = walks ? seg.command.vx_mps : 0.0;
+        t.wz_command_rad_s = walks ? seg.command.wz_rad_s : 0.0;
         tracking.push_back(t);
       }
       cycle_means.resize(tracking.size());
@@ -72,6 +74,25 @@ struct Walk::Impl {
     duty_from_tick = whole_cycles >= 1 ? ticks - whole_cycles * cycle_ticks : settle_ticks;
     min_swing_ticks = std::max(1L, std::lround(kMinSwing_s * spec.control.rate_hz));
     reading = sensor_model.read(st);
+  }
+
+  /// With a host, the firmware starts as the host's first command asks (its start command: walking
+  /// at it from the first tick, or standing), so that the robot is placed in that gait's pose and
+  /// no start command of its own runs before the host's first frame. Measured: a walk that started
+  /// at the tuned tripod's stride and then stood at the host's zero command yawed 6° in 0.2 s.
+  static WalkSpec starting_as_commanded(const WalkSpec& s) {
+    WalkSpec out = s;
+    if (!s.bus.firmware_in_process) return out;  // a firmware process starts as its own command line says
+    if (!s.host || s.host->mission || s.host->script.empty()) {
+      if (s.host) out.control.motion.start_vx_mps = out.control.motion.start_wz_rad_s = 0.0;  // a mission starts standing
+      return out;
+    }
+    const host::HostCommand& first = s.host->script.front().command;
+    const bool walks = first.action == host::Action::kWalk;
+    core::MotionConfig& m = out.control.motion;
+    m.start_vx_mps = walks ? std::clamp(first.vx_mps, m.vx_min_mps, m.vx_max_mps) : 0.0;
+    m.start_wz_rad_s = walks ? std::clamp(first.wz_rad_s, -m.wz_max_rad_s, m.wz_max_rad_s) : 0.0;
+    return out;
   }
 
   static plant::PlantConfig plant_config(const WalkSpec& s) {
@@ -115,6 +136,7 @@ struct Walk::Impl {
     yaw_unwrapped += dyaw;
     yaw_prev = st.rpy_rad.z();
     if (driver) track(st.position_m - before, dyaw);
+    sum.max_distance_from_start_m = std::max(sum.max_distance_from_start_m, std::hypot(st.position_m.x() - start.x(), st.position_m.y() - start.y()));
     for (double t : st.tau_Nm) sum.max_abs_torque_Nm = std::max(sum.max_abs_torque_Nm, std::abs(t));
     sum.max_abs_roll_rad = std::max(sum.max_abs_roll_rad, std::abs(st.rpy_rad.x()));
     sum.max_abs_pitch_rad = std::max(sum.max_abs_pitch_rad, std::abs(st.rpy_rad.y()));

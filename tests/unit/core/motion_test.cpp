@@ -286,7 +286,10 @@ struct Bench {
 TEST(HostOverTheBus, IdleCommandsLimpServosAndAWalkRequestStandsUpThenWalks) {
   Bench b;
   EXPECT_FALSE(b.step());  // IDLE: limp
-  EXPECT_TRUE(b.step({b.mode_frame(can::HostModeKind::kWalk), b.motion_frame(0.2, 0.0)}));
+  EXPECT_FALSE(b.step({b.mode_frame(can::HostModeKind::kWalk), b.motion_frame(0.2, 0.0)}));  // taken at the next host work tick
+  bool powered = false;
+  for (int n = 0; n < 4 && !powered; ++n) powered = b.step();
+  EXPECT_TRUE(powered);
   EXPECT_EQ(b.runner.law().modes().mode(), RobotMode::kStandingUp);
   for (int k = 0; k < 1100; ++k) b.step(k % 10 == 0 ? std::vector<can::Frame>{b.motion_frame(0.2, 0.0)} : std::vector<can::Frame>{});
   EXPECT_EQ(b.runner.law().modes().mode(), RobotMode::kWalk);
@@ -298,33 +301,45 @@ TEST(HostOverTheBus, ACorruptedHostFrameIsRejectedAndCounted) {
   can::Frame f = b.mode_frame(can::HostModeKind::kWalk);
   f.data[2] ^= 0x01;  // the gait byte, under the CRC
   EXPECT_FALSE(b.step({f}));
+  EXPECT_FALSE(b.step());
   EXPECT_EQ(b.runner.law().modes().mode(), RobotMode::kIdle);
   EXPECT_EQ(b.runner.node().counters().rejected, 1U);
   can::Frame short_frame = b.motion_frame(0.1, 0.0);
   short_frame.len = 6;  // not the message's length
   b.step({short_frame});
+  b.step();
   EXPECT_EQ(b.runner.law().modes().counters().motions, 0U);
 }
 
 TEST(HostOverTheBus, AnEStopIsObeyedFromEveryStateWithinOneTick) {
   for (RobotMode from : kAllModes) {
     Bench b;
-    // Bring it to `from` over the bus.
+    // Bring it to `from` over the bus. Host frames are taken at the next host work tick (within 4).
+    const auto settle = [&] {
+      for (int n = 0; n < 4 && b.runner.law().modes().mode() != from; ++n) b.step();
+    };
     const auto drive = [&](can::HostModeKind k, RobotMode until) {
       b.step({b.mode_frame(k)});
       for (int n = 0; n < 3000 && b.runner.law().modes().mode() != until; ++n) b.step();
     };
     switch (from) {
       case RobotMode::kIdle: break;
-      case RobotMode::kStandingUp: b.step({b.mode_frame(can::HostModeKind::kStand)}); break;
+      case RobotMode::kStandingUp:
+        b.step({b.mode_frame(can::HostModeKind::kStand)});
+        settle();
+        break;
       case RobotMode::kStand: drive(can::HostModeKind::kStand, RobotMode::kStand); break;
       case RobotMode::kWalk: drive(can::HostModeKind::kWalk, RobotMode::kWalk); break;
       case RobotMode::kSittingDown:
         drive(can::HostModeKind::kStand, RobotMode::kStand);
         b.step({b.mode_frame(can::HostModeKind::kSit)});
+        settle();
         break;
       case RobotMode::kSit: drive(can::HostModeKind::kSit, RobotMode::kSit); break;
-      case RobotMode::kSafe: b.step({b.mode_frame(can::HostModeKind::kSafe)}); break;
+      case RobotMode::kSafe:
+        b.step({b.mode_frame(can::HostModeKind::kSafe)});
+        settle();
+        break;
     }
     ASSERT_EQ(b.runner.law().modes().mode(), from);
     EXPECT_FALSE(b.step({can::encode(can::EStop{can::Node::kHost, 0}, b.estop_tx)})) << robot_mode_name(from);

@@ -46,24 +46,88 @@ TEST(Env, SizesFollowTheThesis) {
   EXPECT_EQ(env.reset(1).size(), 75U);
   // The default observes what the firmware receives: no trunk position or velocity.
   EXPECT_EQ(observation_size(Observation::kFirmware, ActionSpace::kTripod), 66U + 3U);
+  // ... and the host's command (issue 21): vx and ωz before the previous action.
+  EXPECT_EQ(observation_size(Observation::kFirmware, ActionSpace::kTripodCommand), 66U + 2U + 3U);
   Env fw(EnvConfig::project_default());
-  EXPECT_EQ(fw.reset(1).size(), 69U);
+  EXPECT_EQ(fw.reset(1).size(), 71U);
 }
 
 // The firmware's observation (its layout; that its values are the node's is
 // Walk.TheFirmwareViewIsWhatTheNodeDecodes).
-TEST(Env, TheFirmwareObservationEndsWithThePreviousAction) {
+TEST(Env, TheFirmwareObservationEndsWithTheCommandAndThePreviousAction) {
   Env env(EnvConfig::project_default());
   env.reset(3);
   for (int k = 0; k < 3; ++k) env.step(std::vector<double>{0.2, -0.1, 0.3});
   const std::vector<double> obs = env.observation();
-  ASSERT_EQ(obs.size(), 69U);
-  for (std::size_t i = 0; i < 66; ++i) {
+  ASSERT_EQ(obs.size(), 71U);
+  for (std::size_t i = 0; i < 68; ++i) {
     EXPECT_GE(obs[i], -1.0);
     EXPECT_LE(obs[i], 1.0);
   }
-  EXPECT_EQ(obs[66], 0.2);  // the previous action, as given
-  EXPECT_EQ(obs[68], 0.3);
+  // The command in force, by its scales: the host's, rate-limited from 0 at 1 m/s² and 3 rad/s²
+  // (0.15 s after the start it has come 0.15 m/s and 0.45 rad/s of the way).
+  const auto c = env.command_at(0.0);
+  ASSERT_TRUE(c);
+  const double vx = std::clamp(c->vx_mps, -0.15, 0.15) / core::ObservationScale::kCommandSpeed_mps;
+  const double wz = std::clamp(c->wz_rad_s, -0.45, 0.45) / core::ObservationScale::kCommandYawRate_rad_s;
+  EXPECT_NEAR(obs[66], vx, 0.01) << c->vx_mps;
+  EXPECT_NEAR(obs[67], wz, 0.01) << c->wz_rad_s;
+  EXPECT_EQ(obs[68], 0.2);  // the previous action, as given
+  EXPECT_EQ(obs[70], 0.3);
+}
+
+// Training's commands: drawn from the episode's seed over the issue's range, the shares as
+// configured, a second command in half the episodes; the same seed, the same commands.
+TEST(Env, TrainingEpisodesHoldTheCommandsTheirSeedsDraw) {
+  EnvConfig c = EnvConfig::project_default();
+  c.steps = 1;
+  Env env(c);
+  int straight = 0, spot = 0, still = 0, changed = 0;
+  double vx_lo = 1, vx_hi = -1, wz_hi = 0;
+  const int n = 400;
+  for (int seed = 0; seed < n; ++seed) {
+    env.reset(static_cast<std::uint64_t>(seed));
+    const auto a = env.command_at(0.0);
+    const auto b = env.command_at(9.99);
+    ASSERT_TRUE(a && b);
+    changed += a->vx_mps != b->vx_mps || a->wz_rad_s != b->wz_rad_s ? 1 : 0;
+    vx_lo = std::min(vx_lo, a->vx_mps);
+    vx_hi = std::max(vx_hi, a->vx_mps);
+    wz_hi = std::max(wz_hi, std::abs(a->wz_rad_s));
+    still += a->vx_mps == 0.0 && a->wz_rad_s == 0.0 ? 1 : 0;
+    spot += a->vx_mps == 0.0 && a->wz_rad_s != 0.0 ? 1 : 0;
+    straight += a->vx_mps != 0.0 && a->wz_rad_s == 0.0 ? 1 : 0;
+    env.finish();
+  }
+  EXPECT_LT(vx_lo, -0.09);
+  EXPECT_GE(vx_lo, -0.1);
+  EXPECT_GT(vx_hi, 0.34);
+  EXPECT_LE(vx_hi, 0.35);
+  EXPECT_GT(wz_hi, 0.59);
+  EXPECT_LE(wz_hi, 0.6);
+  EXPECT_NEAR(straight, 0.3 * n, 0.06 * n);
+  EXPECT_NEAR(spot, 0.1 * n, 0.04 * n);
+  EXPECT_NEAR(still, 0.05 * n, 0.03 * n);
+  EXPECT_NEAR(changed, 0.5 * n, 0.08 * n);
+  env.reset(17);
+  const auto first = env.command_at(0.0);
+  env.finish();
+  env.reset(17);
+  EXPECT_EQ(env.command_at(0.0)->vx_mps, first->vx_mps);
+  env.finish();
+}
+
+// The tracking reward: standing still under a moving command earns nothing, tracking it earns
+// what eq. 4.1 pays for that speed, and overshooting costs as much as undershooting.
+TEST(Env, TheTrackingRewardDoesNotPayForStandingStill) {
+  const CommandReward w;
+  EXPECT_DOUBLE_EQ(tracking_reward(w, 0.3, 0.0, 0.0, 0.0, 0.0), 0.0);
+  EXPECT_DOUBLE_EQ(tracking_reward(w, 0.3, 0.0, 0.3, 0.0, 0.0), w.vx * 0.3);
+  EXPECT_DOUBLE_EQ(tracking_reward(w, 0.3, 0.0, 0.4, 0.0, 0.0), tracking_reward(w, 0.3, 0.0, 0.2, 0.0, 0.0));
+  EXPECT_DOUBLE_EQ(tracking_reward(w, 0.0, 0.5, 0.0, 0.0, 0.0), 0.0);
+  EXPECT_DOUBLE_EQ(tracking_reward(w, 0.0, 0.5, 0.0, 0.0, 0.5), w.wz * 0.5);
+  EXPECT_LT(tracking_reward(w, 0.0, 0.0, 0.1, 0.0, 0.0), 0.0);  // moving under a stand command costs
+  EXPECT_LT(tracking_reward(w, 0.3, 0.0, 0.3, 0.05, 0.0), w.vx * 0.3);  // so does sliding sideways
 }
 
 TEST(Env, TheThesisActionMapping) {
@@ -89,7 +153,11 @@ TEST(Env, TheThesisActionMapping) {
 // The default preset's zero action is the tuned CPG: it walks a regular tripod, and eq. 4.1 over
 // the 200 steps is what the walk's speed predicts (2 · Σ v_x · ... ≈ 400 · mean v_x + 0.6).
 TEST(Env, TheDefaultPresetsZeroActionIsTheTunedGait) {
-  Env env(EnvConfig::project_default());
+  EnvConfig c = EnvConfig::project_default();
+  auto plan = std::make_shared<host::HostPlan>();  // the host holds the tuned tripod's speed
+  plan->script.push_back({0.0, {host::Action::kWalk, core::Gait::kTripod, core::kTunedTripodSpeed_mps, 0.0}});
+  c.walk.host = plan;
+  Env env(c);
   const Episode e = run(env, 7, {0.0, 0.0, 0.0});
   EXPECT_EQ(e.steps, 200);
   EXPECT_FALSE(e.terminal);
@@ -113,6 +181,7 @@ TEST(Env, TheDefaultPresetsZeroActionIsTheTunedGait) {
 
 TEST(Env, IsdoneEndsTheEpisodeAsTerminal) {
   EnvConfig c = EnvConfig::project_default();
+  c.commands.on = false;  // no host: the lateral criterion holds
   c.walk.done.max_lateral_m = 1e-4;  // any sway ends it
   Env env(c);
   const Episode e = run(env, 1, {0.0, 0.0, 0.0});

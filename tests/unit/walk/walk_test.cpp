@@ -94,9 +94,12 @@ TEST(Walk, ValidationGaitMovesForwardAlongX) {
   const WalkResult r = run_walk(spec);
   const WalkSummary& s = r.summary;
   EXPECT_FALSE(s.fell);
-  // Measured: 1.673 m in 10 s, lateral +0.019 m (1.1 % of the distance).
-  EXPECT_NEAR(s.mean_forward_velocity_mps, 0.167, 0.01);
-  EXPECT_LT(std::abs(s.lateral_drift_m), 0.03 * s.distance_m);
+  // Measured: 1.722 m in 10 s, heading +5.3°, lateral +0.194 m (11 % of the distance). The scripted gait is open
+  // loop and yaws; until the plant's friction pyramid turned with the trunk (docs/ARCHITECTURE.md, "Plant"), the
+  // pyramid fixed on the world's axes held it near heading 0 (then: +0.019 m, 1.1 %).
+  EXPECT_NEAR(s.mean_forward_velocity_mps, 0.171, 0.01);
+  EXPECT_LT(std::abs(s.heading_change_rad), 0.15);
+  EXPECT_LT(std::abs(s.lateral_drift_m), 0.15 * s.distance_m);
   // After the first second the CG stays within ±5 mm of where it started (thesis fig. 5.9).
   const double h0 = r.trace.front().position_m[2];
   EXPECT_LT(std::abs(s.cg_height_min_m - h0), 0.005);
@@ -184,7 +187,7 @@ TEST(Walk, TripodWalksOnRoughGroundAndUpASlope) {
   // CPG (docs/ARCHITECTURE.md, "MCU"). So the test asks for progress in every walk and, over
   // eight seeds, half the time walked on average.
   double walked_s = 0.0;
-  constexpr std::uint64_t kSeeds = 8;
+  constexpr std::uint64_t kSeeds = 24;
   for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
     WalkSpec spec;
     ASSERT_TRUE(plant::parse_terrain("rough", spec.plant.terrain));
@@ -197,7 +200,9 @@ TEST(Walk, TripodWalksOnRoughGroundAndUpASlope) {
                 static_cast<unsigned long long>(seed), r.summary.mean_forward_velocity_mps, r.summary.sim_time_s,
                 r.summary.heading_change_rad / robot::kDegToRad, r.summary.done_reason.value_or("no").c_str());
   }
-  EXPECT_GE(walked_s / kSeeds, 7.5);  // measured: 6 of 8 walk the 10 s, 8.24 s on average
+  // Measured: 16 of 24 walk the 10 s, 8.13 s on average (on 8 seeds, 3 to 5 of them fell as small changes moved
+  // the plant: 8 seeds were too few to judge by).
+  EXPECT_GE(walked_s / kSeeds, 7.5);
   WalkSpec slope;
   ASSERT_TRUE(plant::parse_terrain("slope:5", slope.plant.terrain));
   const WalkResult r = run_walk(slope);

@@ -44,7 +44,7 @@ std::vector<int> activation_exponents(const Mlp& net, const std::vector<std::vec
 
 std::vector<std::vector<double>> rollout_observations(const Policy& p, int episodes, std::uint64_t seed, int threads) {
   std::vector<std::vector<std::vector<double>>> per_episode(static_cast<std::size_t>(std::max(0, episodes)));
-  const env::EnvConfig config = env_preset(p.preset);
+  const env::EnvConfig config = policy_preset(p);
   const int n = std::clamp(threads, 1, std::max(1, episodes));
   std::vector<std::thread> pool;
   std::vector<std::exception_ptr> errors(static_cast<std::size_t>(n));
@@ -72,7 +72,7 @@ std::vector<std::vector<double>> rollout_observations(const Policy& p, int episo
 }
 
 fw::QuantisedPolicy quantise_policy(const Policy& p, const std::vector<std::vector<double>>& calibration) {
-  const env::EnvConfig config = env_preset(p.preset);
+  const env::EnvConfig config = policy_preset(p);
   if (config.observation != env::Observation::kFirmware) {
     throw std::invalid_argument("the policy (preset " + p.preset +
                                 ") observes the trunk's position and velocity, which the firmware does not receive: only a policy of the default preset can be exported");
@@ -229,7 +229,7 @@ std::string policy_header(const fw::QuantisedPolicy& q, const std::string& ns, c
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "inline constexpr boogie::core::ActionMapping kMapping = {boogie::core::ActionSpace::%s, %s, %a, %a, %a, %a, %a, %a, %a, %u};\n",
-                m.space == core::ActionSpace::kTripod ? "kTripod" : "kFull", m.residual ? "true" : "false", m.mu_nominal, m.mu_span, m.mu_max,
+                m.space == core::ActionSpace::kTripodCommand ? "kTripodCommand" : m.space == core::ActionSpace::kTripod ? "kTripod" : "kFull", m.residual ? "true" : "false", m.mu_nominal, m.mu_span, m.mu_max,
                 m.theta_nominal_rad, m.theta_span_rad, m.theta_max_rad, m.smoothing, static_cast<unsigned>(m.period_ticks));
   s += buf;
   s += "\n}  // namespace " + ns + "\n";

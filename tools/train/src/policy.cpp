@@ -19,6 +19,16 @@ env::EnvConfig env_preset(const std::string& name) {
   throw std::runtime_error("unknown preset '" + name + "' (thesis or default)");
 }
 
+env::EnvConfig policy_preset(const Policy& p) {
+  env::EnvConfig c = env_preset(p.preset);
+  if (env::action_size(c.action_space) != env::action_size(p.action_space)) {
+    throw std::runtime_error("the policy's action space is not its preset's");
+  }
+  if (!core::observes_command(p.action_space)) c.commands.on = false;
+  c.action_space = p.action_space;
+  return c;
+}
+
 std::vector<double> Policy::act(const std::vector<double>& obs) const {
   if (obs.size() != observation_size()) {
     throw std::invalid_argument("policy: " + std::to_string(obs.size()) + " observations, the network takes " + std::to_string(observation_size()));
@@ -44,7 +54,7 @@ Policy read_policy(BinaryReader& r) {
   p.preset = r.get_string();
   if (p.preset != "thesis" && p.preset != "default") r.fail("names an unknown preset '" + p.preset + "'");
   const auto a = r.get<std::uint8_t>();
-  if (a > static_cast<std::uint8_t>(env::ActionSpace::kTripod)) r.fail("has an unknown action space");
+  if (a >= core::kActionSpaceCount) r.fail("has an unknown action space");
   p.action_space = static_cast<env::ActionSpace>(a);
   p.provenance = r.get_string();
   p.actor = r.get_mlp();

@@ -49,7 +49,7 @@ TrainPreset train_preset(const std::string& name, Algo algo) {
   p.max_episodes = 200;
   p.stop_window = 0;
   p.eval_every = 10;
-  p.eval_episodes = 2;
+  p.eval_episodes = 2;  // each holds the commands its seed draws
   return p;
 }
 

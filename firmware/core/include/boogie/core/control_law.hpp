@@ -42,7 +42,7 @@ class ControlLaw {
   /// The CPG on `gait`, at `input` (μ, lags) until set_input() changes it. `config` must have
   /// passed validate().
   ControlLaw(const ControllerConfig& config, Gait gait, const CpgInput<T>& input)
-      : modes_(config.motion, config.rate_hz), strides_(StrideMap<T>::from(config.motion)), aligned_lag_(aligned_lags(config)), gait_(gait),
+      : modes_(config.motion, config.rate_hz), heading_(config.motion, config.rate_hz), strides_(StrideMap<T>::from(config.motion)), aligned_lag_(aligned_lags(config)), gait_(gait),
         input_(input) {
     cpg_.emplace(config, gait);
     start_cpg();
@@ -52,7 +52,7 @@ class ControlLaw {
   /// policy acts while the CPG walks `gait`; on another gait the host chose, the CPG walks at that
   /// gait's aligned lags and μ = 1.
   ControlLaw(const ControllerConfig& config, Gait gait, const NetView<std::int16_t>& net, const ActionMapping& mapping)
-      : modes_(config.motion, config.rate_hz), strides_(StrideMap<T>::from(config.motion)), aligned_lag_(aligned_lags(config)), gait_(gait),
+      : modes_(config.motion, config.rate_hz), heading_(config.motion, config.rate_hz), strides_(StrideMap<T>::from(config.motion)), aligned_lag_(aligned_lags(config)), gait_(gait),
         policy_gait_(gait) {
     cpg_.emplace(config, gait);
     policy_.emplace(net, mapping);
@@ -61,7 +61,7 @@ class ControlLaw {
   }
   /// The validation gait (no oscillators, no input, no host).
   ControlLaw(const ControllerConfig& config, const ValidationGaitSpec& validation)
-      : modes_(config.motion, config.rate_hz), strides_(StrideMap<T>::from(config.motion)) {
+      : modes_(config.motion, config.rate_hz), heading_(config.motion, config.rate_hz), strides_(StrideMap<T>::from(config.motion)) {
     validation_.emplace(config, validation.hip_height_m);
   }
 
@@ -79,16 +79,19 @@ class ControlLaw {
   const TickOutput<T>& tick(std::uint32_t tick, const JointSensors<T>& joints, const BodySensors<T>& body, const HostInbox& host = {},
                             Probe&& probe = {}) {
     if (validation_) return validation_->tick(joints);
+    const MotionCommand<T> observed = modes_.command();  // the policy observes the command the tick begins with
     const bool mode_changed = modes_.tick(host, tick);
     if (mode_changed && modes_.mode() == RobotMode::kStandingUp) posture_from_ = joints.q_rad;
     follow_gait();
+    const bool walking = modes_.mode() == RobotMode::kWalk && modes_.activity() == lit<T>(1.0);
+    heading_.tick(tick, walking, modes_.command().wz_rad_s, body.rate_rad_s[2]);
     if (policy_) {
       probe(TickStage::kPolicyBegin);
-      const CpgInput<T>& acted = policy_->tick(tick, joints, body);
+      const CpgInput<T>& acted = policy_->tick(tick, joints, body, observed);
       probe(TickStage::kPolicyEnd);
       if (gait_ == policy_gait_) input_ = acted;
     }
-    follow_command();
+    if (host_work_tick(tick)) follow_command();
     cpg_->advance(input_);
     glide_posture();
     return cpg_->drive(joints);
@@ -108,20 +111,22 @@ class ControlLaw {
 
  private:
   void start_cpg() {
-    cpg_->set_shape(strides_.shape(modes_.command(), modes_.activity()));
+    cpg_->set_shape(strides_.shape(modes_.command(), modes_.activity()));  // the hold's trim is 0 yet
     cpg_->reset(input_);
     shaped_for_ = modes_.command();
     shaped_activity_ = modes_.activity();
   }
 
-  /// The command's strides and lift, made again only when the command or the activity moved (in
-  /// steady walking, never: a tick's budget on the MCU is tight).
+  /// The command's strides and lift, made again only when the command, the activity or the
+  /// heading hold's trim moved (in steady walking, once a heading period: a tick's budget on the
+  /// MCU is tight).
   void follow_command() {
-    const MotionCommand<T>& c = modes_.command();
-    if (c.vx_mps == shaped_for_.vx_mps && c.wz_rad_s == shaped_for_.wz_rad_s && modes_.activity() == shaped_activity_) return;
-    shaped_for_ = c;
+    MotionCommand<T> held = modes_.command();
+    held.wz_rad_s = held.wz_rad_s + heading_.trim();
+    if (held.vx_mps == shaped_for_.vx_mps && held.wz_rad_s == shaped_for_.wz_rad_s && modes_.activity() == shaped_activity_) return;
+    shaped_for_ = held;
     shaped_activity_ = modes_.activity();
-    cpg_->set_shape(strides_.shape(c, shaped_activity_));
+    cpg_->set_shape(strides_.shape(held, shaped_activity_));
   }
 
   /// A gait the host chose: the CPG glides there; without the policy's gait, at its aligned lags.
@@ -166,6 +171,7 @@ class ControlLaw {
   }
 
   ModeMachine<T> modes_;
+  HeadingHold<T> heading_;
   StrideMap<T> strides_;
   std::array<T, kAllGaits.size()> aligned_lag_{};
   Gait gait_ = Gait::kTripod;

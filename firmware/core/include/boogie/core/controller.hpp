@@ -139,8 +139,9 @@ class Controller {
   void accept_input(const CpgInput<T>& input);
   /// The CPG's outputs x, one per joint, in T.
   std::array<T, robot::kNumJoints> cpg_outputs() const;
-  /// Each leg's map from the gait's `map`: its hip's splay and stride, the knee's lift.
-  void make_leg_maps(const JointMapTable<T>& map);
+  /// The gait's map with the shape in it: each hip's splay and stride, the knee's lift (a few
+  /// products: the command's ramps remake it every tick).
+  void shape_map();
   /// Targets from the CPG outputs `x` (one per joint).
   void map_targets(const std::array<T, robot::kNumJoints>& x, bool rate_limit);
 
@@ -163,10 +164,13 @@ class Controller {
   std::array<T, robot::kNumLegs> hip_splay_rad_{};  ///< per-leg hip offset of the default map
   Cpg<CpgT> cpg_;
   CpgInput<CpgT> input_{};
-  std::array<JointMapTable<T>, robot::kNumLegs> leg_map_{};  ///< the gait's map with each leg's splay, stride and lift
-  T knee_top_rad_{};     ///< the lifted knee's upper clamp
-  bool leg_maps_stale_ = true;  ///< the shape moved since leg_map_ was made
-  T map_beta_{};  ///< β the maps were made for
+  JointMapTable<T> map_{};         ///< the gait's map at β (map_beta_)
+  JointMapTable<T> shaped_map_{};  ///< ... with the lift in the knee's (the hips' are per leg, below)
+  std::array<T, robot::kNumLegs> hip_offset_{};  ///< each hip's offset: the map's and its splay
+  std::array<T, robot::kNumLegs> hip_gain_{};    ///< each hip's gain: the map's times its stride
+  T knee_top_rad_{};               ///< the lifted knee's upper clamp
+  bool shaped_map_stale_ = true;   ///< the shape or map_ moved since shaped_map_ was made
+  T map_beta_{};  ///< β map_ was made for
   std::array<T, robot::kNumJoints> x_prev_{};  ///< the outputs the targets followed last tick
   std::uint32_t ticks_per_step_;
   std::uint32_t oscillators_per_tick_;  ///< advanced in each tick after a step's first

@@ -137,20 +137,22 @@ class FirmwareNode {
       case can::Kind::kLegCommand:  // its own kind: another firmware on the bus
         ++counters_.unexpected;
         return;
-      case can::Kind::kHostMode: {
-        can::HostMode mode;
-        if (accept(host_mode_rx_, f, now_tick) && can::decode(f, mode)) {
-          host_.mode = mode;
-          host_.mode_new = true;
-        }
-        return;
-      }
+      case can::Kind::kHostMode:
       case can::Kind::kHostMotion: {
-        can::HostMotion motion;
-        if (accept(host_motion_rx_, f, now_tick) && can::decode(f, motion)) {
-          host_.motion = motion;
-          host_.motion_new = true;
+        // Checked and decoded at the start of the next host_work_tick() (supervise()): a host
+        // frame that lands on the tick with every node's heartbeat, or with the couplings, then
+        // costs that tick nothing (measured on the M4F: with two host frames on a heartbeat tick,
+        // 10,080 instructions, over the budget). Up to 4 ticks (4 ms) of delay; an e-stop has none.
+        HostSlot& slot = m->kind == can::Kind::kHostMode ? host_mode_slot_ : host_motion_slot_;
+        if (f.len > can::kClassicMaxData) {  // not the protocol's: checked now, and rejected
+          accept(slot.mode ? host_mode_rx_ : host_motion_rx_, f, now_tick);
+          return;
         }
+        take_host(slot);  // one of a kind waits: an earlier one is taken first
+        slot.waiting = true;
+        slot.len = f.len;
+        slot.tick = now_tick;
+        std::memcpy(slot.data.data(), f.data.data(), can::kClassicMaxData);
         return;
       }
     }
@@ -191,6 +193,10 @@ class FirmwareNode {
       state_ = FirmwareState::kOperational;
     }
     if (feedback_faults_ > 0) --feedback_faults_;
+    if (host_work_tick(now_tick)) {  // (up to 4 ticks after they came)
+      take_host(host_mode_slot_);
+      take_host(host_motion_slot_);
+    }
     // One waiting heartbeat a tick, not one of this tick's own: the tick that brings them all is
     // the one to spare. (An equality: the tick count may wrap.)
     if (pending_count_ > 0 && pending_[pending_head_].tick != now_tick) check_oldest_heartbeat();
@@ -234,6 +240,8 @@ class FirmwareNode {
   FirmwareState state() const { return state_; }
   /// The counts so far; the heartbeats still waiting to be checked are checked first.
   const FirmwareNodeCounters& counters() {
+    take_host(host_mode_slot_);
+    take_host(host_motion_slot_);
     for (std::size_t n = pending_count_; n > 0; --n) check_oldest_heartbeat();
     counters_.feedback_e2e = {};
     for (const can::E2eReceiver& r : feedback_rx_) counters_.feedback_e2e += r.counters();
@@ -254,7 +262,7 @@ class FirmwareNode {
   const JointSensors<T>& sensors() const { return sensors_; }
   /// The latest measured torques, attitude, rates and foot contacts (what the policy observes).
   const BodySensors<T>& body() const { return body_; }
-  /// The host's frames accepted since the last tick's commands.
+  /// The host's frames accepted since the last tick's commands (those of the tick before).
   const HostInbox& host() const { return host_; }
 
  private:
@@ -272,6 +280,37 @@ class FirmwareNode {
     return st;
   }
   bool accept(can::E2eReceiver& rx, const can::Frame& f, std::uint32_t now_tick) { return accepted(check(rx, f, now_tick)); }
+
+  /// A host frame waiting in `slot`: its E2E check (with the tick it came in) and decoding into
+  /// the inbox.
+  struct HostSlot {
+    bool mode = false;  ///< a mode frame (else a motion frame)
+    bool waiting = false;
+    std::uint8_t len = 0;
+    std::uint32_t tick = 0;
+    std::array<std::uint8_t, can::kClassicMaxData> data{};
+  };
+  void take_host(HostSlot& slot) {
+    if (!slot.waiting) return;
+    slot.waiting = false;
+    can::Frame f;
+    f.id = slot.mode ? can::kIdHostMode : can::kIdHostMotion;
+    f.len = slot.len;
+    std::memcpy(f.data.data(), slot.data.data(), can::kClassicMaxData);
+    if (slot.mode) {
+      can::HostMode mode;
+      if (accept(host_mode_rx_, f, slot.tick) && can::decode(f, mode)) {
+        host_.mode = mode;
+        host_.mode_new = true;
+      }
+    } else {
+      can::HostMotion motion;
+      if (accept(host_motion_rx_, f, slot.tick) && can::decode(f, motion)) {
+        host_.motion = motion;
+        host_.motion_new = true;
+      }
+    }
+  }
 
   /// A heartbeat's E2E check, with the tick it came in.
   void check_heartbeat(const can::Frame& f, std::size_t b, std::uint32_t tick) {
@@ -343,6 +382,8 @@ class FirmwareNode {
   std::array<can::E2eReceiver, kMaxBuses> master_heartbeat_rx_{};
   can::E2eReceiver host_mode_rx_{};
   can::E2eReceiver host_motion_rx_{};
+  HostSlot host_mode_slot_{true};
+  HostSlot host_motion_slot_{false};
   HostInbox host_{};
   std::array<can::E2eSender, robot::kNumLegs> command_tx_{};
   can::E2eSender heartbeat_tx_{};

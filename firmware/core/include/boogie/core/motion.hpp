@@ -78,6 +78,13 @@ struct MotionConfig {
   double speed_per_stride_mps = kTunedTripodSpeed_mps;
   double yaw_rate_per_stride_rad_s = 1.03;
   double stride_max = 1.5;
+  /// Heading hold: while the gait walks at full activity, the yaw-rate error (command − the IMU's
+  /// rate) is integrated into a heading error, and gain × it is added to the turn, within
+  /// ±heading_trim_max; made into the strides every heading_period_ticks (20 Hz), not every tick.
+  /// Without it, the open-loop tripod drifts 1-2° in 10 s (docs/MEASUREMENTS.md).
+  double heading_gain_per_s = 0.5;
+  double heading_trim_max_rad_s = 0.05;
+  std::uint16_t heading_period_ticks = 50;
   /// Before any host has been heard the robot is in this mode (IDLE on a robot that waits for its
   /// host; WALK for the simulator's walks that have none), in WALK with this command.
   RobotMode start_mode = RobotMode::kWalk;
@@ -277,6 +284,46 @@ class ModeMachine {
   bool silent_ = false;
   std::uint32_t last_motion_tick_ = 0;
   HostCounters counters_{};
+};
+
+/// The ticks the firmware does its host work on (the host's frames checked and decoded, the
+/// strides remade): one of each CPG step's four, the one with no IMU frames, heartbeats (both on
+/// multiples of 4), couplings (3 of 4), or the policy's observation (multiples of 50) or action
+/// (9 after it, odd). Measured on the M4F, host work on those ticks took them to 10,080-10,480
+/// instructions, over the budget of 10,000 (docs/MEASUREMENTS.md, "The MCU port").
+constexpr bool host_work_tick(std::uint32_t tick) { return tick % 4 == 2 && tick % 50 != 0; }
+
+/// The heading hold (MotionConfig): the yaw-rate error integrated while walking, its trim made
+/// every period.
+template <Scalar T>
+class HeadingHold {
+ public:
+  HeadingHold(const MotionConfig& c, double rate_hz)
+      : dt_(from_double<T>(1.0 / rate_hz)),
+        gain_(from_double<T>(c.heading_gain_per_s)),
+        error_max_(from_double<T>(c.heading_trim_max_rad_s / c.heading_gain_per_s)),
+        period_(c.heading_period_ticks == 0 ? 1 : c.heading_period_ticks) {}
+
+  /// One tick: `walking` at full activity, commanding `wz`, the IMU reading `measured`. The trim
+  /// moves on one tick of each period.
+  void tick(std::uint32_t tick, bool walking, T wz, T measured) {
+    if (!walking) {
+      error_ = T{};
+    } else {
+      error_ = clamp(error_ + (wz - measured) * dt_, -error_max_, error_max_);
+    }
+    if (tick % period_ == kPhase % period_) trim_ = gain_ * error_;
+  }
+  /// What the hold adds to the commanded yaw rate [rad/s].
+  T trim() const { return trim_; }
+
+ private:
+  /// The tick of the period the trim is made on: 26, a host_work_tick().
+  static constexpr std::uint32_t kPhase = 26;
+  T dt_, gain_, error_max_;
+  std::uint32_t period_;
+  T error_{};
+  T trim_{};
 };
 
 /// Which side a leg is on for turning: +1 for the right legs (4, 5, 6), −1 for the left. A yaw

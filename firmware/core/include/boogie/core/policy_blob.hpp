@@ -116,7 +116,7 @@ constexpr std::size_t round4(std::size_t n) { return (n + 3) / 4 * 4; }
   const std::size_t end = size - 4;
   if (end < kPolicyBlobHeaderBytes) return {BlobStatus::kShort};
   const std::uint8_t layers = bytes[12], space = bytes[13], residual = bytes[14], layout = bytes[15];
-  if (space > static_cast<std::uint8_t>(ActionSpace::kTripod)) return {BlobStatus::kSpace, space};
+  if (space >= kActionSpaceCount) return {BlobStatus::kSpace, space};
   if (layout != kObservationLayout) return {BlobStatus::kLayout, layout};
   if (layers == 0 || layers > kMaxPolicyLayers) return {BlobStatus::kLayers, layers};
   ActionMapping& m = out.mapping;

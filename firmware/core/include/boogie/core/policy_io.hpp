@@ -4,7 +4,8 @@
 // The observation is the thesis' (4.4.1) without the trunk's position and velocity: the firmware
 // hears no frame that carries them (the robot has no sensor for them). In order: the 18 measured
 // joint torques, roll/pitch/yaw, their rates, the 6 foot contacts, the 18 joint angles, the 18
-// joint rates, then the previous action; each element scaled to [−1, 1] and clipped.
+// joint rates, then (a command-conditioned policy) the host's command in force, then the previous
+// action; each element scaled to [−1, 1] and clipped.
 #pragma once
 
 #include <array>
@@ -15,6 +16,7 @@
 #include "boogie/common/scalar.hpp"
 #include "boogie/core/controller.hpp"
 #include "boogie/core/cpg.hpp"
+#include "boogie/core/motion.hpp"
 
 namespace boogie::core {
 
@@ -30,19 +32,30 @@ struct BodySensors {
 enum class ActionSpace : std::uint8_t {
   kFull = 0,    ///< 7: μ and θ_h^k of every leg (4.4.2)
   kTripod = 1,  ///< 3: μ, θ of the even legs (2, 4, 6), θ of the odd legs (1, 3, 5) (thesis 6.1)
+  kTripodCommand = 2,  ///< kTripod's three, the policy also observing the host's command (vx, ωz)
 };
+inline constexpr std::uint8_t kActionSpaceCount = 3;
 
 constexpr std::size_t action_size(ActionSpace a) { return a == ActionSpace::kFull ? 1 + robot::kNumLegs : 3; }
+constexpr bool observes_command(ActionSpace a) { return a == ActionSpace::kTripodCommand; }
 
 inline constexpr std::size_t kObservationBase = robot::kNumJoints + 3 + 3 + robot::kNumLegs + 2 * robot::kNumJoints;
-constexpr std::size_t observation_size(ActionSpace a) { return kObservationBase + action_size(a); }
+inline constexpr std::size_t kCommandObservations = 2;  ///< vx, ωz
+constexpr std::size_t observation_size(ActionSpace a) {
+  return kObservationBase + (observes_command(a) ? kCommandObservations : 0) + action_size(a);
+}
 inline constexpr std::size_t kMaxObservation = kObservationBase + 1 + robot::kNumLegs;
+static_assert(observation_size(ActionSpace::kTripodCommand) <= kMaxObservation);
 
 /// Scales of the observation: each value is divided by its scale, then clipped to [−1, 1].
 struct ObservationScale {
   static constexpr double kAttitude_rad[3] = {0.7854, 0.7854, 1.5708};  ///< the isdone limits (thesis 4.6)
   static constexpr double kTrunkRate_rad_s = 5.0;
   static constexpr double kJointRate_rad_s = 10.0;
+  /// The command, by the earth bounds (core::MotionConfig): under other gravities the Froude-scaled
+  /// command reads smaller, as the gait it asks for is slower.
+  static constexpr double kCommandSpeed_mps = 0.35;
+  static constexpr double kCommandYawRate_rad_s = 0.6;
 };
 
 template <Scalar T>
@@ -51,9 +64,11 @@ constexpr T clip_unit(T v) {
   return clamp(v, lit<T>(-1.0), lit<T>(1.0));
 }
 
-/// Writes observation_size(a) values to `out`; `prev_action` holds action_size(a) values.
+/// Writes observation_size(a) values to `out`; `prev_action` holds action_size(a) values;
+/// `command` (the host's, in force) is read only where the space observes it.
 template <Scalar T>
-constexpr void observe(const JointSensors<T>& joints, const BodySensors<T>& body, ActionSpace a, const T* prev_action, T* out) {
+constexpr void observe(const JointSensors<T>& joints, const BodySensors<T>& body, ActionSpace a, const T* prev_action, T* out,
+                       const MotionCommand<T>& command = {}) {
   // The scales in T, made at compile time (at run time they would be double arithmetic, which
   // the M4F emulates in software).
   constexpr std::array<T, 3> kAttitudeScale{lit<T>(1.0 / ObservationScale::kAttitude_rad[0]), lit<T>(1.0 / ObservationScale::kAttitude_rad[1]),
@@ -78,6 +93,10 @@ constexpr void observe(const JointSensors<T>& joints, const BodySensors<T>& body
     out[k++] = clip_unit((joints.q_rad[j] - kMid[joint]) * kInverseHalfSpan[joint]);
   }
   for (T qd : joints.qd_rad_s) out[k++] = clip_unit(qd * lit<T>(1.0 / ObservationScale::kJointRate_rad_s));
+  if (observes_command(a)) {
+    out[k++] = clip_unit(command.vx_mps * lit<T>(1.0 / ObservationScale::kCommandSpeed_mps));
+    out[k++] = clip_unit(command.wz_rad_s * lit<T>(1.0 / ObservationScale::kCommandYawRate_rad_s));
+  }
   for (std::size_t i = 0; i < action_size(a); ++i) out[k++] = prev_action[i];
 }
 

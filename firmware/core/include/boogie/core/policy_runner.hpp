@@ -29,11 +29,12 @@ class PolicyRunner {
     input_ = map_.to_cpg_input(smoothed_.data());
   }
 
-  /// Tick `tick` of the schedule, on this tick's sensors; returns the CPG input in force.
-  const CpgInput<T>& tick(std::uint32_t tick, const JointSensors<T>& joints, const BodySensors<T>& body) {
+  /// Tick `tick` of the schedule, on this tick's sensors and the host's command in force; returns
+  /// the CPG input in force.
+  const CpgInput<T>& tick(std::uint32_t tick, const JointSensors<T>& joints, const BodySensors<T>& body, const MotionCommand<T>& command = {}) {
     if (tick % period_ == 0) {  // a new observation (an unfinished inference would be dropped: 131 rows take 9 of the 50 ticks)
       std::array<T, kMaxObservation> obs{};
-      observe(joints, body, map_.space, previous_.data(), obs.data());
+      observe(joints, body, map_.space, previous_.data(), obs.data(), command);
       std::array<float, kMaxObservation> obs_f{};
       for (std::size_t i = 0; i < obs.size(); ++i) obs_f[i] = static_cast<float>(obs[i]);
       net_.begin(obs_f.data());

@@ -82,6 +82,35 @@ struct Randomisation {
   bool rough_terrain = false;      ///< rough ground with the episode's bumps
 };
 
+/// The host's commands in an episode: training draws them from the episode's seed (the firmware
+/// hears them over the wire and the policy observes the one in force); an evaluation holds one
+/// (walk.host). Off and no walk.host: the firmware walks its start command.
+struct CommandSampling {
+  bool on = false;
+  double vx_min_mps = -0.1;  ///< at least the issue's −0.1 .. 0.35 m/s and ±0.6 rad/s
+  double vx_max_mps = 0.35;
+  double wz_max_rad_s = 0.6;
+  double straight_share = 0.3;  ///< episodes with ωz = 0
+  double spot_share = 0.1;      ///< episodes with vx = 0 (turning on the spot)
+  double still_share = 0.05;    ///< episodes told to stand (both 0)
+  double change_share = 0.5;    ///< episodes that get a second command, from U(3, 7) s on
+};
+
+/// The training reward under a command, in place of eq. 4.1's forward and lateral terms:
+/// vx·(|c_v| − |v − c_v|) + wz·(|c_ω| − |ω − c_ω|) − lateral·v_lat², v along the heading and v_lat
+/// across it, each the step's mean. Standing still under a moving command earns 0, tracking it
+/// earns what eq. 4.1 pays for that speed (w_vx = 2), overshooting costs like undershooting; a
+/// wide-σ exp(−e²/σ) would pay standing still nearly as much as walking.
+struct CommandReward {
+  double vx = 2.0;       ///< per m/s (eq. 4.1's w_vx)
+  double wz = 1.0;       ///< per rad/s: 0.6 rad/s earns about what 0.3 m/s does
+  double lateral = 2.0;  ///< per (m/s)²
+};
+
+/// CommandReward's terms for a step that moved `along_mps` and `across_mps` (the heading's axes)
+/// and turned `wz_rad_s`, under the command (vx_mps, wz_cmd_rad_s).
+double tracking_reward(const CommandReward& w, double vx_mps, double wz_cmd_rad_s, double along_mps, double across_mps, double wz_rad_s);
+
 struct EnvConfig {
   /// The controller, the gait, the plant, the sensors, the isdone criteria and the path to the
   /// firmware (the presets: in-process, no trace); its duration is steps × sample_s.
@@ -99,6 +128,8 @@ struct EnvConfig {
   RewardWeights reward{};
   Shaping shaping{};
   Randomisation randomisation{};
+  CommandSampling commands{};
+  CommandReward command_reward{};
 
   /// Every value from the thesis (tables 6.1-6.4): its controller preset, the tripod action,
   /// the raw action mapping, no shaping.
@@ -145,6 +176,8 @@ class Env {
   /// walk.policy set the firmware runs that policy itself: `action` must be empty (evaluation).
   StepResult step(std::span<const double> action);
   const std::vector<double>& observation() const { return obs_; }
+  /// The host's command at time `t_s` of the episode (zero in any mode but walk; none: no host).
+  std::optional<host::HostCommand> command_at(double t_s) const;
   /// The CPG input the last action gave.
   const core::CpgInput<double>& cpg_input() const { return input_; }
   /// The episode's walking metrics (as `boogie walk`'s summary) and trace; ends the episode.
@@ -164,6 +197,7 @@ class Env {
   std::vector<double> action_state_;  // smoothed
   core::CpgInput<double> input_{};
   core::ActionMap<double> map_{};
+  std::shared_ptr<const host::HostPlan> plan_;  // the episode's host, if any
   Eigen::Vector3d start_m_ = Eigen::Vector3d::Zero();
   int steps_ = 0;
   int ticks_per_step_ = 50;

@@ -112,6 +112,7 @@ struct WalkSpec : fw::ControlSpec {
 struct FirmwareView {
   core::JointSensors<double> joints;
   core::BodySensors<double> body;
+  core::MotionCommand<double> command;  ///< the host's command in force (what a conditioned policy observes)
 };
 
 /// The firmware's part of a walk spec: what its controller runs.
@@ -139,7 +140,7 @@ struct CommandTracking {
   double t_start_s = 0.0;
   double t_end_s = 0.0;
   std::string mode;
-  double vx_command_mps = 0.0;
+  double vx_command_mps = 0.0;    ///< what the robot should do: the row's command when it walks, 0 in any other mode
   double wz_command_rad_s = 0.0;
   int cycles = 0;  ///< whole CPG cycles measured
   std::optional<double> vx_rms_error_mps;  ///< nullopt: no whole cycle after the settling
@@ -195,6 +196,7 @@ struct BusReport {
 
 struct WalkSummary {
   double distance_m = 0.0;                 ///< planar displacement of the CG, start to end
+  double max_distance_from_start_m = 0.0;  ///< the CG's farthest planar distance from where it started
   double mean_forward_velocity_mps = 0.0;  ///< Δx / time
   double lateral_drift_m = 0.0;            ///< Δy
   double heading_change_rad = 0.0;         ///< Δyaw, unwrapped

@@ -28,6 +28,11 @@ struct Policy {
   std::size_t action_size() const { return static_cast<std::size_t>(actor.sizes().back()); }
 };
 
+/// The preset a policy runs in: its own, observing as its action space says — the default
+/// preset's policies from before the command (kTripod) observe none and hear no sampled commands.
+/// std::runtime_error if the action sizes differ.
+env::EnvConfig policy_preset(const Policy& p);
+
 /// Writes atomically (a temporary, then renamed): a failure leaves what was there.
 void save_policy(const Policy& p, const std::filesystem::path& path);
 /// Reads and checks it: magic, version, CRC, the preset, and that the network's sizes are the
