@@ -11,7 +11,17 @@ add_dependencies(cli_test boogie lcm_count)
 add_executable(lcm_count lcm_count.cpp)
 target_link_libraries(lcm_count PRIVATE boogie_telemetry boogie_warnings)
 # Under ASan, beside another test (ctest -j2), a training smoke run takes up to twice its 65 s alone.
-gtest_discover_tests(cli_test PROPERTIES TIMEOUT 300)
+# The two telemetry tests over UDP multicast run alone (RUN_SERIAL): a receiver starved of the CPU
+# drops what its socket cannot buffer, and beside another ASan test one lost 156 of 2,022 messages
+# (the clean-clone CI run of 2026-12-22 12:40).
+set(multicast_tests Telemetry.TheWalksLcmLogReplaysEveryMessageToASubscriberInAPrivateNetwork
+                    Telemetry.AWalkSendsItLiveToASubscriberInAPrivateNetwork)
+list(JOIN multicast_tests ":" multicast_filter)
+gtest_discover_tests(cli_test TEST_FILTER "-${multicast_filter}" PROPERTIES TIMEOUT 300)
+foreach(t IN LISTS multicast_tests)
+  add_test(NAME ${t} COMMAND cli_test --gtest_filter=${t})
+  set_tests_properties(${t} PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+endforeach()
 
 # The candump logs read by an independent client: python-can from Debian (python3-can), run by
 # Debian's own interpreter.
