@@ -3,7 +3,7 @@
 //
 // Walks the robot for 2 s (seeded), serves the run with `boogie view --port 0`, loads the page,
 // and checks the screenshot (not blank; the background at a corner, the trunk at its centre's
-// projection, green feet where the feet in contact project), that scrubbing the time slider
+// projection, green feet where the feet in contact project; the commanded path), that scrubbing the time slider
 // changes the pose and the picture, that play advances the time, and that SIGTERM stops the
 // server with exit 0. Screenshots stay in WORK_DIR. Any failure: exit 1 and one line naming it.
 //
@@ -162,7 +162,8 @@ async function main() {
   fs.rmSync(workDir, { recursive: true, force: true });
   fs.mkdirSync(workDir, { recursive: true });
   const runDir = path.join(workDir, 'run');
-  const walk = spawnSync(boogie, ['walk', '--duration', '2', '--seed', '1', '--no-plots', '--out', runDir], { encoding: 'utf8' });
+  // Commanded on an arc, so that the page also draws the commanded path.
+  const walk = spawnSync(boogie, ['walk', '--duration', '2', '--seed', '1', '--command', '0.2,0.4', '--no-plots', '--out', runDir], { encoding: 'utf8' });
   check(walk.status === 0, `boogie walk failed (${walk.status}): ${(walk.stderr || '').trim().split('\n').pop()}`);
 
   // A missing run: one line naming it, a non-zero exit, no server.
@@ -203,6 +204,16 @@ async function main() {
   const moved = Math.max(...poseA.feet_m.map((f, i) => distance(f, poseB.feet_m[i])));
   // Measured: a foot moved 289 mm and 9.5 % of the pixels changed.
   check(moved > 0.1, `scrubbing from 0.5 s to 1.5 s moved no foot more than ${moved} m`);
+  // The commanded path, drawn whole (dashed): its colour, used by nothing else on the page, is
+  // in the picture.
+  const planned = await page.evaluate(() => ({ n: window.boogie.commandedPoints, colour: window.boogie.commandedColour }));
+  check(planned.n === info.frames, `the commanded path has ${planned.n} points for ${info.frames} frames`);
+  const want = hexRgb(planned.colour);
+  let seen = 0;
+  for (let y = 0; y < a.height; ++y) for (let x = 0; x < a.width; ++x) if (near(a.rgb(x, y), want, 60)) ++seen;
+  // Measured: 89 pixels, and 11 with the path not drawn (bluish edges of the legs).
+  check(seen >= 40, `only ${seen} pixels of the commanded path's colour ${planned.colour} at 0.5 s`);
+  console.log(`view_test: the commanded path: ${planned.n} points, ${seen} pixels of its colour at 0.5 s`);
   const changed = differingFraction(a, b);
   check(changed > 0.03, `scrubbing changed only ${(100 * changed).toFixed(3)}% of the pixels`);
   console.log(`view_test: scrub 0.5 s -> 1.5 s: a foot moved ${(1000 * moved).toFixed(1)} mm, ${(100 * changed).toFixed(2)}% of the pixels changed`);

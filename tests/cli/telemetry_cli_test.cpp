@@ -14,6 +14,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "boogie/telemetry/lcm_log.hpp"
+#include "boogie_lcm/host_command_t.hpp"
 #include "boogie_lcm/joint_states_t.hpp"
 #include "boogie_lcm/trunk_state_t.hpp"
 #include "cli_runner.hpp"
@@ -235,6 +236,79 @@ TEST(LogCli, ConvertsTheTelemetryAndTheCandumpLogsToCsv) {
     EXPECT_NE(bad.err.find(names), std::string::npos) << args << ": " << bad.err;
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "junk" / "junk.csv"));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace boogie::test
+
+namespace boogie::test {
+namespace {
+
+// A commanded walk logs the host's command (BOOGIE_HOST, 100 Hz and at each change) with the
+// firmware's mode and ramped command; `boogie log` tabulates it and `boogie plot` draws it
+// against what the robot did.
+TEST(Telemetry, ACommandedWalkLogsTheHostsCommandAndPlotsIt) {
+  const auto dir = fresh_dir("telemetry-host");
+  const auto script = dir / "script.csv";
+  std::filesystem::create_directories(dir);
+  std::ofstream(script) << "t_s,vx_mps,wz_radps,mode\n0,0.1,0,walk\n1,0.25,0.3,walk\n2,0,0,stand\n";
+  const CliResult walk = run_boogie("walk --policy none --duration 3 --commands " + script.string() + " --no-plots --out " + (dir / "run").string());
+  ASSERT_EQ(walk.exit_code, 0) << walk.err;
+  const std::filesystem::path log = dir / "run" / "telemetry.lcmlog";
+  const std::map<std::string, int> n = count_log(log);
+  // Every 10 ms of the 3,000 traced ticks, and a message more at each of the two changes that
+  // fall between.
+  ASSERT_EQ(n.count(telemetry::kHostChannel), 1U);
+  EXPECT_GE(n.at(telemetry::kHostChannel), 300);
+  EXPECT_LE(n.at(telemetry::kHostChannel), 302);
+  lcm::LogFile reader(log.string(), "r");
+  int walking = 0, standing = 0, ramping = 0;
+  for (const lcm::LogEvent* e = reader.readNextEvent(); e != nullptr; e = reader.readNextEvent()) {
+    if (e->channel != telemetry::kHostChannel) continue;
+    boogie_lcm::host_command_t m;
+    ASSERT_GT(m.decode(e->data, 0, e->datalen), 0);
+    const double t = static_cast<double>(m.utime) * 1e-6;
+    if (t > 0.2 && t < 0.9) {  // the first row, walked
+      EXPECT_EQ(m.action, "walk");
+      EXPECT_EQ(m.mode, "walk");
+      EXPECT_DOUBLE_EQ(m.vx_mps, 0.1);
+      EXPECT_NEAR(m.held_vx_mps, 0.1, 1e-9);
+      ++walking;
+    } else if (t > 1.01 && t < 1.1) {  // the second: the firmware ramps towards it at 1 m/s²
+      EXPECT_DOUBLE_EQ(m.vx_mps, 0.25);
+      EXPECT_GT(m.held_vx_mps, 0.1);
+      EXPECT_LT(m.held_vx_mps, 0.25);
+      ++ramping;
+    } else if (t > 2.5) {
+      EXPECT_EQ(m.action, "stand");
+      EXPECT_EQ(m.mode, "stand");
+      EXPECT_EQ(m.held_vx_mps, 0.0);
+      ++standing;
+    }
+    EXPECT_EQ(m.seeking, 0);  // no mission
+  }
+  EXPECT_GE(walking, 60);
+  EXPECT_GE(ramping, 5);
+  EXPECT_GE(standing, 40);
+
+  const CliResult table = run_boogie("log " + log.string() + " --out " + (dir / "csv").string());
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  std::ifstream csv(dir / "csv" / "BOOGIE_HOST.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "utime_us,action,gait,vx_mps,wz_rad_s,mode,held_vx_mps,held_wz_rad_s,seeking,waypoint_x_m,waypoint_y_m");
+
+  const CliResult plot = run_boogie("plot " + (dir / "run").string() + " --out " + (dir / "plots").string());
+  ASSERT_EQ(plot.exit_code, 0) << plot.err;
+  EXPECT_GT(std::filesystem::file_size(dir / "plots" / "command.png"), 20000U);
+  // A walk with no host: the figure is listed as not drawn, with the reason.
+  const CliResult plain = run_boogie("walk --policy none --duration 0.5 --no-plots --out " + (dir / "plain").string());
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  const CliResult none = run_boogie("plot " + (dir / "plain").string());
+  ASSERT_EQ(none.exit_code, 0) << none.err;
+  EXPECT_NE(none.out.find("not drawn: command (the log holds no host command"), std::string::npos) << none.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "plain" / "command.png"));
   std::filesystem::remove_all(dir);
 }
 

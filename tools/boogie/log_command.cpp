@@ -20,6 +20,7 @@
 #include "boogie_lcm/bus_stats_t.hpp"
 #include "boogie_lcm/commands_t.hpp"
 #include "boogie_lcm/cpg_state_t.hpp"
+#include "boogie_lcm/host_command_t.hpp"
 #include "boogie_lcm/joint_states_t.hpp"
 #include "boogie_lcm/policy_action_t.hpp"
 #include "boogie_lcm/reward_terms_t.hpp"
@@ -58,7 +59,7 @@ bool row(const telemetry::LcmLogEvent& e, std::map<std::string, ChannelRows>& ta
     if (telemetry::decode_checked(m, e.data, e.datalen) < 0) throw std::runtime_error("a message on " + e.channel + " does not decode");
   };
   const char* const known[] = {telemetry::kTrunkChannel, telemetry::kJointsChannel, telemetry::kCommandsChannel, telemetry::kCpgChannel,
-                               telemetry::kPolicyChannel, telemetry::kRewardChannel, telemetry::kBusChannel};
+                               telemetry::kPolicyChannel, telemetry::kRewardChannel, telemetry::kBusChannel, telemetry::kHostChannel};
   if (std::none_of(std::begin(known), std::end(known), [&](const char* c) { return e.channel == c; })) return false;
   ChannelRows& t = tables[e.channel];
   std::ostringstream& o = t.rows;
@@ -113,6 +114,13 @@ bool row(const telemetry::LcmLogEvent& e, std::map<std::string, ChannelRows>& ta
     decode(m);
     if (t.header.empty()) t.header = "utime_us,bus,frames,load,crc_errors,lost,deadline_misses";
     o << m.utime << ',' << m.bus << ',' << m.frames << ',' << m.load << ',' << m.crc_errors << ',' << m.lost << ',' << m.deadline_misses;
+  } else if (e.channel == telemetry::kHostChannel) {
+    boogie_lcm::host_command_t m{};
+    decode(m);
+    if (t.header.empty()) t.header = "utime_us,action,gait,vx_mps,wz_rad_s,mode,held_vx_mps,held_wz_rad_s,seeking,waypoint_x_m,waypoint_y_m";
+    o << m.utime << ',' << m.action << ',' << m.gait << ',' << m.vx_mps << ',' << m.wz_rad_s << ',' << m.mode << ',' << m.held_vx_mps << ','
+      << m.held_wz_rad_s << ',' << +m.seeking;
+    values(o, m.waypoint_m);
   }
   o << '\n';
   ++t.count;

@@ -18,6 +18,7 @@
 #include "boogie/telemetry/lcm_log.hpp"
 #include "boogie/telemetry/lcm_log_reader.hpp"
 #include "boogie_lcm/cpg_state_t.hpp"
+#include "boogie_lcm/host_command_t.hpp"
 #include "boogie_lcm/joint_states_t.hpp"
 #include "boogie_lcm/policy_action_t.hpp"
 #include "boogie_lcm/reward_terms_t.hpp"
@@ -56,6 +57,14 @@ struct RunData {
   Table cpg;     // t, x 1..18, mu, beta
   Table reward;  // t, forward alive lateral height pitch, thesis, shaping, reward
   Table policy;  // t, mu, theta_hk 1..6
+  Table host;    // t, vx, wz commanded, vx, wz held by the firmware (NaN: another process)
+  Table waypoints;  // x, y in the world: each waypoint a mission sought, in order
+  /// The trunk in the plane at each traced tick: t, x, y, yaw (unwrapped).
+  struct Planar {
+    double t_s, x_m, y_m, yaw_rad;
+  };
+  std::vector<Planar> planar;
+  std::vector<std::pair<double, double>> sought;  // the mission's waypoints from the start, in order
   double beta = -1.0;           // the CPG's last duty factor
   bool training_reward = false;  // the reward terms carry the training reward (not NaN)
 };
@@ -82,6 +91,15 @@ RunData read_log_bytes(std::string_view log, const std::string& name) {
         for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) c[leg] = m.contact[leg];
         d.trunk.row({t_of(m.utime), m.position_m[0], m.position_m[1], m.position_m[2], m.rpy_rad[0], m.rpy_rad[1], m.rpy_rad[2]}, c,
                     robot::kNumLegs);
+        const double yaw = d.planar.empty() ? m.rpy_rad[2] : d.planar.back().yaw_rad + std::remainder(m.rpy_rad[2] - d.planar.back().yaw_rad, 2.0 * robot::kPi);
+        d.planar.push_back({t_of(m.utime), m.position_m[0], m.position_m[1], yaw});
+      }
+    } else if (ch == telemetry::kHostChannel) {
+      boogie_lcm::host_command_t m{};
+      if ((ok = decode(*e, m))) {
+        d.host.row({t_of(m.utime), m.vx_mps, m.wz_rad_s, m.held_vx_mps, m.held_wz_rad_s});
+        const std::pair<double, double> w{m.waypoint_m[0], m.waypoint_m[1]};
+        if (m.seeking != 0 && (d.sought.empty() || d.sought.back() != w)) d.sought.push_back(w);
       }
     } else if (ch == telemetry::kJointsChannel) {
       boogie_lcm::joint_states_t m{};
@@ -106,7 +124,29 @@ RunData read_log_bytes(std::string_view log, const std::string& name) {
     if (!ok) throw std::runtime_error(name + ": event " + std::to_string(events) + " on " + ch + " does not decode");
   }
   if (events == 0) throw std::runtime_error(name + " holds no LCM events");
+  if (!d.planar.empty()) {
+    for (const auto& [x, y] : d.sought) d.waypoints.row({d.planar.front().x_m + x, d.planar.front().y_m + y});
+  }
   return d;
+}
+
+/// The trunk's speed along its heading and its yaw rate, each the mean over a window of
+/// `window_s` centred on the tick (as the command tracking is judged: the sway within a stride
+/// does not show), every 10th traced tick: rows of t, vx, ωz.
+Table cycle_means(const std::vector<RunData::Planar>& p, double window_s) {
+  Table t;
+  std::size_t lo = 0;
+  std::size_t hi = 0;
+  for (std::size_t i = 0; i < p.size(); i += 10) {
+    while (lo < i && p[lo].t_s < p[i].t_s - 0.5 * window_s) ++lo;
+    while (hi + 1 < p.size() && p[hi + 1].t_s <= p[i].t_s + 0.5 * window_s) ++hi;
+    const double dt = p[hi].t_s - p[lo].t_s;
+    if (hi < i || dt < 0.9 * window_s) continue;  // the run's first and last half cycles
+    const double heading = 0.5 * (p[lo].yaw_rad + p[hi].yaw_rad);
+    const double vx = ((p[hi].x_m - p[lo].x_m) * std::cos(heading) + (p[hi].y_m - p[lo].y_m) * std::sin(heading)) / dt;
+    t.row({p[i].t_s, vx, (p[hi].yaw_rad - p[lo].yaw_rad) / dt});
+  }
+  return t;
 }
 
 RunData read_log(const std::filesystem::path& path) {
@@ -172,6 +212,7 @@ const std::vector<FigureInfo>& plot_figures() {
       {"reward", "Reward terms of eq. 4.1 per 50 ms step over the episode (cf. thesis fig. 6.3)"},
       {"policy", "The policy's actions: the CPG amplitude and hip-knee lags it set"},
       {"training", "Training: episode reward over the run (cf. thesis fig. 6.1)"},
+      {"command", "The host's command against what the robot did: vx and yaw rate (means over a gait cycle), and the XY path with a mission's waypoints"},
   };
   return figures;
 }
@@ -199,6 +240,12 @@ PlotReport draw_run(const std::filesystem::path& log, const std::filesystem::pat
   const std::string cpg = gnuplot_quote(tmp.file("cpg.csv", d.cpg.text)) + " using ";
   const std::string reward = gnuplot_quote(tmp.file("reward.csv", d.reward.text)) + " using ";
   const std::string policy = gnuplot_quote(tmp.file("policy.csv", d.policy.text)) + " using ";
+  // The gait cycle of the default CPG (ω_sw = 2π: a swing of 0.5 s, the fraction 1 − β of it).
+  const double cycle_s = 0.5 / (1.0 - (d.beta > 0.0 && d.beta < 1.0 ? d.beta : 0.5));
+  const Table measured = cycle_means(d.planar, cycle_s);
+  const std::string host = gnuplot_quote(tmp.file("host.csv", d.host.text)) + " using ";
+  const std::string walked = gnuplot_quote(tmp.file("walked.csv", measured.text)) + " using ";
+  const std::string waypoints = gnuplot_quote(tmp.file("waypoints.csv", d.waypoints.text)) + " using ";
   const std::string metrics = have_metrics ? gnuplot_quote(metrics_csv.string()) + " every ::1 using " : "";
   const auto need = [](const Table& t, const char* what) {
     return [&t, what] { return t.rows >= 2 ? std::string() : std::string("the log holds no ") + what; };
@@ -285,6 +332,27 @@ PlotReport draw_run(const std::filesystem::path& log, const std::filesystem::pat
            (have_eval ? ", " + metrics + "1:6 with linespoints lw 2 pt 7 lc rgb '#d94801' title 'noise-free eq. 4.1 score'" : std::string()) + "\n";
   }});
 
+  figures.push_back({plot_figures()[8], 1500, 520, [&] {
+    return d.host.rows == 0 ? std::string("the log holds no host command (not a commanded walk)")
+                            : measured.rows < 2 ? std::string("the run is shorter than two gait cycles") : std::string();
+  }, [&] {
+    char cycle[16];
+    std::snprintf(cycle, sizeof cycle, "%.2f", cycle_s);
+    const bool held = d.host.text.find("nan") == std::string::npos;  // the firmware ran in this process
+    std::string s = head + "set multiplot layout 1,3 title " + fig_title(std::string("command against the walk (measured: means over ") + cycle + " s, a gait cycle)") + "\n";
+    s += "set key inside top left\nset xlabel 't [s]'\nset ylabel 'v_x along the heading [m/s]'\nplot " + host + "1:2 with steps lw 2 lc rgb '#08519c' title 'host'";
+    if (held) s += ", " + host + "1:4 with lines lw 1 dt 2 lc rgb '#6baed6' title 'firmware (ramped)'";
+    s += ", " + walked + "1:2 with lines lw 2 lc rgb '#d94801' title 'measured'\n";
+    s += "set ylabel 'yaw rate [rad/s]'\nplot " + host + "1:3 with steps lw 2 lc rgb '#08519c' title 'host'";
+    if (held) s += ", " + host + "1:5 with lines lw 1 dt 2 lc rgb '#6baed6' title 'firmware (ramped)'";
+    s += ", " + walked + "1:3 with lines lw 2 lc rgb '#d94801' title 'measured'\n";
+    s += "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\nplot " + trunk + "2:3 with lines lw 2 lc rgb '#d94801' title 'CG path'";
+    if (d.waypoints.rows > 0) {
+      s += ", " + waypoints + "1:2 with linespoints pt 7 ps 1.5 lw 1 dt 2 lc rgb '#08519c' title 'waypoints'";
+    }
+    return s + "\nunset multiplot\n";
+  }});
+
   PlotReport report;
   std::vector<std::unique_ptr<io::AtomicFile>> files;
   std::string script;
@@ -369,7 +437,7 @@ void run_plot(const PlotOptions& o) {
 
 namespace {
 
-PlotLogRows rows_of(const RunData& d) { return {d.trunk.rows, d.joints.rows, d.cpg.rows, d.reward.rows, d.policy.rows}; }
+PlotLogRows rows_of(const RunData& d) { return {d.trunk.rows, d.joints.rows, d.cpg.rows, d.reward.rows, d.policy.rows, d.host.rows}; }
 
 }  // namespace
 

@@ -36,7 +36,7 @@ void add_plot_command(CLI::App& app);
 /// naming the file if it is not a readable LCM log, holds no events, or an event of a telemetry
 /// channel does not decode to its whole length (the fuzz target's entry to the reader).
 struct PlotLogRows {
-  std::size_t trunk = 0, joints = 0, cpg = 0, reward = 0, policy = 0;
+  std::size_t trunk = 0, joints = 0, cpg = 0, reward = 0, policy = 0, host = 0;
 };
 PlotLogRows read_plot_log(const std::filesystem::path& log);
 /// The same from the log's bytes in memory (what read_plot_log reads the file into; the fuzz

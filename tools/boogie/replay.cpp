@@ -13,6 +13,7 @@
 #include "boogie/telemetry/lcm_log.hpp"
 #include "boogie/telemetry/lcm_log_reader.hpp"
 #include "boogie_lcm/commands_t.hpp"
+#include "boogie_lcm/host_command_t.hpp"
 #include "boogie_lcm/joint_states_t.hpp"
 #include "boogie_lcm/trunk_state_t.hpp"
 
@@ -79,6 +80,43 @@ ReplayLeg leg_in_world(std::size_t leg, const Point3& position_m, const std::arr
   return out;
 }
 
+namespace {
+
+/// The commanded path at each frame, and the mission's waypoints (Replay::commanded_m,
+/// waypoints_m), from the samples that make them.
+void commanded_path(std::span<const RunSample> samples, Replay& replay) {
+  const auto first = std::find_if(samples.begin(), samples.end(), drawable);
+  if (first == samples.end() || std::none_of(samples.begin(), samples.end(), [](const RunSample& s) { return s.command.has_value(); })) return;
+  const Point3 start = first->position_m;
+  double x = start[0];
+  double y = start[1];
+  double yaw = first->rpy_rad[2];
+  std::size_t frame = 0;
+  const RunSample* prev = nullptr;
+  for (const RunSample& s : samples) {
+    if (!drawable(s) || s.t_s < first->t_s) continue;
+    if (prev != nullptr && prev->command) {  // the command in force from the last sample to this one
+      const double dt = s.t_s - prev->t_s;
+      const double vx = (*prev->command)[0];
+      const double wz = (*prev->command)[1];
+      x += vx * std::cos(yaw + 0.5 * wz * dt) * dt;
+      y += vx * std::sin(yaw + 0.5 * wz * dt) * dt;
+      yaw += wz * dt;
+    }
+    prev = &s;
+    while (frame < replay.frames.size() && replay.frames[frame].t_s <= s.t_s) {
+      replay.commanded_m.push_back({x, y, start[2]});
+      ++frame;
+    }
+    if (s.waypoint_m) {
+      const Point3 w{start[0] + (*s.waypoint_m)[0], start[1] + (*s.waypoint_m)[1], start[2]};
+      if (replay.waypoints_m.empty() || replay.waypoints_m.back() != w) replay.waypoints_m.push_back(w);
+    }
+  }
+}
+
+}  // namespace
+
 Replay make_replay(std::span<const RunSample> samples) {
   Replay replay;
   replay.samples = samples.size();
@@ -104,8 +142,19 @@ Replay make_replay(std::span<const RunSample> samples) {
     }
     replay.frames.push_back(f);
   }
+  commanded_path(samples, replay);
   return replay;
 }
+
+namespace {
+
+nlohmann::json rounded_points(const std::vector<Point3>& points) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const Point3& p : points) a.push_back(rounded(p));
+  return a;
+}
+
+}  // namespace
 
 nlohmann::json to_json(const Replay& replay) {
   nlohmann::json vertices = nlohmann::json::array();
@@ -136,6 +185,8 @@ nlohmann::json to_json(const Replay& replay) {
             {"segment_radius_m", robot::kSegmentRadius_m},
             {"torque_limit_Nm", robot::kServoTorqueLimit_Nm}}},
           {"samples", replay.samples},
+          {"commanded_m", rounded_points(replay.commanded_m)},
+          {"waypoints_m", rounded_points(replay.waypoints_m)},
           {"max_frames_per_s", kReplayMaxFramesPerSecond},
           {"frames", std::move(frames)}};
 }
@@ -151,6 +202,7 @@ std::vector<RunSample> read_run_samples_from_bytes(std::string_view log, const s
     unsigned parts = 0;  // bit 0 trunk, 1 joints, 2 commands
   };
   std::map<std::int64_t, Partial> by_utime;
+  std::map<std::int64_t, boogie_lcm::host_command_t> hosts;
   const auto decode = [&](const telemetry::LcmLogEvent& e, auto& m) {
     if (telemetry::decode_checked(m, e.data, e.datalen) < 0) {
       throw std::runtime_error("a message on " + e.channel + " in '" + name + "' does not decode");
@@ -179,12 +231,23 @@ std::vector<RunSample> read_run_samples_from_bytes(std::string_view log, const s
       Partial& p = by_utime[m.utime];
       for (std::size_t j = 0; j < robot::kNumJoints; ++j) p.sample.tau_Nm[j] = m.tau_Nm[j];
       p.parts |= 4U;
+    } else if (e->channel == telemetry::kHostChannel) {
+      boogie_lcm::host_command_t m{};
+      decode(*e, m);
+      hosts[m.utime] = m;
     }
   }
   std::vector<RunSample> samples;
+  auto host = hosts.begin();  // the next host message not yet in force
+  const boogie_lcm::host_command_t* in_force = nullptr;
   for (auto& [utime, p] : by_utime) {
+    while (host != hosts.end() && host->first <= utime) in_force = &(host++)->second;
     if (p.parts != 7U) continue;
     p.sample.t_s = static_cast<double>(utime) * 1e-6;
+    if (in_force != nullptr) {
+      p.sample.command = std::array<double, 2>{in_force->vx_mps, in_force->wz_rad_s};
+      if (in_force->seeking != 0) p.sample.waypoint_m = std::array<double, 2>{in_force->waypoint_m[0], in_force->waypoint_m[1]};
+    }
     samples.push_back(p.sample);
   }
   if (samples.empty()) {

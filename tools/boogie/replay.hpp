@@ -11,6 +11,7 @@
 #include <array>
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -33,6 +34,11 @@ struct RunSample {
   std::array<bool, robot::kNumLegs> contact{};
   std::array<double, robot::kNumJoints> q_rad{};
   std::array<double, robot::kNumJoints> tau_Nm{};
+  /// A commanded walk's host command in force (BOOGIE_HOST, the latest at or before this tick):
+  /// vx along the heading [m/s] and the yaw rate [rad/s]; none: no host.
+  std::optional<std::array<double, 2>> command;
+  /// A mission's waypoint being sought, x and y from where the robot started [m].
+  std::optional<std::array<double, 2>> waypoint_m;
 };
 
 struct ReplayLeg {
@@ -57,6 +63,11 @@ struct ReplayFrame {
 struct Replay {
   std::vector<ReplayFrame> frames;  ///< in time order
   std::size_t samples = 0;          ///< the run's samples they were taken from
+  /// A commanded walk: where the CG would be at each frame had it done exactly what the host
+  /// commanded (vx along the heading, ωz), from the first sample's pose and height; else empty.
+  std::vector<Point3> commanded_m;
+  /// A mission's waypoints in the world, in the order sought, at the first sample's height.
+  std::vector<Point3> waypoints_m;
 };
 
 /// At most this many frames per simulated second: the page's refresh rate, no more.
@@ -69,8 +80,8 @@ ReplayLeg leg_in_world(std::size_t leg, const Point3& position_m, const std::arr
 
 /// The replay of `samples` (in time order): the first sample, then each sample at least
 /// 1 / kReplayMaxFramesPerSecond after the last one kept; samples with a non-finite time, pose or
-/// joint angle are skipped. A torque that is not finite is drawn at the limit. Pure; no samples,
-/// no frames.
+/// joint angle are skipped. A torque that is not finite is drawn at the limit. The commanded path
+/// integrates every sample's command over the time to the next. Pure; no samples, no frames.
 Replay make_replay(std::span<const RunSample> samples);
 
 /// The replay as the page reads it (`/replay.json`): {"geometry": {...}, "frames": [...]}, the
@@ -79,7 +90,8 @@ Replay make_replay(std::span<const RunSample> samples);
 nlohmann::json to_json(const Replay& replay);
 
 /// The samples of an LCM log (a run's telemetry.lcmlog): the time stamps that carry all three of
-/// BOOGIE_TRUNK, BOOGIE_JOINTS and BOOGIE_COMMANDS, in time order; other channels are skipped.
+/// BOOGIE_TRUNK, BOOGIE_JOINTS and BOOGIE_COMMANDS, in time order, each with BOOGIE_HOST's latest
+/// command and waypoint (if any); other channels are skipped.
 /// std::runtime_error naming the file if it cannot be read, a message does not decode, or no
 /// time stamp carries all three.
 std::vector<RunSample> read_run_samples(const std::filesystem::path& lcmlog);

@@ -6,6 +6,7 @@
 #include "boogie_lcm/bus_stats_t.hpp"
 #include "boogie_lcm/commands_t.hpp"
 #include "boogie_lcm/cpg_state_t.hpp"
+#include "boogie_lcm/host_command_t.hpp"
 #include "boogie_lcm/joint_states_t.hpp"
 #include "boogie_lcm/policy_action_t.hpp"
 #include "boogie_lcm/reward_terms_t.hpp"
@@ -58,6 +59,7 @@ void WalkTelemetry::sample(const walk::WalkSample& s) {
   publish(telemetry::kCommandsChannel, commands, utime);
 
   if (s.control) control(s.t_s, *s.control);
+  if (s.command) host(utime, *s.command, s.control ? &*s.control : nullptr, s.waypoint);
 
   if (reward_ != Reward::kFromTrace) return;
   // Eq. 4.1 over each 50 ms of the trace, as the training environment works it out (v_x over the
@@ -88,6 +90,30 @@ void WalkTelemetry::control(double t_s, const fw::ControlState& c) {
   if (c.actions_done == actions_published_ || c.action_size == 0) return;
   actions_published_ = c.actions_done;  // an action took effect since the last sample
   policy_action(t_s, std::span<const double>(c.action.data(), c.action_size), c.input);
+}
+
+void WalkTelemetry::host(std::int64_t utime, const host::HostCommand& c, const fw::ControlState* firmware,
+                         const std::optional<std::pair<double, double>>& waypoint) {
+  const bool changed = !last_host_ || last_host_->action != c.action || last_host_->gait != c.gait || last_host_->vx_mps != c.vx_mps ||
+                       last_host_->wz_rad_s != c.wz_rad_s || waypoint != last_waypoint_;
+  if (!changed && utime - last_host_utime_ < kHostPeriod_us) return;
+  last_host_ = c;
+  last_waypoint_ = waypoint;
+  last_host_utime_ = utime;
+  boogie_lcm::host_command_t m{};
+  m.utime = utime;
+  m.action = host::action_name(c.action);
+  m.gait = std::string(core::gait_name(c.gait));
+  m.vx_mps = c.vx_mps;
+  m.wz_rad_s = c.wz_rad_s;
+  const double unknown = std::numeric_limits<double>::quiet_NaN();
+  m.mode = firmware != nullptr ? core::robot_mode_name(firmware->mode) : "";
+  m.held_vx_mps = firmware != nullptr ? firmware->command.vx_mps : unknown;
+  m.held_wz_rad_s = firmware != nullptr ? firmware->command.wz_rad_s : unknown;
+  m.seeking = waypoint.has_value() ? 1 : 0;
+  m.waypoint_m[0] = waypoint ? waypoint->first : unknown;
+  m.waypoint_m[1] = waypoint ? waypoint->second : unknown;
+  publish(telemetry::kHostChannel, m, utime);
 }
 
 void WalkTelemetry::policy_action(double t_s, std::span<const double> a, const core::CpgInput<double>& input) {

@@ -1,7 +1,7 @@
 // A walk's record as LCM telemetry (telemetry/lcm), sent as the walk goes: per traced tick the
 // trunk, the joints, the applied torques and (where the firmware runs in this process) the CPG;
-// each policy action as it takes effect; eq. 4.1's reward terms every 50 ms; at the end each
-// bus's statistics.
+// each policy action as it takes effect; eq. 4.1's reward terms every 50 ms; a commanded walk's
+// host command (100 Hz and on every change); at the end each bus's statistics.
 #pragma once
 
 #include <array>
@@ -34,6 +34,11 @@ class WalkTelemetry {
   /// What a firmware process knows of its joints (targets; the measured angles are the
   /// simulator's: NaN) and the torques it commanded.
   void commands(double t_s, const core::TickOutput<double>& out);
+  /// The host's command at a traced tick (every 10 ms, and whenever it changes), with the
+  /// firmware's mode and command in force where it runs in this process, and a mission's
+  /// waypoint being sought.
+  void host(std::int64_t utime, const host::HostCommand& c, const fw::ControlState* firmware,
+            const std::optional<std::pair<double, double>>& waypoint);
   /// One environment step ending at `t_s` (Reward::kFromEnv).
   void step(double t_s, const env::StepResult& r);
   /// The bus statistics of the finished walk.
@@ -56,6 +61,10 @@ class WalkTelemetry {
   std::optional<Mark> start_;                    // the first traced tick
   std::optional<Mark> step_start_;               // the tick the current reward step began at
   std::uint32_t actions_published_ = 0;
+  static constexpr std::int64_t kHostPeriod_us = 10000;  // the host's motion frame period
+  std::optional<host::HostCommand> last_host_;
+  std::optional<std::pair<double, double>> last_waypoint_;
+  std::int64_t last_host_utime_ = 0;
 };
 
 }  // namespace boogie::cli

@@ -128,7 +128,7 @@ struct Walk::Impl {
     if (trace_every > 0 && (n + 1) % trace_every == 0) {
       const double t = static_cast<double>(n + 1) / spec.control.rate_hz;
       result.trace.push_back({t, {st.position_m.x(), st.position_m.y(), st.position_m.z()}, {st.rpy_rad.x(), st.rpy_rad.y(), st.rpy_rad.z()},
-                              st.q_rad, link->targets(), st.tau_Nm, st.foot_contact, link->control(), command});
+                              st.q_rad, link->targets(), st.tau_Nm, st.foot_contact, link->control(), command, sought_waypoint()});
       if (sample_hook) sample_hook(result.trace.back());
     }
 
@@ -178,6 +178,13 @@ struct Walk::Impl {
     }
     if (n >= ticks) ended = true;
     return !ended;
+  }
+
+  /// The mission's waypoint being sought, if any.
+  std::optional<std::pair<double, double>> sought_waypoint() const {
+    const host::PathFollower* f = driver ? driver->follower() : nullptr;
+    if (f == nullptr || f->done()) return std::nullopt;
+    return f->waypoints()[f->reached()];
   }
 
   /// The CG in the plane from where it started, and the heading: what the host's follower reads.

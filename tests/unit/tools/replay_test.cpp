@@ -146,6 +146,40 @@ TEST(Replay, EveryPointIsTheKinematicsPlacedOnTheTrunksPose) {
   }
 }
 
+// A commanded walk: the commanded path is the host's vx along the heading and ωz integrated from
+// the first sample's pose, one point per frame; a mission's waypoints are placed from the start.
+TEST(Replay, TheCommandedPathIsTheCommandIntegratedFromTheStart) {
+  std::vector<RunSample> samples;
+  for (int tick = 1; tick <= 2001; ++tick) {
+    RunSample s = standing(tick * 1e-3);
+    s.position_m[0] += 0.5;  // the start is not the origin, and faces +y
+    s.rpy_rad[2] = robot::kPi / 2.0;
+    s.command = tick <= 1001 ? std::array<double, 2>{0.2, 0.0} : std::array<double, 2>{0.2, 0.5};  // 1 s straight, 1 s on an arc
+    s.waypoint_m = tick <= 1001 ? std::array<double, 2>{1.0, 2.0} : std::array<double, 2>{-1.0, 0.0};
+    samples.push_back(s);
+  }
+  const Replay replay = make_replay(samples);
+  ASSERT_EQ(replay.commanded_m.size(), replay.frames.size());
+  const Point3 start = samples.front().position_m;
+  EXPECT_POINT_NEAR(replay.commanded_m.front(), start, 0.0);
+  // Straight along +y, then an arc of radius 0.4 m turning left.
+  const double r = 0.2 / 0.5;
+  EXPECT_NEAR(replay.frames.back().t_s, 1.990, 1e-9);  // the last frame: 0.01 s before the end
+  // Each sample's command holds until the next: 1,001 ticks straight (samples 1..1001), then
+  // 988 on the arc up to the last frame's sample (1990).
+  const Point3 at_last_frame{start[0] - r * (1.0 - std::cos(0.5 * 0.988)), start[1] + 0.2002 + r * std::sin(0.5 * 0.988), start[2]};
+  EXPECT_POINT_NEAR(replay.commanded_m.back(), at_last_frame, 1e-8);  // the midpoint rule: 2e-12 a tick
+  ASSERT_EQ(replay.waypoints_m.size(), 2U);
+  EXPECT_POINT_NEAR(replay.waypoints_m[0], (Point3{start[0] + 1.0, start[1] + 2.0, start[2]}), 0.0);
+  EXPECT_POINT_NEAR(replay.waypoints_m[1], (Point3{start[0] - 1.0, start[1], start[2]}), 0.0);
+  const nlohmann::json j = to_json(replay);
+  EXPECT_EQ(j.at("commanded_m").size(), replay.frames.size());
+  EXPECT_EQ(j.at("waypoints_m").size(), 2U);
+  // No host: neither.
+  for (RunSample& s : samples) s.command.reset();
+  EXPECT_TRUE(make_replay(samples).commanded_m.empty());
+}
+
 TEST(Replay, KeepsAtMostSixtyFramesASimulatedSecond) {
   std::vector<RunSample> samples;
   for (int tick = 1; tick <= 2000; ++tick) samples.push_back(standing(tick * 1e-3));  // 2 s at 1 kHz

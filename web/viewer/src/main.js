@@ -10,6 +10,8 @@ const kJointColour = 0x5a6270;
 const kContactColour = 0x20ff50;
 const kFreeFootColour = 0x404652;
 const kTrailColour = 0xffd23c;
+// The commanded path (where the host's command would have taken the CG) and a mission's waypoints.
+const kCommandedColour = 0x38c8ff;
 // Feet drawn larger than their 8 mm sphere so that they show past the 10 mm tibia.
 const kFootDrawScale = 1.6;
 
@@ -129,6 +131,29 @@ async function main() {
   const trail = new THREE.Line(trailGeometry, new THREE.LineBasicMaterial({ color: kTrailColour }));
   trail.frustumCulled = false;
   scene.add(trail);
+
+  // A commanded walk: the commanded path, drawn whole (the plan), and the waypoints as rings.
+  const commanded = replay.commanded_m || [];
+  if (commanded.length === frames.length) {
+    const points = new Float32Array(commanded.length * 3);
+    commanded.forEach((p, i) => points.set(p, 3 * i));
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute('position', new THREE.BufferAttribute(points, 3));
+    const line = new THREE.Line(geometry, new THREE.LineDashedMaterial({ color: kCommandedColour, dashSize: 0.03, gapSize: 0.015 }));
+    line.computeLineDistances();
+    line.frustumCulled = false;
+    scene.add(line);
+  }
+  const waypoints = replay.waypoints_m || [];
+  for (const w of waypoints) {
+    const ring = new THREE.Mesh(new THREE.RingGeometry(0.05, 0.07, 32), new THREE.MeshBasicMaterial({ color: kCommandedColour, side: THREE.DoubleSide }));
+    ring.position.set(w[0], w[1], 0.002);  // on the ground, under the point
+    scene.add(ring);
+  }
+  hook.commandedPoints = commanded.length === frames.length ? commanded.length : 0;
+  document.getElementById('legend-commanded').hidden = hook.commandedPoints === 0 && waypoints.length === 0;
+  hook.waypoints = waypoints.length;
+  hook.commandedColour = kCommandedColour.toString(16).padStart(6, '0');
 
   const scrub = document.getElementById('scrub');
   const playButton = document.getElementById('play');

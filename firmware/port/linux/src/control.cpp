@@ -21,6 +21,8 @@ core::ControlLaw<double> control_law(const ControlSpec& spec) {
 
 ControlState control_state(const core::ControlLaw<double>& law) {
   ControlState c;
+  c.mode = law.modes().mode();
+  c.command = law.modes().command();
   const core::Controller<double>* cpg = law.cpg();
   if (cpg == nullptr) return c;
   c.cpg = true;

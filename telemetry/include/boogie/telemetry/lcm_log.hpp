@@ -29,6 +29,7 @@ inline constexpr const char* kCpgChannel = "BOOGIE_CPG";            ///< boogie_
 inline constexpr const char* kPolicyChannel = "BOOGIE_POLICY";      ///< boogie_lcm::policy_action_t
 inline constexpr const char* kRewardChannel = "BOOGIE_REWARD";      ///< boogie_lcm::reward_terms_t
 inline constexpr const char* kBusChannel = "BOOGIE_BUS";            ///< boogie_lcm::bus_stats_t
+inline constexpr const char* kHostChannel = "BOOGIE_HOST";          ///< boogie_lcm::host_command_t (commanded walks, 100 Hz)
 
 /// Where telemetry goes: an LCM log file (the default) or a live LCM stream.
 class Publisher {

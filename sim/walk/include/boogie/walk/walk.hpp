@@ -131,6 +131,8 @@ struct WalkSample {
   /// process (not for a firmware process: `boogie fw` records its own).
   std::optional<fw::ControlState> control;
   std::optional<host::HostCommand> command;  ///< what the host commanded at this tick (a commanded walk)
+  /// A mission's waypoint being sought (x, y from the start [m]); none once all are reached.
+  std::optional<std::pair<double, double>> waypoint;
 };
 
 /// How a command segment was tracked (WalkSpec::host's script). Measured after the first

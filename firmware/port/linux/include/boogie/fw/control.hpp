@@ -40,6 +40,8 @@ struct ControlState {
   std::uint32_t actions_done = 0;             ///< actions the policy has given so far (0: none yet, or no policy)
   std::size_t action_size = 0;                ///< 0: no policy
   std::array<double, core::kMaxPolicyActions> action{};  ///< the latest, as the network gave it, in [-1, 1]
+  core::RobotMode mode = core::RobotMode::kIdle;  ///< the mode machine's
+  core::MotionCommand<double> command{};          ///< the host's command in force (clamped, ramped)
 };
 
 /// The control law `spec` chooses (the policy's weights are viewed in place: `spec.policy` must
