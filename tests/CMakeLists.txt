@@ -58,6 +58,7 @@ target_link_libraries(fault_test PRIVATE boogie_walk)
 # A host commanding the walk over the bus (issue 21).
 boogie_unit_test(command_test unit/walk/command_test.cpp)
 target_link_libraries(command_test PRIVATE boogie_walk)
+target_compile_definitions(command_test PRIVATE BOOGIE_DEFAULT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.bqn")
 
 boogie_unit_test(env_test unit/env/env_test.cpp)
 target_link_libraries(env_test PRIVATE boogie_env)

@@ -16,12 +16,23 @@ target_link_libraries(lcm_count PRIVATE boogie_telemetry boogie_warnings)
 # (the clean-clone CI run of 2026-12-22 12:40).
 set(multicast_tests Telemetry.TheWalksLcmLogReplaysEveryMessageToASubscriberInAPrivateNetwork
                     Telemetry.AWalkSendsItLiveToASubscriberInAPrivateNetwork)
+# Issue 21's acceptance of the shipped policy, 20 commands over 20 seeds each (about 4 min in the
+# release build), runs in the release build only, like the MPI and HIL tests: under ASan it would
+# take some 15 min, and the same eval path runs there in ShippedPolicy.WalksARegularTripodOnUnseenSeeds.
+set(release_only_tests ShippedPolicy.TracksEveryCommandOnUnseenSeeds)
 list(JOIN multicast_tests ":" multicast_filter)
-gtest_discover_tests(cli_test TEST_FILTER "-${multicast_filter}" PROPERTIES TIMEOUT 300)
+list(JOIN release_only_tests ":" release_only_filter)
+gtest_discover_tests(cli_test TEST_FILTER "-${multicast_filter}:${release_only_filter}" PROPERTIES TIMEOUT 300)
 foreach(t IN LISTS multicast_tests)
   add_test(NAME ${t} COMMAND cli_test --gtest_filter=${t})
   set_tests_properties(${t} PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 endforeach()
+if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  foreach(t IN LISTS release_only_tests)
+    add_test(NAME ${t} COMMAND cli_test --gtest_filter=${t})
+    set_tests_properties(${t} PROPERTIES TIMEOUT 900 LABELS acceptance COST 1000)
+  endforeach()
+endif()
 
 # The candump logs read by an independent client: python-can from Debian (python3-can), run by
 # Debian's own interpreter.

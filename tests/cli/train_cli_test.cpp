@@ -5,13 +5,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -174,12 +178,13 @@ double json_number(const std::string& json, const std::string& key) {
 }
 
 // The policy the repository ships, over 20 episodes on seeds it never trained on (training used
-// seeds derived from 1), flat ground, earth gravity: every acceptance point of the regular gait,
-// as the firmware runs it (exported, int16, 20 Hz inside the 1 kHz tick) and as trained (the
-// float network in the training environment), and the two within 0.1 % of each other.
+// seeds derived from 3), flat ground, earth gravity, commanded straight at 0.3 m/s: every
+// acceptance point of the regular gait and eq. 4.1's score, as the firmware runs it (exported,
+// int16, 20 Hz inside the 1 kHz tick) and as trained (the float network in the training
+// environment), and the two within 0.1 % of each other.
 TEST(ShippedPolicy, WalksARegularTripodOnUnseenSeeds) {
-  const CliResult r = run_boogie(std::string("eval --policy ") + BOOGIE_DEFAULT_POLICY + " --episodes 20 --seed 5000 --json");
-  const CliResult f = run_boogie(std::string("eval --policy ") + BOOGIE_SHIPPED_FLOAT_POLICY + " --episodes 20 --seed 5000 --json");
+  const CliResult r = run_boogie(std::string("eval --policy ") + BOOGIE_DEFAULT_POLICY + " --episodes 20 --seed 5000 --command 0.3,0 --json");
+  const CliResult f = run_boogie(std::string("eval --policy ") + BOOGIE_SHIPPED_FLOAT_POLICY + " --episodes 20 --seed 5000 --command 0.3,0 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   ASSERT_EQ(f.exit_code, 0) << f.err;
   for (const char* criterion : {"\"no_falls\": true", "\"reward_above_70_84\": true", "\"touchdowns_per_cycle_0_9_to_1_1\": true", "\"duty_0_5_within_0_1\": true",
@@ -189,13 +194,15 @@ TEST(ShippedPolicy, WalksARegularTripodOnUnseenSeeds) {
   }
   const double fixed_point = json_number(r.out, "reward_mean");
   const double floating = json_number(f.out, "reward_mean");
-  // The criteria are the thesis' pass marks; the policy does much better, and these hold it to
-  // what policies/README.md says it does (115.64, duty error 0.029, 100 % on three feet, drift 0.7 %).
-  EXPECT_GE(fixed_point, 113.0);
-  EXPECT_LE(json_number(r.out, "worst_duty_factor_error"), 0.035);
+  // The criteria are the thesis' pass marks (issue 21 asks ≥ 110 of eq. 4.1); the policy does
+  // better, and these hold it to what policies/README.md says it does (119.65, duty error 0.049,
+  // 99.5 % on three feet, drift 0.3 %).
+  EXPECT_GE(fixed_point, 117.0);
+  EXPECT_LE(json_number(r.out, "worst_duty_factor_error"), 0.055);
   EXPECT_GE(json_number(r.out, "min_stance_3plus_fraction"), 0.99);
-  EXPECT_LE(json_number(r.out, "worst_lateral_drift_ratio"), 0.015);
-  // Measured: 115.64 against 115.61, +0.03 %; the bound is 0.1 % (a fault in the quantisation
+  EXPECT_LE(json_number(r.out, "worst_lateral_drift_ratio"), 0.01);
+  EXPECT_LE(json_number(r.out, "worst_vx_rms_error_mps"), 0.03);
+  // Measured: 119.651 against 119.655, −0.003 %; the bound is 0.1 % (a fault in the quantisation
   // or the 9-tick action delay moves the reward by percents).
   EXPECT_LE(std::abs(fixed_point - floating), 0.001 * std::abs(floating)) << fixed_point << " vs " << floating;
   std::printf("[figure] shipped policy, 20 unseen seeds, in the firmware (int16): %s", r.out.c_str());
@@ -228,10 +235,10 @@ TEST(TrainCli, EvalHoldsACommandAndReportsItsTracking) {
   const double v = json_number(r.out, "mean_forward_velocity_mps");
   const double farthest = json_number(r.out, "max_distance_from_start_m");
   std::printf("[figure] eval --command 0.2,0 (the shipped policy, 2 episodes of 5 s): %.3f m/s, RMS error %.4f m/s\n", v, vx_error);
-  // The shipped policy predates the command (it observes none and walks its μ = 1.25): the report,
-  // not its tracking, is checked here; the tracking of the bare CPG is Commands.*'s.
+  // The shipped policy observes the command and tracks it (the acceptance over 20 seeds is
+  // ShippedPolicy.TracksEveryCommandOnUnseenSeeds'): a small error, not none.
   EXPECT_GT(vx_error, 0.0);
-  EXPECT_LT(vx_error, 0.2);
+  EXPECT_LT(vx_error, 0.03);
   EXPECT_GE(worst, vx_error);
   EXPECT_GT(farthest, 0.5);  // it walked
   EXPECT_LT(farthest, 0.35 * 5.0);
@@ -253,11 +260,72 @@ TEST(ShippedPolicy, ExportReproducesTheShippedFilesAndStaysWithin1e2) {
   const std::size_t at = x.out.find(key);
   ASSERT_NE(at, std::string::npos) << x.out;
   const double err = std::stod(x.out.substr(at + key.size()));
-  // The budget is 1e-2 (docs/ARCHITECTURE.md, "Learning"); measured 1.96e-3, and the export is
-  // the same bytes every time, so the figure is held where it is.
-  EXPECT_LE(err, 2.5e-3);
+  // The budget is 1e-2 (docs/ARCHITECTURE.md, "Learning"); measured 9.44e-3 (the second lag's
+  // output, once: the others within 2.3e-4), and the export is the same bytes every time.
+  EXPECT_LE(err, 1e-2);
   std::printf("[figure] %s", x.out.c_str());
   std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace boogie::test
+
+namespace boogie::test {
+namespace {
+
+/// One held command of issue 21's acceptance.
+struct CommandCase {
+  const char* gravity;
+  double vx_mps, wz_rad_s, duration_s;
+  double vx_bound_mps;   ///< the worst episode's RMS error of vx (NaN: not judged)
+  double wz_bound_rad_s;  ///< ... of ωz
+  double stray_bound_m;   ///< the farthest the CG may stray from its start (NaN: not judged)
+};
+
+// The shipped, command-conditioned policy in the firmware (int16, over the wire), each command
+// held over 20 seeds that training never used (5000..5019), flat ground: the tracking bounds of
+// issue 21 on earth, and 0 falls on mars and the moon under the same commands scaled by Froude
+// (speeds × √(g/g_earth), as the firmware's own motion limits scale).
+TEST(ShippedPolicy, TracksEveryCommandOnUnseenSeeds) {
+  const double nan = std::nan("");
+  std::vector<CommandCase> cases = {
+      {"earth", 0.1, 0.0, 10, 0.03, nan, nan},   {"earth", 0.2, 0.0, 10, 0.03, nan, nan},   {"earth", 0.3, 0.0, 10, 0.03, nan, nan},
+      {"earth", -0.1, 0.0, 10, nan, nan, nan},   {"earth", 0.15, 0.3, 10, nan, 0.05, nan},  {"earth", 0.15, -0.3, 10, nan, 0.05, nan},
+      {"earth", 0.15, 0.6, 10, nan, 0.05, nan},  {"earth", 0.15, -0.6, 10, nan, 0.05, nan}, {"earth", 0.0, 0.5, 14, nan, nan, 0.1},
+      {"earth", 0.0, -0.5, 14, nan, nan, 0.1},
+  };
+  for (const auto& [gravity, g] : {std::pair<const char*, double>{"mars", 3.72076}, {"moon", 1.62}}) {
+    const double s = std::sqrt(g / 9.80665);
+    for (const auto& [vx, wz, d] : {std::array<double, 3>{0.3, 0.0, 10}, {-0.1, 0.0, 10}, {0.15, 0.6, 10}, {0.15, -0.6, 10}, {0.0, 0.5, 14}}) {
+      // Printed to 4 decimals below: truncated, so that the command stays within the scaled bounds.
+      cases.push_back({gravity, std::trunc(vx * s * 1e4) / 1e4, std::trunc(wz * s * 1e4) / 1e4, d, nan, nan, nan});
+    }
+  }
+  for (const CommandCase& c : cases) {
+    char command[64];
+    std::snprintf(command, sizeof command, "%.4f,%.4f", c.vx_mps, c.wz_rad_s);
+    const std::string label = std::string(c.gravity) + " " + command;
+    const CliResult r = run_boogie(std::string("eval --policy ") + BOOGIE_DEFAULT_POLICY + " --episodes 20 --seed 5000 --gravity " + c.gravity +
+                                   " --command=" + command + " --duration " + std::to_string(c.duration_s) + " --json");
+    ASSERT_EQ(r.exit_code, 0) << label << ": " << r.err;
+    EXPECT_EQ(json_number(r.out, "falls"), 0.0) << label;
+    const double vx_worst = json_number(r.out, "worst_vx_rms_error_mps");
+    const double wz_worst = json_number(r.out, "worst_wz_rms_error_radps");
+    const double stray = json_number(r.out, "max_distance_from_start_m");
+    if (!std::isnan(c.vx_bound_mps)) {
+      EXPECT_LE(vx_worst, c.vx_bound_mps) << label;
+    }
+    if (!std::isnan(c.wz_bound_rad_s)) {
+      EXPECT_LE(wz_worst, c.wz_bound_rad_s) << label;
+    }
+    if (!std::isnan(c.stray_bound_m)) {
+      EXPECT_LE(stray, c.stray_bound_m) << label;
+    }
+    std::printf("[figure] shipped policy, %s, 20 unseen seeds: falls %g, vx %.4f (RMS %.4f, worst %.4f), wz %.4f (RMS %.4f, worst %.4f), "
+                "strayed at most %.3f m\n",
+                label.c_str(), json_number(r.out, "falls"), json_number(r.out, "vx_mean_mps"), json_number(r.out, "vx_rms_error_mps"), vx_worst,
+                json_number(r.out, "wz_mean_radps"), json_number(r.out, "wz_rms_error_radps"), wz_worst, stray);
+  }
 }
 
 }  // namespace

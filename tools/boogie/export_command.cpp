@@ -16,7 +16,7 @@ namespace {
 struct ExportOptions {
   std::string policy;
   std::string out;
-  int calibration_episodes = 10;
+  int calibration_episodes = 20;
   int check_episodes = 50;
   std::uint64_t seed = 7000;
   int threads = 2;

@@ -322,7 +322,7 @@ void run_eval(const EvalOptions& o) {
   const double drift = mean_of(episodes, [](const EvalEpisode& e) { return e.s.lateral_drift_m; });
   const bool tripod = preset.walk.gait == core::Gait::kTripod;
   // Under a command: each episode's tracking of it (whole cycles after 1 s) and how far it strayed.
-  double vx_rms = 0.0, wz_rms = 0.0, vx_rms_worst = 0.0, wz_rms_worst = 0.0, farthest = 0.0;
+  double vx_rms = 0.0, wz_rms = 0.0, vx_rms_worst = 0.0, wz_rms_worst = 0.0, farthest = 0.0, vx_mean = 0.0, wz_mean = 0.0;
   for (const EvalEpisode& e : episodes) {
     farthest = std::max(farthest, e.s.max_distance_from_start_m);
     if (e.s.command_tracking.empty() || !e.s.command_tracking.front().vx_rms_error_mps) continue;
@@ -331,13 +331,15 @@ void run_eval(const EvalOptions& o) {
     wz_rms += *t.wz_rms_error_rad_s / static_cast<double>(episodes.size());
     vx_rms_worst = std::max(vx_rms_worst, *t.vx_rms_error_mps);
     wz_rms_worst = std::max(wz_rms_worst, *t.wz_rms_error_rad_s);
+    vx_mean += t.vx_mean_mps.value_or(0.0) / static_cast<double>(episodes.size());
+    wz_mean += t.wz_mean_rad_s.value_or(0.0) / static_cast<double>(episodes.size());
   }
-  char tracking[256] = "null";
+  char tracking[384] = "null";
   if (!o.command.empty()) {
     std::snprintf(tracking, sizeof tracking,
-                  "{\"command\": \"%s\", \"vx_rms_error_mps\": %.6g, \"wz_rms_error_radps\": %.6g, \"worst_vx_rms_error_mps\": %.6g, "
-                  "\"worst_wz_rms_error_radps\": %.6g, \"max_distance_from_start_m\": %.6g}",
-                  o.command.c_str(), vx_rms, wz_rms, vx_rms_worst, wz_rms_worst, farthest);
+                  "{\"command\": \"%s\", \"vx_mean_mps\": %.6g, \"wz_mean_radps\": %.6g, \"vx_rms_error_mps\": %.6g, \"wz_rms_error_radps\": %.6g, "
+                  "\"worst_vx_rms_error_mps\": %.6g, \"worst_wz_rms_error_radps\": %.6g, \"max_distance_from_start_m\": %.6g}",
+                  o.command.c_str(), vx_mean, wz_mean, vx_rms, wz_rms, vx_rms_worst, wz_rms_worst, farthest);
   }
   if (o.json) {
     std::printf("{\"policy\": \"%s\", \"preset\": \"%s\", \"gravity\": \"%s\", \"terrain\": \"%s\", \"episodes\": %d, \"first_seed\": %llu, "

@@ -64,10 +64,13 @@ EnvConfig EnvConfig::project_default() {
   c.walk.max_trace_samples = 0;
   c.observation = Observation::kFirmware;  // so that the policy can run in the firmware
   c.residual.on = true;
-  // μ in [0.75, 1.25] and the lags within ±15° of the aligned: measured with the fixed CPG,
-  // μ = 1.25 walks 0.295 m/s with 3+ feet down 93.6 % of the time, μ = 1.5 0.362 m/s but only
-  // 64.8 % (the strides outgrow the stance overlap): the range holds the regular gaits.
-  c.residual.mu_span = 0.25;
+  // The lags within ±15° of the aligned, and μ held at 1: the host's command sets the speed
+  // through the strides (issue 21), the policy the gait's timing. μ also sets the speed (through
+  // the hips' swing and the knee's lift: 0.75 walks 0.15 m/s where the command asks 0.2), and a
+  // policy given μ ∈ [0.75, 1.25] learned to hold it at 0.75 for every command, walking 0.6 of
+  // it (docs/MEASUREMENTS.md, "Commanding the robot"). Before the command, μ ∈ [0.75, 1.25] was
+  // the policy's speed (policy_preset keeps that span for such policies).
+  c.residual.mu_span = 0.0;
   c.residual.theta_span_rad = robot::kPi / 12.0;
   c.action_smoothing = 0.5;
   c.shaping.action_rate = 0.5;
@@ -96,6 +99,9 @@ Env::Env(const EnvConfig& config) : config_(config) {
     throw std::invalid_argument("env: a command-conditioned policy observes what the firmware receives");
   }
   ticks_per_step_ = static_cast<int>(std::lround(ticks));
+  // The gait's cycle: a swing lasts π/ω_sw, the fraction 1 − β of it.
+  const double cycle_s = robot::kPi / config_.walk.control.cpg.omega_swing_rad_s / (1.0 - core::gait_pattern(config_.walk.gait).duty_factor);
+  window_steps_ = static_cast<std::size_t>(std::max(1L, std::lround(cycle_s / config_.sample_s)));
   config_.walk.duration_s = config_.steps * config_.sample_s;
   map_ = core::ActionMap<double>::from(config_.action_mapping());
   obs_.assign(observation_size(), 0.0);
@@ -150,6 +156,7 @@ const std::vector<double>& Env::reset(std::uint64_t seed) {
   spec.theta_hk_rad = input_.theta_hk_rad[0];
   walk_ = std::make_unique<walk::Walk>(spec);
   start_m_ = walk_->state().position_m;
+  window_.assign(1, Place{start_m_.x(), start_m_.y(), walk_->state().rpy_rad.z()});
   steps_ = 0;
   observe();
   return obs_;
@@ -184,9 +191,7 @@ StepResult Env::step(std::span<const double> action) {
     walk_->set_input(input_);
   }
   const double t0_s = static_cast<double>(walk_->ticks_done()) / config_.walk.control.rate_hz;
-  const Eigen::Vector3d p0 = walk_->state().position_m;
-  const double x0 = p0.x();
-  const double yaw0 = walk_->state().rpy_rad.z();
+  const double x0 = walk_->state().position_m.x();
   int ticks = 0;
   double joint_rate_sq = 0.0;
   int few_feet_ticks = 0;
@@ -209,13 +214,20 @@ StepResult Env::step(std::span<const double> action) {
   result.terms = thesis_reward_terms(w, config_.sample_s, config_.episode_s, vx, dy, dz, pitch);
   result.thesis_reward = result.terms.sum();
   double task = result.thesis_reward;
+  // The window: the trunk's place now, yaw unwrapped from the last, at most a cycle's steps back.
+  const Place last = window_.back();
+  window_.push_back({s.position_m.x(), s.position_m.y(), last.yaw_rad + std::remainder(s.rpy_rad.z() - last.yaw_rad, 2.0 * kPi)});
+  if (window_.size() > window_steps_ + 1) window_.pop_front();
   if (const auto c = command_at(t0_s)) {  // tracking in place of eq. 4.1's forward and lateral terms
-    const double yaw = s.rpy_rad.z();
-    const double wz = std::remainder(yaw - yaw0, 2.0 * kPi) / dt_s;
-    const double heading = yaw0 + 0.5 * std::remainder(yaw - yaw0, 2.0 * kPi);
-    const Eigen::Vector3d d = (s.position_m - p0) / dt_s;
-    const double along = d.x() * std::cos(heading) + d.y() * std::sin(heading);
-    const double across = -d.x() * std::sin(heading) + d.y() * std::cos(heading);
+    const Place& from = window_.front();
+    const Place& to = window_.back();
+    const double span_s = static_cast<double>(window_.size() - 1) * config_.sample_s;
+    const double wz = (to.yaw_rad - from.yaw_rad) / span_s;
+    const double heading = 0.5 * (from.yaw_rad + to.yaw_rad);
+    const double dx = (to.x_m - from.x_m) / span_s;
+    const double dy_v = (to.y_m - from.y_m) / span_s;
+    const double along = dx * std::cos(heading) + dy_v * std::sin(heading);
+    const double across = -dx * std::sin(heading) + dy_v * std::cos(heading);
     task = tracking_reward(config_.command_reward, c->vx_mps, c->wz_rad_s, along, across, wz) + result.terms.alive + result.terms.height +
            result.terms.pitch;
   }

@@ -2,6 +2,7 @@
 // eq. 4.1, isdone, reproducibility and randomisation.
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -128,6 +129,39 @@ TEST(Env, TheTrackingRewardDoesNotPayForStandingStill) {
   EXPECT_DOUBLE_EQ(tracking_reward(w, 0.0, 0.5, 0.0, 0.0, 0.5), w.wz * 0.5);
   EXPECT_LT(tracking_reward(w, 0.0, 0.0, 0.1, 0.0, 0.0), 0.0);  // moving under a stand command costs
   EXPECT_LT(tracking_reward(w, 0.3, 0.0, 0.3, 0.05, 0.0), w.vx * 0.3);  // so does sliding sideways
+}
+
+// The tracking term reads the speed over the last gait cycle (20 steps of the 1 s tripod), not a
+// step's: the bare CPG walking exactly its command (0.2114 m/s, stride 1) earns nearly the whole
+// of it every step once a cycle has passed, though its speed in a 50 ms step sways by ±50 %.
+TEST(Env, TheTrackingTermReadsTheSpeedOverAGaitCycle) {
+  EnvConfig c = EnvConfig::project_default();
+  c.action_space = ActionSpace::kTripod;  // the a = 0 gait, no policy observing
+  c.commands.on = false;
+  c.shaping = {};
+  c.randomisation = {};
+  c.steps = 100;
+  auto plan = std::make_shared<host::HostPlan>();
+  const double v = c.walk.control.motion.speed_per_stride_mps;
+  plan->script.push_back({0.0, {host::Action::kWalk, core::Gait::kTripod, v, 0.0}});
+  c.walk.host = plan;
+  Env env(c);
+  env.reset(1);
+  const std::vector<double> zero(env.action_size(), 0.0);
+  double worst = 1e9;
+  double best = -1e9;
+  for (int step = 0; step < c.steps; ++step) {
+    const StepResult r = env.step(zero);
+    const double tracking = r.reward - r.terms.alive - r.terms.height - r.terms.pitch;
+    if (step >= 40) {
+      worst = std::min(worst, tracking);
+      best = std::max(best, tracking);
+    }
+  }
+  env.finish();
+  std::printf("[figure] tracking term at %.4f m/s, steps 40..99: %.4f .. %.4f (most %.4f)\n", v, worst, best, c.command_reward.vx * v);
+  EXPECT_LE(best, c.command_reward.vx * v + 1e-12);
+  EXPECT_GE(worst, c.command_reward.vx * (v - 0.01));  // within 1 cm/s of the command in every window
 }
 
 TEST(Env, TheThesisActionMapping) {

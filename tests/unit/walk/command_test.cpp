@@ -1,7 +1,8 @@
 // A host commanding the walk over the bus (issue 21): its frames go out with the plant's, the
 // firmware's mode machine and stride map obey them. Each scenario asserts where a fault would
 // show: the CG's motion, the feet, and for the e-stop the command frames in the bus's log.
-// Without a policy (the bare CPG): the command-conditioned policy is checked by `boogie eval`.
+// Mostly without a policy (the bare CPG); stopping and the host's silence also with the shipped,
+// command-conditioned policy, whose tracking `boogie eval` checks (ShippedPolicy.*).
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 
 #include <gtest/gtest.h>
 
+#include "boogie/fw/policy_blob.hpp"
 #include "boogie/walk/walk.hpp"
 
 namespace boogie::walk {
@@ -54,23 +56,41 @@ double stands_from(const std::vector<WalkSample>& trace, double from_s, double u
   return since;
 }
 
-TEST(Commands, AZeroCommandAfterFullSpeedStopsTheRobotWithinASecondAndItStands) {
-  const WalkResult r = run_walk(commanded({at(0, 0.3, 0), at(4, 0, 0)}, 6.0));
+/// The shipped policy, as the firmware loads it.
+std::shared_ptr<const fw::QuantisedPolicy> shipped_policy() {
+  return std::make_shared<const fw::QuantisedPolicy>(fw::load_policy_blob(BOOGIE_DEFAULT_POLICY));
+}
+
+void zero_command_after_full_speed_stands(std::shared_ptr<const fw::QuantisedPolicy> policy, std::uint64_t seed) {
+  WalkSpec spec = commanded({at(0, 0.3, 0), at(4, 0, 0)}, 6.0);
+  if (policy) spec.sensors = plant::SensorConfig::realistic(seed);  // as the policy's evaluation: seeded noise
+  spec.policy = std::move(policy);
+  const WalkResult r = run_walk(spec);
   ASSERT_FALSE(r.summary.fell);
   ASSERT_EQ(r.summary.command_tracking.size(), 2U);
   EXPECT_GT(*r.summary.command_tracking[0].vx_mean_mps, 0.25);  // it was walking
   const double stood = stands_from(r.trace, 4.0, 6.0);
-  std::printf("[figure] zero command after 0.3 m/s: below 0.01 m/s with six feet down %.3f s after it\n", stood - 4.0);
+  std::printf("[figure] zero command after 0.3 m/s (%s, seed %llu): below 0.01 m/s with six feet down %.3f s after it\n",
+              spec.policy ? "shipped policy" : "bare CPG", static_cast<unsigned long long>(seed), stood - 4.0);
   ASSERT_GT(stood, 0.0);
   EXPECT_LE(stood - 4.0, 1.0);
   EXPECT_GE(stood - 4.0, 0.1);  // not at once: it was moving at 0.3 m/s
 }
 
-TEST(Commands, AHostSilentForTheTimeoutStandsWithinHalfASecondAndWalksWhenItSpeaksAgain) {
-  const WalkResult r = run_walk(commanded({at(0, 0.2, 0), at(3, 0.2, 0, Action::kSilent), at(5, 0.2, 0)}, 8.0));
+TEST(Commands, AZeroCommandAfterFullSpeedStopsTheRobotWithinASecondAndItStands) { zero_command_after_full_speed_stands(nullptr, 1); }
+
+TEST(Commands, TheShippedPolicyStopsToo) {
+  const auto policy = shipped_policy();
+  for (std::uint64_t seed = 5000; seed < 5004; ++seed) zero_command_after_full_speed_stands(policy, seed);
+}
+
+void silent_host_stands(std::shared_ptr<const fw::QuantisedPolicy> policy) {
+  WalkSpec spec = commanded({at(0, 0.2, 0), at(3, 0.2, 0, Action::kSilent), at(5, 0.2, 0)}, 8.0);
+  spec.policy = std::move(policy);
+  const WalkResult r = run_walk(spec);
   ASSERT_FALSE(r.summary.fell);
   const double stood = stands_from(r.trace, 3.0, 5.0);
-  std::printf("[figure] host silent: stands %.3f s after its last frame\n", stood - 3.0);
+  std::printf("[figure] host silent (%s): stands %.3f s after its last frame\n", spec.policy ? "shipped policy" : "bare CPG", stood - 3.0);
   ASSERT_GT(stood, 0.0);
   EXPECT_LE(stood - 3.0, 0.5);
   EXPECT_GE(stood - 3.0, core::MotionConfig{}.host_timeout_s);  // not before the timeout
@@ -79,6 +99,9 @@ TEST(Commands, AHostSilentForTheTimeoutStandsWithinHalfASecondAndWalksWhenItSpea
   ASSERT_TRUE(r.summary.bus && r.summary.bus->firmware);
   EXPECT_EQ(r.summary.bus->firmware->node.safe_entries, 0U);  // it stood powered, not SAFE
 }
+
+TEST(Commands, AHostSilentForTheTimeoutStandsWithinHalfASecondAndWalksWhenItSpeaksAgain) { silent_host_stands(nullptr); }
+TEST(Commands, WithTheShippedPolicyTooAHostSilentForTheTimeoutStands) { silent_host_stands(shipped_policy()); }
 
 TEST(Commands, AnEStopWhileWalkingDisablesEveryCommandFrameWithinThreeMs) {
   const auto dir = std::filesystem::temp_directory_path() / ("boogie-estop-" + std::to_string(::getpid()));

@@ -19,12 +19,21 @@ env::EnvConfig env_preset(const std::string& name) {
   throw std::runtime_error("unknown preset '" + name + "' (thesis or default)");
 }
 
+namespace {
+/// The default preset's μ span before issue 21 (μ ∈ [0.75, 1.25]).
+constexpr double kPreCommandMuSpan = 0.25;
+}  // namespace
+
 env::EnvConfig policy_preset(const Policy& p) {
   env::EnvConfig c = env_preset(p.preset);
   if (env::action_size(c.action_space) != env::action_size(p.action_space)) {
     throw std::runtime_error("the policy's action space is not its preset's");
   }
-  if (!core::observes_command(p.action_space)) c.commands.on = false;
+  if (!core::observes_command(p.action_space) && p.preset == "default") {
+    // A policy from before the host's command: it walked at the speed its μ set.
+    c.commands.on = false;
+    c.residual.mu_span = kPreCommandMuSpan;
+  }
   c.action_space = p.action_space;
   return c;
 }

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <span>
@@ -98,9 +99,11 @@ struct CommandSampling {
 
 /// The training reward under a command, in place of eq. 4.1's forward and lateral terms:
 /// vx·(|c_v| − |v − c_v|) + wz·(|c_ω| − |ω − c_ω|) − lateral·v_lat², v along the heading and v_lat
-/// across it, each the step's mean. Standing still under a moving command earns 0, tracking it
-/// earns what eq. 4.1 pays for that speed (w_vx = 2), overshooting costs like undershooting; a
-/// wide-σ exp(−e²/σ) would pay standing still nearly as much as walking.
+/// across it, each the mean over the last gait cycle (as the acceptance measures it: a 50 ms
+/// step's speed sways ±50 % within a stride, and |·| of a sway costs even a perfect mean).
+/// Standing still under a moving command earns 0, tracking it earns what eq. 4.1 pays for that
+/// speed (w_vx = 2), overshooting costs like undershooting; a wide-σ exp(−e²/σ) would pay standing
+/// still nearly as much as walking.
 struct CommandReward {
   double vx = 2.0;       ///< per m/s (eq. 4.1's w_vx)
   double wz = 1.0;       ///< per rad/s: 0.6 rad/s earns about what 0.3 m/s does
@@ -199,6 +202,13 @@ class Env {
   core::ActionMap<double> map_{};
   std::shared_ptr<const host::HostPlan> plan_;  // the episode's host, if any
   Eigen::Vector3d start_m_ = Eigen::Vector3d::Zero();
+  /// Where the trunk was (x, y, unwrapped yaw) at the end of each of the last gait cycle's steps,
+  /// oldest first: the tracking reward's window.
+  struct Place {
+    double x_m, y_m, yaw_rad;
+  };
+  std::deque<Place> window_;
+  std::size_t window_steps_ = 20;
   int steps_ = 0;
   int ticks_per_step_ = 50;
 };
