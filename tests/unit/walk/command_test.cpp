@@ -61,52 +61,71 @@ std::shared_ptr<const fw::QuantisedPolicy> shipped_policy() {
   return std::make_shared<const fw::QuantisedPolicy>(fw::load_policy_blob(BOOGIE_DEFAULT_POLICY));
 }
 
-void zero_command_after_full_speed_stands(std::shared_ptr<const fw::QuantisedPolicy> policy, std::uint64_t seed) {
-  WalkSpec spec = commanded({at(0, 0.3, 0), at(4, 0, 0)}, 6.0);
-  if (policy) spec.sensors = plant::SensorConfig::realistic(seed);  // as the policy's evaluation: seeded noise
-  spec.policy = std::move(policy);
+/// The seeds the shipped policy is judged on (training never used them).
+constexpr std::uint64_t kFirstUnseenSeed = 5000;
+constexpr std::uint64_t kUnseenSeeds = 20;
+
+/// `script` for `duration_s`, with `policy` (null: the bare CPG) and, with a policy, the sensor
+/// noise of `seed` (as the policy's evaluation).
+WalkSpec scenario(const std::vector<host::Segment>& script, double duration_s, const std::shared_ptr<const fw::QuantisedPolicy>& policy,
+                  std::uint64_t seed) {
+  WalkSpec spec = commanded(script, duration_s);
+  if (policy) spec.sensors = plant::SensorConfig::realistic(seed);
+  spec.policy = policy;
+  return spec;
+}
+
+const char* who(const WalkSpec& spec) { return spec.policy ? "shipped policy" : "bare CPG"; }
+
+/// Stopped after 0.3 m/s: the seconds from the zero command until it stands (the caller's bounds).
+double zero_command_after_full_speed(const std::shared_ptr<const fw::QuantisedPolicy>& policy, std::uint64_t seed) {
+  const WalkSpec spec = scenario({at(0, 0.3, 0), at(4, 0, 0)}, 6.0, policy, seed);
   const WalkResult r = run_walk(spec);
-  ASSERT_FALSE(r.summary.fell);
-  ASSERT_EQ(r.summary.command_tracking.size(), 2U);
-  EXPECT_GT(*r.summary.command_tracking[0].vx_mean_mps, 0.25);  // it was walking
+  EXPECT_FALSE(r.summary.fell) << seed;
+  EXPECT_EQ(r.summary.command_tracking.size(), 2U) << seed;
+  if (r.summary.fell || r.summary.command_tracking.size() != 2U) return -1.0;
+  EXPECT_GT(*r.summary.command_tracking[0].vx_mean_mps, 0.25) << seed;  // it was walking
   const double stood = stands_from(r.trace, 4.0, 6.0);
-  std::printf("[figure] zero command after 0.3 m/s (%s, seed %llu): below 0.01 m/s with six feet down %.3f s after it\n",
-              spec.policy ? "shipped policy" : "bare CPG", static_cast<unsigned long long>(seed), stood - 4.0);
-  ASSERT_GT(stood, 0.0);
-  EXPECT_LE(stood - 4.0, 1.0);
-  EXPECT_GE(stood - 4.0, 0.1);  // not at once: it was moving at 0.3 m/s
+  std::printf("[figure] zero command after 0.3 m/s (%s, seed %llu): below 0.01 m/s with six feet down %.3f s after it\n", who(spec),
+              static_cast<unsigned long long>(seed), stood - 4.0);
+  EXPECT_GT(stood, 0.0) << seed;
+  EXPECT_LE(stood - 4.0, 1.0) << seed;
+  EXPECT_GE(stood - 4.0, 0.1) << seed;  // not at once: it was moving at 0.3 m/s
+  return stood - 4.0;
 }
 
-TEST(Commands, AZeroCommandAfterFullSpeedStopsTheRobotWithinASecondAndItStands) { zero_command_after_full_speed_stands(nullptr, 1); }
+TEST(Commands, AZeroCommandAfterFullSpeedStopsTheRobotWithinASecondAndItStands) { zero_command_after_full_speed(nullptr, 1); }
 
-TEST(Commands, TheShippedPolicyStopsToo) {
-  const auto policy = shipped_policy();
-  for (std::uint64_t seed = 5000; seed < 5004; ++seed) zero_command_after_full_speed_stands(policy, seed);
-}
-
-void silent_host_stands(std::shared_ptr<const fw::QuantisedPolicy> policy) {
-  WalkSpec spec = commanded({at(0, 0.2, 0), at(3, 0.2, 0, Action::kSilent), at(5, 0.2, 0)}, 8.0);
-  spec.policy = std::move(policy);
+/// Silent from 3 s to 5 s: the seconds from its last frame until the robot stands.
+double silent_host(const std::shared_ptr<const fw::QuantisedPolicy>& policy, std::uint64_t seed) {
+  const WalkSpec spec = scenario({at(0, 0.2, 0), at(3, 0.2, 0, Action::kSilent), at(5, 0.2, 0)}, 8.0, policy, seed);
   const WalkResult r = run_walk(spec);
-  ASSERT_FALSE(r.summary.fell);
+  EXPECT_FALSE(r.summary.fell) << seed;
   const double stood = stands_from(r.trace, 3.0, 5.0);
-  std::printf("[figure] host silent (%s): stands %.3f s after its last frame\n", spec.policy ? "shipped policy" : "bare CPG", stood - 3.0);
-  ASSERT_GT(stood, 0.0);
-  EXPECT_LE(stood - 3.0, 0.5);
-  EXPECT_GE(stood - 3.0, core::MotionConfig{}.host_timeout_s);  // not before the timeout
-  ASSERT_EQ(r.summary.command_tracking.size(), 3U);
-  EXPECT_NEAR(*r.summary.command_tracking[2].vx_mean_mps, 0.2, 0.03);  // walking again
-  ASSERT_TRUE(r.summary.bus && r.summary.bus->firmware);
-  EXPECT_EQ(r.summary.bus->firmware->node.safe_entries, 0U);  // it stood powered, not SAFE
+  std::printf("[figure] host silent (%s, seed %llu): stands %.3f s after its last frame\n", who(spec), static_cast<unsigned long long>(seed),
+              stood - 3.0);
+  EXPECT_GT(stood, 0.0) << seed;
+  EXPECT_LE(stood - 3.0, 0.5) << seed;
+  EXPECT_GE(stood - 3.0, core::MotionConfig{}.host_timeout_s) << seed;  // not before the timeout
+  EXPECT_EQ(r.summary.command_tracking.size(), 3U) << seed;
+  if (r.summary.command_tracking.size() == 3U) {
+    EXPECT_NEAR(*r.summary.command_tracking[2].vx_mean_mps, 0.2, 0.03) << seed;  // walking again
+  }
+  EXPECT_TRUE(r.summary.bus && r.summary.bus->firmware);
+  if (r.summary.bus && r.summary.bus->firmware) {
+    EXPECT_EQ(r.summary.bus->firmware->node.safe_entries, 0U) << seed;  // it stood powered, not SAFE
+  }
+  return stood - 3.0;
 }
 
-TEST(Commands, AHostSilentForTheTimeoutStandsWithinHalfASecondAndWalksWhenItSpeaksAgain) { silent_host_stands(nullptr); }
-TEST(Commands, WithTheShippedPolicyTooAHostSilentForTheTimeoutStands) { silent_host_stands(shipped_policy()); }
+TEST(Commands, AHostSilentForTheTimeoutStandsWithinHalfASecondAndWalksWhenItSpeaksAgain) { silent_host(nullptr, 1); }
 
-TEST(Commands, AnEStopWhileWalkingDisablesEveryCommandFrameWithinThreeMs) {
+/// An e-stop at 2 s while walking: the seconds from the e-stop to the last enabled command frame
+/// in the bus's candump logs (negative: none after it).
+double estop_while_walking(const std::shared_ptr<const fw::QuantisedPolicy>& policy, std::uint64_t seed) {
   const auto dir = std::filesystem::temp_directory_path() / ("boogie-estop-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  WalkSpec spec = commanded({at(0, 0.2, 0), at(2, 0.2, 0, Action::kEStop)}, 2.5);
+  WalkSpec spec = scenario({at(0, 0.2, 0), at(2, 0.2, 0, Action::kEStop)}, 2.5, policy, seed);
   spec.done.non_foot_contact = false;  // limp, it sinks onto its trunk
   spec.done.min_cg_height_m = -1.0;
   spec.bus.log_dir = dir.string();
@@ -120,7 +139,6 @@ TEST(Commands, AnEStopWhileWalkingDisablesEveryCommandFrameWithinThreeMs) {
     }
     return -1.0;
   }();
-  ASSERT_GT(first_estop_s, 1.99);
   double last_enabled_s = 0.0;
   int disabled_after = 0;
   for (const char* bus : {"can0", "can1", "can2"}) {
@@ -136,11 +154,30 @@ TEST(Commands, AnEStopWhileWalkingDisablesEveryCommandFrameWithinThreeMs) {
     }
   }
   std::filesystem::remove_all(dir);
-  std::printf("[figure] e-stop: last enabled command %.6f s, e-stop %.6f s: %.3f ms\n", last_enabled_s, first_estop_s,
-              (last_enabled_s - first_estop_s) * 1e3);
-  EXPECT_LT(last_enabled_s - first_estop_s, 0.003);
-  EXPECT_GT(last_enabled_s, 1.9);  // it was walking, enabled, up to the e-stop
-  EXPECT_GE(disabled_after, 6 * 450);  // every leg disabled on every tick after it
+  std::printf("[figure] e-stop (%s, seed %llu): last enabled command %.6f s, e-stop %.6f s: %.3f ms\n", who(spec),
+              static_cast<unsigned long long>(seed), last_enabled_s, first_estop_s, (last_enabled_s - first_estop_s) * 1e3);
+  EXPECT_GT(first_estop_s, 1.99) << seed;
+  EXPECT_LT(last_enabled_s - first_estop_s, 0.003) << seed;
+  EXPECT_GT(last_enabled_s, 1.9) << seed;  // it was walking, enabled, up to the e-stop
+  EXPECT_GE(disabled_after, 6 * 450) << seed;  // every leg disabled on every tick after it
+  return last_enabled_s - first_estop_s;
+}
+
+TEST(Commands, AnEStopWhileWalkingDisablesEveryCommandFrameWithinThreeMs) { estop_while_walking(nullptr, 1); }
+
+// The shipped policy on the 20 seeds it is judged on: it stops, stands on the host's silence and
+// obeys the e-stop within the same bounds as the bare CPG.
+TEST(Commands, TheShippedPolicyStopsStandsOnSilenceAndObeysTheEStopOnEveryUnseenSeed) {
+  const auto policy = shipped_policy();
+  double stop_worst = 0.0, silent_worst = 0.0, estop_worst = -1.0;
+  for (std::uint64_t seed = kFirstUnseenSeed; seed < kFirstUnseenSeed + kUnseenSeeds; ++seed) {
+    stop_worst = std::max(stop_worst, zero_command_after_full_speed(policy, seed));
+    silent_worst = std::max(silent_worst, silent_host(policy, seed));
+    estop_worst = std::max(estop_worst, estop_while_walking(policy, seed));
+  }
+  std::printf("[figure] shipped policy, %llu unseen seeds: stands at most %.3f s after the zero command, %.3f s after the host's last frame; "
+              "the last enabled command frame %.3f ms after the e-stop\n",
+              static_cast<unsigned long long>(kUnseenSeeds), stop_worst, silent_worst, estop_worst * 1e3);
 }
 
 TEST(Commands, ItWalksBackwardsAndTurnsOnTheSpotAroundItsStart) {
