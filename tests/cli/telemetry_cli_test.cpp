@@ -302,6 +302,7 @@ TEST(Telemetry, ACommandedWalkLogsTheHostsCommandAndPlotsIt) {
   const CliResult plot = run_boogie("plot " + (dir / "run").string() + " --out " + (dir / "plots").string());
   ASSERT_EQ(plot.exit_code, 0) << plot.err;
   EXPECT_GT(std::filesystem::file_size(dir / "plots" / "command.png"), 20000U);
+  EXPECT_GT(std::filesystem::file_size(dir / "plots" / "power.png"), 20000U);  // the joints' power (issue 22)
   // A walk with no host: the figure is listed as not drawn, with the reason.
   const CliResult plain = run_boogie("walk --policy none --duration 0.5 --no-plots --out " + (dir / "plain").string());
   ASSERT_EQ(plain.exit_code, 0) << plain.err;

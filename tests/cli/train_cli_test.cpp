@@ -242,6 +242,11 @@ TEST(TrainCli, EvalHoldsACommandAndReportsItsTracking) {
   EXPECT_GE(worst, vx_error);
   EXPECT_GT(farthest, 0.5);  // it walked
   EXPECT_LT(farthest, 0.35 * 5.0);
+  // Energy (issue 22): measured 1.57 for the bare CPG at 0.2 m/s (Energy.*); a small legged robot: about 1 to 3.
+  const double cot = json_number(r.out, "cost_of_transport");
+  EXPECT_GT(cot, 1.0);
+  EXPECT_LT(cot, 2.5);
+  EXPECT_GT(json_number(r.out, "mean_mechanical_power_W"), 1.0);
   const CliResult none = run_boogie(std::string("eval --policy ") + BOOGIE_DEFAULT_POLICY + " --episodes 1 --duration 2 --json");
   ASSERT_EQ(none.exit_code, 0) << none.err;
   EXPECT_NE(none.out.find("\"command_tracking\": null"), std::string::npos) << none.out;

@@ -3,12 +3,15 @@
 #include <stdlib.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <memory>
 #include <stdexcept>
+#include <sstream>
 #include <string>
 #include <string_view>
 
@@ -17,6 +20,7 @@
 #include "boogie/telemetry/lcm_decode.hpp"
 #include "boogie/telemetry/lcm_log.hpp"
 #include "boogie/telemetry/lcm_log_reader.hpp"
+#include "boogie_lcm/commands_t.hpp"
 #include "boogie_lcm/cpg_state_t.hpp"
 #include "boogie_lcm/host_command_t.hpp"
 #include "boogie_lcm/joint_states_t.hpp"
@@ -65,6 +69,9 @@ struct RunData {
   };
   std::vector<Planar> planar;
   std::vector<std::pair<double, double>> sought;  // the mission's waypoints from the start, in order
+  /// The measured joint angles and the applied torques by time stamp (the power figure's).
+  std::map<std::int64_t, std::array<double, robot::kNumJoints>> q_by_utime, tau_by_utime;
+  Table power;  // t, Σ|τ·q̇| [W]
   double beta = -1.0;           // the CPG's last duty factor
   bool training_reward = false;  // the reward terms carry the training reward (not NaN)
 };
@@ -103,7 +110,13 @@ RunData read_log_bytes(std::string_view log, const std::string& name) {
       }
     } else if (ch == telemetry::kJointsChannel) {
       boogie_lcm::joint_states_t m{};
-      if ((ok = decode(*e, m))) d.joints.row({t_of(m.utime)}, m.q_rad, robot::kNumJoints, m.q_ref_rad, robot::kNumJoints);
+      if ((ok = decode(*e, m))) {
+        d.joints.row({t_of(m.utime)}, m.q_rad, robot::kNumJoints, m.q_ref_rad, robot::kNumJoints);
+        std::copy(std::begin(m.q_rad), std::end(m.q_rad), d.q_by_utime[m.utime].begin());
+      }
+    } else if (ch == telemetry::kCommandsChannel) {
+      boogie_lcm::commands_t m{};
+      if ((ok = decode(*e, m))) std::copy(std::begin(m.tau_Nm), std::end(m.tau_Nm), d.tau_by_utime[m.utime].begin());
     } else if (ch == telemetry::kCpgChannel) {
       boogie_lcm::cpg_state_t m{};
       if ((ok = decode(*e, m))) {
@@ -127,6 +140,23 @@ RunData read_log_bytes(std::string_view log, const std::string& name) {
   if (!d.planar.empty()) {
     for (const auto& [x, y] : d.sought) d.waypoints.row({d.planar.front().x_m + x, d.planar.front().y_m + y});
   }
+  // The joints' mechanical power at each traced tick with angles and torques: Σ|τ·Δq/Δt| over the
+  // tick before (a firmware process logs no measured angles: NaN, no row).
+  const std::array<double, robot::kNumJoints>* q_prev = nullptr;
+  std::int64_t t_prev = 0;
+  for (const auto& [utime, q] : d.q_by_utime) {
+    const auto tau = d.tau_by_utime.find(utime);
+    if (q_prev != nullptr && tau != d.tau_by_utime.end() && utime > t_prev) {
+      const double dt = static_cast<double>(utime - t_prev) * 1e-6;
+      double p = 0.0;
+      for (std::size_t j = 0; j < robot::kNumJoints; ++j) p += std::abs(tau->second[j] * (q[j] - (*q_prev)[j]) / dt);
+      if (std::isfinite(p)) d.power.row({t_of(utime), p});
+    }
+    q_prev = &q;
+    t_prev = utime;
+  }
+  d.q_by_utime.clear();
+  d.tau_by_utime.clear();
   return d;
 }
 
@@ -213,6 +243,7 @@ const std::vector<FigureInfo>& plot_figures() {
       {"policy", "The policy's actions: the CPG amplitude and hip-knee lags it set"},
       {"training", "Training: episode reward over the run (cf. thesis fig. 6.1)"},
       {"command", "The host's command against what the robot did: vx and yaw rate (means over a gait cycle), and the XY path with a mission's waypoints"},
+      {"power", "Mechanical power at the joints over time: the sum of |torque x joint rate| over the 18 joints"},
   };
   return figures;
 }
@@ -351,6 +382,31 @@ PlotReport draw_run(const std::filesystem::path& log, const std::filesystem::pat
       s += ", " + waypoints + "1:2 with linespoints pt 7 ps 1.5 lw 1 dt 2 lc rgb '#08519c' title 'waypoints'";
     }
     return s + "\nunset multiplot\n";
+  }});
+
+  // The power's mean over a gait cycle, centred, every 10th row (the stride's swing averaged out).
+  Table power_mean;
+  {
+    std::vector<std::pair<double, double>> rows;
+    std::istringstream in(d.power.text);
+    for (std::string line; std::getline(in, line);) {
+      const std::size_t comma = line.find(',');
+      rows.emplace_back(std::stod(line.substr(0, comma)), std::stod(line.substr(comma + 1)));
+    }
+    std::size_t lo = 0, hi = 0;
+    double sum = 0.0;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      while (hi < rows.size() && rows[hi].first <= rows[i].first + 0.5 * cycle_s) sum += rows[hi++].second;
+      while (rows[lo].first < rows[i].first - 0.5 * cycle_s) sum -= rows[lo++].second;
+      if (i % 10 == 0 && rows[hi - 1].first - rows[lo].first >= 0.9 * cycle_s) power_mean.row({rows[i].first, sum / static_cast<double>(hi - lo)});
+    }
+  }
+  const std::string power = gnuplot_quote(tmp.file("power.csv", d.power.text)) + " using ";
+  const std::string power_cycle = gnuplot_quote(tmp.file("power_mean.csv", power_mean.text)) + " using ";
+  figures.push_back({plot_figures()[9], 1200, 500, need(d.power, "measured joint angles with torques (a firmware process logs no measured angles)"), [&] {
+    return head + "set title " + fig_title("mechanical power at the joints, sum of |tau q'| over the 18 joints") +
+           "\nset xlabel 't [s]'\nset ylabel 'power [W]'\nplot " + power + "1:2 with lines lw 1 lc rgb '#9ecae1' title 'per tick', " + power_cycle +
+           "1:2 with lines lw 2.5 lc rgb '#08519c' title 'mean over a gait cycle'\n";
   }});
 
   PlotReport report;

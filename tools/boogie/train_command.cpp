@@ -334,6 +334,17 @@ void run_eval(const EvalOptions& o) {
     vx_mean += t.vx_mean_mps.value_or(0.0) / static_cast<double>(episodes.size());
     wz_mean += t.wz_mean_rad_s.value_or(0.0) / static_cast<double>(episodes.size());
   }
+  // Energy: the mean power, and the cost of transport of the episodes that moved.
+  const double power = mean_of(episodes, [](const EvalEpisode& e) { return e.s.mean_mechanical_power_W; });
+  double cot_sum = 0.0;
+  int cot_n = 0;
+  for (const EvalEpisode& e : episodes) {
+    if (!e.s.cost_of_transport) continue;
+    cot_sum += *e.s.cost_of_transport;
+    ++cot_n;
+  }
+  char cot[32] = "null";
+  if (cot_n > 0) std::snprintf(cot, sizeof cot, "%.6g", cot_sum / cot_n);
   char tracking[384] = "null";
   if (!o.command.empty()) {
     std::snprintf(tracking, sizeof tracking,
@@ -348,13 +359,14 @@ void run_eval(const EvalOptions& o) {
                 "\"worst_duty_factor_error\": %.6g, \"min_stance_3plus_fraction\": %.6g, \"min_touchdowns_per_cycle\": %.6g, "
                 "\"max_touchdowns_per_cycle\": %.6g, \"touchdowns_per_cycle_by_leg\": [%s], \"contact_chatter_by_leg\": [%s], "
                 "\"criteria\": {\"no_falls\": %s, \"reward_above_70_84\": %s, \"touchdowns_per_cycle_0_9_to_1_1\": %s, \"duty_0_5_within_0_1\": %s, "
-                "\"three_feet_95_percent\": %s, \"drift_under_10_percent\": %s}, \"command_tracking\": %s}\n",
+                "\"three_feet_95_percent\": %s, \"drift_under_10_percent\": %s}, \"mean_mechanical_power_W\": %.6g, \"cost_of_transport\": %s, "
+                "\"command_tracking\": %s}\n",
                 o.policy.c_str(), policy.preset.c_str(), o.gravity.c_str(), o.terrain.c_str(), o.episodes, static_cast<unsigned long long>(o.seed),
                 reward, std_reward, falls, v, heading, drift, worst_drift_ratio, worst_duty_error, min_3plus, min_steps, max_steps,
                 per_leg(steps_by_leg, ", ", "%.6g").c_str(), per_leg(chatter_by_leg, ", ", "%.6g").c_str(),
                 falls == 0 ? "true" : "false", reward > 70.84 ? "true" : "false", one_step_per_cycle ? "true" : "false",
                 tripod && worst_duty_error <= 0.1 ? "true" : "false", min_3plus >= 0.95 ? "true" : "false", worst_drift_ratio < 0.1 ? "true" : "false",
-                tracking);
+                power, cot, tracking);
     return;
   }
   std::printf("policy %s (preset %s), %d episodes from seed %llu, %s gravity, %s terrain\n", o.policy.c_str(), policy.preset.c_str(), o.episodes,
@@ -366,6 +378,7 @@ void run_eval(const EvalOptions& o) {
   std::printf("  touchdowns per CPG cycle, legs 1-6 (mean of the episodes): %s; fewest %.2f, most %.2f (regular: 0.9 .. 1.1)\n",
               per_leg(steps_by_leg, " ", "%.2f").c_str(), min_steps, max_steps);
   std::printf("  contact chatter in stance (contact lost < 20 ms), legs 1-6, per episode: %s\n", per_leg(chatter_by_leg, " ", "%.1f").c_str());
+  std::printf("  mechanical power at the joints %.2f W; cost of transport %s (mean of the %d episodes that moved)\n", power, cot, cot_n);
   if (!o.command.empty()) {
     std::printf("  command %s: RMS error of the cycles' means after 1 s, mean %.4f m/s %.4f rad/s, worst %.4f m/s %.4f rad/s; "
                 "the CG at most %.3f m from its start\n",

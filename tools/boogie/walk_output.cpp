@@ -154,6 +154,9 @@ std::string summary_json(const walk::WalkSummary& s, bool with_timing) {
   field("fell", s.fell ? "true" : "false");
   field("done_reason", s.done_reason ? "\"" + *s.done_reason + "\"" : "null");
   field("joint_rate_rms_rad_s", num(s.joint_rate_rms_rad_s));
+  field("mechanical_energy_J", num(s.mechanical_energy_J));
+  field("mean_mechanical_power_W", num(s.mean_mechanical_power_W));
+  field("cost_of_transport", opt(s.cost_of_transport));
   field("max_penetration_m", num(s.max_penetration_m));
   field("command_tracking", tracking_json(s.command_tracking));
   field("mission", s.mission ? mission_json(*s.mission) : "null");
@@ -189,6 +192,14 @@ std::string summary_text(const walk::WalkSummary& s) {
                 duty.c_str(), s.stance_legs_min, 100.0 * s.stance_3plus_fraction, steps.c_str(), controller, s.max_abs_command_torque_Nm, s.max_abs_torque_Nm, s.fell ? "FELL" : "no fall",
                 s.done_reason ? (" (stopped: " + *s.done_reason + ")").c_str() : "", s.real_time_factor, s.wall_time_s);
   std::string out = buf;
+  if (s.cost_of_transport) {
+    std::snprintf(buf, sizeof buf, "  mechanical power at the joints %.2f W on average (%.1f J); cost of transport %.3f\n", s.mean_mechanical_power_W,
+                  s.mechanical_energy_J, *s.cost_of_transport);
+  } else {
+    std::snprintf(buf, sizeof buf, "  mechanical power at the joints %.2f W on average (%.1f J); no cost of transport (under %.2f m/s)\n",
+                  s.mean_mechanical_power_W, s.mechanical_energy_J, walk::kMinTransportSpeed_mps);
+  }
+  out += buf;
   for (const walk::CommandTracking& t : s.command_tracking) {
     if (t.vx_rms_error_mps) {
       std::snprintf(buf, sizeof buf, "  command %.1f-%.1f s %s vx %+.3f m/s wz %+.3f rad/s: measured %+.3f m/s %+.3f rad/s over %d cycles, RMS error %.3f m/s %.3f rad/s\n",

@@ -157,6 +157,9 @@ struct Walk::Impl {
       sum.stance_legs_min = std::min(sum.stance_legs_min, stance);
       stance_3plus_ticks += stance >= 3 ? 1 : 0;
       for (double qd : st.qd_rad_s) rate_sq += qd * qd;
+      if (n == settle_ticks) judged_from = st.position_m;
+      // Mechanical power at the joints, each |τ·q̇| (a servo spends energy braking too).
+      for (std::size_t j = 0; j < robot::kNumJoints; ++j) energy_J += std::abs(st.tau_Nm[j] * st.qd_rad_s[j]) / spec.control.rate_hz;
     }
     for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
       const bool down = st.foot_contact[leg];
@@ -178,6 +181,19 @@ struct Walk::Impl {
     }
     if (n >= ticks) ended = true;
     return !ended;
+  }
+
+  /// The energy figures over the judged ticks (after settle_s): Σ|τ·q̇|·dt, its mean power, and
+  /// the cost of transport E / (m·g·d) over the CG's planar displacement d in that time (none
+  /// below 1 cm/s: turning on the spot or standing has no transport to divide by).
+  void report_energy(WalkSummary& sum) const {
+    sum.mechanical_energy_J = energy_J;
+    const double judged_s = static_cast<double>(judged_ticks) / spec.control.rate_hz;
+    sum.mean_mechanical_power_W = judged_s > 0.0 ? energy_J / judged_s : 0.0;
+    const double d = std::hypot(st.position_m.x() - judged_from.x(), st.position_m.y() - judged_from.y());
+    if (judged_s > 0.0 && d / judged_s >= kMinTransportSpeed_mps) {
+      sum.cost_of_transport = energy_J / (plant.total_mass_kg() * spec.plant.gravity_mps2 * d);
+    }
   }
 
   /// The mission's waypoint being sought, if any.
@@ -281,6 +297,7 @@ struct Walk::Impl {
     }
     sum.joint_rate_rms_rad_s =
         judged_ticks > 0 ? std::sqrt(rate_sq / (static_cast<double>(judged_ticks) * robot::kNumJoints)) : 0.0;
+    report_energy(sum);
     if (driver) report_tracking(sum);
     return std::move(result);
   }
@@ -314,6 +331,8 @@ struct Walk::Impl {
   long duty_from_tick = 0;
   long duty_ticks = 0;
   double rate_sq = 0.0;
+  double energy_J = 0.0;                                      // Σ|τ·q̇|·dt over the judged ticks
+  Eigen::Vector3d judged_from = Eigen::Vector3d::Zero();      // the CG at the first judged tick
   // The host (WalkSpec::host).
   std::optional<host::HostDriver> driver;
   std::optional<host::HostCommand> command;  // this tick's

@@ -229,3 +229,36 @@ TEST(Commands, ASquareMissionOfTwoMetresReturnsToItsStart) {
 
 }  // namespace
 }  // namespace boogie::walk
+
+namespace boogie::walk {
+namespace {
+
+// The energy figures (issue 22): the joints' work Σ|τ·q̇|·dt after the settling second, checked
+// against the trace's own torques and angles (q̇ as the angles' difference per tick), its mean
+// power, and the cost of transport E / (m·g·d); none when the robot does not travel.
+TEST(Energy, TheCostOfTransportIsTheJointsWorkPerWeightAndDistance) {
+  const WalkResult r = run_walk(commanded({at(0, 0.2, 0)}, 5.0));
+  ASSERT_FALSE(r.summary.fell);
+  const double settle_s = WalkSpec{}.settle_s;
+  double work_J = 0.0;
+  for (std::size_t i = 1; i < r.trace.size(); ++i) {
+    if (r.trace[i].t_s <= settle_s + 1e-9) continue;
+    for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
+      work_J += std::abs(r.trace[i].tau_Nm[j] * (r.trace[i].q_rad[j] - r.trace[i - 1].q_rad[j]));
+    }
+  }
+  std::printf("[figure] 0.2 m/s for 5 s: %.2f J at the joints (from the trace %.2f J), %.2f W, cost of transport %.3f\n",
+              r.summary.mechanical_energy_J, work_J, r.summary.mean_mechanical_power_W, r.summary.cost_of_transport.value_or(-1.0));
+  EXPECT_NEAR(r.summary.mechanical_energy_J, work_J, 0.03 * work_J);  // the rate at the tick's end against the tick's mean rate
+  EXPECT_NEAR(r.summary.mean_mechanical_power_W, r.summary.mechanical_energy_J / (5.0 - settle_s), 1e-9);
+  ASSERT_TRUE(r.summary.cost_of_transport.has_value());
+  // Measured 1.57 (8.74 W at 0.2 m/s, a 2.8 kg robot); legged robots of this size: about 1 to 3.
+  EXPECT_GT(*r.summary.cost_of_transport, 1.0);
+  EXPECT_LT(*r.summary.cost_of_transport, 2.5);
+  const WalkResult still = run_walk(commanded({at(0, 0.0, 0)}, 3.0));
+  EXPECT_FALSE(still.summary.cost_of_transport.has_value());
+  EXPECT_LT(still.summary.mean_mechanical_power_W, 0.05);
+}
+
+}  // namespace
+}  // namespace boogie::walk

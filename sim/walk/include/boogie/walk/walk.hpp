@@ -151,6 +151,7 @@ struct CommandTracking {
   std::optional<double> wz_mean_rad_s;
 };
 inline constexpr double kTrackingSettle_s = 1.0;
+inline constexpr double kMinTransportSpeed_mps = 0.01;
 
 /// How a mission went (WalkSpec::host's mission).
 struct MissionReport {
@@ -233,6 +234,13 @@ struct WalkSummary {
   double wall_time_s = 0.0;
   double real_time_factor = 0.0;
   double joint_rate_rms_rad_s = 0.0;       ///< over all joints and ticks after settle_s
+  /// Mechanical work at the joints after settle_s: Σ over ticks and joints of |τ·q̇|·dt [J]
+  /// (braking counted as spent, as a servo without regeneration spends it) ...
+  double mechanical_energy_J = 0.0;
+  double mean_mechanical_power_W = 0.0;    ///< ... over that time
+  /// ... and per weight and distance: E / (m·g·d), d the CG's planar displacement after settle_s;
+  /// none when it moved slower than kMinTransportSpeed_mps.
+  std::optional<double> cost_of_transport;
   double max_penetration_m = 0.0;
   std::optional<BusReport> bus;
   std::vector<CommandTracking> command_tracking;  ///< a scripted walk's segments
