@@ -11,11 +11,11 @@
 #include <map>
 #include <memory>
 #include <stdexcept>
-#include <sstream>
 #include <string>
 #include <string_view>
 
 #include "boogie/core/gait.hpp"
+#include "boogie/walk/walk.hpp"
 #include "boogie/io/atomic_file.hpp"
 #include "boogie/telemetry/lcm_decode.hpp"
 #include "boogie/telemetry/lcm_log.hpp"
@@ -71,7 +71,7 @@ struct RunData {
   std::vector<std::pair<double, double>> sought;  // the mission's waypoints from the start, in order
   /// The measured joint angles and the applied torques by time stamp (the power figure's).
   std::map<std::int64_t, std::array<double, robot::kNumJoints>> q_by_utime, tau_by_utime;
-  Table power;  // t, Σ|τ·q̇| [W]
+  std::vector<std::pair<double, double>> power;  // t [s], Σ|τ·q̇| [W]
   double beta = -1.0;           // the CPG's last duty factor
   bool training_reward = false;  // the reward terms carry the training reward (not NaN)
 };
@@ -150,7 +150,7 @@ RunData read_log_bytes(std::string_view log, const std::string& name) {
       const double dt = static_cast<double>(utime - t_prev) * 1e-6;
       double p = 0.0;
       for (std::size_t j = 0; j < robot::kNumJoints; ++j) p += std::abs(tau->second[j] * (q[j] - (*q_prev)[j]) / dt);
-      if (std::isfinite(p)) d.power.row({t_of(utime), p});
+      if (std::isfinite(p)) d.power.emplace_back(t_of(utime), p);
     }
     q_prev = &q;
     t_prev = utime;
@@ -271,8 +271,10 @@ PlotReport draw_run(const std::filesystem::path& log, const std::filesystem::pat
   const std::string cpg = gnuplot_quote(tmp.file("cpg.csv", d.cpg.text)) + " using ";
   const std::string reward = gnuplot_quote(tmp.file("reward.csv", d.reward.text)) + " using ";
   const std::string policy = gnuplot_quote(tmp.file("policy.csv", d.policy.text)) + " using ";
-  // The gait cycle of the default CPG (ω_sw = 2π: a swing of 0.5 s, the fraction 1 − β of it).
-  const double cycle_s = 0.5 / (1.0 - (d.beta > 0.0 && d.beta < 1.0 ? d.beta : 0.5));
+  // The gait cycle of the default CPG on the gait nearest the log's β (the tripod's if none).
+  walk::WalkSpec gait_spec;
+  gait_spec.gait = d.beta > 0.0 ? gait_of(d.beta) : core::Gait::kTripod;
+  const double cycle_s = walk::gait_cycle_s(gait_spec);
   const Table measured = cycle_means(d.planar, cycle_s);
   const std::string host = gnuplot_quote(tmp.file("host.csv", d.host.text)) + " using ";
   const std::string walked = gnuplot_quote(tmp.file("walked.csv", measured.text)) + " using ";
@@ -384,15 +386,12 @@ PlotReport draw_run(const std::filesystem::path& log, const std::filesystem::pat
     return s + "\nunset multiplot\n";
   }});
 
-  // The power's mean over a gait cycle, centred, every 10th row (the stride's swing averaged out).
-  Table power_mean;
+  // The power per tick, and its mean over a gait cycle, centred, every 10th row (the stride's
+  // swing averaged out).
+  Table power_tick, power_mean;
   {
-    std::vector<std::pair<double, double>> rows;
-    std::istringstream in(d.power.text);
-    for (std::string line; std::getline(in, line);) {
-      const std::size_t comma = line.find(',');
-      rows.emplace_back(std::stod(line.substr(0, comma)), std::stod(line.substr(comma + 1)));
-    }
+    const std::vector<std::pair<double, double>>& rows = d.power;
+    for (const auto& [t, p] : rows) power_tick.row({t, p});
     std::size_t lo = 0, hi = 0;
     double sum = 0.0;
     for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -401,9 +400,9 @@ PlotReport draw_run(const std::filesystem::path& log, const std::filesystem::pat
       if (i % 10 == 0 && rows[hi - 1].first - rows[lo].first >= 0.9 * cycle_s) power_mean.row({rows[i].first, sum / static_cast<double>(hi - lo)});
     }
   }
-  const std::string power = gnuplot_quote(tmp.file("power.csv", d.power.text)) + " using ";
+  const std::string power = gnuplot_quote(tmp.file("power.csv", power_tick.text)) + " using ";
   const std::string power_cycle = gnuplot_quote(tmp.file("power_mean.csv", power_mean.text)) + " using ";
-  figures.push_back({plot_figures()[9], 1200, 500, need(d.power, "measured joint angles with torques (a firmware process logs no measured angles)"), [&] {
+  figures.push_back({plot_figures()[9], 1200, 500, need(power_tick, "measured joint angles with torques (a firmware process logs no measured angles)"), [&] {
     return head + "set title " + fig_title("mechanical power at the joints, sum of |tau q'| over the 18 joints") +
            "\nset xlabel 't [s]'\nset ylabel 'power [W]'\nplot " + power + "1:2 with lines lw 1 lc rgb '#9ecae1' title 'per tick', " + power_cycle +
            "1:2 with lines lw 2.5 lc rgb '#08519c' title 'mean over a gait cycle'\n";

@@ -99,9 +99,7 @@ Env::Env(const EnvConfig& config) : config_(config) {
     throw std::invalid_argument("env: a command-conditioned policy observes what the firmware receives");
   }
   ticks_per_step_ = static_cast<int>(std::lround(ticks));
-  // The gait's cycle: a swing lasts π/ω_sw, the fraction 1 − β of it.
-  const double cycle_s = robot::kPi / config_.walk.control.cpg.omega_swing_rad_s / (1.0 - core::gait_pattern(config_.walk.gait).duty_factor);
-  window_steps_ = static_cast<std::size_t>(std::max(1L, std::lround(cycle_s / config_.sample_s)));
+  window_steps_ = static_cast<std::size_t>(std::max(1L, std::lround(walk::gait_cycle_s(config_.walk) / config_.sample_s)));
   config_.walk.duration_s = config_.steps * config_.sample_s;
   map_ = core::ActionMap<double>::from(config_.action_mapping());
   obs_.assign(observation_size(), 0.0);
