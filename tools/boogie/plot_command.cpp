@@ -62,6 +62,7 @@ struct RunData {
   Table reward;  // t, forward alive lateral height pitch, thesis, shaping, reward
   Table policy;  // t, mu, theta_hk 1..6
   Table host;    // t, vx, wz commanded, vx, wz held by the firmware (NaN: another process)
+  bool host_firmware = false;  // the host messages carry the firmware's mode and held command
   Table waypoints;  // x, y in the world: each waypoint a mission sought, in order
   /// The trunk in the plane at each traced tick: t, x, y, yaw (unwrapped).
   struct Planar {
@@ -105,6 +106,7 @@ RunData read_log_bytes(std::string_view log, const std::string& name) {
       boogie_lcm::host_command_t m{};
       if ((ok = decode(*e, m))) {
         d.host.row({t_of(m.utime), m.vx_mps, m.wz_rad_s, m.held_vx_mps, m.held_wz_rad_s});
+        d.host_firmware = d.host_firmware || !m.mode.empty();
         const std::pair<double, double> w{m.waypoint_m[0], m.waypoint_m[1]};
         if (m.seeking != 0 && (d.sought.empty() || d.sought.back() != w)) d.sought.push_back(w);
       }
@@ -371,7 +373,7 @@ PlotReport draw_run(const std::filesystem::path& log, const std::filesystem::pat
   }, [&] {
     char cycle[16];
     std::snprintf(cycle, sizeof cycle, "%.2f", cycle_s);
-    const bool held = d.host.text.find("nan") == std::string::npos;  // the firmware ran in this process
+    const bool held = d.host_firmware;  // the firmware ran in this process
     std::string s = head + "set multiplot layout 1,3 title " + fig_title(std::string("command against the walk (measured: means over ") + cycle + " s, a gait cycle)") + "\n";
     s += "set key inside top left\nset xlabel 't [s]'\nset ylabel 'v_x along the heading [m/s]'\nplot " + host + "1:2 with steps lw 2 lc rgb '#08519c' title 'host'";
     if (held) s += ", " + host + "1:4 with lines lw 1 dt 2 lc rgb '#6baed6' title 'firmware (ramped)'";
