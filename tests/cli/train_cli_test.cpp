@@ -147,6 +147,9 @@ TEST(TrainCli, BadFilesGetOneLineAndNothingIsOverwritten) {
            {"train --preset fast --out " + (dir / "x").string(), "unknown preset 'fast'"},
            {"eval --policy " + std::string(BOOGIE_DEFAULT_POLICY) + " --command 0.9,0", "--command '0.9,0': vx 0.9 m/s is outside"},
            {"eval --policy " + std::string(BOOGIE_DEFAULT_POLICY) + " --command 0,0 --duration -1", "--duration must be in (0, 3600] s"},
+           {"eval --policy " + std::string(BOOGIE_DEFAULT_POLICY) + " --terrain rough:-1", "terrain 'rough:-1': the height must be in (0, 0.1]"},
+           {"eval --policy " + std::string(BOOGIE_DEFAULT_POLICY) + " --terrain slope:95", "terrain 'slope:95': the angle must be within +-30"},
+           {"eval --policy " + std::string(BOOGIE_DEFAULT_POLICY) + " --terrain steps:abc", "terrain 'steps:abc': steps needs its height"},
        }) {
     r = run_boogie(args);
     EXPECT_NE(r.exit_code, 0) << args;

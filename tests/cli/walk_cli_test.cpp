@@ -89,7 +89,10 @@ TEST(WalkCli, WithoutKernelCanSocketCanIsRefusedWithAHint) {
 
 INSTANTIATE_TEST_SUITE_P(
     WalkCli, WalkCliRejects,
-    ::testing::Values(BadInput{"walk --gait gallop --out DIR", "gallop"}, BadInput{"walk --terrain lava --out DIR", "lava"},
+    ::testing::Values(BadInput{"walk --gait gallop --out DIR", "gallop"}, BadInput{"walk --terrain lava --out DIR", "terrain 'lava': unknown"},
+                      BadInput{"walk --terrain rough:-1 --out DIR", "terrain 'rough:-1': the height must be in (0, 0.1] metres"},
+                      BadInput{"walk --terrain steps:abc --out DIR", "terrain 'steps:abc': steps needs its height"},
+                      BadInput{"walk --terrain slope:95 --out DIR", "terrain 'slope:95': the angle must be within +-30 degrees"},
                       BadInput{"walk --gravity jupiterish --out DIR", "jupiterish"},
                       BadInput{"walk --gravity 20 --out DIR", "gravity 20 m/s^2 scales the default controller"},
                       BadInput{"walk --bus can --out DIR", "were not expected: can --bus"},

@@ -65,7 +65,7 @@ double parse_gravity_option(const std::string& text) {
 plant::TerrainConfig parse_terrain_option(const std::string& text, std::uint64_t seed) {
   plant::TerrainConfig t;
   t.seed = seed;
-  if (!plant::parse_terrain(text, t)) throw std::runtime_error("unknown terrain '" + text + "' (flat, rough or slope:DEG with |DEG| <= 30)");
+  if (const std::string problem = plant::parse_terrain(text, t); !problem.empty()) throw std::runtime_error(problem);
   return t;
 }
 

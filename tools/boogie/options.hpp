@@ -47,7 +47,7 @@ void require_valid(const core::ControllerConfig& config);
 
 /// "earth", "mars", "moon" or m/s² (plant::parse_gravity), or an error naming the option.
 double parse_gravity_option(const std::string& text);
-/// "flat", "rough" (bumps from `seed`) or "slope:DEG", or an error naming the option.
+/// plant::parse_terrain's spec, its ground drawn from `seed`, or the problem in one line.
 plant::TerrainConfig parse_terrain_option(const std::string& text, std::uint64_t seed);
 /// The controller of `preset` for a world of `gravity_mps2`: the default preset scaled to it
 /// (core::for_gravity), the thesis preset as it is; an error if the result is out of range.

@@ -401,7 +401,7 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--episodes", o->episodes, "episodes, 1..10000")->capture_default_str();
   cmd->add_option("--seed", o->seed, "seed of the first episode (episode i has seed + i)")->capture_default_str();
   cmd->add_option("--gravity", o->gravity, "earth, mars, moon or m/s^2 (the default preset's controller is scaled to it)")->capture_default_str();
-  cmd->add_option("--terrain", o->terrain, "flat, rough or slope:DEG")->capture_default_str();
+  cmd->add_option("--terrain", o->terrain, "the ground: flat, rough:H (random heights), steps:H (blocks across the path), mixed:H (both, H/2 each), H in metres peak to peak; or slope:DEG (uphill along +x, negative downhill)")->capture_default_str();
   cmd->add_option("--threads", o->threads, "episodes run in parallel, 1..64")->capture_default_str();
   cmd->add_option("--command", o->command,
                   "a host holds VX,WZ (m/s, rad/s) in every episode, over the wire; the report adds its tracking (the RMS error "

@@ -216,7 +216,7 @@ namespace {
 void add_walk_options(CLI::App* cmd, const std::shared_ptr<WalkOptions>& o) {
   add_controller_options(*cmd, o->control);
   add_gait_options(*cmd, o->control.gait, "seed of everything random (terrain, sensor noise)");
-  cmd->add_option("--terrain", o->terrain, "flat, rough (seeded bumps) or slope:DEG (uphill along +x)")->capture_default_str();
+  cmd->add_option("--terrain", o->terrain, "the ground: flat, rough:H (random heights), steps:H (blocks across the path), mixed:H (both, H/2 each), H in metres peak to peak; or slope:DEG (uphill along +x, negative downhill)")->capture_default_str();
   cmd->add_option("--foot", o->foot, "hemisphere (one 8 mm sphere) or cross (five 2 mm spheres)")->capture_default_str();
   cmd->add_option("--mode", o->mode, "lock-step (the plant waits for each tick's commands: reproducible, as fast as the machine "
                   "allows) or real-time (paced by the wall clock; deadline misses and command latency are measured)")

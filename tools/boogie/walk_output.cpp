@@ -124,6 +124,7 @@ std::string summary_json(const walk::WalkSummary& s, bool with_timing) {
     j += value;
     j += last ? "\n" : ",\n";
   };
+  field("terrain", "{\"spec\": \"" + s.terrain + "\", \"seed\": " + std::to_string(s.terrain_seed) + "}");
   field("distance_m", num(s.distance_m));
   field("max_distance_from_start_m", num(s.max_distance_from_start_m));
   field("mean_forward_velocity_mps", num(s.mean_forward_velocity_mps));
@@ -158,6 +159,7 @@ std::string summary_json(const walk::WalkSummary& s, bool with_timing) {
   field("mean_mechanical_power_W", num(s.mean_mechanical_power_W));
   field("cost_of_transport", opt(s.cost_of_transport));
   field("max_penetration_m", num(s.max_penetration_m));
+  field("leg_contact_s", num(s.leg_contact_s));
   field("command_tracking", tracking_json(s.command_tracking));
   field("mission", s.mission ? mission_json(*s.mission) : "null");
   field("bus", s.bus ? bus_json(*s.bus) : "null");
@@ -192,6 +194,10 @@ std::string summary_text(const walk::WalkSummary& s) {
                 duty.c_str(), s.stance_legs_min, 100.0 * s.stance_3plus_fraction, steps.c_str(), controller, s.max_abs_command_torque_Nm, s.max_abs_torque_Nm, s.fell ? "FELL" : "no fall",
                 s.done_reason ? (" (stopped: " + *s.done_reason + ")").c_str() : "", s.real_time_factor, s.wall_time_s);
   std::string out = buf;
+  if (s.leg_contact_s > 0.0) {
+    std::snprintf(buf, sizeof buf, "  stumbles: a coxa, femur or tibia touched the ground for %.3f s\n", s.leg_contact_s);
+    out += buf;
+  }
   if (s.cost_of_transport) {
     std::snprintf(buf, sizeof buf, "  mechanical power at the joints %.2f W on average (%.1f J); cost of transport %.3f\n", s.mean_mechanical_power_W,
                   s.mechanical_energy_J, *s.cost_of_transport);

@@ -136,10 +136,7 @@ const std::vector<double>& Env::reset(std::uint64_t seed) {
   spec.plant.contact.friction *= 1.0 + r.friction_fraction * u(rng);
   spec.plant.gravity_mps2 *= 1.0 + r.gravity_fraction * u(rng);
   if (r.sensor_noise) spec.sensors = plant::SensorConfig::realistic(seed);
-  if (r.rough_terrain) {
-    spec.plant.terrain.kind = plant::TerrainKind::kRough;
-    spec.plant.terrain.seed = seed;
-  }
+  spec.plant.terrain.seed = seed;  // each episode its own ground (of the configured kind)
   plan_ = spec.host;
   if (config_.commands.on && !plan_) {
     plan_ = sample_commands(config_.commands, rng, config_.steps * config_.sample_s);

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <mutex>
-#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -69,18 +68,6 @@ SoftConstraint spring_damper(double h_s, double k, double c) {
 /// Body-frame position of a leg-frame point.
 Vector3d body_point(std::size_t leg, const kinematics::Vec3<double>& p) { return vec(kinematics::leg_to_body(leg, p)); }
 
-/// Rough terrain: the sum of two seeded sinusoid products, peak ≈ amplitude.
-struct RoughTerrain {
-  double amplitude_m;
-  double k_per_m;
-  std::array<double, 4> phase{};
-  double height(double x, double y) const {
-    return 0.5 * amplitude_m *
-           (std::sin(k_per_m * x + phase[0]) * std::sin(k_per_m * y + phase[1]) +
-            std::sin(0.61 * k_per_m * x + phase[2]) * std::sin(0.73 * k_per_m * y + phase[3]));
-  }
-};
-
 }  // namespace
 
 bool parse_gravity(std::string_view text, double& gravity_mps2) {
@@ -97,27 +84,6 @@ bool parse_gravity(std::string_view text, double& gravity_mps2) {
   return true;
 }
 
-bool parse_terrain(std::string_view text, TerrainConfig& terrain) {
-  if (text == "flat") {
-    terrain.kind = TerrainKind::kFlat;
-    return true;
-  }
-  if (text == "rough") {
-    terrain.kind = TerrainKind::kRough;
-    return true;
-  }
-  if (text.rfind("slope:", 0) == 0) {
-    const std::string s(text.substr(6));
-    char* end = nullptr;
-    const double deg = std::strtod(s.c_str(), &end);
-    if (s.empty() || end != s.c_str() + s.size() || !(std::abs(deg) <= 30.0)) return false;
-    terrain.kind = TerrainKind::kSlope;
-    terrain.slope_rad = deg * kPi / 180.0;
-    return true;
-  }
-  return false;
-}
-
 struct Plant::Impl {
   PlantConfig config;
   dWorldID world = nullptr;
@@ -125,9 +91,9 @@ struct Plant::Impl {
   dJointGroupID contacts = nullptr;
   dGeomID ground = nullptr;
   dHeightfieldDataID heightfield = nullptr;
-  RoughTerrain rough{};
-  double grid_size_m = 0.0;  ///< rough: side of the square heightfield
-  double grid_step_m = 0.0;  ///< rough: spacing of its samples
+  Terrain terrain;
+  double grid_size_m = 0.0;  ///< heightfield: side of the square
+  double grid_step_m = 0.0;  ///< heightfield: spacing of its samples
 
   dBodyID trunk = nullptr;
   std::array<dBodyID, kNumJoints> segment{};  ///< coxa, femur, tibia of each leg (joint index order)
@@ -153,7 +119,7 @@ struct Plant::Impl {
   PlantState state;
   Vector3d last_velocity = Vector3d::Zero();
 
-  explicit Impl(const PlantConfig& c) : config(c) {
+  explicit Impl(const PlantConfig& c) : config(c), terrain(c.terrain) {
     init_ode_for_this_thread();
     world = dWorldCreate();
     // ODE's default stepping "threading" is one object shared by every world: plants stepped in
@@ -196,26 +162,15 @@ struct Plant::Impl {
     for (std::size_t i = 0; i < geoms.size(); ++i) dGeomSetData(geoms[i], &tags[i]);
   }
 
-  double ground_height(double x, double y) const {
-    switch (config.terrain.kind) {
-      case TerrainKind::kFlat: return 0.0;
-      case TerrainKind::kSlope: return x * std::tan(config.terrain.slope_rad);
-      case TerrainKind::kRough: return rough.height(x, y);
-    }
-    return 0.0;
-  }
+  double ground_height(double x, double y) const { return terrain.height(x, y); }
 
   void build_ground() {
     static GeomTag ground_tag{GeomTag::Kind::kGround, 0};
     const TerrainConfig& t = config.terrain;
-    if (t.kind == TerrainKind::kRough) {
-      std::mt19937_64 rng(t.seed);
-      rough.amplitude_m = t.amplitude_m;
-      rough.k_per_m = 2.0 * kPi / t.wavelength_m;
-      for (double& p : rough.phase) p = 2.0 * kPi * static_cast<double>(rng() >> 11) * 0x1.0p-53;
-      // A 20 m square, sampled 8 times per wavelength (at least every 2.5 cm).
+    if (terrain.is_heightfield()) {
+      // A 20 m square on the terrain's samples (20 m / 5 mm: 4001 a side, read lazily).
       const double size = 20.0;
-      const int n = std::clamp(static_cast<int>(size / std::min(t.wavelength_m / 8.0, 0.025)) + 1, 2, 1601);
+      const int n = static_cast<int>(std::lround(size / terrain.sample_step_m())) + 1;
       heightfield = dGeomHeightfieldDataCreate();
       grid_size_m = size;
       grid_step_m = size / (n - 1);
@@ -227,11 +182,11 @@ struct Plant::Impl {
           const auto* self = static_cast<const Impl*>(user);
           const double x = -0.5 * self->grid_size_m + xi * self->grid_step_m;
           const double z_local = -0.5 * self->grid_size_m + zi * self->grid_step_m;
-          return self->rough.height(x, -z_local);
+          return self->terrain.height(x, -z_local);
         }
       };
       dGeomHeightfieldDataBuildCallback(heightfield, this, &Sampler::height, size, size, n, n, 1.0, 0.0, 0.1, 0);
-      dGeomHeightfieldDataSetBounds(heightfield, -2.0 * t.amplitude_m, 2.0 * t.amplitude_m);
+      dGeomHeightfieldDataSetBounds(heightfield, terrain.min_height_m(), terrain.max_height_m());
       ground = dCreateHeightfield(space, heightfield, 1);
       dMatrix3 r;
       dRFromAxisAndAngle(r, 1.0, 0.0, 0.0, 0.5 * kPi);
@@ -450,7 +405,8 @@ struct Plant::Impl {
     dContact contact[kMax];
     const int n = dCollide(a, b, kMax, &contact[0].geom, sizeof(dContact));
     if (n <= 0) return;
-    if (ta->kind != GeomTag::Kind::kFoot) state.non_foot_contact = true;
+    if (ta->kind == GeomTag::Kind::kTrunk) state.trunk_contact = true;
+    if (ta->kind == GeomTag::Kind::kSegment) state.leg_contact = true;
     // ODE's friction is a pyramid, its edges along the first friction direction and the normal ×
     // it; left to ODE (dPlaneSpace), they are the world's y and x on level ground, so the grip
     // depended on the heading: after a quarter turn the same gait yawed back by 0.06 rad/s. The
@@ -484,7 +440,8 @@ struct Plant::Impl {
   }
 
   void step(const JointArray& tau_cmd) {
-    state.non_foot_contact = false;
+    state.trunk_contact = false;
+    state.leg_contact = false;
     state.max_penetration_m = 0.0;
     foot_contacts.clear();
     dSpaceCollide(space, this, &near_callback);

@@ -17,7 +17,8 @@ constexpr double kPi = robot::kPi;
 
 std::optional<std::string> check_done(const DoneCriteria& c, const plant::PlantState& s, double ground_height_m) {
   const double h = s.position_m.z() - ground_height_m;
-  if (c.non_foot_contact && s.non_foot_contact) return std::string("non_foot_contact");
+  if (c.trunk_contact && s.trunk_contact) return std::string("trunk_contact");
+  if (c.leg_contact && s.leg_contact) return std::string("leg_contact");
   if (h < c.min_cg_height_m) return std::string("cg_below_min");
   if (h > c.max_cg_height_m) return std::string("cg_above_max");
   if (std::abs(s.rpy_rad.x()) > c.max_abs_roll_rad) return std::string("roll");
@@ -82,6 +83,7 @@ struct Walk::Impl {
   /// at the tuned tripod's stride and then stood at the host's zero command yawed 6° in 0.2 s.
   static WalkSpec starting_as_commanded(const WalkSpec& s) {
     WalkSpec out = s;
+    if (plant::Terrain(s.plant.terrain).is_heightfield()) out.done.leg_contact = false;  // DoneCriteria::leg_contact
     if (!s.bus.firmware_in_process) return out;  // a firmware process starts as its own command line says
     if (!s.host || s.host->mission || s.host->script.empty()) {
       if (s.host) out.control.motion.start_vx_mps = out.control.motion.start_wz_rad_s = 0.0;  // a mission starts standing
@@ -141,6 +143,7 @@ struct Walk::Impl {
     sum.max_abs_roll_rad = std::max(sum.max_abs_roll_rad, std::abs(st.rpy_rad.x()));
     sum.max_abs_pitch_rad = std::max(sum.max_abs_pitch_rad, std::abs(st.rpy_rad.y()));
     sum.max_penetration_m = std::max(sum.max_penetration_m, st.max_penetration_m);
+    if (st.leg_contact) sum.leg_contact_s += 1.0 / spec.control.rate_hz;
     const double ground = plant.ground_height_m(st.position_m.x(), st.position_m.y());
     if (n >= settle_ticks) {
       ++judged_ticks;
@@ -176,7 +179,7 @@ struct Walk::Impl {
     const auto done = check_done(spec.done, st, ground);
     if (done) {
       sum.done_reason = done;
-      sum.fell = *done == "non_foot_contact" || *done == "cg_below_min" || *done == "roll" || *done == "pitch";
+      sum.fell = *done == "trunk_contact" || *done == "leg_contact" || *done == "cg_below_min" || *done == "roll" || *done == "pitch";
       ended = true;
     }
     if (n >= ticks) ended = true;
@@ -269,6 +272,8 @@ struct Walk::Impl {
     link->report(sum);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     sum.sim_time_s = static_cast<double>(n) / spec.control.rate_hz;
+    sum.terrain = plant::terrain_spec(spec.plant.terrain);
+    sum.terrain_seed = spec.plant.terrain.seed;
     sum.wall_time_s = wall;
     sum.real_time_factor = wall > 0.0 ? sum.sim_time_s / wall : 0.0;
     const Eigen::Vector3d d = st.position_m - start;

@@ -207,7 +207,7 @@ TEST(Env, TheDefaultPresetsZeroActionIsTheTunedGait) {
   const Episode t = run(thesis, 7, {0.0, 0.0, 0.0});
   // It falls at once (docs/ARCHITECTURE.md, "Learning"): measured, a non-foot contact at step 13.
   EXPECT_TRUE(t.terminal);
-  EXPECT_EQ(t.summary.done_reason.value_or(""), "non_foot_contact");
+  EXPECT_EQ(t.summary.done_reason.value_or(""), "leg_contact");
   EXPECT_LE(t.steps, 20);
   std::printf("[figure] thesis preset, zero action (mu = pi/2, theta = 0): eq. 4.1 reward %.2f in %d steps%s\n", t.thesis_reward, t.steps,
               t.terminal ? (" (isdone: " + t.summary.done_reason.value_or("?") + ")").c_str() : "");

@@ -74,7 +74,7 @@ TEST(Plant, InitialPoseTouchesTheGroundWithoutPenetration) {
   plant.reset(standing_pose());
   const auto pts = kinematics::leg_points<double>(0, 0.0, 10.0 * robot::kDegToRad, -kPi / 2);
   EXPECT_NEAR(plant.state().position_m.z(), -pts.foot.z + robot::kFootRadius_m, 1e-9);
-  EXPECT_FALSE(plant.state().non_foot_contact);
+  EXPECT_FALSE((plant.state().trunk_contact || plant.state().leg_contact));
   for (int n = 0; n < 20; ++n) plant.step(hold(plant.state(), standing_pose()));
   EXPECT_LT(plant.state().max_penetration_m, 1e-4);
   for (bool c : plant.state().foot_contact) EXPECT_TRUE(c);
@@ -110,7 +110,7 @@ TEST_P(StandsStill, ForTenSecondsWithinAMillimetre) {
       range_excess = std::max({range_excess, range.min_rad - s.q_rad[i], s.q_rad[i] - range.max_rad});
       rms_qd += s.qd_rad_s[i] * s.qd_rad_s[i];
     }
-    ASSERT_FALSE(s.non_foot_contact);
+    ASSERT_FALSE((s.trunk_contact || s.leg_contact));
   }
   rms_qd = std::sqrt(rms_qd / (10000.0 * robot::kNumJoints));
   // Measured (docs/ARCHITECTURE.md, "Plant"): drift 0.13 / 0.04 / 0.02 mm under earth, mars and
@@ -205,38 +205,41 @@ StandResult stand(const PlantConfig& config) {
   for (int n = 0; n < 3000; ++n) {
     plant.step(hold(plant.state(), q));
     if (n >= 500) r.penetration_m = std::max(r.penetration_m, plant.state().max_penetration_m);  // after touchdown
-    r.non_foot_contact = r.non_foot_contact || plant.state().non_foot_contact;
+    r.non_foot_contact = r.non_foot_contact || (plant.state().trunk_contact || plant.state().leg_contact);
   }
   r.tilt_rad = std::max(std::abs(plant.state().rpy_rad.x()), std::abs(plant.state().rpy_rad.y()));
   for (bool c : plant.state().foot_contact) r.feet_down += c ? 1 : 0;
   return r;
 }
 
-TEST(Plant, StandsOnRoughGround) {
-  PlantConfig config;
-  config.terrain.kind = TerrainKind::kRough;
-  config.terrain.amplitude_m = 0.01;
-  config.terrain.seed = 3;
-  Plant probe(config);
-  // The heightfield really is rough: heights differ by centimetres across a metre.
-  double lo = 1.0;
-  double hi = -1.0;
-  for (double x = -0.5; x <= 0.5; x += 0.05) {
-    lo = std::min(lo, probe.ground_height_m(x, 0.1));
-    hi = std::max(hi, probe.ground_height_m(x, 0.1));
+TEST(Plant, StandsOnEveryTerrainWithOnlyItsFeet) {
+  for (const char* spec : {"rough:0.02", "steps:0.02", "mixed:0.03"}) {
+    PlantConfig config;
+    ASSERT_EQ(parse_terrain(spec, config.terrain), "");
+    config.terrain.seed = 3;
+    const Plant probe(config);
+    const Terrain terrain(config.terrain);
+    // The plant's ground is the terrain's, and it is not flat where the robot stands or walks.
+    double lo = 1.0;
+    double hi = -1.0;
+    for (double x = -0.5; x <= 0.5; x += 0.01) {
+      EXPECT_DOUBLE_EQ(probe.ground_height_m(x, 0.1), terrain.height(x, 0.1));
+      lo = std::min(lo, probe.ground_height_m(x, 0.1));
+      hi = std::max(hi, probe.ground_height_m(x, 0.1));
+    }
+    EXPECT_GT(hi - lo, 0.01) << spec;
+    const StandResult r = stand(config);
+    EXPECT_FALSE(r.non_foot_contact) << spec;
+    EXPECT_LT(r.penetration_m, 1e-3) << spec;
+    EXPECT_GE(r.feet_down, 3) << spec;
+    std::printf("[figure] standing on %s (seed 3): %d feet down, tilt %.2f deg, penetration %.3g m\n", spec, r.feet_down,
+                r.tilt_rad / robot::kDegToRad, r.penetration_m);
   }
-  EXPECT_GT(hi - lo, 0.005);
-  const StandResult r = stand(config);
-  EXPECT_FALSE(r.non_foot_contact);
-  EXPECT_LT(r.penetration_m, 1e-3);
-  EXPECT_GE(r.feet_down, 3);
-  std::printf("[figure] standing on rough ground (1 cm, seed 3): %d feet down, tilt %.2f deg, penetration %.3g m\n", r.feet_down,
-              r.tilt_rad / robot::kDegToRad, r.penetration_m);
 }
 
 TEST(Plant, StandsOnAFiveDegreeSlope) {
   PlantConfig config;
-  ASSERT_TRUE(parse_terrain("slope:5", config.terrain));
+  ASSERT_EQ(parse_terrain("slope:5", config.terrain), "");
   const StandResult r = stand(config);
   EXPECT_FALSE(r.non_foot_contact);
   EXPECT_LT(r.penetration_m, 1e-3);
@@ -253,7 +256,7 @@ TEST(Plant, StandsOnCrossFeet) {
   EXPECT_EQ(r.feet_down, 6);
 }
 
-TEST(Plant, ParsesGravityAndTerrainOrRefuses) {
+TEST(Plant, ParsesGravityOrRefuses) {
   double g = 0.0;
   EXPECT_TRUE(parse_gravity("mars", g));
   EXPECT_DOUBLE_EQ(g, robot::kMarsGravity_mps2);
@@ -261,11 +264,6 @@ TEST(Plant, ParsesGravityAndTerrainOrRefuses) {
   EXPECT_DOUBLE_EQ(g, 4.5);
   EXPECT_FALSE(parse_gravity("-1", g));
   EXPECT_FALSE(parse_gravity("jupiter", g));
-  TerrainConfig t;
-  EXPECT_TRUE(parse_terrain("slope:-10", t));
-  EXPECT_NEAR(t.slope_rad, -10.0 * robot::kDegToRad, 1e-12);
-  EXPECT_FALSE(parse_terrain("slope:45", t));
-  EXPECT_FALSE(parse_terrain("lava", t));
 }
 
 }  // namespace

@@ -126,7 +126,7 @@ double estop_while_walking(const std::shared_ptr<const fw::QuantisedPolicy>& pol
   const auto dir = std::filesystem::temp_directory_path() / ("boogie-estop-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   WalkSpec spec = scenario({at(0, 0.2, 0), at(2, 0.2, 0, Action::kEStop)}, 2.5, policy, seed);
-  spec.done.non_foot_contact = false;  // limp, it sinks onto its trunk
+  spec.done.trunk_contact = spec.done.leg_contact = false;  // limp, it sinks onto its trunk
   spec.done.min_cg_height_m = -1.0;
   spec.bus.log_dir = dir.string();
   run_walk(spec);

@@ -155,9 +155,14 @@ TEST(Walk, DoneCriteriaFireOnAFall) {
   s.rpy_rad = {1.0, 0.0, 0.0};
   EXPECT_EQ(check_done(DoneCriteria{}, s, 0.0).value_or(""), "roll");
   s.rpy_rad = {0.0, 0.0, 0.0};
-  s.non_foot_contact = true;
-  EXPECT_EQ(check_done(DoneCriteria{}, s, 0.0).value_or(""), "non_foot_contact");
-  s.non_foot_contact = false;
+  s.leg_contact = true;
+  EXPECT_EQ(check_done(DoneCriteria{}, s, 0.0).value_or(""), "leg_contact");
+  DoneCriteria stumbles;
+  stumbles.leg_contact = false;
+  EXPECT_FALSE(check_done(stumbles, s, 0.0).has_value());
+  s.trunk_contact = true;
+  EXPECT_EQ(check_done(stumbles, s, 0.0).value_or(""), "trunk_contact");
+  s.trunk_contact = s.leg_contact = false;
   EXPECT_FALSE(check_done(DoneCriteria{}, s, 0.0).has_value());
 }
 
@@ -180,31 +185,33 @@ TEST(Walk, TripodWalksThroughRealisticSensorNoise) {
               r.summary.heading_change_rad / robot::kDegToRad);
 }
 
-TEST(Walk, TripodWalksOnRoughGroundAndUpASlope) {
-  // Rough ground (1 cm bumps, 20 cm wavelength): the feet lift 2.9 cm, and a foot may still stub
-  // a bump with its tibia (a non-foot contact ends the walk). Which seeds do is chance: over 24
-  // seeds 17 walks ran the 10 s with the CPG at 1 kHz, 12 with μ 0.2 % higher, 13 with the 250 Hz
-  // CPG (docs/ARCHITECTURE.md, "MCU"). So the test asks for progress in every walk and, over
-  // eight seeds, half the time walked on average.
-  double walked_s = 0.0;
-  constexpr std::uint64_t kSeeds = 24;
-  for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
-    WalkSpec spec;
-    ASSERT_TRUE(plant::parse_terrain("rough", spec.plant.terrain));
-    spec.plant.terrain.seed = seed;
-    const WalkResult r = run_walk(spec);
-    // Measured 0.173-0.206 m/s while it walks (0.212 on flat ground).
-    EXPECT_GT(r.summary.mean_forward_velocity_mps, 0.15) << seed;
-    walked_s += r.summary.sim_time_s;
-    std::printf("[figure] tripod on rough ground, seed %llu: %.3f m/s forward for %.2f s, heading %+.1f deg, stopped: %s\n",
-                static_cast<unsigned long long>(seed), r.summary.mean_forward_velocity_mps, r.summary.sim_time_s,
-                r.summary.heading_change_rad / robot::kDegToRad, r.summary.done_reason.value_or("no").c_str());
+TEST(Walk, TripodWalksOnRoughGroundOverStepsAndUpASlope) {
+  // The bare tripod (no policy, no host): the feet lift 2.9 cm. On rough ground of 1 cm every
+  // walk runs its 10 s and no leg touches the ground. Over 2 cm blocks the shins catch the edges
+  // (0.95-2.24 s of the 10 s, measured), a stumble and not a fall on a heightfield (DoneCriteria::
+  // leg_contact); it slows and yaws, but walks on.
+  struct Ground {
+    const char* spec;
+    std::uint64_t seeds;
+    double min_vx_mps;
+  };
+  for (const Ground& g : {Ground{"rough:0.01", 12, 0.18}, Ground{"steps:0.02", 4, 0.06}}) {
+    for (std::uint64_t seed = 1; seed <= g.seeds; ++seed) {
+      WalkSpec spec;
+      ASSERT_EQ(plant::parse_terrain(g.spec, spec.plant.terrain), "");
+      spec.plant.terrain.seed = seed;
+      const WalkResult r = run_walk(spec);
+      // Measured: rough 0.185-0.212 m/s (0.212 on flat ground); steps 0.083-0.164 m/s.
+      EXPECT_FALSE(r.summary.fell) << g.spec << " seed " << seed << ": " << r.summary.done_reason.value_or("");
+      EXPECT_DOUBLE_EQ(r.summary.sim_time_s, spec.duration_s) << g.spec << " seed " << seed;
+      EXPECT_GT(r.summary.mean_forward_velocity_mps, g.min_vx_mps) << g.spec << " seed " << seed;
+      std::printf("[figure] tripod on %s, seed %llu: %.3f m/s forward for %.2f s, heading %+.1f deg, legs on the ground %.3f s\n", g.spec,
+                  static_cast<unsigned long long>(seed), r.summary.mean_forward_velocity_mps, r.summary.sim_time_s,
+                  r.summary.heading_change_rad / robot::kDegToRad, r.summary.leg_contact_s);
+    }
   }
-  // Measured: 16 of 24 walk the 10 s, 8.13 s on average (on 8 seeds, 3 to 5 of them fell as small changes moved
-  // the plant: 8 seeds were too few to judge by).
-  EXPECT_GE(walked_s / kSeeds, 7.5);
   WalkSpec slope;
-  ASSERT_TRUE(plant::parse_terrain("slope:5", slope.plant.terrain));
+  ASSERT_EQ(plant::parse_terrain("slope:5", slope.plant.terrain), "");
   const WalkResult r = run_walk(slope);
   EXPECT_FALSE(r.summary.done_reason.has_value()) << r.summary.done_reason.value_or("");
   EXPECT_GT(r.summary.mean_forward_velocity_mps, 0.9 * 0.182);  // measured 0.182 m/s

@@ -80,7 +80,6 @@ struct Randomisation {
   double friction_fraction = 0.0;  ///< the ground's friction × U(1 − f, 1 + f)
   double gravity_fraction = 0.0;   ///< gravity × U(1 − f, 1 + f) (the controller keeps its own)
   bool sensor_noise = false;       ///< plant::SensorConfig::realistic
-  bool rough_terrain = false;      ///< rough ground with the episode's bumps
 };
 
 /// The host's commands in an episode: training draws them from the episode's seed (the firmware

@@ -30,7 +30,8 @@ struct PlantState {
   JointArray tau_Nm{};     ///< torque the servo produces (command saturated to ±10 N·m)
   LegArray foot_force_N{}; ///< normal force on each foot
   std::array<bool, robot::kNumLegs> foot_contact{};
-  bool non_foot_contact = false;   ///< trunk or a segment touches the ground (an isdone criterion)
+  bool trunk_contact = false;      ///< the trunk touches the ground (fallen)
+  bool leg_contact = false;        ///< a coxa, femur or tibia touches it (the thesis' isdone; on terrain, a stumble)
   double max_penetration_m = 0.0;  ///< deepest contact of this step
 };
 

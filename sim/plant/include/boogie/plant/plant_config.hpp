@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "boogie/common/robot.hpp"
+#include "boogie/plant/terrain.hpp"
 
 namespace boogie::plant {
 
@@ -16,19 +17,6 @@ enum class FootShape : std::uint8_t {
   kHemisphere,  ///< one 0.008 m hemisphere (thesis fig. 5.7a, the default)
   kCross,       ///< five 0.002 m hemispheres in a cross (fig. 5.7b)
 };
-
-enum class TerrainKind : std::uint8_t { kFlat, kRough, kSlope };
-
-struct TerrainConfig {
-  TerrainKind kind = TerrainKind::kFlat;
-  double amplitude_m = 0.01;   ///< rough: peak height of the bumps
-  double wavelength_m = 0.2;   ///< rough: spatial period of the bumps
-  std::uint64_t seed = 1;      ///< rough: random phases
-  double slope_rad = 0.0;      ///< slope: uphill along +x for a positive angle
-};
-
-/// Parses "flat", "rough" or "slope:DEG"; false otherwise.
-bool parse_terrain(std::string_view text, TerrainConfig& terrain);
 
 enum class Stepper : std::uint8_t {
   kWorldStep,  ///< dWorldStep: exact LCP; the reference (correct for this robot)

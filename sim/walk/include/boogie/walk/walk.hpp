@@ -46,7 +46,11 @@ struct DoneCriteria {
   double max_abs_roll_rad = 0.7854;
   double max_abs_pitch_rad = 0.7854;
   double max_abs_yaw_rad = 1.5708;
-  bool non_foot_contact = true;    ///< any trunk or segment contact with the ground
+  bool trunk_contact = true;        ///< the trunk on the ground
+  /// A coxa, femur or tibia on the ground: the thesis' "any of the 18 joints touches the ground",
+  /// for its flat ground. On a heightfield (rough, steps, mixed) a walk ignores it: a shin that
+  /// catches a block's edge has stumbled, not fallen (the summary counts it).
+  bool leg_contact = true;
 };
 
 /// The criterion that fired, or nullopt. Heights are above the ground under the CG.
@@ -198,6 +202,8 @@ struct BusReport {
 };
 
 struct WalkSummary {
+  std::string terrain = "flat";            ///< the ground, as plant::parse_terrain reads it
+  std::uint64_t terrain_seed = 0;          ///< which ground of that kind (flat and slope have one)
   double distance_m = 0.0;                 ///< planar displacement of the CG, start to end
   double max_distance_from_start_m = 0.0;  ///< the CG's farthest planar distance from where it started
   double mean_forward_velocity_mps = 0.0;  ///< Δx / time
@@ -242,6 +248,7 @@ struct WalkSummary {
   /// none when it moved slower than kMinTransportSpeed_mps.
   std::optional<double> cost_of_transport;
   double max_penetration_m = 0.0;
+  double leg_contact_s = 0.0;  ///< time a coxa, femur or tibia touched the ground (a stumble on a heightfield)
   std::optional<BusReport> bus;
   std::vector<CommandTracking> command_tracking;  ///< a scripted walk's segments
   std::optional<MissionReport> mission;
