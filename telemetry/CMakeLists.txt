@@ -4,7 +4,7 @@ find_program(BOOGIE_LCM_GEN lcm-gen REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 
-set(types trunk_state_t joint_states_t commands_t cpg_state_t policy_action_t reward_terms_t bus_stats_t host_command_t)
+set(types trunk_state_t joint_states_t commands_t cpg_state_t policy_action_t reward_terms_t bus_stats_t host_command_t world_t)
 set(generated_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(headers "")
 foreach(type IN LISTS types)

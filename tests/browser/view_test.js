@@ -3,7 +3,8 @@
 //
 // Walks the robot for 2 s (seeded), serves the run with `boogie view --port 0`, loads the page,
 // and checks the screenshot (not blank; the background at a corner, the trunk at its centre's
-// projection, green feet where the feet in contact project; the commanded path), that scrubbing the time slider
+// projection, green feet where the feet in contact project; the commanded path; a walk on steps'
+// terrain drawn with its blocks), that scrubbing the time slider
 // changes the pose and the picture, that play advances the time, and that SIGTERM stops the
 // server with exit 0. Screenshots stay in WORK_DIR. Any failure: exit 1 and one line naming it.
 //
@@ -228,10 +229,49 @@ async function main() {
   check(/^t = \d+\.\d{3} s \/ \d+\.\d{3} s$/.test(readout), `the time readout reads '${readout}'`);
   console.log(`view_test: play at 4x ran the time from 0.2 s past 0.6 s; the readout says '${readout}'`);
 
-  await browser.close();
-  browser = null;
   const end = await stopServer();
   check(end.code === 0, `boogie view ended with ${end.code ?? end.signal} on SIGTERM, not 0`);
+
+  // The terrain: a walk onto 3 cm blocks. The page draws the ground from the run's BOOGIE_WORLD;
+  // a block's top, beside the robot, is the high ground's colour, the ground before it the low.
+  const stepsDir = path.join(workDir, 'steps');
+  const stepsWalk = spawnSync(boogie, ['walk', '--duration', '2', '--seed', '2', '--terrain', 'steps:0.03', '--no-plots', '--out', stepsDir],
+    { encoding: 'utf8' });
+  check(stepsWalk.status === 0, `boogie walk on steps failed (${stepsWalk.status}): ${(stepsWalk.stderr || '').trim().split('\n').pop()}`);
+  await page.goto(await startServer(stepsDir));
+  await page.waitForFunction(() => window.boogie && (window.boogie.ready || window.boogie.error), null, { timeout: 60000 });
+  check(!(await page.evaluate(() => window.boogie.error)), 'the page of the walk on steps failed');
+  const ground = await page.evaluate(async () => {
+    const t = (await (await fetch('replay.json')).json()).terrain;
+    return { terrain: window.boogie.terrain, grid: t && { nx: t.nx, ny: t.ny, origin: t.origin_m, step: t.step_m, z: t.z_m } };
+  });
+  check(ground.terrain === 'steps:0.03' && ground.grid, `the page shows terrain '${ground.terrain}', not steps:0.03`);
+  await page.click('#play');  // pause at 0
+  await scrubTo(page, 0);
+  const g = ground.grid;
+  const heightAt = (x, y) => g.z[Math.round((y - g.origin[1]) / g.step) * g.nx + Math.round((x - g.origin[0]) / g.step)];
+  // In front of the robot, between its front feet and the camera: the first block's top, and the ground before it.
+  const y = -0.1;
+  let onBlock = null;
+  for (let x = 0.36; x < 1.0 && onBlock === null; x += 0.01) if (heightAt(x, y) === 0.03 && heightAt(x + 0.05, y) === 0.03) onBlock = x + 0.02;
+  check(onBlock !== null, 'no block top within 1 m of the start in the replay\'s terrain');
+  const s = await shot(page, 'view-steps.png');
+  const pixelAt = async (x, z) => {
+    const p = await page.evaluate((q) => window.boogie.project(q[0], q[1], q[2]), [x, y, z]);
+    check(p.visible && p.x >= 0 && p.y >= 0 && p.x < s.width && p.y < s.height, `(${x.toFixed(2)}, ${y}, ${z}) projects off the page: ${JSON.stringify(p)}`);
+    return s.rgb(p.x, p.y);
+  };
+  const top = await pixelAt(onBlock, 0.03);
+  const low = await pixelAt(0.3, 0.0);
+  const bright = (c) => (c[0] + c[1] + c[2]) / 3;
+  // Measured: block top 141, ground 66 (the two colours, lit alike); with no terrain drawn both are the background.
+  check(!near(low, colours.background, 6), `the ground before the block is the background ${low}: no terrain drawn`);
+  check(bright(top) > bright(low) + 30, `the block's top ${top} is not lighter than the ground before it ${low}`);
+  console.log(`view_test: steps:0.03: block top at x = ${onBlock.toFixed(2)} m is ${top}, the ground at 0.3 m is ${low}`);
+  await browser.close();
+  browser = null;
+  const endSteps = await stopServer();
+  check(endSteps.code === 0, `boogie view of the steps ended with ${endSteps.code ?? endSteps.signal} on SIGTERM, not 0`);
   console.log(`view_test: passed (${info.frames} frames, screenshots in ${workDir})`);
 }
 

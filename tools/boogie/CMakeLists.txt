@@ -8,7 +8,7 @@ find_package(Threads REQUIRED)
 # tests link them.
 add_library(boogie_replay STATIC replay.cpp view_server.cpp)
 target_include_directories(boogie_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(boogie_replay PUBLIC boogie_common boogie_telemetry nlohmann_json::nlohmann_json Threads::Threads
+target_link_libraries(boogie_replay PUBLIC boogie_common boogie_terrain boogie_telemetry nlohmann_json::nlohmann_json Threads::Threads
                       PRIVATE PkgConfig::HTTPLIB boogie_warnings)
 
 add_executable(boogie

@@ -21,6 +21,7 @@
 #include "boogie_lcm/commands_t.hpp"
 #include "boogie_lcm/cpg_state_t.hpp"
 #include "boogie_lcm/host_command_t.hpp"
+#include "boogie_lcm/world_t.hpp"
 #include "boogie_lcm/joint_states_t.hpp"
 #include "boogie_lcm/policy_action_t.hpp"
 #include "boogie_lcm/reward_terms_t.hpp"
@@ -59,7 +60,8 @@ bool row(const telemetry::LcmLogEvent& e, std::map<std::string, ChannelRows>& ta
     if (telemetry::decode_checked(m, e.data, e.datalen) < 0) throw std::runtime_error("a message on " + e.channel + " does not decode");
   };
   const char* const known[] = {telemetry::kTrunkChannel, telemetry::kJointsChannel, telemetry::kCommandsChannel, telemetry::kCpgChannel,
-                               telemetry::kPolicyChannel, telemetry::kRewardChannel, telemetry::kBusChannel, telemetry::kHostChannel};
+                               telemetry::kPolicyChannel, telemetry::kRewardChannel, telemetry::kBusChannel, telemetry::kHostChannel,
+                               telemetry::kWorldChannel};
   if (std::none_of(std::begin(known), std::end(known), [&](const char* c) { return e.channel == c; })) return false;
   ChannelRows& t = tables[e.channel];
   std::ostringstream& o = t.rows;
@@ -121,6 +123,11 @@ bool row(const telemetry::LcmLogEvent& e, std::map<std::string, ChannelRows>& ta
     o << m.utime << ',' << m.action << ',' << m.gait << ',' << m.vx_mps << ',' << m.wz_rad_s << ',' << m.mode << ',' << m.held_vx_mps << ','
       << m.held_wz_rad_s << ',' << +m.seeking;
     values(o, m.waypoint_m);
+  } else if (e.channel == telemetry::kWorldChannel) {
+    boogie_lcm::world_t m{};
+    decode(m);
+    if (t.header.empty()) t.header = "utime_us,terrain,terrain_seed,gravity_mps2";
+    o << m.utime << ',' << m.terrain << ',' << m.terrain_seed << ',' << m.gravity_mps2;
   }
   o << '\n';
   ++t.count;

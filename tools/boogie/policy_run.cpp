@@ -58,6 +58,9 @@ void record_policy_episode(const train::Policy& policy, std::uint64_t seed, tele
   const walk::WalkResult result = train::play_episode(env, policy.actor, seed, {}, on_step).walk;
   // In time order: each action as it takes effect, each step's reward once it ends.
   WalkTelemetry t({&log}, WalkTelemetry::Reward::kFromEnv);
+  plant::PlantConfig world = c.walk.plant;
+  world.terrain.seed = seed;  // as the environment draws each episode's ground
+  t.world(world);
   std::size_t next_action = 0, next_reward = 0;
   for (const walk::WalkSample& s : result.trace) {
     for (; next_action < steps.size() && steps[next_action].start_s <= s.t_s; ++next_action) {

@@ -14,6 +14,7 @@
 #include "boogie/telemetry/lcm_log_reader.hpp"
 #include "boogie_lcm/commands_t.hpp"
 #include "boogie_lcm/host_command_t.hpp"
+#include "boogie_lcm/world_t.hpp"
 #include "boogie_lcm/joint_states_t.hpp"
 #include "boogie_lcm/trunk_state_t.hpp"
 
@@ -154,7 +155,42 @@ nlohmann::json rounded_points(const std::vector<Point3>& points) {
   return a;
 }
 
+/// Heights to 0.1 mm: a 5 mm step's edge keeps its place, and 250,000 samples stay near 2 MB.
+nlohmann::json terrain_json(const TerrainGrid& g) {
+  nlohmann::json z = nlohmann::json::array();
+  for (double h : g.z_m) z.push_back(std::round(h * 1e4) / 1e4);
+  return {{"spec", g.spec}, {"origin_m", {g.x0_m, g.y0_m}}, {"step_m", g.step_m}, {"nx", g.nx}, {"ny", g.ny}, {"z_m", std::move(z)}};
+}
+
 }  // namespace
+
+TerrainGrid terrain_grid(const plant::TerrainConfig& config, std::span<const ReplayFrame> frames, double margin_m) {
+  TerrainGrid g;
+  g.spec = plant::terrain_spec(config);
+  if (frames.empty()) return g;
+  double x_lo = frames.front().position_m[0], x_hi = x_lo, y_lo = frames.front().position_m[1], y_hi = y_lo;
+  for (const ReplayFrame& f : frames) {
+    x_lo = std::min(x_lo, f.position_m[0]);
+    x_hi = std::max(x_hi, f.position_m[0]);
+    y_lo = std::min(y_lo, f.position_m[1]);
+    y_hi = std::max(y_hi, f.position_m[1]);
+  }
+  x_lo -= margin_m, x_hi += margin_m, y_lo -= margin_m, y_hi += margin_m;
+  const double area = (x_hi - x_lo) * (y_hi - y_lo);
+  g.step_m = std::max(0.01, std::sqrt(area / static_cast<double>(kMaxTerrainSamples)) * 1.01);
+  g.nx = static_cast<std::size_t>(std::floor((x_hi - x_lo) / g.step_m)) + 1;
+  g.ny = static_cast<std::size_t>(std::floor((y_hi - y_lo) / g.step_m)) + 1;
+  g.x0_m = x_lo;
+  g.y0_m = y_lo;
+  const plant::Terrain terrain(config);
+  g.z_m.reserve(g.nx * g.ny);
+  for (std::size_t j = 0; j < g.ny; ++j) {
+    for (std::size_t i = 0; i < g.nx; ++i) {
+      g.z_m.push_back(terrain.height(g.x0_m + static_cast<double>(i) * g.step_m, g.y0_m + static_cast<double>(j) * g.step_m));
+    }
+  }
+  return g;
+}
 
 nlohmann::json to_json(const Replay& replay) {
   nlohmann::json vertices = nlohmann::json::array();
@@ -187,6 +223,7 @@ nlohmann::json to_json(const Replay& replay) {
           {"samples", replay.samples},
           {"commanded_m", rounded_points(replay.commanded_m)},
           {"waypoints_m", rounded_points(replay.waypoints_m)},
+          {"terrain", replay.terrain ? terrain_json(*replay.terrain) : nlohmann::json(nullptr)},
           {"max_frames_per_s", kReplayMaxFramesPerSecond},
           {"frames", std::move(frames)}};
 }
@@ -254,6 +291,23 @@ std::vector<RunSample> read_run_samples_from_bytes(std::string_view log, const s
     throw std::runtime_error("'" + name + "' holds no trunk, joint and torque telemetry of one time");
   }
   return samples;
+}
+
+std::optional<plant::TerrainConfig> read_run_terrain(const std::filesystem::path& lcmlog) {
+  const std::string bytes = telemetry::read_log_file(lcmlog);
+  telemetry::LcmLogReader reader(bytes);
+  for (const telemetry::LcmLogEvent* e = reader.next(); e != nullptr; e = reader.next()) {
+    if (e->channel != telemetry::kWorldChannel) continue;
+    boogie_lcm::world_t m{};
+    if (telemetry::decode_checked(m, e->data, e->datalen) < 0) {
+      throw std::runtime_error("a message on " + e->channel + " in '" + lcmlog.string() + "' does not decode");
+    }
+    plant::TerrainConfig t;
+    t.seed = static_cast<std::uint64_t>(m.terrain_seed);
+    if (const std::string problem = plant::parse_terrain(m.terrain, t); !problem.empty()) throw std::runtime_error("'" + lcmlog.string() + "': " + problem);
+    return t;
+  }
+  return std::nullopt;
 }
 
 }  // namespace boogie::cli

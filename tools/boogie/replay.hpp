@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "boogie/common/robot.hpp"
+#include "boogie/plant/terrain.hpp"
 
 namespace boogie::cli {
 
@@ -60,6 +61,20 @@ struct ReplayFrame {
   std::array<ReplayLeg, robot::kNumLegs> legs{};
 };
 
+/// The ground under a replay: plant::Terrain's heights on a regular grid over the CG's path.
+struct TerrainGrid {
+  std::string spec;       ///< as plant::parse_terrain reads it
+  double x0_m = 0.0;      ///< the first sample's x and y, world
+  double y0_m = 0.0;
+  double step_m = 0.01;   ///< spacing of the samples in x and y
+  std::size_t nx = 0;     ///< samples along x ...
+  std::size_t ny = 0;     ///< ... and y
+  std::vector<double> z_m;  ///< row by row: z_m[j * nx + i] at (x0 + i·step, y0 + j·step)
+};
+
+/// At most this many samples in a terrain grid (the step grows past 1 cm to keep within it).
+inline constexpr std::size_t kMaxTerrainSamples = 250000;
+
 struct Replay {
   std::vector<ReplayFrame> frames;  ///< in time order
   std::size_t samples = 0;          ///< the run's samples they were taken from
@@ -68,6 +83,8 @@ struct Replay {
   std::vector<Point3> commanded_m;
   /// A mission's waypoints in the world, in the order sought, at the first sample's height.
   std::vector<Point3> waypoints_m;
+  /// The ground when it is not flat (flat: the page's grid at z = 0).
+  std::optional<TerrainGrid> terrain;
 };
 
 /// At most this many frames per simulated second: the page's refresh rate, no more.
@@ -84,6 +101,10 @@ ReplayLeg leg_in_world(std::size_t leg, const Point3& position_m, const std::arr
 /// integrates every sample's command over the time to the next. Pure; no samples, no frames.
 Replay make_replay(std::span<const RunSample> samples);
 
+/// The heights of `terrain` over the frames' CG path and `margin_m` around it, every 1 cm (more
+/// if the area needs more than kMaxTerrainSamples). No frames: an empty grid.
+TerrainGrid terrain_grid(const plant::TerrainConfig& terrain, std::span<const ReplayFrame> frames, double margin_m = 0.6);
+
 /// The replay as the page reads it (`/replay.json`): {"geometry": {...}, "frames": [...]}, the
 /// geometry being the trunk's hexagon vertices in the body frame, its height, the foot and
 /// segment radii and the torque limit.
@@ -98,5 +119,8 @@ std::vector<RunSample> read_run_samples(const std::filesystem::path& lcmlog);
 /// The same from the log's bytes in memory (what read_run_samples reads the file into; the fuzz
 /// target's entry), `name` naming it in the messages.
 std::vector<RunSample> read_run_samples_from_bytes(std::string_view log, const std::string& name);
+/// The ground an LCM log's BOOGIE_WORLD names; nullopt: the log has none (one from before the
+/// channel, or a firmware's own). std::runtime_error naming the file if it names a bad terrain.
+std::optional<plant::TerrainConfig> read_run_terrain(const std::filesystem::path& lcmlog);
 
 }  // namespace boogie::cli

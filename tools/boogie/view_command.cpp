@@ -31,10 +31,12 @@ std::string replay_json(const std::filesystem::path& dir) {
     throw std::runtime_error("'" + dir.string() + "' holds no telemetry.lcmlog (boogie walk and boogie sim write one)");
   }
   const std::vector<RunSample> samples = read_run_samples(log);
-  const Replay replay = make_replay(samples);
+  Replay replay = make_replay(samples);
   if (replay.frames.empty()) {
     throw std::runtime_error("'" + log.string() + "' has no sample with the robot's pose and joint angles (a firmware's own log has none)");
   }
+  const std::optional<plant::TerrainConfig> terrain = read_run_terrain(log);
+  if (terrain && terrain->kind != plant::TerrainKind::kFlat) replay.terrain = terrain_grid(*terrain, replay.frames);
   std::fprintf(stderr, "boogie view: %s, %.3f s, %zu frames of %zu samples\n", log.string().c_str(), samples.back().t_s,
                replay.frames.size(), replay.samples);
   return to_json(replay).dump();

@@ -166,6 +166,7 @@ void run(const WalkOptions& input) {
   run_spec.bus.log_dir = dir.string();  // candump logs, one per bus
   // SIGINT or SIGTERM: the walk ends after the tick it is in and everything up to it is written.
   const std::atomic<bool>& stop = catch_stop_signals();
+  telemetry.world(run_spec.plant);
   const walk::WalkResult result = walk::run_walk(run_spec, progress, [&](const walk::WalkSample& s) { telemetry.sample(s); }, &stop);
   if (tty) std::fprintf(stderr, "\r%30s\r", "");
 

@@ -11,6 +11,7 @@
 #include "boogie_lcm/policy_action_t.hpp"
 #include "boogie_lcm/reward_terms_t.hpp"
 #include "boogie_lcm/trunk_state_t.hpp"
+#include "boogie_lcm/world_t.hpp"
 
 namespace boogie::cli {
 
@@ -35,6 +36,15 @@ boogie_lcm::reward_terms_t reward_message(double t_s, const env::RewardTerms& te
 }  // namespace
 
 WalkTelemetry::WalkTelemetry(std::vector<telemetry::Publisher*> sinks, Reward reward) : sinks_(std::move(sinks)), reward_(reward) {}
+
+void WalkTelemetry::world(const plant::PlantConfig& plant) {
+  boogie_lcm::world_t m{};
+  m.utime = 0;
+  m.terrain = plant::terrain_spec(plant.terrain);
+  m.terrain_seed = static_cast<std::int64_t>(plant.terrain.seed);
+  m.gravity_mps2 = plant.gravity_mps2;
+  publish(telemetry::kWorldChannel, m, 0);
+}
 
 void WalkTelemetry::sample(const walk::WalkSample& s) {
   const std::int64_t utime = to_utime(s.t_s);

@@ -1,7 +1,8 @@
 // A walk's record as LCM telemetry (telemetry/lcm), sent as the walk goes: per traced tick the
 // trunk, the joints, the applied torques and (where the firmware runs in this process) the CPG;
 // each policy action as it takes effect; eq. 4.1's reward terms every 50 ms; a commanded walk's
-// host command (100 Hz and on every change); at the end each bus's statistics.
+// host command (100 Hz and on every change); at the end each bus's statistics. First of all, the
+// world: the terrain and gravity.
 #pragma once
 
 #include <array>
@@ -25,6 +26,8 @@ class WalkTelemetry {
 
   WalkTelemetry(std::vector<telemetry::Publisher*> sinks, Reward reward);
 
+  /// The ground and gravity of the run, once before its first tick.
+  void world(const plant::PlantConfig& plant);
   /// One traced tick.
   void sample(const walk::WalkSample& s);
   /// The controller's CPG state, and its policy's action if a new one took effect.

@@ -23,6 +23,7 @@
 #include "boogie_lcm/joint_states_t.hpp"
 #include "boogie_lcm/policy_action_t.hpp"
 #include "boogie_lcm/trunk_state_t.hpp"
+#include "boogie_lcm/world_t.hpp"
 #include "replay.hpp"
 
 namespace boogie::cli {
@@ -283,6 +284,67 @@ TEST(ReplayLog, ReadsTheTimeStampsThatCarryTrunkJointsAndTorques) {
   EXPECT_FALSE(s[1].contact[2]);
   EXPECT_DOUBLE_EQ(s[1].q_rad[robot::joint_index(3, robot::Joint::kAnkle)], -1.5);
   EXPECT_DOUBLE_EQ(s[1].tau_Nm[7], 2.0);
+}
+
+// The ground the page draws: the terrain's own heights, on a 1 cm grid over the path and 0.6 m
+// around it, and coarser rather than past kMaxTerrainSamples.
+TEST(Replay, TheTerrainGridIsTheTerrainsHeightsOverThePath) {
+  plant::TerrainConfig config;
+  config.seed = 4;
+  ASSERT_EQ(plant::parse_terrain("steps:0.03", config), "");
+  std::vector<ReplayFrame> frames(2);
+  frames[1].position_m = {2.0, -0.5, 0.08};
+  const TerrainGrid g = terrain_grid(config, frames);
+  EXPECT_EQ(g.spec, "steps:0.03");
+  EXPECT_DOUBLE_EQ(g.step_m, 0.01);
+  EXPECT_NEAR(g.x0_m, -0.6, 1e-12);
+  EXPECT_NEAR(g.y0_m, -1.1, 1e-12);
+  EXPECT_GE(g.x0_m + static_cast<double>(g.nx - 1) * g.step_m, 2.6 - g.step_m);
+  EXPECT_GE(g.y0_m + static_cast<double>(g.ny - 1) * g.step_m, 0.6 - g.step_m);
+  ASSERT_EQ(g.z_m.size(), g.nx * g.ny);
+  const plant::Terrain terrain(config);
+  int high = 0;
+  for (std::size_t j = 0; j < g.ny; j += 7) {
+    for (std::size_t i = 0; i < g.nx; i += 3) {
+      const double z = terrain.height(g.x0_m + static_cast<double>(i) * g.step_m, g.y0_m + static_cast<double>(j) * g.step_m);
+      EXPECT_DOUBLE_EQ(g.z_m[j * g.nx + i], z);
+      high += z > 0.0 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(high, 100);  // the blocks are in it
+  std::vector<ReplayFrame> far(2);
+  far[1].position_m = {40.0, 20.0, 0.08};
+  const TerrainGrid coarse = terrain_grid(config, far);
+  EXPECT_LE(coarse.nx * coarse.ny, kMaxTerrainSamples);
+  EXPECT_GT(coarse.step_m, 0.05);
+}
+
+TEST(ReplayLog, ReadsTheTerrainTheWorldChannelNames) {
+  const auto path = std::filesystem::temp_directory_path() / ("boogie-world-" + std::to_string(::getpid()) + ".lcmlog");
+  const auto write = [&](const std::string& spec) {
+    telemetry::LcmLogWriter log(path);
+    boogie_lcm::world_t w{};
+    w.terrain = spec;
+    w.terrain_seed = 9;
+    w.gravity_mps2 = 3.721;
+    log.publish(telemetry::kWorldChannel, w, 0);
+    log.commit();
+  };
+  write("rough:0.02");
+  const std::optional<plant::TerrainConfig> t = read_run_terrain(path);
+  ASSERT_TRUE(t.has_value());
+  EXPECT_EQ(plant::terrain_spec(*t), "rough:0.02");
+  EXPECT_EQ(t->seed, 9U);
+  write("lava");
+  try {
+    (void)read_run_terrain(path);
+    ADD_FAILURE() << "a bad terrain was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("terrain 'lava': unknown"), std::string::npos) << e.what();
+  }
+  { telemetry::LcmLogWriter empty(path); empty.commit(); }
+  EXPECT_FALSE(read_run_terrain(path).has_value());  // a log from before the channel
+  std::filesystem::remove(path);
 }
 
 TEST(ReplayLog, RefusesAFileThatIsNoTelemetry) {

@@ -12,6 +12,9 @@ const kFreeFootColour = 0x404652;
 const kTrailColour = 0xffd23c;
 // The commanded path (where the host's command would have taken the CG) and a mission's waypoints.
 const kCommandedColour = 0x38c8ff;
+// The terrain (when not flat): low ground dark, high ground light, as a relief shaded by the sun.
+const kTerrainLow = new THREE.Color(0x3a4356);
+const kTerrainHigh = new THREE.Color(0x8a93a8);
 // Feet drawn larger than their 8 mm sphere so that they show past the 10 mm tibia.
 const kFootDrawScale = 1.6;
 
@@ -63,6 +66,44 @@ function buildTrunk(geometry) {
   return trunk;
 }
 
+// The terrain's samples (row by row, x fastest) as a triangle mesh, coloured by height.
+function buildTerrain(t) {
+  const { nx, ny, step_m: step, z_m: z } = t;
+  const [x0, y0] = t.origin_m;
+  const positions = new Float32Array(nx * ny * 3);
+  const colours = new Float32Array(nx * ny * 3);
+  let lo = Infinity;
+  let hi = -Infinity;
+  for (const h of z) {
+    lo = Math.min(lo, h);
+    hi = Math.max(hi, h);
+  }
+  const colour = new THREE.Color();
+  for (let j = 0; j < ny; ++j) {
+    for (let i = 0; i < nx; ++i) {
+      const k = j * nx + i;
+      positions.set([x0 + i * step, y0 + j * step, z[k]], 3 * k);
+      colour.lerpColors(kTerrainLow, kTerrainHigh, hi > lo ? (z[k] - lo) / (hi - lo) : 0.5);
+      colours.set([colour.r, colour.g, colour.b], 3 * k);
+    }
+  }
+  const index = [];
+  for (let j = 0; j + 1 < ny; ++j) {
+    for (let i = 0; i + 1 < nx; ++i) {
+      const a = j * nx + i;
+      index.push(a, a + 1, a + nx + 1, a, a + nx + 1, a + nx);
+    }
+  }
+  const geometry = new THREE.BufferGeometry();
+  geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
+  geometry.setAttribute('color', new THREE.BufferAttribute(colours, 3));
+  geometry.setIndex(index);
+  geometry.computeVertexNormals();
+  const mesh = new THREE.Mesh(geometry, new THREE.MeshLambertMaterial({ vertexColors: true }));
+  mesh.name = 'terrain';
+  return mesh;
+}
+
 async function main() {
   const response = await fetch('replay.json');
   if (!response.ok) throw new Error(`replay.json: HTTP ${response.status}`);
@@ -89,11 +130,20 @@ async function main() {
   sun.position.set(0.4, -0.6, 1.0);
   scene.add(sun);
 
-  // The ground: a grid in the xy plane, 10 cm cells, centred on the start.
-  const grid = new THREE.GridHelper(3, 30, 0x56607a, 0x343c4e);
-  grid.rotation.x = Math.PI / 2;
-  grid.position.set(start.x, start.y, 0);
-  scene.add(grid);
+  // The ground: the run's terrain as a mesh on its samples, or (flat) a grid in the xy plane,
+  // 10 cm cells, centred on the start.
+  const terrain = replay.terrain;
+  if (terrain) {
+    scene.add(buildTerrain(terrain));
+    hook.terrain = terrain.spec;
+  } else {
+    const grid = new THREE.GridHelper(3, 30, 0x56607a, 0x343c4e);
+    grid.rotation.x = Math.PI / 2;
+    grid.position.set(start.x, start.y, 0);
+    scene.add(grid);
+    hook.terrain = 'flat';
+  }
+  document.getElementById('terrain').textContent = `ground: ${hook.terrain}`;
 
   const trunk = buildTrunk(geometry);
   scene.add(trunk);

@@ -30,6 +30,7 @@ inline constexpr const char* kPolicyChannel = "BOOGIE_POLICY";      ///< boogie_
 inline constexpr const char* kRewardChannel = "BOOGIE_REWARD";      ///< boogie_lcm::reward_terms_t
 inline constexpr const char* kBusChannel = "BOOGIE_BUS";            ///< boogie_lcm::bus_stats_t
 inline constexpr const char* kHostChannel = "BOOGIE_HOST";          ///< boogie_lcm::host_command_t (commanded walks, 100 Hz)
+inline constexpr const char* kWorldChannel = "BOOGIE_WORLD";        ///< boogie_lcm::world_t (once, at the start)
 
 /// Where telemetry goes: an LCM log file (the default) or a live LCM stream.
 class Publisher {
