@@ -32,7 +32,7 @@ boogie_unit_test(core_test
   unit/core/motion_test.cpp
   unit/core/firmware_runner_test.cpp)
 
-boogie_unit_test(plant_test unit/plant/plant_test.cpp unit/plant/sensors_test.cpp unit/plant/terrain_test.cpp)
+boogie_unit_test(plant_test unit/plant/plant_test.cpp unit/plant/sensors_test.cpp unit/plant/terrain_test.cpp unit/plant/servo_test.cpp)
 target_link_libraries(plant_test PRIVATE boogie_plant)
 
 boogie_unit_test(bus_test unit/bus/busload_test.cpp unit/bus/virtual_bus_test.cpp unit/bus/lock_step_gate_test.cpp)

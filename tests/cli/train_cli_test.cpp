@@ -18,6 +18,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
 
@@ -232,7 +233,8 @@ namespace {
 TEST(TrainCli, EvalHoldsACommandAndReportsItsTracking) {
   const CliResult r = run_boogie(std::string("eval --policy ") + BOOGIE_DEFAULT_POLICY + " --episodes 2 --duration 5 --command 0.2,0 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  ASSERT_NE(r.out.find("\"command_tracking\": {\"command\": \"0.2,0\""), std::string::npos) << r.out;
+  const nlohmann::json report = nlohmann::json::parse(r.out);
+  ASSERT_EQ(report["command_tracking"]["command"], "0.2,0") << r.out;
   const double vx_error = json_number(r.out, "vx_rms_error_mps");
   const double worst = json_number(r.out, "worst_vx_rms_error_mps");
   const double v = json_number(r.out, "mean_forward_velocity_mps");
@@ -252,7 +254,38 @@ TEST(TrainCli, EvalHoldsACommandAndReportsItsTracking) {
   EXPECT_GT(json_number(r.out, "mean_mechanical_power_W"), 1.0);
   const CliResult none = run_boogie(std::string("eval --policy ") + BOOGIE_DEFAULT_POLICY + " --episodes 1 --duration 2 --json");
   ASSERT_EQ(none.exit_code, 0) << none.err;
-  EXPECT_NE(none.out.find("\"command_tracking\": null"), std::string::npos) << none.out;
+  EXPECT_TRUE(nlohmann::json::parse(none.out)["command_tracking"].is_null()) << none.out;
+}
+
+// `boogie eval` in another world, and of a constant action (the fixed settings' sweep): the
+// share of steps at each bound is the action's own, successes need no fall and half the way the
+// command would have taken the robot, and the report names the world.
+TEST(TrainCli, EvalScoresAConstantActionInAWorldItNames) {
+  const CliResult c = run_boogie("eval --action=0,-0.5,-1 --episodes 2 --duration 3 --command 0.3,0 --payload 0.5 --json");
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  const nlohmann::json j = nlohmann::json::parse(c.out);
+  EXPECT_TRUE(j["policy"].is_null());
+  EXPECT_EQ(j["action_at_bounds"], nlohmann::json({0.0, 0.0, 1.0})) << c.out;
+  EXPECT_EQ(j["world"], "flat, payload 50 %");
+  EXPECT_EQ(j["successes"], 2) << c.out;  // measured: 0.31 m/s under +50 %, no fall
+  EXPECT_GT(j["mean_progress"].get<double>(), 0.8);
+  EXPECT_LT(j["mean_progress"].get<double>(), 1.2);
+  // Slipping on ice under a moving command is no success, though nothing fell.
+  const CliResult still = run_boogie("eval --action=0,-1,-1 --episodes 1 --duration 3 --command 0.3,0 --friction 0.1 --json");
+  ASSERT_EQ(still.exit_code, 0) << still.err;
+  const nlohmann::json s = nlohmann::json::parse(still.out);
+  std::printf("[figure] eval on ice (friction 0.1): progress %.3f, falls %d, successes %d\n", s["mean_progress"].get<double>(),
+              s["falls"].get<int>(), s["successes"].get<int>());
+  EXPECT_EQ(s["successes"], 0) << still.out;
+  for (const auto& [args, names] : {std::pair<std::string, std::string>{"eval --action 0,0", "--action '0,0': expected 3 numbers, got 2"},
+                                    {"eval --action 0,0,2", "--action '0,0,2': expected 3 numbers in [-1, 1]"},
+                                    {"eval", "give --policy or --action"},
+                                    {"eval --action 0,0,0 --servo xm540:9", "--servo 'xm540:9': the voltage must be a number in [11.1, 14.8]"}}) {
+    const CliResult r = run_boogie(args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_EQ(count_lines(r.err), 1) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(names), std::string::npos) << args << ": " << r.err;
+  }
 }
 
 // `boogie export` of the shipped trained policy gives the shipped blob and header byte for byte,

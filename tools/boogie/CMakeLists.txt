@@ -16,6 +16,7 @@ add_executable(boogie
   busload_command.cpp
   cpg_command.cpp
   cpg_trace.cpp
+  eval_command.cpp
   export_command.cpp
   fw_command.cpp
   host_command.cpp

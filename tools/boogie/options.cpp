@@ -1,5 +1,8 @@
 #include "options.hpp"
 
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "boogie/core/joint_map.hpp"
@@ -67,6 +70,76 @@ plant::TerrainConfig parse_terrain_option(const std::string& text, std::uint64_t
   t.seed = seed;
   if (const std::string problem = plant::parse_terrain(text, t); !problem.empty()) throw std::runtime_error(problem);
   return t;
+}
+
+void add_world_options(CLI::App& cmd, WorldOptions& o) {
+  cmd.add_option("--terrain", o.terrain,
+                 "the ground: flat, rough:H (random heights), steps:H (blocks across the path), mixed:H (both, H/2 each), H in metres "
+                 "peak to peak; or slope:DEG (uphill along +x, negative downhill)")
+      ->capture_default_str();
+  cmd.add_option("--servo", o.servo,
+                 "the servos: ideal (a torque source, +-10 N.m) or xm540[:VOLTS] (ROBOTIS XM540-W270 at 11.1-14.8 V, 12 if not given: "
+                 "torque falling with speed to 0 at 2.93-3.87 rad/s, 0.25 deg backlash)")
+      ->capture_default_str();
+  cmd.add_option("--latency-ms", o.latency_ms, "command to torque at the joint, the bus and the servo together, 0..50 ms")->capture_default_str();
+  cmd.add_option("--strength", o.strength, "the servos' stall torque x this, 0.5..1.5")->capture_default_str();
+  cmd.add_option("--payload", o.payload, "a load on the trunk, as a fraction of the robot's mass, 0..2 (0.5: +50 %)")->capture_default_str();
+  cmd.add_option("--friction", o.friction, "the ground's Coulomb friction, 0.1..2")->capture_default_str();
+  cmd.add_option("--push", o.push, "N@T: shove the trunk sideways with N newtons (+: to the left) for 0.1 s from T s");
+}
+
+void apply_world_options(const WorldOptions& o, std::uint64_t seed, plant::PlantConfig& plant) {
+  plant.terrain = parse_terrain_option(o.terrain, seed);
+  if (o.servo == "xm540" || o.servo.rfind("xm540:", 0) == 0) {
+    double volts = 12.0;
+    if (o.servo.size() > 5) {
+      const std::string v = o.servo.substr(6);
+      char* end = nullptr;
+      volts = std::strtod(v.c_str(), &end);
+      if (v.empty() || end != v.c_str() + v.size() || !(volts >= 11.1 && volts <= 14.8)) {
+        throw std::runtime_error("--servo '" + o.servo + "': the voltage must be a number in [11.1, 14.8]");
+      }
+    }
+    const plant::ServoConfig real = plant::ServoConfig::xm540(volts);
+    plant.servo.stall_torque_Nm = real.stall_torque_Nm;
+    plant.servo.no_load_speed_rad_s = real.no_load_speed_rad_s;
+    plant.servo.backlash_rad = real.backlash_rad;
+  } else if (o.servo != "ideal") {
+    throw std::runtime_error("unknown --servo '" + o.servo + "' (ideal or xm540[:VOLTS])");
+  }
+  if (!(o.latency_ms >= 0.0 && o.latency_ms <= 1e3 * plant::ServoConfig::kMaxLatency_s)) throw std::runtime_error("--latency-ms must be in [0, 50]");
+  plant.servo.latency_s = o.latency_ms * 1e-3;
+  if (!(o.strength >= 0.5 && o.strength <= 1.5)) throw std::runtime_error("--strength must be in [0.5, 1.5]");
+  plant.servo.strength = o.strength;
+  if (!(o.payload >= 0.0 && o.payload <= 2.0)) throw std::runtime_error("--payload must be in [0, 2] (a fraction of the robot's mass)");
+  plant.payload_fraction = o.payload;
+  if (!(o.friction >= 0.1 && o.friction <= 2.0)) throw std::runtime_error("--friction must be in [0.1, 2]");
+  plant.contact.friction = o.friction;
+  if (!o.push.empty()) {
+    const std::size_t at = o.push.find('@');
+    char* end = nullptr;
+    const std::string n = o.push.substr(0, at);
+    const std::string t = at == std::string::npos ? std::string() : o.push.substr(at + 1);
+    plant::Push p;
+    p.force_y_N = std::strtod(n.c_str(), &end);
+    const bool n_ok = !n.empty() && end == n.c_str() + n.size() && std::abs(p.force_y_N) <= 1000.0;
+    p.t_s = std::strtod(t.c_str(), &end);
+    const bool t_ok = !t.empty() && end == t.c_str() + t.size() && p.t_s >= 0.0 && p.t_s <= 3600.0;
+    if (!n_ok || !t_ok) throw std::runtime_error("--push '" + o.push + "': expected N@T, newtons within +-1000 and seconds in [0, 3600]");
+    plant.pushes.push_back(p);
+  }
+}
+
+std::string describe_world(const WorldOptions& o) {
+  std::string out = o.terrain;
+  char b[64];
+  if (o.servo != "ideal") out += ", servos " + o.servo;
+  if (o.latency_ms > 0.0) std::snprintf(b, sizeof b, ", latency %g ms", o.latency_ms), out += b;
+  if (o.strength != 1.0) std::snprintf(b, sizeof b, ", strength x%g", o.strength), out += b;
+  if (o.payload > 0.0) std::snprintf(b, sizeof b, ", payload %g %%", 100.0 * o.payload), out += b;
+  if (o.friction != plant::ContactConfig{}.friction) std::snprintf(b, sizeof b, ", friction %g", o.friction), out += b;
+  if (!o.push.empty()) out += ", push " + o.push;
+  return out;
 }
 
 core::ControllerConfig controller_for_gravity(const std::string& preset, core::ControllerConfig config, double gravity_mps2,

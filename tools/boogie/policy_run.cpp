@@ -22,8 +22,11 @@ env::EnvConfig policy_env(const train::Policy& policy, const walk::WalkSpec& wor
   return c;
 }
 
-PolicyRun run_policy(env::Env& env, const train::Policy& policy, std::uint64_t seed) {
-  train::EpisodeOutcome o = train::play_episode(env, policy.actor, seed);
+PolicyRun run_policy(env::Env& env, const train::Policy& policy, std::uint64_t seed,
+                     const std::function<void(const std::vector<double>&)>& on_action) {
+  train::OnStep on_step;
+  if (on_action) on_step = [&](const std::vector<double>&, const std::vector<double>& a, const env::StepResult&, const std::vector<double>&) { on_action(a); };
+  train::EpisodeOutcome o = train::play_episode(env, policy.actor, seed, {}, on_step);
   return {o.thesis_reward, std::move(o.walk)};
 }
 

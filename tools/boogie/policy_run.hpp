@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <vector>
 #include <memory>
 #include <string>
 
@@ -26,8 +28,10 @@ struct PolicyRun {
   walk::WalkResult result;
 };
 
-/// One episode of `policy` in `env`, the randomisation drawn from `seed`.
-PolicyRun run_policy(env::Env& env, const train::Policy& policy, std::uint64_t seed);
+/// One episode of `policy` in `env`, the randomisation drawn from `seed`; `on_action` sees each
+/// step's action (in [−1, 1]).
+PolicyRun run_policy(env::Env& env, const train::Policy& policy, std::uint64_t seed,
+                     const std::function<void(const std::vector<double>&)>& on_action = {});
 /// One episode of `env` whose firmware runs its own (exported) policy.
 PolicyRun run_firmware_policy(env::Env& env, std::uint64_t seed);
 

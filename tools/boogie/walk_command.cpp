@@ -27,7 +27,7 @@ struct WalkOptions {
   bool sim = false;  ///< `boogie sim`: the firmware is another process (`boogie fw`)
   ControlOptions control;
   BusOptions bus_options;
-  std::string terrain = "flat";
+  WorldOptions world;
   std::string foot = "hemisphere";
   std::string stepper = "world";
   int substeps = 1;
@@ -80,7 +80,7 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   static_cast<fw::ControlSpec&>(spec) = control.spec;
   spec.duration_s = control.duration_s;
   spec.plant.gravity_mps2 = control.gravity_mps2;
-  spec.plant.terrain = parse_terrain_option(o.terrain, o.control.gait.seed);
+  apply_world_options(o.world, o.control.gait.seed, spec.plant);
   if (o.foot == "cross") spec.plant.foot = plant::FootShape::kCross;
   else if (o.foot != "hemisphere") throw std::runtime_error("unknown foot '" + o.foot + "' (hemisphere or cross)");
   if (o.stepper == "quick") spec.plant.stepper = plant::Stepper::kQuickStep;
@@ -183,7 +183,7 @@ void run(const WalkOptions& input) {
   timing.commit();
   if (!o.no_plots) {  // what `boogie plot DIR` draws of these, from the log just written
     const std::string title = o.control.controller == "validation" ? std::string("validation gait") : o.control.gait.gait + " gait";
-    draw_run(dir / "telemetry.lcmlog", {}, dir, title + ", g = " + o.control.gravity + ", " + o.terrain, {"cg", "footfall", "tracking"});
+    draw_run(dir / "telemetry.lcmlog", {}, dir, title + ", g = " + o.control.gravity + ", " + describe_world(o.world), {"cg", "footfall", "tracking"});
   }
 
   // A signal ended it: everything up to the last tick is written; the exit says why it stopped.
@@ -198,8 +198,8 @@ void run(const WalkOptions& input) {
   const std::string what = o.control.controller == "validation" ? "validation gait"
                            : policy.policy ? o.control.gait.gait + " gait (CPG, policy " + policy.path + ")"
                                   : o.control.gait.gait + " gait (CPG, fixed mu and lags)";
-  std::printf("%s, %s gravity, %s terrain, %.1f s at %.0f Hz\n", what.c_str(), o.control.gravity.c_str(),
-              o.terrain.c_str(), spec.duration_s, spec.control.rate_hz);
+  std::printf("%s, %s gravity, %s, %.1f s at %.0f Hz\n", what.c_str(), o.control.gravity.c_str(),
+              describe_world(o.world).c_str(), spec.duration_s, spec.control.rate_hz);
   std::fputs(summary_text(result.summary).c_str(), stdout);
   std::string logs;
   if (result.summary.bus) {
@@ -217,7 +217,7 @@ namespace {
 void add_walk_options(CLI::App* cmd, const std::shared_ptr<WalkOptions>& o) {
   add_controller_options(*cmd, o->control);
   add_gait_options(*cmd, o->control.gait, "seed of everything random (terrain, sensor noise)");
-  cmd->add_option("--terrain", o->terrain, "the ground: flat, rough:H (random heights), steps:H (blocks across the path), mixed:H (both, H/2 each), H in metres peak to peak; or slope:DEG (uphill along +x, negative downhill)")->capture_default_str();
+  add_world_options(*cmd, o->world);
   cmd->add_option("--foot", o->foot, "hemisphere (one 8 mm sphere) or cross (five 2 mm spheres)")->capture_default_str();
   cmd->add_option("--mode", o->mode, "lock-step (the plant waits for each tick's commands: reproducible, as fast as the machine "
                   "allows) or real-time (paced by the wall clock; deadline misses and command latency are measured)")

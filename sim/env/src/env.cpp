@@ -230,6 +230,11 @@ StepResult Env::step(std::span<const double> action) {
                   config_.shaping.joint_rate * joint_rate_sq / static_cast<double>(robot::kNumJoints) -
                   config_.shaping.few_feet * static_cast<double>(few_feet_ticks) / std::max(1, ticks);
   result.terminal = walk_->done_reason().has_value();
+  if (!firmware_acts) {
+    result.action = action_prev_;
+  } else if (const auto c = walk_->control(); c && c->actions_done > 0) {
+    result.action.assign(c->action.begin(), c->action.begin() + static_cast<std::ptrdiff_t>(c->action_size));
+  }
   result.done = walk_->ended() || steps_ >= config_.steps;
   observe();
   return result;

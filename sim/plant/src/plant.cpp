@@ -70,6 +70,15 @@ Vector3d body_point(std::size_t leg, const kinematics::Vec3<double>& p) { return
 
 }  // namespace
 
+ServoConfig ServoConfig::xm540(double volts) {
+  const double f = std::clamp((volts - 11.1) / (14.8 - 11.1), 0.0, 1.0);
+  ServoConfig s;
+  s.stall_torque_Nm = 10.0 + f * (12.9 - 10.0);
+  s.no_load_speed_rad_s = 2.93 + f * (3.87 - 2.93);
+  s.backlash_rad = 0.25 * robot::kDegToRad;
+  return s;
+}
+
 bool parse_gravity(std::string_view text, double& gravity_mps2) {
   if (text == "earth") gravity_mps2 = robot::kEarthGravity_mps2;
   else if (text == "mars") gravity_mps2 = robot::kMarsGravity_mps2;
@@ -113,6 +122,9 @@ struct Plant::Impl {
   };
   std::vector<FootContact> foot_contacts;
 
+  std::vector<JointArray> delay;  ///< ServoConfig::latency_s: the commands in flight, oldest at delay_next
+  std::size_t delay_next = 0;
+  JointArray gap_rad{};           ///< ServoConfig::backlash_rad: each motor's place in its gap
   double contact_erp = 0.0;
   double contact_cfm = 0.0;
   dThreadingImplementationID threading = nullptr;
@@ -135,6 +147,10 @@ struct Plant::Impl {
     const SoftConstraint contact = spring_damper(config.step_s, config.contact.stiffness_N_per_m, config.contact.damping_Ns_per_m);
     contact_erp = contact.erp;
     contact_cfm = contact.cfm;
+    if (!(config.servo.latency_s >= 0.0 && config.servo.latency_s <= ServoConfig::kMaxLatency_s)) {
+      throw std::invalid_argument("plant: servo latency must be in [0, 0.05] s");
+    }
+    delay.assign(static_cast<std::size_t>(std::lround(config.servo.latency_s / config.step_s)), JointArray{});
     feedback.resize(512);
     foot_contacts.reserve(512);
     build_ground();
@@ -286,6 +302,18 @@ struct Plant::Impl {
       }
     }
     finish_tags();
+    if (config.payload_fraction > 0.0) {  // on the trunk, spread like it: its CG, its inertia's shape
+      dMass m;
+      double robot_kg = 0.0;
+      for (dBodyID b : segment) {
+        dBodyGetMass(b, &m);
+        robot_kg += m.mass;
+      }
+      dBodyGetMass(trunk, &m);
+      robot_kg += m.mass;
+      dMassAdjust(&m, m.mass + config.payload_fraction * robot_kg);
+      dBodySetMass(trunk, &m);
+    }
 
     // Hinges, created in the zero pose (all joint angles 0) so that ODE's zero is ours.
     place(JointArray{}, Vector3d(0, 0, 1.0));
@@ -382,6 +410,9 @@ struct Plant::Impl {
     for (int k = 0; k < 8; ++k) base.z() -= lowest_foot_clearance(q, base);
     place(q, base);
     state = PlantState{};
+    std::fill(delay.begin(), delay.end(), JointArray{});
+    delay_next = 0;
+    gap_rad = JointArray{};
     foot_contacts.clear();  // no contact joints exist until the next step
     last_velocity = Vector3d::Zero();
     read_state(JointArray{});
@@ -446,12 +477,21 @@ struct Plant::Impl {
     foot_contacts.clear();
     dSpaceCollide(space, this, &near_callback);
     const double limit = robot::kServoTorqueLimit_Nm;
+    JointArray cmd{};
+    for (std::size_t i = 0; i < kNumJoints; ++i) cmd[i] = std::isfinite(tau_cmd[i]) ? std::clamp(tau_cmd[i], -limit, limit) : 0.0;
+    if (!delay.empty()) {  // the command of latency_s ago reaches the joints; this one waits its turn
+      std::swap(cmd, delay[delay_next]);
+      delay_next = (delay_next + 1) % delay.size();
+    }
     for (std::size_t i = 0; i < kNumJoints; ++i) {
-      const double cmd = std::isfinite(tau_cmd[i]) ? std::clamp(tau_cmd[i], -limit, limit) : 0.0;
-      state.tau_Nm[i] = cmd;
-      const double friction = config.servo.viscous_friction_Nms_per_rad * dJointGetHingeAngleRate(hinge[i]);
-      dJointAddHingeTorque(hinge[i], cmd - friction);
-      if (rotor[i] != nullptr) dJointSetAMotorParam(rotor[i], dParamVel, dJointGetHingeAngleRate(hinge[i]));
+      const double rate = dJointGetHingeAngleRate(hinge[i]);
+      const double tau = servo_torque(i, cmd[i], rate);
+      state.tau_Nm[i] = tau;
+      dJointAddHingeTorque(hinge[i], tau - config.servo.viscous_friction_Nms_per_rad * rate);
+      if (rotor[i] != nullptr) dJointSetAMotorParam(rotor[i], dParamVel, rate);
+    }
+    for (const Push& p : config.pushes) {
+      if (state.t_s >= p.t_s && state.t_s < p.t_s + p.duration_s) dBodyAddForce(trunk, p.force_x_N, p.force_y_N, 0.0);
     }
     if (config.stepper == Stepper::kQuickStep) {
       dWorldQuickStep(world, config.step_s);
@@ -461,6 +501,25 @@ struct Plant::Impl {
     read_state(state.tau_Nm);
     dJointGroupEmpty(contacts);
     state.t_s += config.step_s;
+  }
+
+  /// What servo i gives at joint rate `rate` for the command `cmd` (ServoConfig).
+  double servo_torque(std::size_t i, double cmd, double rate) {
+    const ServoConfig& s = config.servo;
+    double tau = std::abs(cmd) < s.deadband_Nm ? 0.0 : cmd;
+    const double stall = s.stall_torque_Nm * s.strength;
+    const double w = rate / s.no_load_speed_rad_s;
+    tau = std::clamp(tau, std::max(-stall, -stall * (1.0 + w)), std::min(stall, stall * (1.0 - w)));
+    if (s.backlash_rad > 0.0 && tau != 0.0) {
+      // The motor's place in the gap (−b/2 .. b/2): it must sit against the side it pushes.
+      const double side = tau > 0.0 ? 0.5 * s.backlash_rad : -0.5 * s.backlash_rad;
+      const double travel = s.no_load_speed_rad_s < ServoConfig::kNoCurve ? s.no_load_speed_rad_s * config.step_s : s.backlash_rad;
+      if (gap_rad[i] != side) {
+        gap_rad[i] = std::abs(side - gap_rad[i]) <= travel ? side : gap_rad[i] + (side > gap_rad[i] ? travel : -travel);
+        if (gap_rad[i] != side) tau = 0.0;  // still crossing
+      }
+    }
+    return tau;
   }
 
   void read_state(const JointArray& tau) {

@@ -367,6 +367,7 @@ FirmwareView Walk::firmware_view() {
 }
 double Walk::ground_height_m() const { return impl_->plant.ground_height_m(impl_->st.position_m.x(), impl_->st.position_m.y()); }
 const std::optional<std::string>& Walk::done_reason() const { return impl_->result.summary.done_reason; }
+std::optional<fw::ControlState> Walk::control() const { return impl_->link->control(); }
 void Walk::on_sample(SampleHook hook) { impl_->sample_hook = std::move(hook); }
 void Walk::stop() {
   if (impl_->ended) return;

@@ -157,6 +157,9 @@ struct StepResult {
   RewardTerms terms{};         ///< eq. 4.1's terms (they sum to thesis_reward)
   bool done = false;           ///< the episode ended: its steps, or isdone
   bool terminal = false;       ///< ended by isdone (not by time): no bootstrapping past it
+  /// The action in force at the step's end, in [−1, 1]: the one given (clipped), or the one the
+  /// firmware's own policy last gave (empty before its first).
+  std::vector<double> action;
 };
 
 class Env {

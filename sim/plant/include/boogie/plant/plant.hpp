@@ -47,7 +47,7 @@ class Plant {
   void reset(const JointArray& q_rad);
 
   /// One physics step of config.step_s with the servo torques `tau_cmd_Nm` (each saturated to
-  /// ±10 N·m; non-finite commands count as 0).
+  /// ±10 N·m, non-finite commands counting as 0, then through the servo model: ServoConfig).
   void step(const JointArray& tau_cmd_Nm);
 
   const PlantState& state() const;

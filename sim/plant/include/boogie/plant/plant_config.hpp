@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string_view>
+#include <vector>
 
 #include "boogie/common/robot.hpp"
 #include "boogie/plant/terrain.hpp"
@@ -42,11 +43,40 @@ struct JointStopConfig {
 };
 
 /// The servo as a geared motor: the firmware's command is the torque at the joint, saturated to
-/// ±10 N·m and never otherwise changed; the gearbox adds reflected rotor inertia and viscous
-/// friction at the joint (docs/ARCHITECTURE.md, "Servo model", justifies the numbers).
+/// ±10 N·m; the gearbox adds reflected rotor inertia and viscous friction at the joint
+/// (docs/ARCHITECTURE.md, "Servo model", justifies the numbers). By default an ideal torque
+/// source; `xm540(volts)` is a real one (ROBOTIS XM540-W270): its torque falls with speed, it has
+/// backlash, and every real servo answers a little late.
 struct ServoConfig {
   double reflected_inertia_kgm2 = 5e-3;      ///< J_rotor·N²: 2e-6 kg·m² rotor, 50:1 gear
   double viscous_friction_Nms_per_rad = 0.05;
+  /// A DC motor's line: at joint rate ω the torque lies in [−τs·(1 + ω/ω0), τs·(1 − ω/ω0)],
+  /// within ±τs (the current limit), τs = stall_torque_Nm · strength. Infinite ω0: no curve.
+  double stall_torque_Nm = robot::kServoTorqueLimit_Nm;
+  double no_load_speed_rad_s = kNoCurve;
+  double strength = 1.0;          ///< τs × this: a weaker or stronger unit (randomised ±15 %)
+  double deadband_Nm = 0.0;       ///< commands smaller than this give no torque
+  /// Free play of the gears: when the torque reverses, none reaches the joint until the motor
+  /// has crossed the gap (at its no-load speed, or in one step without a curve).
+  double backlash_rad = 0.0;
+  /// From the tick's command to the torque at the joint, the bus and the servo together: the
+  /// plant applies the command of this long ago (rounded to its steps; at most kMaxLatency_s).
+  double latency_s = 0.0;
+
+  static constexpr double kNoCurve = 1e300;
+  static constexpr double kMaxLatency_s = 0.05;
+  /// The XM540-W270 at `volts` in [11.1, 14.8] (its e-manual: 10.0 N·m and 2.93 rad/s at 11.1 V,
+  /// 12.9 N·m and 3.87 rad/s at 14.8 V, linear between; 0.25° backlash). The firmware's ±10 N·m
+  /// clamp stays: above 11.1 V the curve only binds at speed.
+  static ServoConfig xm540(double volts);
+};
+
+/// A shove on the trunk: a horizontal force for a moment (a rock, a gust, a bump).
+struct Push {
+  double t_s = 0.0;         ///< when it starts
+  double duration_s = 0.1;
+  double force_x_N = 0.0;   ///< world frame
+  double force_y_N = 0.0;
 };
 
 struct PlantConfig {
@@ -61,6 +91,10 @@ struct PlantConfig {
   TerrainConfig terrain{};
   /// Every body's mass and inertia times this (1: the geometry's aluminium; domain randomisation).
   double mass_scale = 1.0;
+  /// A load on the trunk as a fraction of the robot's own mass, spread like the trunk (its CG,
+  /// its inertia's shape).
+  double payload_fraction = 0.0;
+  std::vector<Push> pushes;
 };
 
 }  // namespace boogie::plant

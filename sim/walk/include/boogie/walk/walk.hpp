@@ -294,6 +294,8 @@ class Walk {
   FirmwareView firmware_view();
   double ground_height_m() const;  ///< under the CG
   const std::optional<std::string>& done_reason() const;
+  /// The firmware's state after the last tick, where it runs in this process (else nullopt).
+  std::optional<fw::ControlState> control() const;
   /// Called with each sample as the trace records it.
   void on_sample(SampleHook hook);
   /// Ends the walk now (the summary's done_reason: "interrupted"; not a fall); the record holds
