@@ -94,6 +94,28 @@ TEST(TrainCli, ResumeContinuesTheSameRun) {
 }
 
 // Ctrl-C: the run ends after its current round with a checkpoint that --resume takes.
+// The training world (issue 22): a run on rough ground with the sim-to-real ranges keeps both in
+// its checkpoint, its resume runs in the same world, and a resume cannot change it.
+TEST(TrainCli, AResumedRunKeepsItsTerrainAndItsSimToRealRanges) {
+  const auto dir = fresh_dir("trainworld");
+  const CliResult first = run_boogie("train --episodes 2 --threads 2 --terrain rough:0.01 --sim2real --rand-latency-ms 5 --out " + (dir / "run").string());
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  const std::string world = "terrain rough:0.01, sim-to-real servo=xm540,deadband_Nm=0.050000000000000003,latency_s=0.0050000000000000001";
+  EXPECT_NE(first.err.find(world), std::string::npos) << first.err;
+  const CliResult resumed = run_boogie("train --resume " + (dir / "run").string() + " --episodes 3");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_NE(resumed.err.find(world), std::string::npos) << resumed.err;
+  for (const auto& [args, names] : {std::pair<std::string, std::string>{"train --resume " + (dir / "run").string() + " --terrain flat", "keeps the world it began with"},
+                                    {"train --rand-friction 1.2,0.4 --out " + (dir / "x").string(), "--rand-friction '1.2,0.4': expected LO,HI"},
+                                    {"train --rand-latency-ms 80 --out " + (dir / "x").string(), "--rand-latency-ms must be in [0, 50]"}}) {
+    const CliResult r = run_boogie(args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_EQ(count_lines(r.err), 1) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(names), std::string::npos) << args << ": " << r.err;
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST(TrainCli, CtrlCLeavesACheckpointThatResumes) {
   const auto dir = fresh_dir("ctrlc");
   const auto err = dir / "train.err";

@@ -39,7 +39,50 @@ struct TrainOptions {
   bool threads_given = false;
   double late_after_s = 0.0;    ///< under mpirun; 0: three times the median episode time so far
   std::string worker_fault;     ///< under mpirun, for testing: "RANK:exit@N" or "RANK:delay=S[@N]"
+  // The training world: its ground and the sim-to-real ranges (a checkpoint keeps them).
+  std::string terrain = "flat";
+  bool sim2real = false;
+  bool rand_servo = false;
+  std::optional<double> rand_deadband_Nm, rand_latency_ms, rand_strength, rand_payload, rand_imu_bias_deg, rand_push_N;
+  std::string rand_friction;  ///< LO,HI
+  bool world_given = false;   ///< any of them was given
 };
+
+/// The options' training world onto `env` (an error naming the option that is bad).
+void apply_training_world(const TrainOptions& o, env::EnvConfig& env) {
+  env.walk.plant.terrain = parse_terrain_option(o.terrain, 0);
+  env::SimToReal r = o.sim2real ? env::SimToReal::issue22() : env::SimToReal{};
+  r.real_servo = r.real_servo || o.rand_servo;
+  const auto take = [](const std::optional<double>& v, double scale, double lo, double hi, const char* name, double& into) {
+    if (!v) return;
+    if (!(*v >= lo && *v <= hi)) {
+      char why[96];
+      std::snprintf(why, sizeof why, "%s must be in [%g, %g]", name, lo, hi);
+      throw std::runtime_error(why);
+    }
+    into = *v * scale;
+  };
+  take(o.rand_deadband_Nm, 1.0, 0.0, 1.0, "--rand-deadband-Nm", r.deadband_max_Nm);
+  take(o.rand_latency_ms, 1e-3, 0.0, 50.0, "--rand-latency-ms", r.latency_max_s);
+  take(o.rand_strength, 1.0, 0.0, 0.5, "--rand-strength", r.strength_fraction);
+  take(o.rand_payload, 1.0, 0.0, 2.0, "--rand-payload", r.payload_max);
+  take(o.rand_imu_bias_deg, robot::kDegToRad, 0.0, 10.0, "--rand-imu-bias-deg", r.imu_bias_rad);
+  take(o.rand_push_N, 1.0, 0.0, 100.0, "--rand-push-N", r.push_max_N);
+  if (!o.rand_friction.empty()) {
+    const std::size_t comma = o.rand_friction.find(',');
+    char* end = nullptr;
+    const std::string lo = o.rand_friction.substr(0, comma);
+    const std::string hi = comma == std::string::npos ? std::string() : o.rand_friction.substr(comma + 1);
+    r.friction_min = std::strtod(lo.c_str(), &end);
+    const bool lo_ok = !lo.empty() && end == lo.c_str() + lo.size();
+    r.friction_max = std::strtod(hi.c_str(), &end);
+    const bool hi_ok = !hi.empty() && end == hi.c_str() + hi.size();
+    if (!lo_ok || !hi_ok || !(r.friction_min >= 0.1 && r.friction_min <= r.friction_max && r.friction_max <= 2.0)) {
+      throw std::runtime_error("--rand-friction '" + o.rand_friction + "': expected LO,HI with 0.1 <= LO <= HI <= 2");
+    }
+  }
+  env.sim_to_real = r;
+}
 
 train::Algo parse_algo(const std::string& s) {
   if (s == "ddpg") return train::Algo::kDdpg;
@@ -62,6 +105,7 @@ void train_here(const TrainOptions& o, train::MpiRollouts* workers) {
   std::unique_ptr<train::Trainer> trainer;
   std::filesystem::path dir;
   if (!o.resume.empty()) {
+    if (o.world_given) throw std::runtime_error("--terrain, --sim2real and --rand-* are the run's: --resume " + o.resume + " keeps the world it began with");
     dir = o.resume;
     trainer = train::Trainer::resume(dir, o.episodes);
   } else {
@@ -71,13 +115,16 @@ void train_here(const TrainOptions& o, train::MpiRollouts* workers) {
     }
     const std::string algo_name = o.algo.empty() ? (o.preset == "thesis" ? "ddpg" : "td3") : o.algo;
     const train::Algo algo = parse_algo(algo_name);
-    const train::TrainPreset preset = train::train_preset(o.preset, algo);
+    train::TrainPreset preset = train::train_preset(o.preset, algo);
+    apply_training_world(o, preset.env);
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
     if (ec) throw std::runtime_error("cannot create --out '" + dir.string() + "': " + ec.message());
     trainer = std::make_unique<train::Trainer>(preset, algo, threads, o.seed, o.episodes > 0 ? o.episodes : preset.max_episodes);
     trainer->set_provenance("boogie train --preset " + o.preset + " --algo " + algo_name + " --seed " + std::to_string(o.seed) +
                             " --threads " + std::to_string(threads) + " --episodes " + std::to_string(trainer->max_episodes()) +
+                            " --terrain " + plant::terrain_spec(preset.env.walk.plant.terrain) + " (sim-to-real " +
+                            env::sim_to_real_spec(preset.env.sim_to_real) + ")" +
                             (workers != nullptr ? " (under mpirun, " + std::to_string(threads) + " worker ranks)" : ""));
   }
   if (workers != nullptr) {
@@ -88,8 +135,10 @@ void train_here(const TrainOptions& o, train::MpiRollouts* workers) {
   const bool tty = ::isatty(::fileno(stderr)) != 0;
   const int total = trainer->max_episodes();
   const int first = trainer->episodes_done();
-  std::fprintf(stderr, "training: preset %s, %s, %d episodes of %d steps, %s\n", trainer->preset().name.c_str(),
-               trainer->algo() == train::Algo::kTd3 ? "TD3" : "DDPG", total, trainer->preset().env.steps, first > 0 ? ("resuming after episode " + std::to_string(first)).c_str() : "from scratch");
+  std::fprintf(stderr, "training: preset %s, %s, %d episodes of %d steps, %s; terrain %s, sim-to-real %s\n", trainer->preset().name.c_str(),
+               trainer->algo() == train::Algo::kTd3 ? "TD3" : "DDPG", total, trainer->preset().env.steps,
+               first > 0 ? ("resuming after episode " + std::to_string(first)).c_str() : "from scratch",
+               plant::terrain_spec(trainer->preset().env.walk.plant.terrain).c_str(), env::sim_to_real_spec(trainer->preset().env.sim_to_real).c_str());
   const auto t0 = std::chrono::steady_clock::now();
   std::uint64_t steps_at_start = trainer->env_steps();
   std::optional<double> last_eval;
@@ -196,6 +245,22 @@ void add_train_command(CLI::App& app) {
                   "under mpirun: seconds after which a worker's episode is also given to another rank; 0: three times the median "
                   "episode time so far (30 s before the first)")
       ->capture_default_str();
+  const auto world = [o](const std::string&) { o->world_given = true; };
+  cmd->add_option("--terrain", o->terrain, "the ground of every episode (each its own, from the episode's seed): flat, rough:H, steps:H, mixed:H or slope:DEG")
+      ->capture_default_str()
+      ->each(world);
+  cmd->add_flag("--sim2real", o->sim2real,
+                "randomise every episode over issue 22's ranges: XM540 servos at 11.1-14.8 V, deadband to 0.05 N.m, latency to 10 ms, "
+                "strength +-15 %, payload to +50 %, friction 0.4-1.2, IMU bias to 1 deg, a push to 10 N (a --rand-* option replaces its range)")
+      ->each(world);
+  cmd->add_flag("--rand-servo", o->rand_servo, "XM540 servos at U(11.1, 14.8) V")->each(world);
+  cmd->add_option("--rand-deadband-Nm", o->rand_deadband_Nm, "a servo deadband U(0, MAX) N.m")->each(world);
+  cmd->add_option("--rand-latency-ms", o->rand_latency_ms, "command latency U(0, MAX) ms")->each(world);
+  cmd->add_option("--rand-strength", o->rand_strength, "the servos' stall torque x U(1 - F, 1 + F)")->each(world);
+  cmd->add_option("--rand-payload", o->rand_payload, "a load U(0, MAX) x the robot's mass")->each(world);
+  cmd->add_option("--rand-friction", o->rand_friction, "the ground's friction U(LO, HI), as LO,HI")->each(world);
+  cmd->add_option("--rand-imu-bias-deg", o->rand_imu_bias_deg, "the IMU's attitude bias U(+-MAX) deg")->each(world);
+  cmd->add_option("--rand-push-N", o->rand_push_N, "a sideways push of U(0, MAX) N for 0.1 s at U(2, 8) s")->each(world);
   cmd->add_option("--worker-fault", o->worker_fault,
                   "under mpirun, to test the fault tolerance: RANK:exit@N (the rank kills itself at its N-th episode) or "
                   "RANK:delay=S[@N] (it answers S seconds late, from its N-th episode on)");

@@ -49,7 +49,107 @@ std::shared_ptr<const host::HostPlan> sample_commands(const CommandSampling& c, 
   return plan;
 }
 
+/// SimToReal's draws for the episode of `seed`, onto its walk.
+void apply_sim_to_real(const SimToReal& r, std::uint64_t seed, walk::WalkSpec& spec) {
+  if (r == SimToReal{}) return;
+  std::mt19937_64 rng(seed ^ 0x5152EA15ULL);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const auto between = [&](double lo, double hi) { return lo + (hi - lo) * u(rng); };
+  plant::ServoConfig& servo = spec.plant.servo;
+  if (r.real_servo) {
+    const plant::ServoConfig real = plant::ServoConfig::xm540(between(11.1, 14.8));
+    servo.stall_torque_Nm = real.stall_torque_Nm;
+    servo.no_load_speed_rad_s = real.no_load_speed_rad_s;
+    servo.backlash_rad = real.backlash_rad;
+  }
+  servo.deadband_Nm = between(0.0, r.deadband_max_Nm);
+  servo.latency_s = between(0.0, r.latency_max_s);
+  servo.strength *= between(1.0 - r.strength_fraction, 1.0 + r.strength_fraction);
+  spec.plant.payload_fraction = between(0.0, r.payload_max);
+  const double friction = between(r.friction_min, r.friction_max);
+  if (r.friction_max > 0.0) spec.plant.contact.friction = friction;
+  const double attitude = between(-r.imu_bias_rad, r.imu_bias_rad);
+  const double rate = between(-r.imu_bias_rad, r.imu_bias_rad);
+  spec.sensors.attitude_rad.bias += attitude;
+  spec.sensors.angular_rate_rad_s.bias += rate;
+  const double push = between(0.0, r.push_max_N);
+  const double direction = between(-robot::kPi, robot::kPi);
+  const double at = between(2.0, 8.0);
+  if (r.push_max_N > 0.0) spec.plant.pushes.push_back({at, 0.1, push * std::cos(direction), push * std::sin(direction)});
+}
+
 }  // namespace
+
+SimToReal SimToReal::issue22() {
+  SimToReal r;
+  r.real_servo = true;
+  r.deadband_max_Nm = 0.05;
+  r.latency_max_s = 0.01;
+  r.strength_fraction = 0.15;
+  r.payload_max = 0.5;
+  r.friction_min = 0.4;
+  r.friction_max = 1.2;
+  r.imu_bias_rad = 1.0 * robot::kDegToRad;
+  r.push_max_N = 10.0;
+  return r;
+}
+
+namespace {
+
+struct SpecField {
+  const char* name;
+  double SimToReal::*value;
+  double max;
+};
+constexpr SpecField kSpecFields[] = {
+    {"deadband_Nm", &SimToReal::deadband_max_Nm, 1.0},  {"latency_s", &SimToReal::latency_max_s, plant::ServoConfig::kMaxLatency_s},
+    {"strength", &SimToReal::strength_fraction, 0.5},  {"payload", &SimToReal::payload_max, 2.0},
+    {"friction_min", &SimToReal::friction_min, 2.0},   {"friction_max", &SimToReal::friction_max, 2.0},
+    {"imu_bias_rad", &SimToReal::imu_bias_rad, 0.2},   {"push_N", &SimToReal::push_max_N, 100.0},
+};
+
+}  // namespace
+
+std::string sim_to_real_spec(const SimToReal& r) {
+  if (r == SimToReal{}) return "none";
+  std::string out = std::string("servo=") + (r.real_servo ? "xm540" : "ideal");
+  char b[64];
+  for (const SpecField& f : kSpecFields) {
+    std::snprintf(b, sizeof b, ",%s=%.17g", f.name, r.*(f.value));
+    out += b;
+  }
+  return out;
+}
+
+SimToReal parse_sim_to_real(const std::string& spec) {
+  SimToReal r;
+  if (spec == "none") return r;
+  std::size_t at = 0;
+  while (at < spec.size()) {
+    const std::size_t comma = std::min(spec.find(',', at), spec.size());
+    const std::string item = spec.substr(at, comma - at);
+    at = comma + 1;
+    const std::size_t eq = item.find('=');
+    const std::string name = item.substr(0, eq);
+    const std::string value = eq == std::string::npos ? std::string() : item.substr(eq + 1);
+    if (name == "servo" && (value == "xm540" || value == "ideal")) {
+      r.real_servo = value == "xm540";
+      continue;
+    }
+    const SpecField* field = nullptr;
+    for (const SpecField& f : kSpecFields) field = name == f.name ? &f : field;
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    if (field == nullptr || value.empty() || end != value.c_str() + value.size() || !(v >= 0.0 && v <= field->max)) {
+      throw std::invalid_argument("sim-to-real '" + item + "': " + (field == nullptr ? "unknown field" : "out of range"));
+    }
+    r.*(field->value) = v;
+  }
+  if (r.friction_max > 0.0 && !(r.friction_min > 0.0 && r.friction_min <= r.friction_max)) {
+    throw std::invalid_argument("sim-to-real: friction_min must be in (0, friction_max]");
+  }
+  return r;
+}
 
 EnvConfig EnvConfig::thesis() {
   EnvConfig c;
@@ -136,6 +236,7 @@ const std::vector<double>& Env::reset(std::uint64_t seed) {
   spec.plant.contact.friction *= 1.0 + r.friction_fraction * u(rng);
   spec.plant.gravity_mps2 *= 1.0 + r.gravity_fraction * u(rng);
   if (r.sensor_noise) spec.sensors = plant::SensorConfig::realistic(seed);
+  apply_sim_to_real(config_.sim_to_real, seed, spec);
   spec.plant.terrain.seed = seed;  // each episode its own ground (of the configured kind)
   plan_ = spec.host;
   if (config_.commands.on && !plan_) {
@@ -149,6 +250,7 @@ const std::vector<double>& Env::reset(std::uint64_t seed) {
   input_ = to_cpg_input(action_state_);
   spec.mu = input_.mu;  // every leg has the same lag at a = 0
   spec.theta_hk_rad = input_.theta_hk_rad[0];
+  episode_ = spec;
   walk_ = std::make_unique<walk::Walk>(spec);
   start_m_ = walk_->state().position_m;
   window_.assign(1, Place{start_m_.x(), start_m_.y(), walk_->state().rpy_rad.z()});

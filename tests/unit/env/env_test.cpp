@@ -1,5 +1,6 @@
 // The RL environment: sizes and ranges of observation and action, the thesis' action mapping,
 // eq. 4.1, isdone, reproducibility and randomisation.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -238,6 +239,62 @@ TEST(Env, TheSameSeedGivesTheSameEpisodeAndRandomisationChangesIt) {
   EXPECT_EQ(first.thesis_reward, again.thesis_reward);
   EXPECT_EQ(first.first_obs, again.first_obs);
   EXPECT_NE(first.thesis_reward, other.thesis_reward);
+}
+
+// Sim-to-real (issue 22): every episode draws its servos, latency, load, grip, IMU bias and push
+// within the ranges, from its seed and from a stream of its own (the commands and the preset's
+// randomisation draw as before), and the spec a checkpoint keeps reads back exactly.
+TEST(Env, SimToRealDrawsEveryEpisodesWorldWithinItsRangesAndItsSpecReadsBack) {
+  EnvConfig plain = EnvConfig::project_default();
+  plain.steps = 2;
+  EnvConfig real = plain;
+  real.sim_to_real = SimToReal::issue22();
+  Env a(plain);
+  Env b(real);
+  double latency_lo = 1.0, latency_hi = 0.0, payload_hi = 0.0, friction_lo = 9.0, friction_hi = 0.0, push_hi = 0.0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    a.reset(seed);
+    b.reset(seed);
+    const walk::WalkSpec& p = a.episode_spec();
+    const walk::WalkSpec& r = b.episode_spec();
+    ASSERT_TRUE(p.host && r.host);
+    EXPECT_EQ(p.host->script.front().command.vx_mps, r.host->script.front().command.vx_mps) << seed;  // the same commands
+    EXPECT_EQ(p.plant.mass_scale, r.plant.mass_scale) << seed;
+    EXPECT_EQ(p.plant.servo.latency_s, 0.0);
+    EXPECT_GE(r.plant.servo.no_load_speed_rad_s, 2.93);
+    EXPECT_LE(r.plant.servo.no_load_speed_rad_s, 3.87);
+    EXPECT_NEAR(r.plant.servo.strength, 1.0, 0.15);
+    EXPECT_LE(r.plant.servo.deadband_Nm, 0.05);
+    latency_lo = std::min(latency_lo, r.plant.servo.latency_s);
+    latency_hi = std::max(latency_hi, r.plant.servo.latency_s);
+    payload_hi = std::max(payload_hi, r.plant.payload_fraction);
+    EXPECT_LE(r.plant.payload_fraction, 0.5);
+    friction_lo = std::min(friction_lo, r.plant.contact.friction);
+    friction_hi = std::max(friction_hi, r.plant.contact.friction);
+    EXPECT_LE(std::abs(r.sensors.attitude_rad.bias - p.sensors.attitude_rad.bias), 1.0 * robot::kDegToRad + 1e-12);
+    ASSERT_EQ(r.plant.pushes.size(), 1U);
+    const double push = std::hypot(r.plant.pushes[0].force_x_N, r.plant.pushes[0].force_y_N);
+    EXPECT_LE(push, 10.0);
+    push_hi = std::max(push_hi, push);
+    EXPECT_GE(r.plant.pushes[0].t_s, 2.0);
+    EXPECT_LE(r.plant.pushes[0].t_s, 8.0);
+  }
+  // Spread over the ranges, not stuck at one end (40 draws of U: within 15 % of each end).
+  EXPECT_LT(latency_lo, 0.0015);
+  EXPECT_GT(latency_hi, 0.0085);
+  EXPECT_GT(payload_hi, 0.42);
+  EXPECT_LT(friction_lo, 0.52);
+  EXPECT_GT(friction_hi, 1.08);
+  EXPECT_GT(push_hi, 8.5);
+  b.reset(7);
+  const double first = b.episode_spec().plant.servo.latency_s;
+  b.reset(7);
+  EXPECT_EQ(b.episode_spec().plant.servo.latency_s, first);  // the seed's own
+  for (const SimToReal& r : {SimToReal{}, SimToReal::issue22()}) EXPECT_EQ(parse_sim_to_real(sim_to_real_spec(r)), r);
+  EXPECT_EQ(sim_to_real_spec(SimToReal{}), "none");
+  EXPECT_THROW(parse_sim_to_real("servo=xm540,latency_s=0.5"), std::invalid_argument);
+  EXPECT_THROW(parse_sim_to_real("warp=1"), std::invalid_argument);
+  EXPECT_THROW(parse_sim_to_real("friction_min=1.5,friction_max=1"), std::invalid_argument);
 }
 
 TEST(Env, RejectsWhatItCannotRun) {

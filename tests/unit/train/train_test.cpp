@@ -202,8 +202,10 @@ TEST(Checkpoint, ChecksItsNetworksAgainstThePresetBeforeBuildingTheAgent) {
                                                                     env::action_size(preset.env.action_space), preset.agent);
   std::mt19937_64 rng(3);
   const auto error_of = [](std::int32_t threads, const std::optional<Mlp>& best, const std::vector<Mlp>& networks) {
-    BinaryWriter w("BOOGIECK", 1);
+    BinaryWriter w("BOOGIECK", 2);
     w.put_string("default");
+    w.put_string("flat");  // the training world
+    w.put_string("none");
     w.put<std::uint8_t>(static_cast<std::uint8_t>(Algo::kTd3));
     w.put<std::int32_t>(threads);
     w.put<std::uint64_t>(7);  // seed

@@ -235,6 +235,8 @@ struct MpiRollouts::Impl {
       BinaryWriter c(kMagic, kVersion);
       c.put_string(preset.name);
       c.put<std::uint8_t>(static_cast<std::uint8_t>(preset.agent.algo));
+      c.put_string(plant::terrain_spec(preset.env.walk.plant.terrain));  // the training world
+      c.put_string(env::sim_to_real_spec(preset.env.sim_to_real));
       post(w, kConfig, c.finish());
       w.configured = true;
     }
@@ -331,6 +333,8 @@ MpiRollouts::~MpiRollouts() { stop(); }
 void MpiRollouts::use_preset(const TrainPreset& preset) {
   if (preset.name != "thesis" && preset.name != "default") throw std::invalid_argument("MPI workers build a named preset, not '" + preset.name + "'");
   impl_->preset = train_preset(preset.name, preset.agent.algo);
+  impl_->preset.env.walk.plant.terrain = preset.env.walk.plant.terrain;  // the run's world
+  impl_->preset.env.sim_to_real = preset.env.sim_to_real;
   impl_->configured = true;
 }
 
@@ -445,6 +449,8 @@ void run_mpi_worker(MpiSession& mpi, const WorkerFault& fault) {
       const std::string name = r.get_string();
       const auto algo = static_cast<Algo>(r.get<std::uint8_t>());
       preset = train_preset(name, algo);
+      if (!plant::parse_terrain(r.get_string(), preset->env.walk.plant.terrain).empty()) r.fail("names a bad terrain");
+      preset->env.sim_to_real = env::parse_sim_to_real(r.get_string());
       env = std::make_unique<env::Env>(preset->env);
     } else if (msg->tag == kActor) {
       actor_version = r.get<std::uint64_t>();

@@ -15,7 +15,8 @@ namespace boogie::train {
 namespace {
 
 constexpr char kMagic[9] = "BOOGIECK";
-constexpr std::uint32_t kVersion = 1;
+// 2: the training world (its terrain and sim-to-real ranges) after the preset's name.
+constexpr std::uint32_t kVersion = 2;
 
 std::uint64_t splitmix(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ULL;
@@ -149,6 +150,8 @@ struct Trainer::Impl {
   void save_checkpoint(const std::filesystem::path& path) {
     BinaryWriter w(kMagic, kVersion);
     w.put_string(preset.name);
+    w.put_string(plant::terrain_spec(preset.env.walk.plant.terrain));
+    w.put_string(env::sim_to_real_spec(preset.env.sim_to_real));
     w.put<std::uint8_t>(static_cast<std::uint8_t>(algo));
     w.put<std::int32_t>(threads);
     w.put<std::uint64_t>(seed);
@@ -207,13 +210,21 @@ std::unique_ptr<Trainer> Trainer::resume_from_bytes(std::string bytes, const std
 std::unique_ptr<Trainer> Trainer::resume(BinaryReader& r, int max_episodes) {
   const std::string name = r.get_string();
   if (name != "thesis" && name != "default") r.fail("names an unknown preset '" + name + "'");
+  const std::string terrain = r.get_string();
+  const std::string sim_to_real = r.get_string();
   const auto algo_byte = r.get<std::uint8_t>();
   if (algo_byte > static_cast<std::uint8_t>(Algo::kTd3)) r.fail("names an unknown algorithm");
   const auto algo = static_cast<Algo>(algo_byte);
   const auto threads = r.get<std::int32_t>();
   const auto seed = r.get<std::uint64_t>();
   const auto stored_max = r.get<std::int32_t>();
-  const TrainPreset preset = train_preset(name, algo);
+  TrainPreset preset = train_preset(name, algo);
+  if (!plant::parse_terrain(terrain, preset.env.walk.plant.terrain).empty()) r.fail("names a bad terrain '" + terrain + "'");
+  try {
+    preset.env.sim_to_real = env::parse_sim_to_real(sim_to_real);
+  } catch (const std::invalid_argument& e) {
+    r.fail(std::string("has a bad ") + e.what());
+  }
   const int max = max_episodes > 0 ? max_episodes : stored_max;
   Impl::check_run(threads, max);
   // The networks are read and their shapes checked against the preset's before the agent (six

@@ -82,6 +82,33 @@ struct Randomisation {
   bool sensor_noise = false;       ///< plant::SensorConfig::realistic
 };
 
+/// The gap between the simulator and a real robot (issue 22), drawn per episode from a stream of
+/// its own (seeded from the episode's seed), so that turning one on changes no other draw. Each
+/// 0 or false: off; a range's upper end 0: off.
+struct SimToReal {
+  bool real_servo = false;          ///< plant::ServoConfig::xm540 at U(11.1, 14.8) V: its torque–speed line, backlash
+  double deadband_max_Nm = 0.0;     ///< a servo deadband U(0, max)
+  double latency_max_s = 0.0;       ///< command latency U(0, max), the bus and the servo together
+  double strength_fraction = 0.0;   ///< the servos' stall torque × U(1 − f, 1 + f)
+  double payload_max = 0.0;         ///< a load of U(0, max) × the robot's mass on the trunk
+  double friction_min = 0.0;        ///< the ground's friction U(min, max), in place of the preset's
+  double friction_max = 0.0;
+  double imu_bias_rad = 0.0;        ///< the IMU's attitude bias U(±b), its rates' U(±b/s)
+  double push_max_N = 0.0;          ///< one sideways shove of U(0, max) N, random direction, 0.1 s at U(2, 8) s
+
+  /// Issue 22's ranges: the XM540 from 11.1 to 14.8 V, deadband to 0.05 N·m, latency to 10 ms,
+  /// strength ±15 %, payload to +50 %, friction 0.4–1.2, IMU bias to 1°, pushes to 10 N (a third
+  /// of a metre a second on the 2.8 kg robot).
+  static SimToReal issue22();
+  bool operator==(const SimToReal&) const = default;
+};
+
+/// `r` as text, every field named ("servo=xm540,deadband=0.05,..."; "none" when all are off),
+/// what a training checkpoint keeps and parse_sim_to_real reads back exactly.
+std::string sim_to_real_spec(const SimToReal& r);
+/// Reads sim_to_real_spec's text; std::invalid_argument naming the field that is bad.
+SimToReal parse_sim_to_real(const std::string& spec);
+
 /// The host's commands in an episode: training draws them from the episode's seed (the firmware
 /// hears them over the wire and the policy observes the one in force); an evaluation holds one
 /// (walk.host). Off and no walk.host: the firmware walks its start command.
@@ -130,6 +157,7 @@ struct EnvConfig {
   RewardWeights reward{};
   Shaping shaping{};
   Randomisation randomisation{};
+  SimToReal sim_to_real{};
   CommandSampling commands{};
   CommandReward command_reward{};
 
@@ -188,6 +216,8 @@ class Env {
   /// The episode's walking metrics (as `boogie walk`'s summary) and trace; ends the episode.
   walk::WalkResult finish();
   int steps_done() const { return steps_; }
+  /// The episode's world as reset() drew it (its plant, sensors and host).
+  const walk::WalkSpec& episode_spec() const { return episode_; }
 
   /// The CPG input an action gives (after smoothing), without stepping.
   core::CpgInput<double> to_cpg_input(std::span<const double> action_smoothed) const;
@@ -197,6 +227,7 @@ class Env {
 
   EnvConfig config_;
   std::unique_ptr<walk::Walk> walk_;
+  walk::WalkSpec episode_;
   std::vector<double> obs_;
   std::vector<double> action_prev_;   // as given (clipped), for the observation and the shaping
   std::vector<double> action_state_;  // smoothed
