@@ -116,6 +116,43 @@ TEST(TrainCli, AResumedRunKeepsItsTerrainAndItsSimToRealRanges) {
   std::filesystem::remove_all(dir);
 }
 
+// The terrain curriculum (issue 22): each episode's level is in metrics.csv, the level rises as
+// the gait covers its commanded way, and a run split by a resume goes through the same levels
+// and episodes as one that is not.
+TEST(TrainCli, TheCurriculumsLevelRisesIsRecordedAndSurvivesAResume) {
+  const auto dir = fresh_dir("traincurriculum");
+  ASSERT_EQ(run_boogie("train --episodes 8 --threads 2 --seed 3 --curriculum --out " + (dir / "straight").string()).exit_code, 0);
+  ASSERT_EQ(run_boogie("train --episodes 6 --threads 2 --seed 3 --curriculum --out " + (dir / "split").string()).exit_code, 0);
+  const CliResult resumed = run_boogie("train --resume " + (dir / "split").string() + " --episodes 8");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_NE(resumed.err.find("terrain curriculum"), std::string::npos) << resumed.err;
+  const std::string straight = slurp(dir / "straight" / "metrics.csv");
+  const std::string split = slurp(dir / "split" / "metrics.csv");
+  ASSERT_EQ(straight.substr(0, straight.find('\n')), "episode,steps,reward,thesis_reward,mean_reward_100,eval_reward,terrain_level,wall_s");
+  // Every column but the wall time (the last), episode by episode.
+  const auto without_wall = [](const std::string& csv) {
+    std::string out;
+    std::istringstream in(csv);
+    for (std::string line; std::getline(in, line);) out += line.substr(0, line.rfind(',')) + "\n";
+    return out;
+  };
+  EXPECT_EQ(without_wall(split), without_wall(straight));
+  std::vector<int> levels;
+  std::istringstream in(straight);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    const std::size_t wall = line.rfind(',');
+    const std::size_t level = line.rfind(',', wall - 1);
+    levels.push_back(std::stoi(line.substr(level + 1, wall - level - 1)));
+  }
+  ASSERT_EQ(levels.size(), 8U);
+  EXPECT_EQ(levels[0], 0);  // it starts on flat ground
+  for (std::size_t k = 2; k < levels.size(); ++k) EXPECT_LE(std::abs(levels[k] - levels[k - 2]), 2);  // one a episode, a round of two
+  EXPECT_GT(levels.back(), 0);  // measured: 0, 0, 2, 2, 4, 4, 6, 6 (the tuned gait walks its commands)
+  std::filesystem::remove_all(dir);
+}
+
 TEST(TrainCli, CtrlCLeavesACheckpointThatResumes) {
   const auto dir = fresh_dir("ctrlc");
   const auto err = dir / "train.err";

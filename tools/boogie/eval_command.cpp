@@ -74,26 +74,6 @@ std::vector<double> parse_action(const std::string& text, std::size_t size) {
   return a;
 }
 
-/// How far an episode got towards where its commands would have taken it: its displacement along
-/// the commanded one, over the commanded one's length (the commands integrated from the start
-/// pose, heading +x); nullopt when they would not have moved it (standing, turning on the spot).
-std::optional<double> progress(const walk::WalkSummary& s) {
-  double x = 0.0, y = 0.0, yaw = 0.0;
-  constexpr double kStep_s = 1e-3;
-  for (const walk::CommandTracking& t : s.command_tracking) {
-    for (double time = t.t_start_s; time < t.t_end_s; time += kStep_s) {
-      x += t.vx_command_mps * std::cos(yaw) * kStep_s;
-      y += t.vx_command_mps * std::sin(yaw) * kStep_s;
-      yaw += t.wz_command_rad_s * kStep_s;
-    }
-  }
-  const double length = std::hypot(x, y);
-  if (length < 0.05) return std::nullopt;
-  const double dx = s.mean_forward_velocity_mps * s.sim_time_s;  // the summary's Δx over the walk
-  const double dy = s.lateral_drift_m;
-  return (dx * x + dy * y) / (length * length);
-}
-
 void run_eval(const EvalOptions& o) {
   if (o.episodes < 1 || o.episodes > 10000) throw std::runtime_error("--episodes must be in 1..10000");
   if (o.threads < 1 || o.threads > 64) throw std::runtime_error("--threads must be in 1..64");
@@ -188,7 +168,7 @@ void run_eval(const EvalOptions& o) {
     const bool fell = e.s.fell || e.s.done_reason.has_value();
     falls += fell ? 1 : 0;
     stumbled += e.s.leg_contact_s > 0.0 ? 1 : 0;
-    const std::optional<double> got = progress(e.s);
+    const std::optional<double> got = walk::command_progress(e.s);
     if (got) progress_sum += *got, ++progress_n;
     successes += !fell && got.value_or(1.0) >= kMinProgress ? 1 : 0;
     for (double d : e.s.duty_factor) worst_duty_error = std::max(worst_duty_error, std::abs(d - 0.5));

@@ -255,6 +255,7 @@ PlotReport draw_run(const std::filesystem::path& log, const std::filesystem::pat
   const RunData d = read_log(log);
   const bool have_metrics = !metrics_csv.empty() && std::filesystem::is_regular_file(metrics_csv);
   bool have_eval = false;  // a noise-free score in metrics.csv's 6th column
+  bool have_curriculum = false;  // a terrain level above 0 in its 7th
   std::size_t episodes = 0;
   if (have_metrics) {
     std::ifstream in(metrics_csv);
@@ -265,6 +266,9 @@ PlotReport draw_run(const std::filesystem::path& log, const std::filesystem::pat
       std::size_t at = 0;
       for (int field = 0; field < 5 && at != std::string::npos; ++field) at = line.find(',', at + (field ? 1 : 0));
       have_eval = have_eval || (at != std::string::npos && at + 1 < line.size() && line[at + 1] != ',');
+      // The 7th column: the terrain curriculum's level (from issue 22 on; the wall time follows it).
+      const std::size_t level = at == std::string::npos ? at : line.find(',', at + 1);
+      have_curriculum = have_curriculum || (level != std::string::npos && std::count(line.begin(), line.end(), ',') == 7 && std::atoi(line.c_str() + level + 1) > 0);
     }
   }
   TempDir tmp;
@@ -361,10 +365,12 @@ PlotReport draw_run(const std::filesystem::path& log, const std::filesystem::pat
   figures.push_back({plot_figures()[7], 1200, 600, [&] {
     return !have_metrics ? "no metrics.csv (not a boogie train run)" : episodes == 0 ? "metrics.csv holds no episode yet" : std::string();
   }, [&] {
-    return head + "set title " + fig_title("episode reward (cf. thesis fig. 6.1)") + "\nset xlabel 'episode'\nset ylabel 'reward'\nplot " + metrics +
+    return head + "set title " + fig_title("episode reward (cf. thesis fig. 6.1)") + "\nset xlabel 'episode'\nset ylabel 'reward'\n" +
+           (have_curriculum ? "set y2label 'terrain curriculum level'\nset y2tics\nset ytics nomirror\n" : "") + "plot " + metrics +
            "1:3 with points pt 7 ps 0.4 lc rgb '#9ecae1' title 'episode reward', " + metrics +
            "1:5 with lines lw 2 lc rgb '#08519c' title 'mean of the last 100'" +
-           (have_eval ? ", " + metrics + "1:6 with linespoints lw 2 pt 7 lc rgb '#d94801' title 'noise-free eq. 4.1 score'" : std::string()) + "\n";
+           (have_eval ? ", " + metrics + "1:6 with linespoints lw 2 pt 7 lc rgb '#d94801' title 'noise-free eq. 4.1 score'" : std::string()) +
+           (have_curriculum ? ", " + metrics + "1:7 axes x1y2 with steps lw 1.5 lc rgb '#31a354' title 'terrain level (right)'" : std::string()) + "\n";
   }});
 
   figures.push_back({plot_figures()[8], 1500, 520, [&] {

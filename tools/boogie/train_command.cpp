@@ -41,6 +41,7 @@ struct TrainOptions {
   std::string worker_fault;     ///< under mpirun, for testing: "RANK:exit@N" or "RANK:delay=S[@N]"
   // The training world: its ground and the sim-to-real ranges (a checkpoint keeps them).
   std::string terrain = "flat";
+  bool curriculum = false;
   bool sim2real = false;
   bool rand_servo = false;
   std::optional<double> rand_deadband_Nm, rand_latency_ms, rand_strength, rand_payload, rand_imu_bias_deg, rand_push_N;
@@ -50,7 +51,9 @@ struct TrainOptions {
 
 /// The options' training world onto `env` (an error naming the option that is bad).
 void apply_training_world(const TrainOptions& o, env::EnvConfig& env) {
+  if (o.curriculum && o.terrain != "flat") throw std::runtime_error("--curriculum chooses each episode's ground: leave --terrain out");
   env.walk.plant.terrain = parse_terrain_option(o.terrain, 0);
+  env.curriculum.on = o.curriculum;
   env::SimToReal r = o.sim2real ? env::SimToReal::issue22() : env::SimToReal{};
   r.real_servo = r.real_servo || o.rand_servo;
   const auto take = [](const std::optional<double>& v, double scale, double lo, double hi, const char* name, double& into) {
@@ -123,7 +126,7 @@ void train_here(const TrainOptions& o, train::MpiRollouts* workers) {
     trainer = std::make_unique<train::Trainer>(preset, algo, threads, o.seed, o.episodes > 0 ? o.episodes : preset.max_episodes);
     trainer->set_provenance("boogie train --preset " + o.preset + " --algo " + algo_name + " --seed " + std::to_string(o.seed) +
                             " --threads " + std::to_string(threads) + " --episodes " + std::to_string(trainer->max_episodes()) +
-                            " --terrain " + plant::terrain_spec(preset.env.walk.plant.terrain) + " (sim-to-real " +
+                            " --terrain " + train::training_terrain(preset.env) + " (sim-to-real " +
                             env::sim_to_real_spec(preset.env.sim_to_real) + ")" +
                             (workers != nullptr ? " (under mpirun, " + std::to_string(threads) + " worker ranks)" : ""));
   }
@@ -138,7 +141,7 @@ void train_here(const TrainOptions& o, train::MpiRollouts* workers) {
   std::fprintf(stderr, "training: preset %s, %s, %d episodes of %d steps, %s; terrain %s, sim-to-real %s\n", trainer->preset().name.c_str(),
                trainer->algo() == train::Algo::kTd3 ? "TD3" : "DDPG", total, trainer->preset().env.steps,
                first > 0 ? ("resuming after episode " + std::to_string(first)).c_str() : "from scratch",
-               plant::terrain_spec(trainer->preset().env.walk.plant.terrain).c_str(), env::sim_to_real_spec(trainer->preset().env.sim_to_real).c_str());
+               train::training_terrain(trainer->preset().env).c_str(), env::sim_to_real_spec(trainer->preset().env.sim_to_real).c_str());
   const auto t0 = std::chrono::steady_clock::now();
   std::uint64_t steps_at_start = trainer->env_steps();
   std::optional<double> last_eval;
@@ -156,8 +159,9 @@ void train_here(const TrainOptions& o, train::MpiRollouts* workers) {
                    std::string(static_cast<std::size_t>(filled), '=').c_str(), std::string(static_cast<std::size_t>(width - filled), ' ').c_str(),
                    steps_per_s, e.mean_reward_100, eval, fmt_time(per_episode * (total - e.episode)).c_str());
     } else if (e.episode % 10 == 0 || e.episode == total) {
-      std::fprintf(stderr, "  episode %d/%d  %.0f steps/s  reward %.2f  mean100 %.2f  eval %s  ETA %s\n", e.episode, total, steps_per_s, e.reward,
-                   e.mean_reward_100, eval, fmt_time(per_episode * (total - e.episode)).c_str());
+      std::fprintf(stderr, "  episode %d/%d  %.0f steps/s  reward %.2f  mean100 %.2f  eval %s  %sETA %s\n", e.episode, total, steps_per_s, e.reward,
+                   e.mean_reward_100, eval, trainer->preset().env.curriculum.on ? ("terrain level " + std::to_string(e.terrain_level) + "  ").c_str() : "",
+                   fmt_time(per_episode * (total - e.episode)).c_str());
     }
   };
   const train::Trainer::End end = trainer->run(dir, stop, on_episode);
@@ -248,6 +252,11 @@ void add_train_command(CLI::App& app) {
   const auto world = [o](const std::string&) { o->world_given = true; };
   cmd->add_option("--terrain", o->terrain, "the ground of every episode (each its own, from the episode's seed): flat, rough:H, steps:H, mixed:H or slope:DEG")
       ->capture_default_str()
+      ->each(world);
+  cmd->add_flag("--curriculum", o->curriculum,
+                "a terrain curriculum: level 0 flat, each level 1..10 a tenth of the way to 4 cm rough, blocks or mixed ground and "
+                "25 deg slopes; up a level after an episode that got 80 % of its commanded way, down one under 50 % or on a fall "
+                "(metrics.csv's terrain_level, the training figure's right axis)")
       ->each(world);
   cmd->add_flag("--sim2real", o->sim2real,
                 "randomise every episode over issue 22's ranges: XM540 servos at 11.1-14.8 V, deadband to 0.05 N.m, latency to 10 ms, "

@@ -80,6 +80,30 @@ void apply_sim_to_real(const SimToReal& r, std::uint64_t seed, walk::WalkSpec& s
 
 }  // namespace
 
+plant::TerrainConfig curriculum_terrain(const TerrainCurriculum& c, int level, std::uint64_t seed) {
+  plant::TerrainConfig t;
+  t.seed = seed;
+  const double f = static_cast<double>(std::clamp(level, 0, c.levels)) / std::max(1, c.levels);
+  if (f <= 0.0) return t;
+  // Its own stream of the seed: the kind and the sign, nothing else drawn from it.
+  std::mt19937_64 rng(seed ^ 0xC0881C0ULL);
+  const double height = std::max(1e-3, f * c.max_height_m);
+  switch (rng() % 5) {
+    case 0: t.kind = plant::TerrainKind::kRough, t.height_m = height; break;
+    case 1: t.kind = plant::TerrainKind::kSteps, t.height_m = height; break;
+    case 2: t.kind = plant::TerrainKind::kSlope, t.slope_rad = f * c.max_slope_deg * robot::kDegToRad; break;
+    case 3: t.kind = plant::TerrainKind::kSlope, t.slope_rad = -f * c.max_slope_deg * robot::kDegToRad; break;
+    default: t.kind = plant::TerrainKind::kMixed, t.height_m = height; break;
+  }
+  return t;
+}
+
+int next_curriculum_level(const TerrainCurriculum& c, int level, std::optional<double> progress, bool fell) {
+  if (fell || (progress && *progress < c.down_progress)) return std::max(0, level - 1);
+  if (progress && *progress >= c.up_progress) return std::min(c.levels, level + 1);
+  return level;
+}
+
 SimToReal SimToReal::issue22() {
   SimToReal r;
   r.real_servo = true;
@@ -238,6 +262,7 @@ const std::vector<double>& Env::reset(std::uint64_t seed) {
   if (r.sensor_noise) spec.sensors = plant::SensorConfig::realistic(seed);
   apply_sim_to_real(config_.sim_to_real, seed, spec);
   spec.plant.terrain.seed = seed;  // each episode its own ground (of the configured kind)
+  if (config_.curriculum.on) spec.plant.terrain = curriculum_terrain(config_.curriculum, terrain_level_, seed);
   plan_ = spec.host;
   if (config_.commands.on && !plan_) {
     plan_ = sample_commands(config_.commands, rng, config_.steps * config_.sample_s);

@@ -28,6 +28,24 @@ std::optional<std::string> check_done(const DoneCriteria& c, const plant::PlantS
   return std::nullopt;
 }
 
+std::optional<double> command_progress(const WalkSummary& s) {
+  double x = 0.0, y = 0.0, yaw = 0.0;
+  constexpr double kStep_s = 1e-3;
+  for (const CommandTracking& t : s.command_tracking) {
+    const long steps = std::lround(std::max(0.0, t.t_end_s - t.t_start_s) / kStep_s);
+    for (long k = 0; k < steps; ++k) {
+      x += t.vx_command_mps * std::cos(yaw) * kStep_s;
+      y += t.vx_command_mps * std::sin(yaw) * kStep_s;
+      yaw += t.wz_command_rad_s * kStep_s;
+    }
+  }
+  const double length = std::hypot(x, y);
+  if (length < 0.05) return std::nullopt;
+  const double dx = s.mean_forward_velocity_mps * s.sim_time_s;  // the walk's Δx
+  const double dy = s.lateral_drift_m;
+  return (dx * x + dy * y) / (length * length);
+}
+
 double gait_cycle_s(const WalkSpec& spec) {
   if (spec.controller == ControllerKind::kValidation) return 2.0;  // sin(πt)
   const double swing_s = kPi / spec.control.cpg.omega_swing_rad_s;

@@ -297,6 +297,47 @@ TEST(Env, SimToRealDrawsEveryEpisodesWorldWithinItsRangesAndItsSpecReadsBack) {
   EXPECT_THROW(parse_sim_to_real("friction_min=1.5,friction_max=1"), std::invalid_argument);
 }
 
+// The terrain curriculum's levels: flat at 0, every kind at the top at its hardest, the seed's
+// own; the rule moves one level at a time, up on 80 % of the way, down under 50 % or on a fall.
+TEST(Env, TheCurriculumsLevelsGrowToTheirHardestGroundAndMoveOneAtATime) {
+  const TerrainCurriculum c{true};
+  EXPECT_EQ(curriculum_terrain(c, 0, 5).kind, plant::TerrainKind::kFlat);
+  int kinds[5] = {};
+  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+    const plant::TerrainConfig top = curriculum_terrain(c, c.levels + 3, seed);  // clamped
+    EXPECT_EQ(top.seed, seed);
+    const bool slope = top.kind == plant::TerrainKind::kSlope;
+    ASSERT_NE(top.kind, plant::TerrainKind::kFlat) << "flat at the top level";
+    ++kinds[top.kind == plant::TerrainKind::kRough ? 0 : top.kind == plant::TerrainKind::kSteps ? 1 : top.kind == plant::TerrainKind::kMixed ? 2 : top.slope_rad > 0 ? 3 : 4];
+    if (slope) {
+      EXPECT_NEAR(std::abs(top.slope_rad), 25.0 * robot::kDegToRad, 1e-12);
+    } else {
+      EXPECT_DOUBLE_EQ(top.height_m, 0.04);
+    }
+    const plant::TerrainConfig mid = curriculum_terrain(c, 4, seed);
+    EXPECT_EQ(mid.kind, top.kind);  // the seed chooses the kind, the level how hard
+    EXPECT_LE(mid.height_m, 0.4 * 0.04 + 1e-12);
+  }
+  for (int k : kinds) EXPECT_GE(k, 6);  // every kind, about a fifth each
+  EXPECT_EQ(next_curriculum_level(c, 3, 0.85, false), 4);
+  EXPECT_EQ(next_curriculum_level(c, 3, 0.7, false), 3);
+  EXPECT_EQ(next_curriculum_level(c, 3, 0.45, false), 2);
+  EXPECT_EQ(next_curriculum_level(c, 3, 0.95, true), 2);
+  EXPECT_EQ(next_curriculum_level(c, 3, std::nullopt, false), 3);  // told to stand: no verdict
+  EXPECT_EQ(next_curriculum_level(c, 0, 0.1, true), 0);
+  EXPECT_EQ(next_curriculum_level(c, c.levels, 1.0, false), c.levels);
+  // The env walks the level's ground.
+  EnvConfig e = EnvConfig::project_default();
+  e.steps = 2;
+  e.curriculum.on = true;
+  Env env(e);
+  env.set_terrain_level(7);
+  env.reset(9);
+  EXPECT_EQ(plant::terrain_spec(env.episode_spec().plant.terrain), plant::terrain_spec(curriculum_terrain(e.curriculum, 7, 9)));
+  env.set_terrain_level(-2);
+  EXPECT_EQ(env.terrain_level(), 0);
+}
+
 TEST(Env, RejectsWhatItCannotRun) {
   EnvConfig c = EnvConfig::thesis();
   c.sample_s = 0.0005;  // half a tick

@@ -204,7 +204,8 @@ TEST(Checkpoint, ChecksItsNetworksAgainstThePresetBeforeBuildingTheAgent) {
   const auto error_of = [](std::int32_t threads, const std::optional<Mlp>& best, const std::vector<Mlp>& networks) {
     BinaryWriter w("BOOGIECK", 2);
     w.put_string("default");
-    w.put_string("flat");  // the training world
+    w.put_string("flat");  // the training world: its ground, the curriculum's level, sim-to-real
+    w.put<std::int32_t>(0);
     w.put_string("none");
     w.put<std::uint8_t>(static_cast<std::uint8_t>(Algo::kTd3));
     w.put<std::int32_t>(threads);

@@ -93,6 +93,9 @@ std::string encode_collected(std::uint64_t id, const Collected& c) {
   w.put<std::int32_t>(c.steps);
   w.put(c.total_reward);
   w.put(c.thesis_reward);
+  w.put<std::uint8_t>(c.progress ? 1 : 0);
+  w.put(c.progress.value_or(0.0));
+  w.put<std::uint8_t>(c.fell ? 1 : 0);
   const auto flat = [](const std::vector<std::vector<double>>& rows) {
     std::vector<double> v;
     for (const auto& r : rows) v.insert(v.end(), r.begin(), r.end());
@@ -113,6 +116,10 @@ Collected decode_collected(BinaryReader& r) {
   c.steps = r.get<std::int32_t>();
   c.total_reward = r.get<double>();
   c.thesis_reward = r.get<double>();
+  const bool has_progress = r.get<std::uint8_t>() != 0;
+  const double progress = r.get<double>();
+  if (has_progress) c.progress = progress;
+  c.fell = r.get<std::uint8_t>() != 0;
   const auto rows = r.get<std::uint64_t>();
   const auto unflat = [&](std::vector<std::vector<double>>& out) {
     const std::vector<double> v = r.get_vector<double>();
@@ -235,7 +242,7 @@ struct MpiRollouts::Impl {
       BinaryWriter c(kMagic, kVersion);
       c.put_string(preset.name);
       c.put<std::uint8_t>(static_cast<std::uint8_t>(preset.agent.algo));
-      c.put_string(plant::terrain_spec(preset.env.walk.plant.terrain));  // the training world
+      c.put_string(training_terrain(preset.env));  // the training world
       c.put_string(env::sim_to_real_spec(preset.env.sim_to_real));
       post(w, kConfig, c.finish());
       w.configured = true;
@@ -248,6 +255,7 @@ struct MpiRollouts::Impl {
     t.put<std::uint64_t>(id_of(round, index));  // its round is the actor's version
     t.put<std::uint8_t>(tasks[index].explore ? 1 : 0);
     t.put<std::uint64_t>(tasks[index].seed);
+    t.put<std::int32_t>(tasks[index].terrain_level);
     post(w, kTask, t.finish());
     w.task = id_of(round, index);
     w.since = Clock::now();
@@ -334,6 +342,7 @@ void MpiRollouts::use_preset(const TrainPreset& preset) {
   if (preset.name != "thesis" && preset.name != "default") throw std::invalid_argument("MPI workers build a named preset, not '" + preset.name + "'");
   impl_->preset = train_preset(preset.name, preset.agent.algo);
   impl_->preset.env.walk.plant.terrain = preset.env.walk.plant.terrain;  // the run's world
+  impl_->preset.env.curriculum = preset.env.curriculum;
   impl_->preset.env.sim_to_real = preset.env.sim_to_real;
   impl_->configured = true;
 }
@@ -449,7 +458,7 @@ void run_mpi_worker(MpiSession& mpi, const WorkerFault& fault) {
       const std::string name = r.get_string();
       const auto algo = static_cast<Algo>(r.get<std::uint8_t>());
       preset = train_preset(name, algo);
-      if (!plant::parse_terrain(r.get_string(), preset->env.walk.plant.terrain).empty()) r.fail("names a bad terrain");
+      if (!set_training_terrain(preset->env, r.get_string())) r.fail("names a bad terrain");
       preset->env.sim_to_real = env::parse_sim_to_real(r.get_string());
       env = std::make_unique<env::Env>(preset->env);
     } else if (msg->tag == kActor) {
@@ -460,6 +469,7 @@ void run_mpi_worker(MpiSession& mpi, const WorkerFault& fault) {
       EpisodeTask task;
       task.explore = r.get<std::uint8_t>() != 0;
       task.seed = r.get<std::uint64_t>();
+      task.terrain_level = r.get<std::int32_t>();
       if (!env || (id >> 32) != actor_version) r.fail("names an actor or a preset this rank was not sent");
       tasks_seen += 1;
       if (mine && fault.exit_at_task == tasks_seen) std::raise(SIGKILL);  // a crashed worker, as far as anyone can tell

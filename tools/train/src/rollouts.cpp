@@ -24,10 +24,13 @@ Collected collect_episode(env::Env& e, const Mlp& actor, const AgentConfig& cfg,
     c.next_obs.push_back(next);
     c.terminal.push_back(r.terminal);
   };
+  e.set_terrain_level(task.terrain_level);
   const EpisodeOutcome o = play_episode(e, actor, task.seed, task.explore ? explore : Perturb{}, task.explore ? keep : OnStep{});
   c.total_reward = o.reward;
   c.thesis_reward = o.thesis_reward;
   c.steps = o.steps;
+  c.progress = walk::command_progress(o.walk.summary);
+  c.fell = o.walk.summary.fell;
   return c;
 }
 

@@ -54,6 +54,23 @@ TrainPreset train_preset(const std::string& name, Algo algo) {
   return p;
 }
 
+std::string training_terrain(const env::EnvConfig& env) {
+  return env.curriculum.on ? std::string("curriculum") : plant::terrain_spec(env.walk.plant.terrain);
+}
+
+bool set_training_terrain(env::EnvConfig& env, const std::string& text) {
+  if (text == "curriculum") {
+    env.curriculum.on = true;
+    env.walk.plant.terrain = {};
+    return true;
+  }
+  plant::TerrainConfig t;
+  if (!plant::parse_terrain(text, t).empty()) return false;
+  env.curriculum.on = false;
+  env.walk.plant.terrain = t;
+  return true;
+}
+
 struct Trainer::Impl {
   TrainPreset preset;
   Algo algo;
@@ -71,6 +88,7 @@ struct Trainer::Impl {
   std::optional<Mlp> best_actor;
   double best_score = -1e300;
   double wall_before_s = 0.0;  // of earlier runs, when resumed
+  int terrain_level = 0;       // the curriculum's, for the next round
   std::string provenance;
 
   Impl(const TrainPreset& p, Algo a, int t, std::uint64_t s, int max)
@@ -112,7 +130,10 @@ struct Trainer::Impl {
   /// faster gait that hops).
   std::pair<double, double> evaluate(const Mlp& actor) {
     std::vector<EpisodeTask> tasks;
-    for (int i = 0; i < preset.eval_episodes; ++i) tasks.push_back({false, eval_seed(seed, static_cast<std::uint64_t>(i))});
+    // Under a curriculum, on fixed ground whatever the level: every other one flat, the rest at
+    // the middle level (so that the scores of actors from different levels compare).
+    const int middle = preset.env.curriculum.on ? preset.env.curriculum.levels / 2 : 0;
+    for (int i = 0; i < preset.eval_episodes; ++i) tasks.push_back({false, eval_seed(seed, static_cast<std::uint64_t>(i)), i % 2 == 0 ? 0 : middle});
     std::vector<double> scores, shaped;
     for (const Collected& c : rollouts_made().run(actor, tasks, [] { return false; })) {
       scores.push_back(c.thesis_reward);
@@ -126,11 +147,11 @@ struct Trainer::Impl {
     save_checkpoint(dir / "checkpoint.bin");
     Policy p = policy();
     save_policy(p, dir / "policy.bin");
-    std::string csv = "episode,steps,reward,thesis_reward,mean_reward_100,eval_reward,wall_s\n";
+    std::string csv = "episode,steps,reward,thesis_reward,mean_reward_100,eval_reward,terrain_level,wall_s\n";
     for (const EpisodeRecord& r : history) {
       char line[256];
-      std::snprintf(line, sizeof line, "%d,%d,%.9g,%.9g,%.9g,%s,%.3f\n", r.episode, r.steps, r.reward, r.thesis_reward, r.mean_reward_100,
-                    r.eval_reward ? std::to_string(*r.eval_reward).c_str() : "", r.wall_s);
+      std::snprintf(line, sizeof line, "%d,%d,%.9g,%.9g,%.9g,%s,%d,%.3f\n", r.episode, r.steps, r.reward, r.thesis_reward, r.mean_reward_100,
+                    r.eval_reward ? std::to_string(*r.eval_reward).c_str() : "", r.terrain_level, r.wall_s);
       csv += line;
     }
     io::AtomicFile f(dir / "metrics.csv");
@@ -150,7 +171,8 @@ struct Trainer::Impl {
   void save_checkpoint(const std::filesystem::path& path) {
     BinaryWriter w(kMagic, kVersion);
     w.put_string(preset.name);
-    w.put_string(plant::terrain_spec(preset.env.walk.plant.terrain));
+    w.put_string(training_terrain(preset.env));
+    w.put<std::int32_t>(terrain_level);
     w.put_string(env::sim_to_real_spec(preset.env.sim_to_real));
     w.put<std::uint8_t>(static_cast<std::uint8_t>(algo));
     w.put<std::int32_t>(threads);
@@ -185,6 +207,7 @@ struct Trainer::Impl {
       w.put<std::uint8_t>(r.eval_reward ? 1 : 0);
       w.put(r.eval_reward.value_or(0.0));
       w.put(r.wall_s);
+      w.put<std::int32_t>(r.terrain_level);
     }
     io::AtomicFile f(path);
     f.write(w.finish());
@@ -211,6 +234,7 @@ std::unique_ptr<Trainer> Trainer::resume(BinaryReader& r, int max_episodes) {
   const std::string name = r.get_string();
   if (name != "thesis" && name != "default") r.fail("names an unknown preset '" + name + "'");
   const std::string terrain = r.get_string();
+  const auto terrain_level = r.get<std::int32_t>();
   const std::string sim_to_real = r.get_string();
   const auto algo_byte = r.get<std::uint8_t>();
   if (algo_byte > static_cast<std::uint8_t>(Algo::kTd3)) r.fail("names an unknown algorithm");
@@ -219,7 +243,8 @@ std::unique_ptr<Trainer> Trainer::resume(BinaryReader& r, int max_episodes) {
   const auto seed = r.get<std::uint64_t>();
   const auto stored_max = r.get<std::int32_t>();
   TrainPreset preset = train_preset(name, algo);
-  if (!plant::parse_terrain(terrain, preset.env.walk.plant.terrain).empty()) r.fail("names a bad terrain '" + terrain + "'");
+  if (!set_training_terrain(preset.env, terrain)) r.fail("names a bad terrain '" + terrain + "'");
+  if (terrain_level < 0 || terrain_level > preset.env.curriculum.levels) r.fail("has a curriculum level out of range");
   try {
     preset.env.sim_to_real = env::parse_sim_to_real(sim_to_real);
   } catch (const std::invalid_argument& e) {
@@ -250,6 +275,7 @@ std::unique_ptr<Trainer> Trainer::resume(BinaryReader& r, int max_episodes) {
   }
   auto impl = std::make_unique<Impl>(preset, algo, threads, seed, max);
   impl->update_credit = update_credit;
+  impl->terrain_level = terrain_level;
   impl->env_steps = env_steps;
   impl->best_score = best_score;
   impl->best_actor = std::move(best_actor);
@@ -301,6 +327,7 @@ std::unique_ptr<Trainer> Trainer::resume(BinaryReader& r, int max_episodes) {
     const double eval = r.get<double>();
     if (has_eval) e.eval_reward = eval;
     e.wall_s = r.get<double>();
+    e.terrain_level = r.get<std::int32_t>();
     impl->history.push_back(e);
   }
   impl->wall_before_s = impl->history.empty() ? 0.0 : impl->history.back().wall_s;
@@ -322,7 +349,7 @@ Trainer::End Trainer::run(const std::filesystem::path& dir, const std::atomic<bo
     const int n = std::min(m.threads, m.max_episodes - m.done());
     const Mlp snapshot = m.agent->actor();  // what this round's episodes act with
     std::vector<EpisodeTask> tasks;
-    for (int i = 0; i < n; ++i) tasks.push_back({true, episode_seed(m.seed, static_cast<std::uint64_t>(m.done() + i))});
+    for (int i = 0; i < n; ++i) tasks.push_back({true, episode_seed(m.seed, static_cast<std::uint64_t>(m.done() + i)), m.terrain_level});
     // The previous round's updates are done meanwhile.
     const std::vector<Collected> round = m.rollouts_made().run(snapshot, tasks, [&m] { return m.update_once(); });
     for (int i = 0; i < n; ++i) {
@@ -335,6 +362,8 @@ Trainer::End Trainer::run(const std::filesystem::path& dir, const std::atomic<bo
       e.steps = c.steps;
       e.reward = c.total_reward;
       e.thesis_reward = c.thesis_reward;
+      e.terrain_level = tasks[static_cast<std::size_t>(i)].terrain_level;
+      if (m.preset.env.curriculum.on) m.terrain_level = env::next_curriculum_level(m.preset.env.curriculum, m.terrain_level, c.progress, c.fell);
       const std::size_t from = m.history.size() >= 99 ? m.history.size() - 99 : 0;
       double sum = e.reward;
       for (std::size_t j = from; j < m.history.size(); ++j) sum += m.history[j].reward;

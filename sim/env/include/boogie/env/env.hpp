@@ -5,6 +5,7 @@
 // reward of eq. 4.1 with table 6.3's weights, isdone (4.6) from the walk's criteria.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -103,6 +104,27 @@ struct SimToReal {
   bool operator==(const SimToReal&) const = default;
 };
 
+/// Training's terrain curriculum (issue 22). Level 0 is flat ground; at level k of `levels` each
+/// episode's seed draws one of rough ground, blocks, a slope up, a slope down and mixed ground,
+/// k/levels of the way to the hardest (max_height_m peak to peak, max_slope_deg). The trainer
+/// moves the level after each episode: up one when it got up_progress of the way its command
+/// would have taken it (walk::command_progress) without a fall, down one under down_progress or
+/// on a fall (legged_gym's rule: under half goes down).
+struct TerrainCurriculum {
+  bool on = false;
+  int levels = 10;
+  double max_height_m = 0.04;  ///< half the 8 cm hip height
+  double max_slope_deg = 25.0;
+  double up_progress = 0.8;
+  double down_progress = 0.5;
+};
+
+/// The ground of an episode at `level` (clamped to 0..levels), drawn from `seed`.
+plant::TerrainConfig curriculum_terrain(const TerrainCurriculum& c, int level, std::uint64_t seed);
+/// The level after an episode at `level` that got `progress` of its way (nullopt: it was not
+/// asked to go anywhere; the level stays) and did or did not fall.
+int next_curriculum_level(const TerrainCurriculum& c, int level, std::optional<double> progress, bool fell);
+
 /// `r` as text, every field named ("servo=xm540,deadband=0.05,..."; "none" when all are off),
 /// what a training checkpoint keeps and parse_sim_to_real reads back exactly.
 std::string sim_to_real_spec(const SimToReal& r);
@@ -158,6 +180,7 @@ struct EnvConfig {
   Shaping shaping{};
   Randomisation randomisation{};
   SimToReal sim_to_real{};
+  TerrainCurriculum curriculum{};
   CommandSampling commands{};
   CommandReward command_reward{};
 
@@ -216,6 +239,10 @@ class Env {
   /// The episode's walking metrics (as `boogie walk`'s summary) and trace; ends the episode.
   walk::WalkResult finish();
   int steps_done() const { return steps_; }
+  /// The curriculum's level for the episodes reset() begins from now on (clamped; ignored when
+  /// the curriculum is off).
+  void set_terrain_level(int level) { terrain_level_ = std::clamp(level, 0, config_.curriculum.levels); }
+  int terrain_level() const { return terrain_level_; }
   /// The episode's world as reset() drew it (its plant, sensors and host).
   const walk::WalkSpec& episode_spec() const { return episode_; }
 
@@ -228,6 +255,7 @@ class Env {
   EnvConfig config_;
   std::unique_ptr<walk::Walk> walk_;
   walk::WalkSpec episode_;
+  int terrain_level_ = 0;
   std::vector<double> obs_;
   std::vector<double> action_prev_;   // as given (clipped), for the observation and the shaping
   std::vector<double> action_state_;  // smoothed

@@ -268,6 +268,12 @@ struct WalkResult {
 /// Froude-scaled cycle is 7.4 s).
 double gait_cycle_s(const WalkSpec& spec);
 
+/// How far a commanded walk got towards where its commands would have taken it: its displacement
+/// along the commanded one, over the commanded one's length (the commands integrated from the
+/// start pose, heading +x); nullopt when they would not have moved it 5 cm (standing, turning on
+/// the spot). 1: all the way; the curriculum and `boogie eval`'s successes judge by it.
+std::optional<double> command_progress(const WalkSummary& s);
+
 /// A walk one control tick at a time, for loops that act between ticks (a policy, training).
 class Walk {
  public:

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "boogie/env/env.hpp"
@@ -20,6 +21,7 @@ namespace boogie::train {
 struct EpisodeTask {
   bool explore = true;
   std::uint64_t seed = 0;
+  int terrain_level = 0;  ///< the curriculum's level it runs at (env::TerrainCurriculum; off: unused)
 };
 
 /// What an episode gave: its transitions (training episodes only) and its rewards.
@@ -30,6 +32,8 @@ struct Collected {
   double total_reward = 0.0;   ///< the training reward summed (eq. 4.1 plus shaping)
   double thesis_reward = 0.0;  ///< eq. 4.1 summed
   int steps = 0;
+  std::optional<double> progress;  ///< walk::command_progress of the episode
+  bool fell = false;
 };
 
 /// Runs `task` with `actor` in `env`; the exploration noise is `cfg`'s.

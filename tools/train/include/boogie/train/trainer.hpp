@@ -46,6 +46,12 @@ struct TrainPreset {
 /// "thesis" (table 6.4 exactly) or "default" (docs/ARCHITECTURE.md, "Learning"), for `algo`.
 TrainPreset train_preset(const std::string& name, Algo algo);
 
+/// The ground a training environment's episodes walk on, as text: "curriculum" (its terrain
+/// curriculum is on) or plant::parse_terrain's spec; what a checkpoint and the MPI workers keep.
+std::string training_terrain(const env::EnvConfig& env);
+/// Sets it from that text; false (nothing changed) if the text is neither.
+bool set_training_terrain(env::EnvConfig& env, const std::string& text);
+
 struct EpisodeRecord {
   int episode = 0;  ///< from 1
   int steps = 0;
@@ -53,6 +59,7 @@ struct EpisodeRecord {
   double thesis_reward = 0.0;  ///< eq. 4.1 of the same episode
   double mean_reward_100 = 0.0;
   std::optional<double> eval_reward;  ///< noise-free eq. 4.1 score, when evaluated after this episode
+  int terrain_level = 0;              ///< the curriculum's level it ran at (0 without one)
   double wall_s = 0.0;                ///< since the run began (across resumes)
 };
 
