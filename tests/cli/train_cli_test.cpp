@@ -100,7 +100,7 @@ TEST(TrainCli, AResumedRunKeepsItsTerrainAndItsSimToRealRanges) {
   const auto dir = fresh_dir("trainworld");
   const CliResult first = run_boogie("train --episodes 2 --threads 2 --terrain rough:0.01 --sim2real --rand-latency-ms 5 --out " + (dir / "run").string());
   ASSERT_EQ(first.exit_code, 0) << first.err;
-  const std::string world = "terrain rough:0.01, sim-to-real servo=xm540,deadband_Nm=0.050000000000000003,latency_s=0.0050000000000000001";
+  const std::string world = "terrain rough:0.01, sim-to-real servo=xm540,deadband_Nm=0.05,latency_s=0.005,strength=0.15,payload=0.5";
   EXPECT_NE(first.err.find(world), std::string::npos) << first.err;
   const CliResult resumed = run_boogie("train --resume " + (dir / "run").string() + " --episodes 3");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;

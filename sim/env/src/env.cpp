@@ -1,6 +1,7 @@
 #include "boogie/env/env.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -137,10 +138,10 @@ constexpr SpecField kSpecFields[] = {
 std::string sim_to_real_spec(const SimToReal& r) {
   if (r == SimToReal{}) return "none";
   std::string out = std::string("servo=") + (r.real_servo ? "xm540" : "ideal");
-  char b[64];
   for (const SpecField& f : kSpecFields) {
-    std::snprintf(b, sizeof b, ",%s=%.17g", f.name, r.*(f.value));
-    out += b;
+    char b[32];
+    const auto end = std::to_chars(b, b + sizeof b, r.*(f.value)).ptr;  // the shortest text that reads back exactly
+    out += std::string(",") + f.name + "=" + std::string(b, end);
   }
   return out;
 }
