@@ -312,7 +312,7 @@ void add_eval_command(CLI::App& app) {
       "and, under a moving command, half the way it commanded or more), eq. 4.1's reward (mean\n"
       "and standard deviation), the walking metrics of `boogie walk` (falls, velocity, drift, duty\n"
       "factors, feet on the ground, strides), the share of steps each action sat at its bound, and\n"
-      "under --command its tracking. tools/scripts/terrain-acceptance.sh runs it over every condition.");
+      "under --command its tracking. tools/scripts/terrain-acceptance.py runs it over every condition.");
   cmd->add_option("--policy", o->policy,
                   "the policy: trained (policy.bin of `boogie train`: its float network) or exported (policy.bqn of `boogie export`: "
                   "run by the firmware, int16)");
