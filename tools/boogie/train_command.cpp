@@ -269,7 +269,7 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--rand-payload", o->rand_payload, "a load U(0, MAX) x the robot's mass")->each(world);
   cmd->add_option("--rand-friction", o->rand_friction, "the ground's friction U(LO, HI), as LO,HI")->each(world);
   cmd->add_option("--rand-imu-bias-deg", o->rand_imu_bias_deg, "the IMU's attitude bias U(+-MAX) deg")->each(world);
-  cmd->add_option("--rand-push-N", o->rand_push_N, "a sideways push of U(0, MAX) N for 0.1 s at U(2, 8) s")->each(world);
+  cmd->add_option("--rand-push-N", o->rand_push_N, "a horizontal push of U(0, MAX) N in a random direction for 0.1 s at U(2, 8) s")->each(world);
   cmd->add_option("--worker-fault", o->worker_fault,
                   "under mpirun, to test the fault tolerance: RANK:exit@N (the rank kills itself at its N-th episode) or "
                   "RANK:delay=S[@N] (it answers S seconds late, from its N-th episode on)");

@@ -95,7 +95,7 @@ struct SimToReal {
   double friction_min = 0.0;        ///< the ground's friction U(min, max), in place of the preset's
   double friction_max = 0.0;
   double imu_bias_rad = 0.0;        ///< the IMU's attitude bias U(±b), its rates' U(±b/s)
-  double push_max_N = 0.0;          ///< one sideways shove of U(0, max) N, random direction, 0.1 s at U(2, 8) s
+  double push_max_N = 0.0;          ///< one horizontal shove of U(0, max) N in a random direction, 0.1 s at U(2, 8) s
 
   /// Issue 22's ranges: the XM540 from 11.1 to 14.8 V, deadband to 0.05 N·m, latency to 10 ms,
   /// strength ±15 %, payload to +50 %, friction 0.4–1.2, IMU bias to 1°, pushes to 10 N (a third
