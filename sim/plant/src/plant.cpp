@@ -132,6 +132,10 @@ struct Plant::Impl {
   Vector3d last_velocity = Vector3d::Zero();
 
   explicit Impl(const PlantConfig& c) : config(c), terrain(c.terrain) {
+    // Checked before any ODE object exists: a constructor that throws runs no destructor.
+    if (!(config.servo.latency_s >= 0.0 && config.servo.latency_s <= ServoConfig::kMaxLatency_s)) {
+      throw std::invalid_argument("plant: servo latency must be in [0, 0.05] s");
+    }
     init_ode_for_this_thread();
     world = dWorldCreate();
     // ODE's default stepping "threading" is one object shared by every world: plants stepped in
@@ -147,9 +151,6 @@ struct Plant::Impl {
     const SoftConstraint contact = spring_damper(config.step_s, config.contact.stiffness_N_per_m, config.contact.damping_Ns_per_m);
     contact_erp = contact.erp;
     contact_cfm = contact.cfm;
-    if (!(config.servo.latency_s >= 0.0 && config.servo.latency_s <= ServoConfig::kMaxLatency_s)) {
-      throw std::invalid_argument("plant: servo latency must be in [0, 0.05] s");
-    }
     delay.assign(static_cast<std::size_t>(std::lround(config.servo.latency_s / config.step_s)), JointArray{});
     feedback.resize(512);
     foot_contacts.reserve(512);
