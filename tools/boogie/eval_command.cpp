@@ -61,13 +61,11 @@ std::vector<double> parse_action(const std::string& text, std::size_t size) {
   std::size_t at = 0;
   while (at <= text.size()) {
     const std::size_t comma = std::min(text.find(',', at), text.size());
-    const std::string part = text.substr(at, comma - at);
-    char* end = nullptr;
-    const double v = std::strtod(part.c_str(), &end);
-    if (part.empty() || end != part.c_str() + part.size() || !(v >= -1.0 && v <= 1.0)) {
+    const std::optional<double> v = parse_number(std::string_view(text).substr(at, comma - at));
+    if (!v || !(*v >= -1.0 && *v <= 1.0)) {
       throw std::runtime_error("--action '" + text + "': expected " + std::to_string(size) + " numbers in [-1, 1], comma-separated");
     }
-    a.push_back(v);
+    a.push_back(*v);
     at = comma + 1;
   }
   if (a.size() != size) throw std::runtime_error("--action '" + text + "': expected " + std::to_string(size) + " numbers, got " + std::to_string(a.size()));
@@ -124,25 +122,14 @@ void run_eval(const EvalOptions& o) {
           EvalEpisode& e = episodes[static_cast<std::size_t>(i)];
           e.seed = o.seed + static_cast<std::uint64_t>(i);
           const auto count = [&e](const std::vector<double>& action) {
-            if (action.empty()) return;
             e.at_bound.resize(action.size());
             for (std::size_t k = 0; k < action.size(); ++k) e.at_bound[k] += std::abs(action[k]) >= kAtBound ? 1 : 0;
             ++e.steps;
           };
-          if (!constant.empty() || exported) {  // the env steps: its StepResult names the action in force
-            env.reset(e.seed);
-            for (;;) {
-              const env::StepResult r = env.step(constant);
-              e.reward += r.thesis_reward;
-              count(r.action);
-              if (r.done) break;
-            }
-            e.s = env.finish().summary;
-          } else {
-            const PolicyRun run = run_policy(env, policy, e.seed, count);
-            e.reward = run.thesis_reward;
-            e.s = run.result.summary;
-          }
+          // A constant action, or the firmware's own policy, from the env; a trained one here.
+          const PolicyRun run = !constant.empty() || exported ? run_fixed_action(env, e.seed, constant, count) : run_policy(env, policy, e.seed, count);
+          e.reward = run.thesis_reward;
+          e.s = run.result.summary;
         }
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);

@@ -1,8 +1,8 @@
 #include "options.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 
 #include "boogie/core/joint_map.hpp"
@@ -72,6 +72,13 @@ plant::TerrainConfig parse_terrain_option(const std::string& text, std::uint64_t
   return t;
 }
 
+std::optional<double> parse_number(std::string_view text) {
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || ec != std::errc() || end != text.data() + text.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
 void add_world_options(CLI::App& cmd, WorldOptions& o) {
   cmd.add_option("--terrain", o.terrain,
                  "the ground: flat, rough:H (random heights), steps:H (blocks across the path), mixed:H (both, H/2 each), H in metres "
@@ -91,19 +98,9 @@ void add_world_options(CLI::App& cmd, WorldOptions& o) {
 void apply_world_options(const WorldOptions& o, std::uint64_t seed, plant::PlantConfig& plant) {
   plant.terrain = parse_terrain_option(o.terrain, seed);
   if (o.servo == "xm540" || o.servo.rfind("xm540:", 0) == 0) {
-    double volts = 12.0;
-    if (o.servo.size() > 5) {
-      const std::string v = o.servo.substr(6);
-      char* end = nullptr;
-      volts = std::strtod(v.c_str(), &end);
-      if (v.empty() || end != v.c_str() + v.size() || !(volts >= 11.1 && volts <= 14.8)) {
-        throw std::runtime_error("--servo '" + o.servo + "': the voltage must be a number in [11.1, 14.8]");
-      }
-    }
-    const plant::ServoConfig real = plant::ServoConfig::xm540(volts);
-    plant.servo.stall_torque_Nm = real.stall_torque_Nm;
-    plant.servo.no_load_speed_rad_s = real.no_load_speed_rad_s;
-    plant.servo.backlash_rad = real.backlash_rad;
+    const std::optional<double> volts = o.servo.size() > 5 ? parse_number(std::string_view(o.servo).substr(6)) : 12.0;
+    if (!volts || !(*volts >= 11.1 && *volts <= 14.8)) throw std::runtime_error("--servo '" + o.servo + "': the voltage must be a number in [11.1, 14.8]");
+    plant.servo.use_xm540(*volts);
   } else if (o.servo != "ideal") {
     throw std::runtime_error("unknown --servo '" + o.servo + "' (ideal or xm540[:VOLTS])");
   }
@@ -117,15 +114,14 @@ void apply_world_options(const WorldOptions& o, std::uint64_t seed, plant::Plant
   plant.contact.friction = o.friction;
   if (!o.push.empty()) {
     const std::size_t at = o.push.find('@');
-    char* end = nullptr;
-    const std::string n = o.push.substr(0, at);
-    const std::string t = at == std::string::npos ? std::string() : o.push.substr(at + 1);
+    const std::optional<double> n = parse_number(std::string_view(o.push).substr(0, at));
+    const std::optional<double> t = at == std::string::npos ? std::nullopt : parse_number(std::string_view(o.push).substr(at + 1));
+    if (!n || !t || !(std::abs(*n) <= 1000.0) || !(*t >= 0.0 && *t <= 3600.0)) {
+      throw std::runtime_error("--push '" + o.push + "': expected N@T, newtons within +-1000 and seconds in [0, 3600]");
+    }
     plant::Push p;
-    p.force_y_N = std::strtod(n.c_str(), &end);
-    const bool n_ok = !n.empty() && end == n.c_str() + n.size() && std::abs(p.force_y_N) <= 1000.0;
-    p.t_s = std::strtod(t.c_str(), &end);
-    const bool t_ok = !t.empty() && end == t.c_str() + t.size() && p.t_s >= 0.0 && p.t_s <= 3600.0;
-    if (!n_ok || !t_ok) throw std::runtime_error("--push '" + o.push + "': expected N@T, newtons within +-1000 and seconds in [0, 3600]");
+    p.force_y_N = *n;
+    p.t_s = *t;
     plant.pushes.push_back(p);
   }
 }

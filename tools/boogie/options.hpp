@@ -6,7 +6,9 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <string_view>
 
 #include <CLI/CLI.hpp>
 
@@ -45,6 +47,9 @@ GaitChoice resolve(const GaitOptions& options);
 /// core::validate(), as an error naming the field.
 void require_valid(const core::ControllerConfig& config);
 
+/// A finite number that is the whole text ("0.5", "-1e-3"), or nullopt.
+std::optional<double> parse_number(std::string_view text);
+
 /// "earth", "mars", "moon" or m/s² (plant::parse_gravity), or an error naming the option.
 double parse_gravity_option(const std::string& text);
 /// plant::parse_terrain's spec, its ground drawn from `seed`, or the problem in one line.
@@ -66,7 +71,7 @@ struct WorldOptions {
 void add_world_options(CLI::App& cmd, WorldOptions& options);
 /// The options on `plant` (the terrain drawn from `seed`), or an error naming the option.
 void apply_world_options(const WorldOptions& options, std::uint64_t seed, plant::PlantConfig& plant);
-/// The options that differ from an ideal flat world, as one line ("flat", "rough:0.02, xm540:12 V, payload 50 %").
+/// The terrain and whatever differs from an ideal world, as one line ("flat", "rough:0.02, servos xm540:12, payload 50 %").
 std::string describe_world(const WorldOptions& options);
 /// The controller of `preset` for a world of `gravity_mps2`: the default preset scaled to it
 /// (core::for_gravity), the thesis preset as it is; an error if the result is out of range.

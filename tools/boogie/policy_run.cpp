@@ -30,12 +30,14 @@ PolicyRun run_policy(env::Env& env, const train::Policy& policy, std::uint64_t s
   return {o.thesis_reward, std::move(o.walk)};
 }
 
-PolicyRun run_firmware_policy(env::Env& env, std::uint64_t seed) {
+PolicyRun run_fixed_action(env::Env& env, std::uint64_t seed, std::span<const double> action,
+                           const std::function<void(const std::vector<double>&)>& on_action) {
   PolicyRun run;
   env.reset(seed);
   for (;;) {
-    const env::StepResult r = env.step({});
+    const env::StepResult r = env.step(action);
     run.thesis_reward += r.thesis_reward;
+    if (on_action && !r.action.empty()) on_action(r.action);
     if (r.done) break;
   }
   run.result = env.finish();

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <vector>
 #include <memory>
 #include <string>
@@ -32,8 +33,10 @@ struct PolicyRun {
 /// step's action (in [−1, 1]).
 PolicyRun run_policy(env::Env& env, const train::Policy& policy, std::uint64_t seed,
                      const std::function<void(const std::vector<double>&)>& on_action = {});
-/// One episode of `env` whose firmware runs its own (exported) policy.
-PolicyRun run_firmware_policy(env::Env& env, std::uint64_t seed);
+/// One episode of `env` given `action` every step, or none (empty) when its firmware runs its own
+/// (exported) policy; `on_action` sees each step's action in force (env::StepResult::action).
+PolicyRun run_fixed_action(env::Env& env, std::uint64_t seed, std::span<const double> action = {},
+                           const std::function<void(const std::vector<double>&)>& on_action = {});
 
 /// One noise-free episode of `policy` on its preset's environment (no randomisation, the episode
 /// drawn from `seed`), its whole record into `log`: every tick's trunk, joints, torques and CPG,

@@ -73,16 +73,13 @@ void apply_training_world(const TrainOptions& o, env::EnvConfig& env) {
   take(o.rand_push_N, 1.0, 0.0, 100.0, "--rand-push-N", r.push_max_N);
   if (!o.rand_friction.empty()) {
     const std::size_t comma = o.rand_friction.find(',');
-    char* end = nullptr;
-    const std::string lo = o.rand_friction.substr(0, comma);
-    const std::string hi = comma == std::string::npos ? std::string() : o.rand_friction.substr(comma + 1);
-    r.friction_min = std::strtod(lo.c_str(), &end);
-    const bool lo_ok = !lo.empty() && end == lo.c_str() + lo.size();
-    r.friction_max = std::strtod(hi.c_str(), &end);
-    const bool hi_ok = !hi.empty() && end == hi.c_str() + hi.size();
-    if (!lo_ok || !hi_ok || !(r.friction_min >= 0.1 && r.friction_min <= r.friction_max && r.friction_max <= 2.0)) {
+    const std::optional<double> lo = parse_number(std::string_view(o.rand_friction).substr(0, comma));
+    const std::optional<double> hi = comma == std::string::npos ? std::nullopt : parse_number(std::string_view(o.rand_friction).substr(comma + 1));
+    if (!lo || !hi || !(*lo >= 0.1 && *lo <= *hi && *hi <= 2.0)) {
       throw std::runtime_error("--rand-friction '" + o.rand_friction + "': expected LO,HI with 0.1 <= LO <= HI <= 2");
     }
+    r.friction_min = *lo;
+    r.friction_max = *hi;
   }
   env.sim_to_real = r;
 }
@@ -126,8 +123,8 @@ void train_here(const TrainOptions& o, train::MpiRollouts* workers) {
     trainer = std::make_unique<train::Trainer>(preset, algo, threads, o.seed, o.episodes > 0 ? o.episodes : preset.max_episodes);
     trainer->set_provenance("boogie train --preset " + o.preset + " --algo " + algo_name + " --seed " + std::to_string(o.seed) +
                             " --threads " + std::to_string(threads) + " --episodes " + std::to_string(trainer->max_episodes()) +
-                            " --terrain " + train::training_terrain(preset.env) + " (sim-to-real " +
-                            env::sim_to_real_spec(preset.env.sim_to_real) + ")" +
+                            "; terrain " + train::training_terrain(preset.env) + ", sim-to-real " +
+                            env::sim_to_real_spec(preset.env.sim_to_real) +
                             (workers != nullptr ? " (under mpirun, " + std::to_string(threads) + " worker ranks)" : ""));
   }
   if (workers != nullptr) {

@@ -57,12 +57,7 @@ void apply_sim_to_real(const SimToReal& r, std::uint64_t seed, walk::WalkSpec& s
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const auto between = [&](double lo, double hi) { return lo + (hi - lo) * u(rng); };
   plant::ServoConfig& servo = spec.plant.servo;
-  if (r.real_servo) {
-    const plant::ServoConfig real = plant::ServoConfig::xm540(between(11.1, 14.8));
-    servo.stall_torque_Nm = real.stall_torque_Nm;
-    servo.no_load_speed_rad_s = real.no_load_speed_rad_s;
-    servo.backlash_rad = real.backlash_rad;
-  }
+  if (r.real_servo) servo.use_xm540(between(11.1, 14.8));
   servo.deadband_Nm = between(0.0, r.deadband_max_Nm);
   servo.latency_s = between(0.0, r.latency_max_s);
   servo.strength *= between(1.0 - r.strength_fraction, 1.0 + r.strength_fraction);

@@ -70,13 +70,11 @@ Vector3d body_point(std::size_t leg, const kinematics::Vec3<double>& p) { return
 
 }  // namespace
 
-ServoConfig ServoConfig::xm540(double volts) {
+void ServoConfig::use_xm540(double volts) {
   const double f = std::clamp((volts - 11.1) / (14.8 - 11.1), 0.0, 1.0);
-  ServoConfig s;
-  s.stall_torque_Nm = 10.0 + f * (12.9 - 10.0);
-  s.no_load_speed_rad_s = 2.93 + f * (3.87 - 2.93);
-  s.backlash_rad = 0.25 * robot::kDegToRad;
-  return s;
+  stall_torque_Nm = 10.0 + f * (12.9 - 10.0);
+  no_load_speed_rad_s = 2.93 + f * (3.87 - 2.93);
+  backlash_rad = 0.25 * robot::kDegToRad;
 }
 
 bool parse_gravity(std::string_view text, double& gravity_mps2) {
@@ -180,6 +178,18 @@ struct Plant::Impl {
   }
 
   double ground_height(double x, double y) const { return terrain.height(x, y); }
+
+  /// The bodies' mass: the trunk's and the 18 segments'.
+  double mass_kg() const {
+    dMass m;
+    dBodyGetMass(trunk, &m);
+    double total = m.mass;
+    for (dBodyID b : segment) {
+      dBodyGetMass(b, &m);
+      total += m.mass;
+    }
+    return total;
+  }
 
   void build_ground() {
     static GeomTag ground_tag{GeomTag::Kind::kGround, 0};
@@ -304,14 +314,9 @@ struct Plant::Impl {
     }
     finish_tags();
     if (config.payload_fraction > 0.0) {  // on the trunk, spread like it: its CG, its inertia's shape
+      const double robot_kg = mass_kg();
       dMass m;
-      double robot_kg = 0.0;
-      for (dBodyID b : segment) {
-        dBodyGetMass(b, &m);
-        robot_kg += m.mass;
-      }
       dBodyGetMass(trunk, &m);
-      robot_kg += m.mass;
       dMassAdjust(&m, m.mass + config.payload_fraction * robot_kg);
       dBodySetMass(trunk, &m);
     }
@@ -560,16 +565,7 @@ const PlantState& Plant::state() const { return impl_->state; }
 const PlantConfig& Plant::config() const { return impl_->config; }
 double Plant::ground_height_m(double x_m, double y_m) const { return impl_->ground_height(x_m, y_m); }
 
-double Plant::total_mass_kg() const {
-  dMass m;
-  dBodyGetMass(impl_->trunk, &m);
-  double total = m.mass;
-  for (dBodyID b : impl_->segment) {
-    dBodyGetMass(b, &m);
-    total += m.mass;
-  }
-  return total;
-}
+double Plant::total_mass_kg() const { return impl_->mass_kg(); }
 
 double Plant::trunk_mass_kg() const {
   dMass m;

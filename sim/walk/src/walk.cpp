@@ -101,7 +101,7 @@ struct Walk::Impl {
   /// at the tuned tripod's stride and then stood at the host's zero command yawed 6° in 0.2 s.
   static WalkSpec starting_as_commanded(const WalkSpec& s) {
     WalkSpec out = s;
-    if (plant::Terrain(s.plant.terrain).is_heightfield()) out.done.leg_contact = false;  // DoneCriteria::leg_contact
+    if (plant::is_heightfield(s.plant.terrain)) out.done.leg_contact = false;  // DoneCriteria::leg_contact
     if (!s.bus.firmware_in_process) return out;  // a firmware process starts as its own command line says
     if (!s.host || s.host->mission || s.host->script.empty()) {
       if (s.host) out.control.motion.start_vx_mps = out.control.motion.start_wz_rad_s = 0.0;  // a mission starts standing

@@ -65,10 +65,17 @@ struct ServoConfig {
 
   static constexpr double kNoCurve = 1e300;
   static constexpr double kMaxLatency_s = 0.05;
-  /// The XM540-W270 at `volts` in [11.1, 14.8] (its e-manual: 10.0 N·m and 2.93 rad/s at 11.1 V,
-  /// 12.9 N·m and 3.87 rad/s at 14.8 V, linear between; 0.25° backlash). The firmware's ±10 N·m
-  /// clamp stays: above 11.1 V the curve only binds at speed.
-  static ServoConfig xm540(double volts);
+  /// The motor of the XM540-W270 at `volts` in [11.1, 14.8] (its e-manual: 10.0 N·m and 2.93 rad/s
+  /// at 11.1 V, 12.9 N·m and 3.87 rad/s at 14.8 V, linear between; 0.25° backlash) in place of
+  /// this one's; the gearbox, strength, deadband and latency stay. The firmware's ±10 N·m clamp
+  /// stays too: above 11.1 V the curve only binds at speed.
+  void use_xm540(double volts);
+  /// A default servo with the XM540's motor.
+  static ServoConfig xm540(double volts) {
+    ServoConfig s;
+    s.use_xm540(volts);
+    return s;
+  }
 };
 
 /// A shove on the trunk: a horizontal force for a moment (a rock, a gust, a bump).

@@ -40,6 +40,9 @@ std::string parse_terrain(std::string_view text, TerrainConfig& terrain);
 /// The spec as parse_terrain reads it ("flat", "rough:0.02", "slope:-15").
 std::string terrain_spec(const TerrainConfig& terrain);
 
+/// Whether the plant needs a heightfield for it (false: a plane).
+constexpr bool is_heightfield(const TerrainConfig& t) { return t.kind != TerrainKind::kFlat && t.kind != TerrainKind::kSlope; }
+
 /// The ground's height. Built once per plant (the steps' edges are drawn from the seed here).
 class Terrain {
  public:
@@ -49,7 +52,7 @@ class Terrain {
   /// z of the ground under (x, y).
   double height(double x, double y) const;
   /// Whether the plant needs a heightfield (false: a plane).
-  bool is_heightfield() const { return config_.kind != TerrainKind::kFlat && config_.kind != TerrainKind::kSlope; }
+  bool is_heightfield() const { return plant::is_heightfield(config_); }
   /// The heightfield's sample spacing: the steps' edges fall on its samples, so an edge is one
   /// sample wide; rough ground is sampled ten times per cell.
   double sample_step_m() const;
