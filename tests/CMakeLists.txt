@@ -28,6 +28,7 @@ boogie_unit_test(core_test
   unit/core/gait_switch_test.cpp
   unit/core/pd_test.cpp
   unit/core/controller_test.cpp
+  unit/core/reflex_test.cpp
   unit/core/firmware_node_test.cpp
   unit/core/motion_test.cpp
   unit/core/firmware_runner_test.cpp)

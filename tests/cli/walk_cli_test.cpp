@@ -61,7 +61,7 @@ TEST(WalkCli, HelpExplainsEveryOption) {
   const auto r = run_boogie("walk --help");
   EXPECT_EQ(r.exit_code, 0);
   for (const char* option : {"--gait", "--duration", "--gravity", "--terrain", "--seed", "--out", "--json", "--controller",
-                             "--sensor-noise", "--timing"}) {
+                             "--sensor-noise", "--timing", "--reflex"}) {
     EXPECT_NE(r.out.find(option), std::string::npos) << option;
   }
 }
@@ -100,6 +100,9 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"walk --strength 3 --out DIR", "--strength must be in [0.5, 1.5]"},
                       BadInput{"walk --friction 0 --out DIR", "--friction must be in [0.1, 2]"},
                       BadInput{"walk --push 5 --out DIR", "--push '5': expected N@T"},
+                      BadInput{"walk --reflex level:abc --out DIR", "--reflex 'level:abc': expected off, on, preset or hold:DEG"},
+                      BadInput{"walk --reflex jump:1 --out DIR", "--reflex 'jump:1': unknown key 'jump' (hold, level, nose-up, max)"},
+                      BadInput{"walk --reflex max:45 --out DIR", "--reflex 'max:45': hold and max must be in [0, 30] deg"},
                       BadInput{"walk --gravity jupiterish --out DIR", "jupiterish"},
                       BadInput{"walk --gravity 20 --out DIR", "gravity 20 m/s^2 scales the default controller"},
                       BadInput{"walk --bus can --out DIR", "were not expected: can --bus"},

@@ -29,6 +29,7 @@ struct EvalOptions {
   std::uint64_t seed = 1000;
   std::string gravity = "earth";
   WorldOptions world;
+  std::string reflex = "preset";
   int threads = 2;
   bool json = false;
   std::string command;      ///< VX,WZ held by a host; empty: none (the firmware's start command)
@@ -92,6 +93,7 @@ void run_eval(const EvalOptions& o) {
   walk::WalkSpec world = preset.walk;
   world.plant.gravity_mps2 = parse_gravity_option(o.gravity);
   apply_world_options(o.world, o.seed, world.plant);
+  apply_reflex_option(o.reflex, world.control.reflex);
   world.control = controller_for_gravity(policy.preset, world.control, world.plant.gravity_mps2, o.gravity);
   if (!(o.duration_s >= 0.0 && o.duration_s <= 3600.0)) throw std::runtime_error("--duration must be in (0, 3600] s");
   world.duration_s = o.duration_s > 0.0 ? o.duration_s : preset.steps * preset.sample_s;
@@ -310,6 +312,7 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "seed of the first episode (episode i has seed + i, its ground too)")->capture_default_str();
   cmd->add_option("--gravity", o->gravity, "earth, mars, moon or m/s^2 (the default preset's controller is scaled to it)")->capture_default_str();
   add_world_options(*cmd, o->world);
+  add_reflex_option(*cmd, o->reflex);
   cmd->add_option("--threads", o->threads, "episodes run in parallel, 1..64")->capture_default_str();
   cmd->add_option("--command", o->command,
                   "a host holds VX,WZ (m/s, rad/s) in every episode, over the wire; the report adds its tracking (the RMS error "

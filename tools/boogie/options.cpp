@@ -57,6 +57,48 @@ void add_controller_options(CLI::App& cmd, ControlOptions& o) {
   cmd.add_option("--gravity", o.gravity, "earth (9.80665), mars (3.721), moon (1.62) or a value in m/s^2; the default preset is scaled to it "
                  "by dynamic similarity (rates x sqrt(g/9.80665), Kp x g/9.80665)")
       ->capture_default_str();
+  add_reflex_option(cmd, o.reflex);
+}
+
+void add_reflex_option(CLI::App& cmd, std::string& text) {
+  cmd.add_option("--reflex", text,
+                 "the knee reflexes: preset (the preset's: on in default, off in thesis), off, on, or from off "
+                 "hold:DEG (hold a foot that lands DEG or more above the map's knee), level:PER_S (level the trunk from the IMU at "
+                 "this gain), nose-up:1 (level a nose-up pitch too), max:DEG (the most they bend a knee), comma-separated")
+      ->capture_default_str();
+}
+
+void apply_reflex_option(const std::string& text, core::ReflexConfig& reflex) {
+  if (text == "preset") return;
+  const core::ReflexConfig on = core::ControllerConfig{}.reflex;
+  if (text == "on") {
+    reflex = on;
+    return;
+  }
+  core::ReflexConfig r{0.0, 0.0, false, on.max_knee_rad};
+  if (text != "off") {
+    std::string_view rest = text;
+    while (!rest.empty()) {
+      const std::size_t comma = rest.find(',');
+      const std::string_view item = rest.substr(0, comma);
+      rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+      const std::size_t colon = item.find(':');
+      const std::string_view key = item.substr(0, colon);
+      const std::optional<double> v = colon == std::string_view::npos ? std::nullopt : parse_number(item.substr(colon + 1));
+      if (!v || *v < 0.0) throw std::runtime_error("--reflex '" + text + "': expected off, on, preset or hold:DEG,level:PER_S,nose-up:0|1,max:DEG with values >= 0");
+      if (key == "hold") r.hold_above_rad = *v * robot::kDegToRad;
+      else if (key == "level") r.level_gain_per_s = *v;
+      else if (key == "max") r.max_knee_rad = *v * robot::kDegToRad;
+      else if (key == "nose-up") r.level_nose_up = *v != 0.0;
+      else throw std::runtime_error("--reflex '" + text + "': unknown key '" + std::string(key) + "' (hold, level, nose-up, max)");
+    }
+  }
+  core::ControllerConfig check;
+  check.reflex = r;
+  if (core::validate(check) != core::ConfigError::kOk) {
+    throw std::runtime_error("--reflex '" + text + "': hold and max must be in [0, 30] deg, level in [0, 100] per s");
+  }
+  reflex = r;
 }
 
 double parse_gravity_option(const std::string& text) {
@@ -161,6 +203,7 @@ ControlChoice resolve_control(const ControlOptions& o) {
   if (o.controller == "validation") c.spec.controller = fw::ControllerKind::kValidation;
   else if (o.controller != "cpg") throw std::runtime_error("unknown controller '" + o.controller + "' (cpg or validation)");
   c.gravity_mps2 = parse_gravity_option(o.gravity);
+  apply_reflex_option(o.reflex, c.spec.control.reflex);
   c.spec.control = controller_for_gravity(o.gait.preset, c.spec.control, c.gravity_mps2, o.gravity);
   c.spec.mu = choice.mu;
   c.spec.theta_hk_rad = choice.theta_hk_rad;

@@ -83,9 +83,16 @@ struct ControlOptions {
   GaitOptions gait;
   std::string controller = "cpg";
   std::string gravity = "earth";
+  std::string reflex = "preset";
 };
 
-/// Registers --controller and --gravity on `cmd` (the gait options are registered apart).
+/// Registers --reflex on `cmd` (into `text`).
+void add_reflex_option(CLI::App& cmd, std::string& text);
+/// --reflex's spec on `reflex`: "preset" (as it is), "off", "on" (the default preset's), or
+/// KEY:VALUE pairs from off, "hold:DEG,level:PER_S,max:DEG"; an error naming the problem.
+void apply_reflex_option(const std::string& text, core::ReflexConfig& reflex);
+
+/// Registers --controller, --gravity and --reflex on `cmd` (the gait options are registered apart).
 void add_controller_options(CLI::App& cmd, ControlOptions& options);
 
 struct ControlChoice {

@@ -48,6 +48,11 @@ ConfigError validate(const ControllerConfig& c) {
       !in_range(m.start_vx_mps, m.vx_min_mps, m.vx_max_mps) || !in_range(m.start_wz_rad_s, -m.wz_max_rad_s, m.wz_max_rad_s)) {
     return ConfigError::kMotion;
   }
+  const ReflexConfig& r = c.reflex;
+  if (!in_range(r.hold_above_rad, 0.0, robot::kKneeRange.max_rad) || !in_range(r.level_gain_per_s, 0.0, 100.0) ||
+      !in_range(r.max_knee_rad, 0.0, robot::kKneeRange.max_rad)) {
+    return ConfigError::kReflex;
+  }
   return ConfigError::kOk;
 }
 
@@ -60,6 +65,7 @@ ControllerConfig for_gravity(const ControllerConfig& config, double gravity_mps2
   c.cpg.limb_coupling_per_s *= s;
   c.cpg.gait_transition_s /= s;
   c.max_target_rate_rad_s *= s;
+  c.reflex.level_gain_per_s *= s;
   for (PdGains& g : c.pd) {
     g.kp_Nm_per_rad *= s * s;
     g.kd_Nms_per_rad *= s;
@@ -91,6 +97,7 @@ const char* config_error_field(ConfigError error) {
     case ConfigError::kMotion:
       return "motion (vx_min <= 0 <= vx_max, wz_max in [0, 10], positive accelerations, timeout in [0.01, 10] s, "
              "glides in [0.01, 60] s, per-stride speeds positive, stride_max in [0, 2], the start command within the bounds)";
+    case ConfigError::kReflex: return "reflex (hold_above_rad and max_knee_rad in [0, 30 deg], level_gain_per_s in [0, 100])";
     case ConfigError::kStep:
       return "step (hip amplitudes in (0, 45 deg], splay_rad >= 0 with amplitude + splay <= 45 deg, "
              "knee_lift_rad in (0, 30 deg], lift_fraction in (0.05, 1])";
@@ -111,6 +118,8 @@ Controller<T>::Controller(const ControllerConfig& config, Gait gait)
       lift_fraction_(from_double<T>(config.step.lift_fraction)),
       pd_(PdTable<T>::from(config.pd)),
       cpg_(config.cpg, config.cpg_ticks_per_step / config.rate_hz, gait),
+      reflex_(config.reflex, config.cpg_ticks_per_step / config.rate_hz),
+      reflex_on_(config.reflex.enabled()),
       ticks_per_step_(config.cpg_ticks_per_step),
       oscillators_per_tick_(config.cpg_ticks_per_step > 1
                                 ? (kJoints + config.cpg_ticks_per_step - 2) / (config.cpg_ticks_per_step - 1)
@@ -178,33 +187,26 @@ void Controller<T>::map_targets(const std::array<T, robot::kNumJoints>& cpg_x, b
     shaped_map_stale_ = true;
   }
   if (shaped_map_stale_) shape_map();  // ... or the command moves the strides or the lift
-  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
-    for (std::size_t j = 0; j < robot::kJointsPerLeg; ++j) {
-      const std::size_t i = leg * robot::kJointsPerLeg + j;
-      const JointMap<T>& m = shaped_map_[j];
-      const T x = cpg_x[i];
-      const bool hip = j == 0;
-      const T gain = hip ? hip_gain_[leg] : m.gain_rad;
-      const T raw = (hip ? hip_offset_[leg] : m.offset_rad) + gain * x;
-      const T lo = q_min_rad_[j];
-      const T hi = j == 1 ? knee_top_rad_ : q_max_rad_[j];
-      const bool outside = raw < lo || hi < raw;
-      T q_ref = outside ? clamp(raw, lo, hi) : raw;
-      T qd_ref = outside ? T{} : gain * per_second(x - x_prev_[i]);
-      if (!m.feeds_descent && qd_ref < T{}) qd_ref = T{};
-      if (rate_limit) {
-        const T prev = out_.q_ref_rad[i];
-        const T step = q_ref - prev;
-        if (max_step_rad_ < abs(step)) {
-          q_ref = prev + (step < T{} ? -max_step_rad_ : max_step_rad_);
-          qd_ref = per_second(step < T{} ? -max_step_rad_ : max_step_rad_);
-          ++counters_.target_rate_limited;
-        }
+  for (std::size_t i = 0; i < robot::kNumJoints; ++i) {
+    const Line& l = lines_[i];
+    const T x = cpg_x[i];
+    const T raw = l.offset_rad + l.gain_rad * x;
+    const bool outside = raw < l.lo_rad || l.hi_rad < raw;
+    T q_ref = outside ? clamp(raw, l.lo_rad, l.hi_rad) : raw;
+    T qd_ref = outside ? T{} : l.gain_rad * per_second(x - x_prev_[i]);
+    if (!l.feeds_descent && qd_ref < T{}) qd_ref = T{};
+    if (rate_limit) {
+      const T prev = out_.q_ref_rad[i];
+      const T step = q_ref - prev;
+      if (max_step_rad_ < abs(step)) {
+        q_ref = prev + (step < T{} ? -max_step_rad_ : max_step_rad_);
+        qd_ref = per_second(step < T{} ? -max_step_rad_ : max_step_rad_);
+        ++counters_.target_rate_limited;
       }
-      out_.q_ref_rad[i] = q_ref;
-      out_.qd_ref_rad_s[i] = qd_ref;
-      x_prev_[i] = x;
     }
+    out_.q_ref_rad[i] = q_ref;
+    out_.qd_ref_rad_s[i] = qd_ref;
+    x_prev_[i] = x;
   }
 }
 
@@ -246,16 +248,59 @@ void Controller<T>::shape_map() {
   // lo + lift·(clamp(off + g·x, lo, hi) − lo) is clamp(lo + lift·(off − lo) + lift·g·x, lo,
   // lo + lift·(hi − lo)). At stride 1 and lift 1 these are the map's own numbers, exactly.
   shaped_map_ = map_;
-  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
-    hip_offset_[leg] = map_[0].offset_rad + hip_splay_rad_[leg];
-    hip_gain_[leg] = map_[0].gain_rad * shape_.stride[leg];
-  }
   const T lo = q_min_rad_[1];
   const T lift = shape_.lift;
   knee_top_rad_ = lo + lift * (q_max_rad_[1] - lo);
   shaped_map_[1].offset_rad = lo + lift * (map_[1].offset_rad - lo);
   shaped_map_[1].gain_rad = lift * map_[1].gain_rad;
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    const std::size_t i = leg * robot::kJointsPerLeg;
+    lines_[i] = {map_[0].offset_rad + hip_splay_rad_[leg], map_[0].gain_rad * shape_.stride[leg], q_min_rad_[0], q_max_rad_[0],
+                 map_[0].feeds_descent};
+    lines_[i + 2] = {map_[2].offset_rad, map_[2].gain_rad, q_min_rad_[2], q_max_rad_[2], map_[2].feeds_descent};
+    fold_knee(leg);
+  }
   shaped_map_stale_ = false;
+}
+
+template <Scalar T>
+void Controller<T>::fold_knee(std::size_t leg) {
+  // The leveling moves the knee's whole line up; the hold raises its lower clamp (never above
+  // the lifted top: a foot held high still lifts from there).
+  const T shift = reflex_.shift_rad()[leg];
+  const T lo = q_min_rad_[1];
+  const T held = reflex_.hold_rad()[leg];
+  const T floor = lo < held ? held : lo;
+  const T top = knee_top_rad_ + shift;
+  const T hi = q_max_rad_[1] < top ? q_max_rad_[1] : top;
+  const T bottom = floor + shift;
+  lines_[leg * robot::kJointsPerLeg + 1] = {shaped_map_[1].offset_rad + shift, shaped_map_[1].gain_rad, hi < bottom ? hi : bottom, hi,
+                                            shaped_map_[1].feeds_descent};
+}
+
+template <Scalar T>
+void Controller<T>::feel(const Feel<T>& feel) {
+  if (!feel.walking || feel.q_rad == nullptr || feel.contact == nullptr || feel.rpy_rad == nullptr) {
+    if (reflex_.clear()) {
+      for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) fold_knee(leg);
+    }
+    return;
+  }
+  ReflexInputs<T> in;
+  in.contact = *feel.contact;
+  in.roll_rad = (*feel.rpy_rad)[0];
+  in.pitch_rad = (*feel.rpy_rad)[1];
+  const JointMap<T>& knee = shaped_map_[1];
+  const T lo = q_min_rad_[1];
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    const std::size_t i = leg * robot::kJointsPerLeg + 1;
+    in.knee_rad[leg] = (*feel.q_rad)[i];
+    const T raw = knee.offset_rad + knee.gain_rad * x_to_[i];
+    in.map_knee_rad[leg] = raw < lo ? lo : raw;
+  }
+  if (reflex_.update(in)) {
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) fold_knee(leg);
+  }
 }
 
 template <Scalar T>

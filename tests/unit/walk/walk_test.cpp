@@ -219,6 +219,45 @@ TEST(Walk, TripodWalksOnRoughGroundOverStepsAndUpASlope) {
               r.summary.heading_change_rad / robot::kDegToRad);
 }
 
+TEST(Walk, TheLevelingBendsTheRearKneesDownhill) {
+  // Down a 15° slope the trunk pitches nose down: the reflex bends the rear knees (their hips
+  // are the high ones) until the integrated pitch bends them by its 12° limit, the middle legs'
+  // by half as much, the front legs' not at all. Measured on the plant, in stance after 2 s: the
+  // rear knees 12.7° above the front ones with the reflex, 0.9° without.
+  const auto knee_gap = [](bool reflex) {
+    WalkSpec spec;
+    spec.duration_s = 4.0;
+    EXPECT_EQ(plant::parse_terrain("slope:-15", spec.plant.terrain), "");
+    if (!reflex) spec.control.reflex = core::ControllerConfig::thesis().reflex;
+    const WalkResult r = run_walk(spec);
+    EXPECT_FALSE(r.summary.fell) << r.summary.done_reason.value_or("");
+    double rear = 0.0;
+    double front = 0.0;
+    int n_rear = 0;
+    int n_front = 0;
+    for (const WalkSample& s : r.trace) {
+      if (s.t_s < 2.0) continue;
+      for (std::size_t leg : {std::size_t{0}, std::size_t{2}, std::size_t{3}, std::size_t{5}}) {
+        if (!s.contact[leg]) continue;
+        const double q = s.q_rad[robot::joint_index(leg, robot::Joint::kKnee)];
+        const bool is_rear = leg == 2 || leg == 3;
+        (is_rear ? rear : front) += q;
+        ++(is_rear ? n_rear : n_front);
+      }
+    }
+    EXPECT_GT(n_rear, 500);
+    EXPECT_GT(n_front, 500);
+    return (rear / std::max(n_rear, 1) - front / std::max(n_front, 1)) / robot::kDegToRad;
+  };
+  const double with_reflex = knee_gap(true);
+  const double without = knee_gap(false);
+  std::printf("[figure] down a 15 deg slope, stance knees rear minus front: %.1f deg with the leveling, %.1f deg without\n", with_reflex,
+              without);
+  EXPECT_GT(with_reflex - without, 6.0);
+  EXPECT_LT(with_reflex - without, 12.5);  // never past the reflex's limit
+  EXPECT_LT(std::abs(without), 2.0);
+}
+
 }  // namespace
 }  // namespace boogie::walk
 

@@ -92,6 +92,7 @@ class ControlLaw {
       if (gait_ == policy_gait_) input_ = acted;
     }
     if (host_work_tick(tick)) follow_command();
+    if (cpg_->reflex_due()) cpg_->feel({walking, &joints.q_rad, &body.contact, &body.rpy_rad});
     cpg_->advance(input_);
     glide_posture();
     return cpg_->drive(joints);

@@ -12,6 +12,7 @@
 #include "boogie/core/joint_map.hpp"
 #include "boogie/core/motion.hpp"
 #include "boogie/core/pd.hpp"
+#include "boogie/core/reflex.hpp"
 
 namespace boogie::core {
 
@@ -36,6 +37,8 @@ struct ControllerConfig {
   std::uint32_t cpg_ticks_per_step = 4;
   /// The host's command: bounds, rates, timeout, the map to the strides, the start-up mode.
   MotionConfig motion{};
+  /// The touchdown hold and the leveling (reflex.hpp); off in the thesis preset.
+  ReflexConfig reflex{};
 
   static constexpr ControllerConfig thesis() {
     ControllerConfig c;
@@ -43,6 +46,7 @@ struct ControllerConfig {
     c.mapping = JointMapping::kIdentity;
     c.pd = kThesisPdGains;
     c.cpg_ticks_per_step = 1;
+    c.reflex = {0.0, 0.0, false, c.reflex.max_knee_rad};
     return c;
   }
 };
@@ -61,6 +65,7 @@ enum class ConfigError : std::uint8_t {
   kStep,
   kCpgTicksPerStep,
   kMotion,
+  kReflex,
 };
 
 /// The controller `config` (tuned under earth gravity) for gravity g [m/s²], by dynamic similarity
@@ -97,6 +102,15 @@ struct ControllerCounters {
   std::uint32_t target_rate_limited = 0;  ///< joint ticks whose target change hit the rate limit (not a fault)
 };
 
+/// What the reflexes feel each tick (ControlLaw passes the node's latest).
+template <Scalar T>
+struct Feel {
+  bool walking = false;  ///< false: every hold and offset is let go
+  const std::array<T, robot::kNumJoints>* q_rad = nullptr;
+  const std::array<bool, robot::kNumLegs>* contact = nullptr;
+  const std::array<T, 3>* rpy_rad = nullptr;
+};
+
 template <Scalar T>
 class Controller {
  public:
@@ -119,6 +133,12 @@ class Controller {
   }
   /// The tick's targets from the CPG (output().q_ref_rad).
   void advance(const CpgInput<T>& input);
+  /// Whether this tick updates the reflexes (ControllerConfig::reflex): once a CPG step, on its
+  /// second tick (the IMU's frames came on the first); with one tick a step, every tick.
+  bool reflex_due() const { return reflex_on_ && (phase_ == kReflexPhase || ticks_per_step_ == 1); }
+  /// What the reflexes read, before advance() on a tick they are due; they change the knees'
+  /// maps from this tick on. Without a call (or with the reflexes off) the map is the CPG's alone.
+  void feel(const Feel<T>& feel);
   /// The strides and lift the map applies from the next advance() on (until then every stride and
   /// the lift are 1). A value that is not finite keeps its previous one; strides are clamped to ±2,
   /// the lift to [0, 1]. They are folded into each leg's map once, not applied every tick.
@@ -132,6 +152,7 @@ class Controller {
   Cpg<CpgT>& cpg() { return cpg_; }
   const TickOutput<T>& output() const { return out_; }
   const ControllerCounters& counters() const { return counters_; }
+  const Reflexes<T>& reflexes() const { return reflex_; }
   T dt_s() const { return dt_s_; }
   T max_target_step_rad() const { return max_step_rad_; }
 
@@ -142,6 +163,10 @@ class Controller {
   /// The gait's map with the shape in it: each hip's splay and stride, the knee's lift (a few
   /// products: the command's ramps remake it every tick).
   void shape_map();
+  /// A leg's knee line from the shaped map and the reflexes' offset and hold.
+  void fold_knee(std::size_t leg);
+  /// The CPG step's tick the reflexes update on (with one tick a step: every tick).
+  static constexpr std::uint32_t kReflexPhase = 1;
   /// Targets from the CPG outputs `x` (one per joint).
   void map_targets(const std::array<T, robot::kNumJoints>& x, bool rate_limit);
 
@@ -166,9 +191,19 @@ class Controller {
   CpgInput<CpgT> input_{};
   JointMapTable<T> map_{};         ///< the gait's map at β (map_beta_)
   JointMapTable<T> shaped_map_{};  ///< ... with the lift in the knee's (the hips' are per leg, below)
-  std::array<T, robot::kNumLegs> hip_offset_{};  ///< each hip's offset: the map's and its splay
-  std::array<T, robot::kNumLegs> hip_gain_{};    ///< each hip's gain: the map's times its stride
+  /// Each joint's target line, q_ref = clamp(offset + gain·x, lo, hi): the shaped map with each
+  /// hip's splay and stride and each knee's reflexes folded in.
+  struct Line {
+    T offset_rad;
+    T gain_rad;
+    T lo_rad;
+    T hi_rad;
+    bool feeds_descent;  ///< JointMap::feeds_descent
+  };
+  std::array<Line, robot::kNumJoints> lines_{};
   T knee_top_rad_{};               ///< the lifted knee's upper clamp
+  Reflexes<T> reflex_;
+  bool reflex_on_;
   bool shaped_map_stale_ = true;   ///< the shape or map_ moved since shaped_map_ was made
   T map_beta_{};  ///< β map_ was made for
   std::array<T, robot::kNumJoints> x_prev_{};  ///< the outputs the targets followed last tick
