@@ -66,6 +66,24 @@ TEST(WalkCli, HelpExplainsEveryOption) {
   }
 }
 
+TEST(WalkCli, TheSummaryNamesTheReflexesTheFirmwareRan) {
+  const auto dir = fresh_dir("walkreflex");
+  const auto reflex_of = [&](const std::string& args) {
+    const auto r = run_boogie("walk --policy none --duration 0.2 " + args + " --out " + dir.string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const std::string summary = slurp(dir / "summary.json");
+    const std::size_t at = summary.find("\"reflex\": \"");
+    if (at == std::string::npos) return std::string("(none)");
+    const std::size_t from = at + 11;
+    return summary.substr(from, summary.find('"', from) - from);
+  };
+  EXPECT_EQ(reflex_of(""), "level:3,max:12");  // the default preset's
+  EXPECT_EQ(reflex_of("--reflex off"), "off");
+  EXPECT_EQ(reflex_of("--reflex hold:4,level:2,nose-up:1,max:10"), "hold:4,level:2,nose-up:1,max:10");
+  EXPECT_EQ(reflex_of("--preset thesis"), "off");
+  std::filesystem::remove_all(dir);
+}
+
 class WalkCliRejects : public ::testing::TestWithParam<BadInput> {};
 
 TEST_P(WalkCliRejects, WithOneLineAndLeavesNothingHalfWritten) {

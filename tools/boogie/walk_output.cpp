@@ -125,6 +125,7 @@ std::string summary_json(const walk::WalkSummary& s, bool with_timing) {
     j += last ? "\n" : ",\n";
   };
   field("terrain", "{\"spec\": \"" + s.terrain + "\", \"seed\": " + std::to_string(s.terrain_seed) + "}");
+  field("reflex", "\"" + s.reflex + "\"");
   field("distance_m", num(s.distance_m));
   field("max_distance_from_start_m", num(s.max_distance_from_start_m));
   field("mean_forward_velocity_mps", num(s.mean_forward_velocity_mps));

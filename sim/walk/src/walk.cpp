@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "links.hpp"
@@ -292,6 +293,7 @@ struct Walk::Impl {
     sum.sim_time_s = static_cast<double>(n) / spec.control.rate_hz;
     sum.terrain = plant::terrain_spec(spec.plant.terrain);
     sum.terrain_seed = spec.plant.terrain.seed;
+    sum.reflex = reflex_spec(spec.control.reflex);
     sum.wall_time_s = wall;
     sum.real_time_factor = wall > 0.0 ? sum.sim_time_s / wall : 0.0;
     const Eigen::Vector3d d = st.position_m - start;
@@ -405,6 +407,21 @@ WalkResult run_walk(const WalkSpec& spec, const std::function<void(double)>& pro
     if (stop != nullptr && stop->load()) walk.stop();
   }
   return walk.finish();
+}
+
+std::string reflex_spec(const core::ReflexConfig& r) {
+  if (!r.enabled()) return "off";
+  std::string out;
+  char b[48];
+  const auto add = [&](const char* key, double v) {
+    std::snprintf(b, sizeof b, "%s%s:%g", out.empty() ? "" : ",", key, v);
+    out += b;
+  };
+  if (r.hold_above_rad > 0.0) add("hold", r.hold_above_rad / robot::kDegToRad);
+  if (r.level_gain_per_s > 0.0) add("level", r.level_gain_per_s);
+  if (r.level_nose_up) add("nose-up", 1.0);
+  add("max", r.max_knee_rad / robot::kDegToRad);
+  return out;
 }
 
 }  // namespace boogie::walk

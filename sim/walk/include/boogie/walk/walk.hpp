@@ -204,6 +204,7 @@ struct BusReport {
 struct WalkSummary {
   std::string terrain = "flat";            ///< the ground, as plant::parse_terrain reads it
   std::uint64_t terrain_seed = 0;          ///< which ground of that kind (flat and slope have one)
+  std::string reflex = "off";              ///< the firmware's knee reflexes, as --reflex reads them (reflex_spec)
   double distance_m = 0.0;                 ///< planar displacement of the CG, start to end
   double max_distance_from_start_m = 0.0;  ///< the CG's farthest planar distance from where it started
   double mean_forward_velocity_mps = 0.0;  ///< Δx / time
@@ -267,6 +268,10 @@ struct WalkResult {
 /// holding a fraction of one biases them (under moon gravity by up to 0.12 for the wave, whose
 /// Froude-scaled cycle is 7.4 s).
 double gait_cycle_s(const WalkSpec& spec);
+
+/// The knee reflexes as `--reflex` reads them: "off", or e.g. "level:3,max:12" (degrees, 1/s;
+/// hold and nose-up only when on).
+std::string reflex_spec(const core::ReflexConfig& reflex);
 
 /// How far a commanded walk got towards where its commands would have taken it: its displacement
 /// along the commanded one, over the commanded one's length (the commands integrated from the
