@@ -147,10 +147,18 @@ async function checkPicture(page, png, label, colours) {
   for (let leg = 3; leg < 6; ++leg) {
     if (!pose.contact[leg]) continue;
     ++expected;
+    // The ball's centre is the tibia's end, which the tibia's drawn cylinder may cover; the ball is
+    // drawn 1.6 times the 8 mm foot (12.8 mm): its centre, 4 mm and 8 mm below it are all the ball.
     const f = pose.feet_m[leg];
-    const p = await page.evaluate((q) => window.boogie.project(q[0], q[1], q[2]), f);
-    const px = png.rgb(p.x, p.y);
-    if (px[1] >= 150 && px[1] > px[0] + 60 && px[1] > px[2] + 60) ++green;
+    const isGreen = (c) => c[1] >= 150 && c[1] > c[0] + 60 && c[1] > c[2] + 60;
+    let p = null;
+    let px = null;
+    for (const dz of [0, -0.004, -0.008]) {
+      p = await page.evaluate((q) => window.boogie.project(q[0], q[1], q[2]), [f[0], f[1], f[2] + dz]);
+      px = png.rgb(p.x, p.y);
+      if (isGreen(px)) break;
+    }
+    if (isGreen(px)) ++green;
     else throw new Failure(`${label}: foot ${leg + 1} is in contact but its pixel (${p.x.toFixed(0)}, ${p.y.toFixed(0)}) is ${px}, not green`);
   }
   check(expected >= 1, `${label}: no right foot in contact: a tripod always has one down, the colour check saw none`);
