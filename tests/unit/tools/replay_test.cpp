@@ -477,6 +477,34 @@ TEST(LcmDecode, RefusesLengthsTheMessageDoesNotHold) {
     const std::vector<std::uint8_t> bad = set_int32_at_16(good_stats, len);
     EXPECT_EQ(telemetry::decode_checked(s, bad.data(), static_cast<int>(bad.size())), -1) << len;
   }
+  boogie_lcm::world_t world{};
+  world.terrain = "steps:0.02";
+  const std::vector<std::uint8_t> good_world = encoded(world);
+  boogie_lcm::world_t w{};
+  EXPECT_EQ(telemetry::decode_checked(w, good_world.data(), static_cast<int>(good_world.size())), static_cast<int>(good_world.size()));
+  EXPECT_EQ(w.terrain, "steps:0.02");
+  for (std::uint32_t len : {0U, 0xFFFFFFFFU, 0x7FFFFFFFU}) {
+    const std::vector<std::uint8_t> bad = set_int32_at_16(good_world, len);
+    EXPECT_EQ(telemetry::decode_checked(w, bad.data(), static_cast<int>(bad.size())), -1) << len;
+  }
+  // host_command_t: three strings, each a length that may lie (the fuzzer's find was the third).
+  boogie_lcm::host_command_t command{};
+  command.action = "walk";
+  command.gait = "tripod";
+  command.mode = "walk";
+  const std::vector<std::uint8_t> good_command = encoded(command);
+  boogie_lcm::host_command_t c{};
+  EXPECT_EQ(telemetry::decode_checked(c, good_command.data(), static_cast<int>(good_command.size())), static_cast<int>(good_command.size()));
+  EXPECT_EQ(c.mode, "walk");
+  const std::size_t gait_at = 16 + 4 + 5;              // after "walk" and its NUL
+  const std::size_t mode_at = gait_at + 4 + 7 + 16;    // after "tripod", its NUL, vx and ωz
+  for (std::size_t at : {std::size_t{16}, gait_at, mode_at}) {
+    for (std::uint32_t len : {0U, 0xFFFFFFFFU, 0x7FFFFFFFU}) {
+      std::vector<std::uint8_t> bad = good_command;
+      for (std::size_t i = 0; i < 4; ++i) bad[at + i] = static_cast<std::uint8_t>(len >> (24 - 8 * i));
+      EXPECT_EQ(telemetry::decode_checked(c, bad.data(), static_cast<int>(bad.size())), -1) << at << " " << len;
+    }
+  }
 }
 
 }  // namespace
