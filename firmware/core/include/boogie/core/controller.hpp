@@ -152,7 +152,6 @@ class Controller {
   Cpg<CpgT>& cpg() { return cpg_; }
   const TickOutput<T>& output() const { return out_; }
   const ControllerCounters& counters() const { return counters_; }
-  const Reflexes<T>& reflexes() const { return reflex_; }
   T dt_s() const { return dt_s_; }
   T max_target_step_rad() const { return max_step_rad_; }
 

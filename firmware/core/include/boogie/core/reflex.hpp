@@ -100,20 +100,24 @@ class Reflexes {
   std::uint32_t holds() const { return holds_; }
 
  private:
-  // The hips' places in the body frame: the hexagon's vertices at 30° + 60°·i.
-  static constexpr double kHipX_m = robot::kTrunkOuterRadius_m * 0.86602540378443864676;  // cos 30°
-  static constexpr double kHipY_m = robot::kTrunkOuterRadius_m;                            // sin 90°
-  static constexpr std::array<double, robot::kNumLegs> kHipXOfLeg{kHipX_m, 0.0, -kHipX_m, -kHipX_m, 0.0, kHipX_m};
-  static constexpr std::array<double, robot::kNumLegs> kHipYOfLeg{0.5 * kHipY_m, kHipY_m, 0.5 * kHipY_m,
-                                                                 -0.5 * kHipY_m, -kHipY_m, -0.5 * kHipY_m};
-  // Per leg, a hip's height per radian of the integrated roll and pitch, over the femur: the knee
-  // angle that takes its foot up by that much (z = y·roll − x·pitch; roll > 0 lifts the left side,
-  // pitch > 0 lowers the front).
-  static constexpr T per_femur(double v) { return from_double<T>(v / robot::kFemurLength_m); }
-  static constexpr std::array<T, robot::kNumLegs> kRollToKnee{per_femur(kHipYOfLeg[0]), per_femur(kHipYOfLeg[1]), per_femur(kHipYOfLeg[2]),
-                                                              per_femur(kHipYOfLeg[3]), per_femur(kHipYOfLeg[4]), per_femur(kHipYOfLeg[5])};
-  static constexpr std::array<T, robot::kNumLegs> kPitchToKnee{per_femur(-kHipXOfLeg[0]), per_femur(-kHipXOfLeg[1]), per_femur(-kHipXOfLeg[2]),
-                                                               per_femur(-kHipXOfLeg[3]), per_femur(-kHipXOfLeg[4]), per_femur(-kHipXOfLeg[5])};
+  // The hips sit on the hexagon's vertices (robot.hpp): x = R·cos, y = R·sin of the mount angle.
+  static constexpr math::SinCos<double> mount(std::size_t leg) { return math::sin_cos(robot::mount_angle_rad(leg)); }
+  static constexpr double kHipX_m = robot::kTrunkOuterRadius_m * mount(0).cos;  // the farthest from the y axis
+  static constexpr double kHipY_m = robot::kTrunkOuterRadius_m * mount(1).sin;  // ... from the x axis
+  /// Per leg, the hip's height per radian of the integrated roll (`roll`) or pitch, over the femur:
+  /// the knee angle that takes its foot up by that much (z = y·roll − x·pitch; roll > 0 lifts the
+  /// left side, pitch > 0 lowers the front).
+  static constexpr std::array<T, robot::kNumLegs> knee_per_rad(bool roll) {
+    std::array<T, robot::kNumLegs> k{};
+    for (std::size_t leg = 0; leg < robot::kNumLegs / 2; ++leg) {  // the left legs; the right ones mirror them
+      const double lever_m = robot::kTrunkOuterRadius_m * (roll ? mount(leg).sin : -mount(leg).cos);
+      k[leg] = from_double<T>(lever_m / robot::kFemurLength_m);
+      k[robot::contralateral(leg)] = roll ? -k[leg] : k[leg];
+    }
+    return k;
+  }
+  static constexpr std::array<T, robot::kNumLegs> kRollToKnee = knee_per_rad(true);
+  static constexpr std::array<T, robot::kNumLegs> kPitchToKnee = knee_per_rad(false);
 
   bool level(T roll_rad, T pitch_rad) {
     roll_ = clamp(roll_ + level_step_ * roll_rad, -roll_limit_, roll_limit_);
