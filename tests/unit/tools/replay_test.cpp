@@ -10,6 +10,8 @@
 #include <unistd.h>
 #include <vector>
 
+#include <type_traits>
+
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
@@ -467,26 +469,23 @@ TEST(LcmDecode, RefusesLengthsTheMessageDoesNotHold) {
     const std::vector<std::uint8_t> bad = set_int32_at_16(good_action, n);
     EXPECT_EQ(telemetry::decode_checked(a, bad.data(), static_cast<int>(bad.size())), -1) << n;
   }
+  // A message whose one string follows the utime: decoded whole, refused with a length that lies.
+  const auto one_string = [&](auto& message, std::string& field, const char* text,
+                              const std::string& (*read)(const std::remove_reference_t<decltype(message)>&)) {
+    field = text;
+    const std::vector<std::uint8_t> good = encoded(message);
+    std::remove_reference_t<decltype(message)> m{};
+    EXPECT_EQ(telemetry::decode_checked(m, good.data(), static_cast<int>(good.size())), static_cast<int>(good.size()));
+    EXPECT_EQ(read(m), text);
+    for (std::uint32_t len : {0U, 0xFFFFFFFFU, 0x7FFFFFFFU}) {
+      const std::vector<std::uint8_t> bad = set_int32_at_16(good, len);
+      EXPECT_EQ(telemetry::decode_checked(m, bad.data(), static_cast<int>(bad.size())), -1) << text << " " << len;
+    }
+  };
   boogie_lcm::bus_stats_t stats{};
-  stats.bus = "can0";
-  const std::vector<std::uint8_t> good_stats = encoded(stats);
-  boogie_lcm::bus_stats_t s{};
-  EXPECT_EQ(telemetry::decode_checked(s, good_stats.data(), static_cast<int>(good_stats.size())), static_cast<int>(good_stats.size()));
-  EXPECT_EQ(s.bus, "can0");
-  for (std::uint32_t len : {0U, 0xFFFFFFFFU, 0x7FFFFFFFU}) {
-    const std::vector<std::uint8_t> bad = set_int32_at_16(good_stats, len);
-    EXPECT_EQ(telemetry::decode_checked(s, bad.data(), static_cast<int>(bad.size())), -1) << len;
-  }
+  one_string(stats, stats.bus, "can0", [](const boogie_lcm::bus_stats_t& m) -> const std::string& { return m.bus; });
   boogie_lcm::world_t world{};
-  world.terrain = "steps:0.02";
-  const std::vector<std::uint8_t> good_world = encoded(world);
-  boogie_lcm::world_t w{};
-  EXPECT_EQ(telemetry::decode_checked(w, good_world.data(), static_cast<int>(good_world.size())), static_cast<int>(good_world.size()));
-  EXPECT_EQ(w.terrain, "steps:0.02");
-  for (std::uint32_t len : {0U, 0xFFFFFFFFU, 0x7FFFFFFFU}) {
-    const std::vector<std::uint8_t> bad = set_int32_at_16(good_world, len);
-    EXPECT_EQ(telemetry::decode_checked(w, bad.data(), static_cast<int>(bad.size())), -1) << len;
-  }
+  one_string(world, world.terrain, "steps:0.02", [](const boogie_lcm::world_t& m) -> const std::string& { return m.terrain; });
   // host_command_t: three strings, each a length that may lie (the fuzzer's find was the third).
   boogie_lcm::host_command_t command{};
   command.action = "walk";
