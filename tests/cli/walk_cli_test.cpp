@@ -77,9 +77,10 @@ TEST(WalkCli, TheSummaryNamesTheReflexesTheFirmwareRan) {
     const std::size_t from = at + 11;
     return summary.substr(from, summary.find('"', from) - from);
   };
-  EXPECT_EQ(reflex_of(""), "level:3,max:12");  // the default preset's
+  EXPECT_EQ(reflex_of(""), "level:3,max:12,lift:10,early:2");  // the default preset's
   EXPECT_EQ(reflex_of("--reflex off"), "off");
   EXPECT_EQ(reflex_of("--reflex hold:4,level:2,nose-up:1,max:10"), "hold:4,level:2,nose-up:1,max:10");
+  EXPECT_EQ(reflex_of("--reflex lift:6,early:3"), "max:12,lift:6,early:3");
   EXPECT_EQ(reflex_of("--preset thesis"), "off");
   std::filesystem::remove_all(dir);
 }
@@ -119,7 +120,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"walk --friction 0 --out DIR", "--friction must be in [0.1, 2]"},
                       BadInput{"walk --push 5 --out DIR", "--push '5': expected N@T"},
                       BadInput{"walk --reflex level:abc --out DIR", "--reflex 'level:abc': expected off, on, preset or hold:DEG"},
-                      BadInput{"walk --reflex jump:1 --out DIR", "--reflex 'jump:1': unknown key 'jump' (hold, level, nose-up, max)"},
+                      BadInput{"walk --reflex jump:1 --out DIR", "--reflex 'jump:1': unknown key 'jump' (hold, level, nose-up, max, lift, early)"},
+                      BadInput{"walk --reflex lift:20 --out DIR", "--reflex 'lift:20': hold and max must be in [0, 30] deg, level in [0, 100] per s, early in (0, 30] deg, lift in [0, 16] deg"},
                       BadInput{"walk --reflex max:45 --out DIR", "--reflex 'max:45': hold and max must be in [0, 30] deg"},
                       BadInput{"walk --gravity jupiterish --out DIR", "jupiterish"},
                       BadInput{"walk --gravity 20 --out DIR", "gravity 20 m/s^2 scales the default controller"},

@@ -15,7 +15,7 @@ foreach(line IN LISTS lines)
     if(line MATCHES "<__aeabi_d" OR line MATCHES "<__aeabi_f2d")
       # Allowed: constructors, validation and the default-lag helper (run once at set-up), conversions from
       # double, libm's double sqrt used by them, and the soft-float library itself.
-      if(NOT current MATCHES "::(Cpg|Controller|PolicyRunner|ControlLaw|ModeMachine|HeadingHold|FirmwareRunner)(<[^(]*>)?\\(|StrideMap<.*>::from\\(|::aligned_lags\\(|::validate\\(|from_double<|::to_pattern\\(|::aligned_theta_hk_rad\\(|parse_policy_blob\\(|PdTable<.*>::from\\(|^sqrt$|^__ieee754|^__aeabi_")
+      if(NOT current MATCHES "::(Cpg|Controller|Reflexes|PolicyRunner|ControlLaw|ModeMachine|HeadingHold|FirmwareRunner)(<[^(]*>)?\\(|StrideMap<.*>::from\\(|::aligned_lags\\(|::validate\\(|from_double<|::to_pattern\\(|::aligned_theta_hk_rad\\(|parse_policy_blob\\(|PdTable<.*>::from\\(|^sqrt$|^__ieee754|^__aeabi_")
         list(APPEND offenders "${current}")
       endif()
     endif()

@@ -64,7 +64,9 @@ void add_reflex_option(CLI::App& cmd, std::string& text) {
   cmd.add_option("--reflex", text,
                  "the knee reflexes: preset (the preset's: on in default, off in thesis), off, on, or from off "
                  "hold:DEG (hold a foot that lands DEG or more above the map's knee), level:PER_S (level the trunk from the IMU at "
-                 "this gain), nose-up:1 (level a nose-up pitch too), max:DEG (the most they bend a knee), comma-separated")
+                 "this gain), nose-up:1 (level a nose-up pitch too), max:DEG (the most they bend a knee), lift:DEG (an early touchdown "
+                 "raises every knee's lift by this, fading over 10 s), early:DEG (a touchdown this far above the map's knee is early), "
+                 "comma-separated")
       ->capture_default_str();
 }
 
@@ -75,7 +77,7 @@ void apply_reflex_option(const std::string& text, core::ReflexConfig& reflex) {
     reflex = on;
     return;
   }
-  core::ReflexConfig r{0.0, 0.0, false, on.max_knee_rad};
+  core::ReflexConfig r = core::ReflexConfig::off();
   if (text != "off") {
     std::string_view rest = text;
     while (!rest.empty()) {
@@ -85,18 +87,23 @@ void apply_reflex_option(const std::string& text, core::ReflexConfig& reflex) {
       const std::size_t colon = item.find(':');
       const std::string_view key = item.substr(0, colon);
       const std::optional<double> v = colon == std::string_view::npos ? std::nullopt : parse_number(item.substr(colon + 1));
-      if (!v || *v < 0.0) throw std::runtime_error("--reflex '" + text + "': expected off, on, preset or hold:DEG,level:PER_S,nose-up:0|1,max:DEG with values >= 0");
+      if (!v || *v < 0.0) throw std::runtime_error("--reflex '" + text + "': expected off, on, preset or hold:DEG,level:PER_S,nose-up:0|1,max:DEG,lift:DEG,early:DEG with values >= 0");
       if (key == "hold") r.hold_above_rad = *v * robot::kDegToRad;
       else if (key == "level") r.level_gain_per_s = *v;
       else if (key == "max") r.max_knee_rad = *v * robot::kDegToRad;
       else if (key == "nose-up") r.level_nose_up = *v != 0.0;
-      else throw std::runtime_error("--reflex '" + text + "': unknown key '" + std::string(key) + "' (hold, level, nose-up, max)");
+      else if (key == "lift") r.raise_lift_rad = *v * robot::kDegToRad;
+      else if (key == "early") r.early_above_rad = *v * robot::kDegToRad;
+      else throw std::runtime_error("--reflex '" + text + "': unknown key '" + std::string(key) + "' (hold, level, nose-up, max, lift, early)");
     }
   }
   core::ControllerConfig check;
   check.reflex = r;
   if (core::validate(check) != core::ConfigError::kOk) {
-    throw std::runtime_error("--reflex '" + text + "': hold and max must be in [0, 30] deg, level in [0, 100] per s");
+    char room[16];  // the knee's range above the map's lift: what the raise may add
+    std::snprintf(room, sizeof room, "%g", (robot::kKneeRange.max_rad - check.step.knee_lift_rad) / robot::kDegToRad);
+    throw std::runtime_error("--reflex '" + text + "': hold and max must be in [0, 30] deg, level in [0, 100] per s, early in (0, 30] deg, lift in [0, " +
+                             room + "] deg");
   }
   reflex = r;
 }

@@ -50,7 +50,8 @@ ConfigError validate(const ControllerConfig& c) {
   }
   const ReflexConfig& r = c.reflex;
   if (!in_range(r.hold_above_rad, 0.0, robot::kKneeRange.max_rad) || !in_range(r.level_gain_per_s, 0.0, 100.0) ||
-      !in_range(r.max_knee_rad, 0.0, robot::kKneeRange.max_rad)) {
+      !in_range(r.max_knee_rad, 0.0, robot::kKneeRange.max_rad) || !(r.early_above_rad > 0.0 && r.early_above_rad <= robot::kKneeRange.max_rad) ||
+      !in_range(r.raise_lift_rad, 0.0, robot::kKneeRange.max_rad - c.step.knee_lift_rad + 1e-9) || !(r.raise_fade_per_s > 0.0 && r.raise_fade_per_s <= 10.0)) {
     return ConfigError::kReflex;
   }
   return ConfigError::kOk;
@@ -66,6 +67,7 @@ ControllerConfig for_gravity(const ControllerConfig& config, double gravity_mps2
   c.cpg.gait_transition_s /= s;
   c.max_target_rate_rad_s *= s;
   c.reflex.level_gain_per_s *= s;
+  c.reflex.raise_fade_per_s *= s;
   for (PdGains& g : c.pd) {
     g.kp_Nm_per_rad *= s * s;
     g.kd_Nms_per_rad *= s;
@@ -97,7 +99,9 @@ const char* config_error_field(ConfigError error) {
     case ConfigError::kMotion:
       return "motion (vx_min <= 0 <= vx_max, wz_max in [0, 10], positive accelerations, timeout in [0.01, 10] s, "
              "glides in [0.01, 60] s, per-stride speeds positive, stride_max in [0, 2], the start command within the bounds)";
-    case ConfigError::kReflex: return "reflex (hold_above_rad and max_knee_rad in [0, 30 deg], level_gain_per_s in [0, 100])";
+    case ConfigError::kReflex:
+      return "reflex (hold_above_rad and max_knee_rad in [0, 30 deg], level_gain_per_s in [0, 100], early_above_rad in (0, 30 deg], "
+             "raise_lift_rad in [0, 30 deg - knee_lift_rad], raise_fade_per_s in (0, 10])";
     case ConfigError::kStep:
       return "step (hip amplitudes in (0, 45 deg], splay_rad >= 0 with amplitude + splay <= 45 deg, "
              "knee_lift_rad in (0, 30 deg], lift_fraction in (0.05, 1])";
@@ -116,6 +120,7 @@ Controller<T>::Controller(const ControllerConfig& config, Gait gait)
       tripod_hip_amplitude_rad_(from_double<T>(config.step.tripod_hip_amplitude_rad)),
       knee_lift_rad_(from_double<T>(config.step.knee_lift_rad)),
       lift_fraction_(from_double<T>(config.step.lift_fraction)),
+      raise_per_lift_(from_double<T>(config.reflex.raise_lift_rad / (config.step.knee_lift_rad - robot::kKneeRange.min_rad))),
       pd_(PdTable<T>::from(config.pd)),
       cpg_(config.cpg, config.cpg_ticks_per_step / config.rate_hz, gait),
       reflex_(config.reflex, config.cpg_ticks_per_step / config.rate_hz),
@@ -258,49 +263,51 @@ void Controller<T>::shape_map() {
     lines_[i] = {map_[0].offset_rad + hip_splay_rad_[leg], map_[0].gain_rad * shape_.stride[leg], q_min_rad_[0], q_max_rad_[0],
                  map_[0].feeds_descent};
     lines_[i + 2] = {map_[2].offset_rad, map_[2].gain_rad, q_min_rad_[2], q_max_rad_[2], map_[2].feeds_descent};
-    fold_knee(leg);
   }
+  fold_knees();
   shaped_map_stale_ = false;
 }
 
 template <Scalar T>
-void Controller<T>::fold_knee(std::size_t leg) {
-  // The leveling moves the knee's whole line up; the hold raises its lower clamp (never above
-  // the lifted top: a foot held high still lifts from there).
-  const T shift = reflex_.shift_rad()[leg];
+void Controller<T>::fold_knees() {
+  // The raise scales the lift's rise above the stop as the command's lift does (shape_map), the
+  // moment it starts unchanged; the leveling moves each knee's whole line up; the hold raises its
+  // lower clamp (never above the lifted top: a foot held high still lifts from there).
   const T lo = q_min_rad_[1];
-  const T held = reflex_.hold_rad()[leg];
-  const T floor = lo < held ? held : lo;
-  const T top = knee_top_rad_ + shift;
-  const T hi = q_max_rad_[1] < top ? q_max_rad_[1] : top;
-  const T bottom = floor + shift;
-  lines_[leg * robot::kJointsPerLeg + 1] = {shaped_map_[1].offset_rad + shift, shaped_map_[1].gain_rad, hi < bottom ? hi : bottom, hi,
-                                            shaped_map_[1].feeds_descent};
+  const T scale = lit<T>(1.0) + reflex_.lift_raise() * raise_per_lift_;
+  const T offset = lo + scale * (shaped_map_[1].offset_rad - lo);
+  const T gain = scale * shaped_map_[1].gain_rad;
+  const T top = lo + scale * (knee_top_rad_ - lo);
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
+    const T shift = reflex_.shift_rad()[leg];
+    const T held = reflex_.hold_rad()[leg];
+    const T floor = lo < held ? held : lo;
+    const T leg_top = top + shift;
+    const T hi = q_max_rad_[1] < leg_top ? q_max_rad_[1] : leg_top;
+    const T bottom = floor + shift;
+    lines_[leg * robot::kJointsPerLeg + 1] = {offset + shift, gain, hi < bottom ? hi : bottom, hi, shaped_map_[1].feeds_descent};
+  }
 }
 
 template <Scalar T>
 void Controller<T>::feel(const Feel<T>& feel) {
   if (!feel.walking || feel.q_rad == nullptr || feel.contact == nullptr || feel.rpy_rad == nullptr) {
-    if (reflex_.clear()) {
-      for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) fold_knee(leg);
-    }
+    if (reflex_.clear()) fold_knees();
     return;
   }
   ReflexInputs<T> in;
   in.contact = *feel.contact;
   in.roll_rad = (*feel.rpy_rad)[0];
   in.pitch_rad = (*feel.rpy_rad)[1];
-  const JointMap<T>& knee = shaped_map_[1];
   const T lo = q_min_rad_[1];
   for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
     const std::size_t i = leg * robot::kJointsPerLeg + 1;
     in.knee_rad[leg] = (*feel.q_rad)[i];
-    const T raw = knee.offset_rad + knee.gain_rad * x_to_[i];
+    const Line& knee = lines_[i];  // its offset less the leveling's shift: the raised map's own
+    const T raw = knee.offset_rad - reflex_.shift_rad()[leg] + knee.gain_rad * x_to_[i];
     in.map_knee_rad[leg] = raw < lo ? lo : raw;
   }
-  if (reflex_.update(in)) {
-    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) fold_knee(leg);
-  }
+  if (reflex_.update(in)) fold_knees();
 }
 
 template <Scalar T>

@@ -421,6 +421,10 @@ std::string reflex_spec(const core::ReflexConfig& r) {
   if (r.level_gain_per_s > 0.0) add("level", r.level_gain_per_s);
   if (r.level_nose_up) add("nose-up", 1.0);
   add("max", r.max_knee_rad / robot::kDegToRad);
+  if (r.raise_lift_rad > 0.0) {
+    add("lift", r.raise_lift_rad / robot::kDegToRad);
+    add("early", r.early_above_rad / robot::kDegToRad);
+  }
   return out;
 }
 

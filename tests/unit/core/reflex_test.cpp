@@ -1,6 +1,7 @@
 // The knee reflexes: the leveling bends the high side's knees and only theirs, the hold keeps a
-// knee that landed early where it landed until the next lift passes it, and the controller folds
-// both into the knee targets it commands.
+// knee that landed early where it landed until the next lift passes it, an early touchdown raises
+// every knee's lift and the raise fades, and the controller folds them into the knee targets it
+// commands.
 #include <algorithm>
 #include <cmath>
 
@@ -15,8 +16,22 @@ namespace {
 constexpr double kPeriod_s = 0.004;  // the default CPG step
 constexpr double kDeg = robot::kDegToRad;
 
-ReflexConfig level_only(bool nose_up = false) { return {0.0, 3.0, nose_up, 12.0 * kDeg}; }
-ReflexConfig hold_only() { return {3.0 * kDeg, 0.0, false, 12.0 * kDeg}; }
+ReflexConfig level_only(bool nose_up = false) {
+  ReflexConfig r = ReflexConfig::off();
+  r.level_gain_per_s = 3.0;
+  r.level_nose_up = nose_up;
+  return r;
+}
+ReflexConfig hold_only() {
+  ReflexConfig r = ReflexConfig::off();
+  r.hold_above_rad = 3.0 * kDeg;
+  return r;
+}
+ReflexConfig raise_only() {
+  ReflexConfig r = ReflexConfig::off();
+  r.raise_lift_rad = 10.0 * kDeg;  // early_above_rad 2°, raise_fade_per_s 0.1: the defaults
+  return r;
+}
 
 /// `updates` updates with the trunk held at (roll, pitch), no foot moving.
 Reflexes<double> tilted(const ReflexConfig& c, double roll_rad, double pitch_rad, int updates) {
@@ -67,7 +82,8 @@ TEST(Reflexes, LevelingNeverBendsAKneePastItsLimit) {
 
 /// One leg's knee over a lift: the map's target rising to 14° and falling back to its 0° stop.
 struct Lift {
-  Reflexes<double> reflex{hold_only(), kPeriod_s};
+  explicit Lift(const ReflexConfig& c = hold_only()) : reflex(c, kPeriod_s) {}
+  Reflexes<double> reflex;
   ReflexInputs<double> in{};
   void step(double map_rad, double knee_rad, bool contact) {
     in.map_knee_rad[0] = map_rad;
@@ -100,6 +116,26 @@ TEST(Reflexes, ATouchdownOnTimeIsNotHeld) {
   l.step(0.0, 9.0 * kDeg, true);  // the same touchdown, judged once: not held later
   EXPECT_EQ(l.reflex.hold_rad()[0], 0.0);
   EXPECT_EQ(l.reflex.holds(), 0U);
+}
+
+TEST(Reflexes, AnEarlyTouchdownRaisesTheLiftWhichFadesOverTenSeconds) {
+  Lift l(raise_only());
+  for (double m : {2.0, 8.0, 14.0, 8.0}) l.step(m * kDeg, m * kDeg, false);
+  l.step(0.0, 1.5 * kDeg, true);  // 1.5° above the map: on time
+  EXPECT_EQ(l.reflex.lift_raise(), 0.0);
+  EXPECT_EQ(l.reflex.early_touchdowns(), 0U);
+  EXPECT_EQ(l.reflex.hold_rad()[0], 0.0);  // the raise holds nothing
+  for (double m : {2.0, 8.0, 14.0, 8.0}) l.step(m * kDeg, m * kDeg, false);
+  l.step(4.0 * kDeg, 9.0 * kDeg, true);  // 5° above: early
+  EXPECT_EQ(l.reflex.lift_raise(), 1.0);
+  EXPECT_EQ(l.reflex.early_touchdowns(), 1U);
+  EXPECT_EQ(l.reflex.hold_rad()[0], 0.0);
+  for (int n = 0; n < 1250; ++n) l.step(0.0, 9.0 * kDeg, true);  // 5 s of stance: judged once, fading
+  EXPECT_EQ(l.reflex.early_touchdowns(), 1U);
+  EXPECT_NEAR(l.reflex.lift_raise(), 0.5, 1e-9);
+  for (int n = 0; n < 1251; ++n) l.step(0.0, 0.0, true);  // one more for the sum of 2500 steps' rounding
+  EXPECT_EQ(l.reflex.lift_raise(), 0.0);
+  EXPECT_FALSE(l.reflex.clear());  // nothing left to let go
 }
 
 /// The lowest and highest knee target of each leg over the second of `seconds` of the default
@@ -148,6 +184,40 @@ TEST(Reflexes, TheControllerRaisesTheHighSidesKneeTargetsLiftAndAll) {
   EXPECT_NEAR(rolled.hi[4], level.hi[4], 1e-12);
 }
 
+/// The highest knee target of leg 1 over the cycle after 1 s of the tripod. Each foot is felt on
+/// the ground once its knee's target comes down below 3°, its knee measured at `knee_rad` (from
+/// 5° it lands more than 2° above the map's: early).
+double highest_knee_target(const ReflexConfig& reflex, double knee_rad) {
+  ControllerConfig config{};
+  config.reflex = reflex;
+  Controller<double> c(config, Gait::kTripod);
+  JointSensors<double> joints{};
+  for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) joints.q_rad[robot::joint_index(leg, robot::Joint::kKnee)] = knee_rad;
+  std::array<bool, robot::kNumLegs> contact{};
+  const std::array<double, 3> rpy{};
+  double hi = -1.0;
+  for (int n = 0; n < 2000; ++n) {
+    if (c.reflex_due()) c.feel({true, &joints.q_rad, &contact, &rpy});
+    const auto& q = c.tick(joints, CpgInput<double>{}).q_ref_rad;
+    for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) contact[leg] = q[robot::joint_index(leg, robot::Joint::kKnee)] < 3.0 * kDeg;
+    if (n >= 1000) hi = std::max(hi, q[robot::joint_index(0, robot::Joint::kKnee)]);
+  }
+  return hi;
+}
+
+TEST(Reflexes, TheControllerRaisesEveryLiftAfterAnEarlyTouchdown) {
+  const ReflexConfig off = ReflexConfig::off();
+  const double plain = highest_knee_target(off, 0.0);
+  EXPECT_NEAR(plain, 14.0 * kDeg, 0.5 * kDeg);  // the map's lift
+  EXPECT_EQ(highest_knee_target(raise_only(), 0.0), plain);  // every touchdown on time: no raise
+  // Knees felt 8° up at every touchdown: each is early, the raise stays near its top. The lift
+  // tops out 10° higher, less the fade since the last touchdown (under 0.1 of it in a cycle).
+  const double raised = highest_knee_target(raise_only(), 8.0 * kDeg);
+  EXPECT_GT(raised - plain, 9.0 * kDeg);
+  EXPECT_LE(raised - plain, 10.0 * kDeg + 1e-9);
+  EXPECT_EQ(highest_knee_target(off, 8.0 * kDeg), plain);  // without the reflex the feel moves nothing
+}
+
 TEST(Reflexes, ThesisPresetHasNoneAndValidateNamesABadOne) {
   EXPECT_FALSE(ControllerConfig::thesis().reflex.enabled());
   EXPECT_TRUE(ControllerConfig{}.reflex.enabled());
@@ -157,8 +227,20 @@ TEST(Reflexes, ThesisPresetHasNoneAndValidateNamesABadOne) {
   c = ControllerConfig{};
   c.reflex.level_gain_per_s = -1.0;
   EXPECT_EQ(validate(c), ConfigError::kReflex);
+  c = ControllerConfig{};
+  c.reflex.raise_lift_rad = robot::kKneeRange.max_rad - c.step.knee_lift_rad;  // the lift's top at the knee's stop
+  EXPECT_EQ(validate(c), ConfigError::kOk);
+  c.reflex.raise_lift_rad += 1.0 * kDeg;  // past it
+  EXPECT_EQ(validate(c), ConfigError::kReflex);
+  c = ControllerConfig{};
+  c.reflex.early_above_rad = 0.0;
+  EXPECT_EQ(validate(c), ConfigError::kReflex);
+  c = ControllerConfig{};
+  c.reflex.raise_fade_per_s = 0.0;
+  EXPECT_EQ(validate(c), ConfigError::kReflex);
   const ControllerConfig moon = for_gravity(ControllerConfig{}, robot::kMoonGravity_mps2);
   EXPECT_NEAR(moon.reflex.level_gain_per_s, 3.0 * std::sqrt(robot::kMoonGravity_mps2 / robot::kEarthGravity_mps2), 1e-12);
+  EXPECT_NEAR(moon.reflex.raise_fade_per_s, 0.1 * std::sqrt(robot::kMoonGravity_mps2 / robot::kEarthGravity_mps2), 1e-12);
 }
 
 }  // namespace

@@ -258,6 +258,41 @@ TEST(Walk, TheLevelingBendsTheRearKneesDownhill) {
   EXPECT_LT(std::abs(without), 2.0);
 }
 
+TEST(Walk, AnEarlyTouchdownRaisesTheLiftOverBlocksAndNeverOnFlatGround) {
+  // The bare tripod commanded 0.3 m/s for 6 s. Over 2 cm blocks a foot that lands on a block's
+  // top raises every knee's lift by up to 10°: the firmware's knee targets peak near 24°, and the
+  // robot gets further than with the raise off. On flat ground no touchdown is early: the targets
+  // peak at the map's 14°.
+  const auto walk = [](const char* ground, bool raise) {
+    WalkSpec spec;
+    spec.duration_s = 6.0;
+    auto plan = std::make_shared<host::HostPlan>();
+    plan->script = {{0.0, {host::Action::kWalk, core::Gait::kTripod, 0.3, 0.0}}};
+    spec.host = plan;
+    EXPECT_EQ(plant::parse_terrain(ground, spec.plant.terrain), "");
+    spec.control.reflex.level_gain_per_s = 0.0;  // the leveling's shift would ride on the lift
+    if (!raise) spec.control.reflex.raise_lift_rad = 0.0;
+    const WalkResult r = run_walk(spec);
+    EXPECT_FALSE(r.summary.fell) << ground << ": " << r.summary.done_reason.value_or("");
+    double peak = 0.0;
+    for (const WalkSample& s : r.trace) {
+      for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) peak = std::max(peak, s.q_ref_rad[robot::joint_index(leg, robot::Joint::kKnee)]);
+    }
+    return std::pair{peak / robot::kDegToRad, command_progress(r.summary).value_or(0.0)};
+  };
+  const auto [blocks_peak, blocks_way] = walk("steps:0.02", true);
+  const auto [plain_peak, plain_way] = walk("steps:0.02", false);
+  const auto [flat_peak, flat_way] = walk("flat", true);
+  std::printf("[figure] over 2 cm blocks: knee targets peak %.1f deg, %.2f of the way with the raise; %.1f deg, %.2f without; flat %.1f deg, %.2f\n",
+              blocks_peak, blocks_way, plain_peak, plain_way, flat_peak, flat_way);
+  EXPECT_GT(blocks_peak, 22.0);
+  EXPECT_LE(blocks_peak, 24.0 + 1e-6);  // 14° + 10°
+  EXPECT_LT(plain_peak, 14.5);
+  EXPECT_LT(flat_peak, 14.5);
+  EXPECT_GT(flat_peak, 13.5);
+  EXPECT_GT(blocks_way, 1.2 * plain_way);
+}
+
 }  // namespace
 }  // namespace boogie::walk
 

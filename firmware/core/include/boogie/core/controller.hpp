@@ -37,7 +37,7 @@ struct ControllerConfig {
   std::uint32_t cpg_ticks_per_step = 4;
   /// The host's command: bounds, rates, timeout, the map to the strides, the start-up mode.
   MotionConfig motion{};
-  /// The touchdown hold and the leveling (reflex.hpp); off in the thesis preset.
+  /// The touchdown hold, the raised lift and the leveling (reflex.hpp); off in the thesis preset.
   ReflexConfig reflex{};
 
   static constexpr ControllerConfig thesis() {
@@ -46,7 +46,7 @@ struct ControllerConfig {
     c.mapping = JointMapping::kIdentity;
     c.pd = kThesisPdGains;
     c.cpg_ticks_per_step = 1;
-    c.reflex = {0.0, 0.0, false, c.reflex.max_knee_rad};
+    c.reflex = ReflexConfig::off();
     return c;
   }
 };
@@ -162,8 +162,8 @@ class Controller {
   /// The gait's map with the shape in it: each hip's splay and stride, the knee's lift (a few
   /// products: the command's ramps remake it every tick).
   void shape_map();
-  /// A leg's knee line from the shaped map and the reflexes' offset and hold.
-  void fold_knee(std::size_t leg);
+  /// Every knee's line from the shaped map and the reflexes' raise, offsets and holds.
+  void fold_knees();
   /// The CPG step's tick the reflexes update on (with one tick a step: every tick).
   static constexpr std::uint32_t kReflexPhase = 1;
   /// Targets from the CPG outputs `x` (one per joint).
@@ -181,6 +181,7 @@ class Controller {
   T tripod_hip_amplitude_rad_;
   T knee_lift_rad_;
   T lift_fraction_;
+  T raise_per_lift_;  ///< ReflexConfig::raise_lift_rad over the lift's rise above the knee's stop
   GaitShape<T> shape_{};
   PdTable<T> pd_;
   std::array<T, robot::kJointsPerLeg> q_min_rad_{};  ///< joint ranges, converted once
