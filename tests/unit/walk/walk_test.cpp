@@ -186,22 +186,23 @@ TEST(Walk, TripodWalksThroughRealisticSensorNoise) {
 }
 
 TEST(Walk, TripodWalksOnRoughGroundOverStepsAndUpASlope) {
-  // The bare tripod (no policy, no host): the feet lift 2.9 cm. On rough ground of 1 cm every
-  // walk runs its 10 s and no leg touches the ground. Over 2 cm blocks the shins catch the edges
-  // (0.95-2.24 s of the 10 s, measured), a stumble and not a fall on a heightfield (DoneCriteria::
-  // leg_contact); it slows and yaws, but walks on.
+  // The bare tripod (no policy, no host): the feet lift 2.9 cm, up to 5 cm once a touchdown came
+  // early (the raised lift). On rough ground of 1 cm every walk runs its 10 s and no leg touches
+  // the ground. Over 2 cm blocks the shins catch the edges (0.24-1.0 s of the 10 s, measured), a
+  // stumble and not a fall on a heightfield (DoneCriteria::leg_contact); it yaws, but walks on.
   struct Ground {
     const char* spec;
     std::uint64_t seeds;
     double min_vx_mps;
   };
-  for (const Ground& g : {Ground{"rough:0.01", 12, 0.18}, Ground{"steps:0.02", 4, 0.06}}) {
+  for (const Ground& g : {Ground{"rough:0.01", 12, 0.18}, Ground{"steps:0.02", 4, 0.15}}) {
     for (std::uint64_t seed = 1; seed <= g.seeds; ++seed) {
       WalkSpec spec;
       ASSERT_EQ(plant::parse_terrain(g.spec, spec.plant.terrain), "");
       spec.plant.terrain.seed = seed;
       const WalkResult r = run_walk(spec);
-      // Measured: rough 0.185-0.212 m/s (0.212 on flat ground); steps 0.083-0.164 m/s.
+      // Measured: rough 0.206-0.218 m/s (0.212 on flat ground); steps 0.180-0.197 m/s (0.083-0.164
+      // before the raised lift).
       EXPECT_FALSE(r.summary.fell) << g.spec << " seed " << seed << ": " << r.summary.done_reason.value_or("");
       EXPECT_DOUBLE_EQ(r.summary.sim_time_s, spec.duration_s) << g.spec << " seed " << seed;
       EXPECT_GT(r.summary.mean_forward_velocity_mps, g.min_vx_mps) << g.spec << " seed " << seed;
