@@ -1,7 +1,5 @@
 #include "boogie/core/controller.hpp"
 
-#include "boogie/common/kinematics.hpp"
-
 namespace boogie::core {
 
 namespace {
@@ -262,7 +260,7 @@ void Controller<T>::shape_map() {
   shaped_map_[1].gain_rad = lift * map_[1].gain_rad;
   for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
     const std::size_t i = leg * robot::kJointsPerLeg;
-    lines_[i] = {map_[0].offset_rad + hip_splay_rad_[leg], T{} /* the stride: fold_knees */, q_min_rad_[0], q_max_rad_[0],
+    lines_[i] = {map_[0].offset_rad + hip_splay_rad_[leg], map_[0].gain_rad * shape_.stride[leg], q_min_rad_[0], q_max_rad_[0],
                  map_[0].feeds_descent};
     lines_[i + 2] = {map_[2].offset_rad, map_[2].gain_rad, q_min_rad_[2], q_max_rad_[2], map_[2].feeds_descent};
   }
@@ -275,9 +273,6 @@ void Controller<T>::fold_knees() {
   // The raise scales the lift's rise above the stop as the command's lift does (shape_map), the
   // moment it starts unchanged; the leveling moves each knee's whole line up; the hold raises its
   // lower clamp (never above the lifted top: a foot held high still lifts from there).
-  // A knee the leveling bends reaches further (kinematics::stance_reach_m), so its hip's stride is
-  // scaled to the mean reach of it and its contralateral leg: else the bent side outstrides the
-  // other and the robot crabs. A pitch bends both sides alike and changes no stride.
   const T lo = q_min_rad_[1];
   const T scale = lit<T>(1.0) + reflex_.lift_raise() * raise_per_lift_;
   const T offset = lo + scale * (shaped_map_[1].offset_rad - lo);
@@ -285,11 +280,6 @@ void Controller<T>::fold_knees() {
   const T top = lo + scale * (knee_top_rad_ - lo);
   for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
     const T shift = reflex_.shift_rad()[leg];
-    const T other = reflex_.shift_rad()[robot::contralateral(leg)];
-    const T stride = map_[0].gain_rad * shape_.stride[leg];
-    const T reach = kinematics::stance_reach_m(shift);
-    lines_[leg * robot::kJointsPerLeg].gain_rad =
-        shift == other ? stride : stride * (lit<T>(0.5) * (reach + kinematics::stance_reach_m(other)) / reach);
     const T held = reflex_.hold_rad()[leg];
     const T floor = lo < held ? held : lo;
     const T leg_top = top + shift;

@@ -7,7 +7,6 @@
 
 #include <gtest/gtest.h>
 
-#include "boogie/common/kinematics.hpp"
 #include "boogie/core/controller.hpp"
 #include "boogie/core/reflex.hpp"
 
@@ -144,7 +143,6 @@ TEST(Reflexes, AnEarlyTouchdownRaisesTheLiftWhichFadesOverTenSeconds) {
 struct KneeRange {
   std::array<double, robot::kNumLegs> lo;
   std::array<double, robot::kNumLegs> hi;
-  std::array<double, robot::kNumLegs> hip_lo;
   std::array<double, robot::kNumLegs> hip_hi;
 };
 KneeRange knee_range(double roll_rad, bool walking) {
@@ -155,7 +153,6 @@ KneeRange knee_range(double roll_rad, bool walking) {
   KneeRange r;
   r.lo.fill(1.0);
   r.hi.fill(-1.0);
-  r.hip_lo.fill(1.0);
   r.hip_hi.fill(-1.0);
   for (int n = 0; n < 3000; ++n) {  // 2 s for the shift to reach its 12° limit, then a whole cycle
     c.feel({walking, &joints.q_rad, &contact, &rpy});
@@ -165,7 +162,6 @@ KneeRange knee_range(double roll_rad, bool walking) {
       const double k = q[robot::joint_index(leg, robot::Joint::kKnee)];
       r.lo[leg] = std::min(r.lo[leg], k);
       r.hi[leg] = std::max(r.hi[leg], k);
-      r.hip_lo[leg] = std::min(r.hip_lo[leg], q[robot::joint_index(leg, robot::Joint::kHip)]);
       r.hip_hi[leg] = std::max(r.hip_hi[leg], q[robot::joint_index(leg, robot::Joint::kHip)]);
     }
   }
@@ -177,18 +173,10 @@ TEST(Reflexes, TheControllerRaisesTheHighSidesKneeTargetsLiftAndAll) {
   const KneeRange rolled = knee_range(10.0 * kDeg, true);
   const KneeRange idle = knee_range(10.0 * kDeg, false);
   for (std::size_t leg = 0; leg < robot::kNumLegs; ++leg) {
-    EXPECT_EQ(idle.lo[leg], level.lo[leg]) << "leg " << leg;  // not walking: no reflex
+    EXPECT_EQ(rolled.hip_hi[leg], level.hip_hi[leg]) << "leg " << leg;  // the hips are untouched
+    EXPECT_EQ(idle.lo[leg], level.lo[leg]) << "leg " << leg;            // not walking: no reflex
     EXPECT_EQ(idle.hi[leg], level.hi[leg]) << "leg " << leg;
-    EXPECT_EQ(idle.hip_hi[leg], level.hip_hi[leg]) << "leg " << leg;
-    // Each hip's stride scaled to the mean reach of its leg and the contralateral one, so that a
-    // bent side (which reaches further) does not outstride the other.
-    const auto shift = [&](std::size_t l) { return rolled.lo[l] - level.lo[l]; };
-    const double reach = kinematics::stance_reach_m(shift(leg));
-    const double mean = 0.5 * (reach + kinematics::stance_reach_m(shift(robot::contralateral(leg))));
-    EXPECT_NEAR((rolled.hip_hi[leg] - rolled.hip_lo[leg]) / (level.hip_hi[leg] - level.hip_lo[leg]), mean / reach, 1e-6) << "leg " << leg;
   }
-  EXPECT_LT(rolled.hip_hi[1] - rolled.hip_lo[1], 0.96 * (level.hip_hi[1] - level.hip_lo[1]));  // the bent side's strides shorten
-  EXPECT_GT(rolled.hip_hi[4] - rolled.hip_lo[4], 1.04 * (level.hip_hi[4] - level.hip_lo[4]));  // the straight side's lengthen
   // The highest hip's knee at the limit, in stance and at the top of its lift; the lowest unbent.
   EXPECT_NEAR(rolled.lo[1] - level.lo[1], 12.0 * kDeg, 1e-9);
   EXPECT_NEAR(rolled.hi[1] - level.hi[1], 12.0 * kDeg, 1e-6);

@@ -259,29 +259,6 @@ TEST(Walk, TheLevelingBendsTheRearKneesDownhill) {
   EXPECT_LT(std::abs(without), 2.0);
 }
 
-TEST(Walk, UpASlopeTheLevelingKeepsBothSidesStridesEqual) {
-  // The bare tripod commanded 0.3 m/s up 15° for 6 s. The leveling bends the left knees against
-  // the roll the tripod takes there; a bent leg reaches further, so the controller scales each
-  // hip's stride to the mean reach of its pair. Measured: 0.359 m sideways with the leveling,
-  // 0.180 m without it; 0.481 m with the leveling and the strides left alone.
-  const auto drift = [](bool level) {
-    WalkSpec spec;
-    spec.duration_s = 6.0;
-    auto plan = std::make_shared<host::HostPlan>();
-    plan->script = {{0.0, {host::Action::kWalk, core::Gait::kTripod, 0.3, 0.0}}};
-    spec.host = plan;
-    EXPECT_EQ(plant::parse_terrain("slope:15", spec.plant.terrain), "");
-    if (!level) spec.control.reflex.level_gain_per_s = 0.0;
-    const WalkResult r = run_walk(spec);
-    EXPECT_FALSE(r.summary.fell) << r.summary.done_reason.value_or("");
-    return std::abs(r.summary.lateral_drift_m);
-  };
-  const double levelled = drift(true);
-  const double plain = drift(false);
-  std::printf("[figure] up 15 deg, 6 s: %.3f m sideways with the leveling, %.3f m without\n", levelled, plain);
-  EXPECT_LT(levelled - plain, 0.24);  // 0.179 measured, 0.30 with the strides left alone
-}
-
 TEST(Walk, AnEarlyTouchdownRaisesTheLiftOverBlocksAndNeverOnFlatGround) {
   // The bare tripod commanded 0.3 m/s for 6 s. Over 2 cm blocks a foot that lands on a block's
   // top raises every knee's lift by up to 10°: the firmware's knee targets peak near 24°, and the

@@ -56,17 +56,6 @@ LegPoints<T> leg_points(std::size_t leg, T hip_rad, T knee_rad, T ankle_rad) {
   return {radial(knee_r, knee_z), radial(ankle_r, ankle_z), radial(foot_r, foot_z)};
 }
 
-/// The foot's distance from the hip's (vertical) axis [m] with the ankle at −90° (the default
-/// map's), for a knee angle k in [0, 15°]: L_c·cos δ_tc + L_f·cos k + L_t·sin k, to second order in
-/// k (within 0.1 mm). A hip's swing moves the foot along an arc of this radius, so a knee bent by
-/// k lengthens that leg's stride by the ratio to the reach at 0 (0.146 m; 0.160 m at 10°).
-template <Scalar T>
-constexpr T stance_reach_m(T knee_rad) {
-  constexpr T kCoxaRadial = lit<T>(robot::kCoxaLength_m * 0.86602540378443865);
-  return kCoxaRadial + lit<T>(robot::kFemurLength_m) * (lit<T>(1.0) - lit<T>(0.5) * knee_rad * knee_rad) +
-         lit<T>(robot::kTibiaLength_m) * knee_rad;
-}
-
 /// A leg-frame point in the body frame: rotate by the mount angle, move to the hexagon vertex.
 inline Vec3<double> leg_to_body(std::size_t leg, const Vec3<double>& p) {
   const auto m = math::sin_cos(robot::mount_angle_rad(leg));
