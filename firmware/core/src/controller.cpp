@@ -49,6 +49,8 @@ ConfigError validate(const ControllerConfig& c) {
     return ConfigError::kMotion;
   }
   const ReflexConfig& r = c.reflex;
+  // The raise may take the lift's top to the knee's stop; 1e-9 rad lets a raise given in degrees
+  // reach it after the conversion's rounding (16° = 30° − 14° would otherwise be refused).
   if (!in_range(r.hold_above_rad, 0.0, robot::kKneeRange.max_rad) || !in_range(r.level_gain_per_s, 0.0, 100.0) ||
       !in_range(r.max_knee_rad, 0.0, robot::kKneeRange.max_rad) || !(r.early_above_rad > 0.0 && r.early_above_rad <= robot::kKneeRange.max_rad) ||
       !in_range(r.raise_lift_rad, 0.0, robot::kKneeRange.max_rad - c.step.knee_lift_rad + 1e-9) || !(r.raise_fade_per_s > 0.0 && r.raise_fade_per_s <= 10.0)) {
