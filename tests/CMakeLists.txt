@@ -52,6 +52,10 @@ add_test(NAME Walk.RealTimeModeKeepsTheWallClockAndTheWiresTimes
 set_tests_properties(Walk.RealTimeModeKeepsTheWallClockAndTheWiresTimes PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
 target_compile_definitions(walk_test PRIVATE BOOGIE_DEFAULT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.bqn")
 
+# The two physics engines walk the same robot alike (issue 23).
+boogie_unit_test(engines_agreement_test unit/walk/engines_agreement_test.cpp)
+target_link_libraries(engines_agreement_test PRIVATE boogie_walk)
+
 # The fault-injection campaign on the lock-step virtual bus (issue 8).
 boogie_unit_test(fault_test unit/walk/fault_test.cpp)
 target_link_libraries(fault_test PRIVATE boogie_walk)
@@ -74,9 +78,9 @@ find_package(ZLIB REQUIRED)
 target_link_libraries(export_test PRIVATE boogie_train ZLIB::ZLIB)
 target_compile_definitions(export_test PRIVATE BOOGIE_DEFAULT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.bqn")
 
-# The benchmarks' physics peer (tests/bench/mujoco_model.hpp) is the plant's robot.
-boogie_unit_test(mujoco_peer_test unit/bench/mujoco_peer_test.cpp)
-target_link_libraries(mujoco_peer_test PRIVATE boogie_mujoco_peer boogie_core boogie_plant)
+# The plant's two engines hold the same robot.
+boogie_unit_test(plant_engines_test unit/plant/engines_test.cpp)
+target_link_libraries(plant_engines_test PRIVATE boogie_core boogie_plant)
 boogie_unit_test(replay_test unit/tools/replay_test.cpp)
 target_link_libraries(replay_test PRIVATE boogie_replay)
 # `boogie view`'s server from several clients (also under TSan: the debug-tsan preset).

@@ -4,16 +4,8 @@ find_package(benchmark REQUIRED)
 add_executable(tick_bench tick_bench.cpp)
 target_link_libraries(tick_bench PRIVATE boogie_core benchmark::benchmark boogie_warnings)
 
-# The physics peer: the same robot in Debian's MuJoCo 2.2 (mujoco_model.hpp). Found by hand:
-# Debian's mujocoConfig.cmake names /usr/include/libqhull_r/, which libmujoco-dev does not bring.
-find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
-find_library(MUJOCO_LIBRARY mujoco REQUIRED)
-add_library(boogie_mujoco_peer STATIC mujoco_model.cpp)
-target_include_directories(boogie_mujoco_peer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${MUJOCO_INCLUDE_DIR})
-target_link_libraries(boogie_mujoco_peer PUBLIC boogie_common boogie_plant PRIVATE ${MUJOCO_LIBRARY} boogie_warnings)
-
 add_executable(plant_bench plant_bench.cpp)
-target_link_libraries(plant_bench PRIVATE boogie_core boogie_plant boogie_mujoco_peer benchmark::benchmark boogie_warnings)
+target_link_libraries(plant_bench PRIVATE boogie_core boogie_plant benchmark::benchmark boogie_warnings)
 
 add_executable(train_bench train_bench.cpp)
 target_link_libraries(train_bench PRIVATE boogie_env boogie_train benchmark::benchmark boogie_warnings)

@@ -45,16 +45,25 @@ void lock_step_walk(benchmark::State& state, const WalkSpec& spec) {
   state.counters["rtf"] = benchmark::Counter(static_cast<double>(state.iterations()) * spec.duration_s, benchmark::Counter::kIsRate);
 }
 void BM_LockStepBusWalk(benchmark::State& state) { lock_step_walk(state, bus_walk(static_cast<double>(state.range(0)) * 1e-3, false)); }
+/// The default path: the in-process bus, one thread; arg 2: the engine (0 ODE, 1 MuJoCo), side by
+/// side in one run (issue 23's speed figure).
 void BM_LockStepLocalBusWalk(benchmark::State& state) {
   WalkSpec spec = bus_walk(static_cast<double>(state.range(0)) * 1e-3, false);
   spec.bus.can_url = boogie::walk::kLocalBusUrl;
+  spec.plant.physics = state.range(1) == 0 ? boogie::plant::Physics::kOde : boogie::plant::Physics::kMujoco;
   lock_step_walk(state, spec);
 }
 
 
 BENCHMARK(BM_RealTimeLatency)->Arg(3000)->ArgName("ms")->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_LockStepBusWalk)->Arg(3000)->ArgName("ms")->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
-BENCHMARK(BM_LockStepLocalBusWalk)->Arg(3000)->ArgName("ms")->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(BM_LockStepLocalBusWalk)
+    ->Args({3000, 0})
+    ->Args({3000, 1})
+    ->ArgNames({"ms", "mujoco"})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
 
 }  // namespace
 

@@ -4,7 +4,6 @@
 
 #include "boogie/core/controller.hpp"
 #include "boogie/plant/plant.hpp"
-#include "mujoco_model.hpp"
 
 namespace {
 
@@ -49,26 +48,26 @@ void BM_WalkTick(benchmark::State& state) {
   state.counters["rtf"] = benchmark::Counter(static_cast<double>(state.iterations()) * 0.001, benchmark::Counter::kIsRate);
 }
 
-/// The physics peer (mujoco_model.hpp): the same robot in MuJoCo 2.2, standing on six feet under
-/// the same PD as BM_PlantStep, from the pose the ODE plant starts in. Side by side with
-/// BM_PlantStep/quickstep:0 in one run: their ratio is the anchor figure of docs/BENCHMARKS.md.
-void BM_MujocoPeerStep(benchmark::State& state) {
+/// The same standing robot in the second engine (PlantConfig::physics): side by side with
+/// BM_PlantStep/quickstep:0 in one run, their ratio is the figure of docs/BENCHMARKS.md.
+void BM_PlantStepMujoco(benchmark::State& state) {
   boogie::core::Controller<double> controller(boogie::core::ControllerConfig{}, boogie::core::Gait::kTripod);
-  const boogie::plant::PlantConfig config;
+  boogie::plant::PlantConfig config;
+  config.physics = boogie::plant::Physics::kMujoco;
   boogie::plant::Plant plant(config);
   const JointArray q0 = standing_targets(controller);
   plant.reset(q0);
-  boogie::bench::MujocoRobot robot(config, q0, plant.state().position_m.z());
   JointArray tau{};
   for (auto _ : state) {
-    for (std::size_t i = 0; i < tau.size(); ++i) tau[i] = 5.0 * (q0[i] - robot.q_rad(i)) - 3.0 * robot.qd_rad_s(i);
-    robot.step(tau);
+    const auto& s = plant.state();
+    for (std::size_t i = 0; i < tau.size(); ++i) tau[i] = 5.0 * (q0[i] - s.q_rad[i]) - 3.0 * s.qd_rad_s[i];
+    plant.step(tau);
   }
   state.counters["rtf"] = benchmark::Counter(static_cast<double>(state.iterations()) * config.step_s, benchmark::Counter::kIsRate);
 }
 
 BENCHMARK(BM_PlantStep)->Arg(0)->Arg(1)->ArgName("quickstep");
-BENCHMARK(BM_MujocoPeerStep);
+BENCHMARK(BM_PlantStepMujoco);
 BENCHMARK(BM_WalkTick);
 
 }  // namespace

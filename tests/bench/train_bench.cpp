@@ -19,9 +19,12 @@ const boogie::train::TrainPreset& preset() {
   return p;
 }
 
-/// Environment steps with a fixed mid-range action (the action's cost is the policy's, not here).
+/// Environment steps with a fixed mid-range action (the action's cost is the policy's, not here);
+/// arg: the engine (0 ODE, 1 MuJoCo), side by side in one run (issue 23's training figure).
 void BM_EnvStep(benchmark::State& state) {
-  boogie::env::Env env(preset().env);
+  boogie::env::EnvConfig config = preset().env;
+  config.walk.plant.physics = state.range(0) == 0 ? boogie::plant::Physics::kOde : boogie::plant::Physics::kMujoco;
+  boogie::env::Env env(config);
   env.reset(static_cast<std::uint64_t>(1 + state.thread_index()));
   const std::vector<double> action(env.action_size(), 0.0);
   for (auto _ : state) {
@@ -55,7 +58,7 @@ void BM_AgentUpdate(benchmark::State& state) {
   state.counters["updates_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-BENCHMARK(BM_EnvStep)->Threads(1)->Threads(2)->UseRealTime();
+BENCHMARK(BM_EnvStep)->Arg(0)->Arg(1)->ArgName("mujoco")->Threads(1)->Threads(2)->UseRealTime();
 BENCHMARK(BM_AgentUpdate)->UseRealTime();
 
 }  // namespace

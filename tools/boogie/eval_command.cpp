@@ -73,7 +73,8 @@ std::vector<double> parse_action(const std::string& text, std::size_t size) {
   return a;
 }
 
-void run_eval(const EvalOptions& o) {
+/// The episodes of `o` in its one engine, scored: the report `--json` prints.
+nlohmann::ordered_json evaluate(const EvalOptions& o) {
   if (o.episodes < 1 || o.episodes > 10000) throw std::runtime_error("--episodes must be in 1..10000");
   if (o.threads < 1 || o.threads > 64) throw std::runtime_error("--threads must be in 1..64");
   if (o.policy.empty() == o.action.empty()) throw std::runtime_error("give --policy or --action (a constant action, no policy), one of them");
@@ -207,6 +208,7 @@ void run_eval(const EvalOptions& o) {
       {"gravity", o.gravity},
       {"terrain", o.world.terrain},
       {"world", describe_world(o.world)},
+      {"physics", o.world.physics},
       {"episodes", o.episodes},
       {"first_seed", o.seed},
       {"reward_mean", reward},
@@ -247,47 +249,82 @@ void run_eval(const EvalOptions& o) {
                                                               {"worst_wz_rms_error_radps", wz_rms_worst},
                                                               {"max_distance_from_start_m", farthest}}},
   };
-  if (o.json) {
-    std::printf("%s\n", j.dump(2).c_str());
-    return;
-  }
-  const auto per_leg = [](const std::array<double, robot::kNumLegs>& v, const char* format) {
+  return j;
+}
+
+/// `evaluate`'s report as text.
+void print_report(const EvalOptions& o, const nlohmann::ordered_json& j) {
+  const auto per_leg = [](const nlohmann::ordered_json& v, const char* format) {
     std::string out;
     char b[32];
     for (std::size_t leg = 0; leg < v.size(); ++leg) {
-      std::snprintf(b, sizeof b, format, v[leg]);
+      std::snprintf(b, sizeof b, format, v[leg].get<double>());
       out += (leg ? " " : "") + std::string(b);
     }
     return out;
   };
+  const int successes = j["successes"].get<int>();
+  const bool moving = !j["mean_progress"].is_null();
   std::printf("%s (preset %s), %d episodes from seed %llu, %s gravity, %s\n",
-              o.policy.empty() ? ("constant action " + o.action).c_str() : ("policy " + o.policy).c_str(), policy.preset.c_str(), o.episodes,
-              static_cast<unsigned long long>(o.seed), o.gravity.c_str(), describe_world(o.world).c_str());
+              o.policy.empty() ? ("constant action " + o.action).c_str() : ("policy " + o.policy).c_str(), j["preset"].get<std::string>().c_str(),
+              o.episodes, static_cast<unsigned long long>(o.seed), o.gravity.c_str(), j["world"].get<std::string>().c_str());
   std::printf("  success %d of %d (%.0f %%: no fall%s); falls %d; stumbled (a leg touched the ground) in %d\n", successes, o.episodes,
-              100.0 * successes / o.episodes, progress_n > 0 ? ", half the commanded way or more" : "", falls, stumbled);
-  if (progress_n > 0) std::printf("  got %.0f %% of the way the command would have taken it, on average\n", 100.0 * progress_sum / progress_n);
-  std::printf("  reward (eq. 4.1): mean %.2f, std %.2f (the thesis' best episode: 70.84)\n", reward, std_reward);
+              100.0 * successes / o.episodes, moving ? ", half the commanded way or more" : "", j["falls"].get<int>(), j["stumbled_episodes"].get<int>());
+  if (moving) std::printf("  got %.0f %% of the way the command would have taken it, on average\n", 100.0 * j["mean_progress"].get<double>());
+  std::printf("  reward (eq. 4.1): mean %.2f, std %.2f (the thesis' best episode: 70.84)\n", j["reward_mean"].get<double>(), j["reward_std"].get<double>());
   std::printf("  forward %.3f m/s, heading change %+.1f deg, lateral drift %+.3f m (worst %.1f%% of the distance)\n", j["mean_forward_velocity_mps"].get<double>(),
-              j["mean_heading_change_rad"].get<double>() * 57.2957795, j["mean_lateral_drift_m"].get<double>(), 100.0 * worst_drift_ratio);
-  std::printf("  worst duty-factor error %.3f; 3+ feet down at least %.1f%% of the time\n", worst_duty_error, 100.0 * min_3plus);
+              j["mean_heading_change_rad"].get<double>() * 57.2957795, j["mean_lateral_drift_m"].get<double>(), 100.0 * j["worst_lateral_drift_ratio"].get<double>());
+  std::printf("  worst duty-factor error %.3f; 3+ feet down at least %.1f%% of the time\n", j["worst_duty_factor_error"].get<double>(),
+              100.0 * j["min_stance_3plus_fraction"].get<double>());
   std::printf("  touchdowns per CPG cycle, legs 1-6 (mean of the episodes): %s; fewest %.2f, most %.2f (regular: 0.9 .. 1.1)\n",
-              per_leg(steps_by_leg, "%.2f").c_str(), min_steps, max_steps);
-  std::printf("  contact chatter in stance (contact lost < 20 ms), legs 1-6, per episode: %s\n", per_leg(chatter_by_leg, "%.1f").c_str());
-  if (!at_bound_share.empty()) {
+              per_leg(j["touchdowns_per_cycle_by_leg"], "%.2f").c_str(), j["min_touchdowns_per_cycle"].get<double>(), j["max_touchdowns_per_cycle"].get<double>());
+  std::printf("  contact chatter in stance (contact lost < 20 ms), legs 1-6, per episode: %s\n", per_leg(j["contact_chatter_by_leg"], "%.1f").c_str());
+  if (!j["action_at_bounds"].is_null()) {
     std::string shares;
     char b[32];
-    for (double s : at_bound_share) std::snprintf(b, sizeof b, " %.0f%%", 100.0 * s), shares += b;
+    for (const auto& share : j["action_at_bounds"]) std::snprintf(b, sizeof b, " %.0f%%", 100.0 * share.get<double>()), shares += b;
     std::printf("  actions at a bound (|a| >= %.2f), share of the steps:%s\n", kAtBound, shares.c_str());
   }
   char cot[32] = "none";
-  if (cot_n > 0) std::snprintf(cot, sizeof cot, "%.3f", cot_sum / cot_n);
-  std::printf("  mechanical power at the joints %.2f W; cost of transport %s (mean of the %d episodes that moved)\n",
-              j["mean_mechanical_power_W"].get<double>(), cot, cot_n);
-  if (!o.command.empty()) {
+  if (!j["cost_of_transport"].is_null()) std::snprintf(cot, sizeof cot, "%.3f", j["cost_of_transport"].get<double>());
+  std::printf("  mechanical power at the joints %.2f W; cost of transport %s (mean of the episodes that moved)\n",
+              j["mean_mechanical_power_W"].get<double>(), cot);
+  if (!j["command_tracking"].is_null()) {
+    const auto& t = j["command_tracking"];
     std::printf("  command %s: RMS error of the cycles' means after 1 s, mean %.4f m/s %.4f rad/s, worst %.4f m/s %.4f rad/s; "
                 "the CG at most %.3f m from its start\n",
-                o.command.c_str(), vx_rms, wz_rms, vx_rms_worst, wz_rms_worst, farthest);
+                o.command.c_str(), t["vx_rms_error_mps"].get<double>(), t["wz_rms_error_radps"].get<double>(), t["worst_vx_rms_error_mps"].get<double>(),
+                t["worst_wz_rms_error_radps"].get<double>(), t["max_distance_from_start_m"].get<double>());
   }
+}
+
+/// One engine, or (`--physics both`) each on the same seeds and the second beside the first:
+/// sim-to-sim, a policy scored in the engine it was not trained in.
+void run_eval(const EvalOptions& o) {
+  if (o.world.physics != "both") {
+    const nlohmann::ordered_json j = evaluate(o);
+    if (o.json) std::printf("%s\n", j.dump(2).c_str());
+    else print_report(o, j);
+    return;
+  }
+  nlohmann::ordered_json both;
+  for (const char* engine : {"ode", "mujoco"}) {
+    EvalOptions one = o;
+    one.world.physics = engine;
+    both[engine] = evaluate(one);
+    if (!o.json) print_report(one, both[engine]);
+  }
+  const double ode = both["ode"]["reward_mean"].get<double>();
+  const double mujoco = both["mujoco"]["reward_mean"].get<double>();
+  both["sim_to_sim"] = {{"reward_mujoco_over_ode", ode != 0.0 ? nlohmann::ordered_json(mujoco / ode) : nlohmann::ordered_json(nullptr)},
+                        {"falls_ode", both["ode"]["falls"]},
+                        {"falls_mujoco", both["mujoco"]["falls"]}};
+  if (o.json) {
+    std::printf("%s\n", both.dump(2).c_str());
+    return;
+  }
+  std::printf("sim-to-sim: reward in MuJoCo %.2f, in ODE %.2f (%+.1f %%); falls %d in MuJoCo, %d in ODE\n", mujoco, ode,
+              ode != 0.0 ? 100.0 * (mujoco - ode) / std::abs(ode) : 0.0, both["mujoco"]["falls"].get<int>(), both["ode"]["falls"].get<int>());
 }
 
 }  // namespace
@@ -312,6 +349,8 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "seed of the first episode (episode i has seed + i, its ground too)")->capture_default_str();
   cmd->add_option("--gravity", o->gravity, "earth, mars, moon or m/s^2 (the default preset's controller is scaled to it)")->capture_default_str();
   add_world_options(*cmd, o->world);
+  cmd->get_option("--physics")->description("the engine: ode (the reference), mujoco, or both (each on the same seeds, and the second "
+                                            "beside the first: sim-to-sim; --json nests the reports under \"ode\" and \"mujoco\")");
   add_reflex_option(*cmd, o->reflex);
   cmd->add_option("--threads", o->threads, "episodes run in parallel, 1..64")->capture_default_str();
   cmd->add_option("--command", o->command,

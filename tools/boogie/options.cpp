@@ -114,6 +114,12 @@ double parse_gravity_option(const std::string& text) {
   return g;
 }
 
+plant::Physics parse_physics_option(const std::string& text) {
+  plant::Physics p = plant::Physics::kOde;
+  if (!plant::parse_physics(text, p)) throw std::runtime_error("unknown --physics '" + text + "' (ode or mujoco)");
+  return p;
+}
+
 plant::TerrainConfig parse_terrain_option(const std::string& text, std::uint64_t seed) {
   plant::TerrainConfig t;
   t.seed = seed;
@@ -129,6 +135,10 @@ std::optional<double> parse_number(std::string_view text) {
 }
 
 void add_world_options(CLI::App& cmd, WorldOptions& o) {
+  cmd.add_option("--physics", o.physics,
+                 "the engine that steps the robot: ode (dWorldStep, the reference) or mujoco (MuJoCo 2.2, the second opinion and the "
+                 "fast one; docs/ARCHITECTURE.md, \"Two physics engines\")")
+      ->capture_default_str();
   cmd.add_option("--terrain", o.terrain,
                  "the ground: flat, rough:H (random heights), steps:H (blocks across the path), mixed:H (both, H/2 each), H in metres "
                  "peak to peak; or slope:DEG (uphill along +x, negative downhill)")
@@ -145,6 +155,7 @@ void add_world_options(CLI::App& cmd, WorldOptions& o) {
 }
 
 void apply_world_options(const WorldOptions& o, std::uint64_t seed, plant::PlantConfig& plant) {
+  plant.physics = parse_physics_option(o.physics);
   plant.terrain = parse_terrain_option(o.terrain, seed);
   if (o.servo == "xm540" || o.servo.rfind("xm540:", 0) == 0) {
     const std::optional<double> volts = o.servo.size() > 5 ? parse_number(std::string_view(o.servo).substr(6)) : 12.0;
@@ -184,6 +195,7 @@ std::string describe_world(const WorldOptions& o) {
   if (o.payload > 0.0) std::snprintf(b, sizeof b, ", payload %g %%", 100.0 * o.payload), out += b;
   if (o.friction != plant::ContactConfig{}.friction) std::snprintf(b, sizeof b, ", friction %g", o.friction), out += b;
   if (!o.push.empty()) out += ", push " + o.push;
+  if (o.physics != "ode") out += ", " + o.physics;
   return out;
 }
 

@@ -52,12 +52,15 @@ std::optional<double> parse_number(std::string_view text);
 
 /// "earth", "mars", "moon" or m/s² (plant::parse_gravity), or an error naming the option.
 double parse_gravity_option(const std::string& text);
+/// "ode" or "mujoco" (plant::parse_physics), or an error naming the option.
+plant::Physics parse_physics_option(const std::string& text);
 /// plant::parse_terrain's spec, its ground drawn from `seed`, or the problem in one line.
 plant::TerrainConfig parse_terrain_option(const std::string& text, std::uint64_t seed);
 
 /// The world beyond gravity, as `walk`, `sim` and `eval` take it: the ground, the servos, a load
 /// on the trunk, the ground's grip, a shove.
 struct WorldOptions {
+  std::string physics = "ode";  ///< the engine that steps the robot (plant::Physics)
   std::string terrain = "flat";
   std::string servo = "ideal";  ///< ideal, or xm540[:VOLTS] (plant::ServoConfig::xm540; 12 V if not given)
   double latency_ms = 0.0;      ///< command to torque, bus and servo together
@@ -67,11 +70,11 @@ struct WorldOptions {
   std::string push;             ///< "N@T": a sideways shove of N newtons (+y: to the left) for 0.1 s at T seconds
 };
 
-/// Registers --terrain, --servo, --latency-ms, --strength, --payload, --friction and --push.
+/// Registers --physics, --terrain, --servo, --latency-ms, --strength, --payload, --friction and --push.
 void add_world_options(CLI::App& cmd, WorldOptions& options);
 /// The options on `plant` (the terrain drawn from `seed`), or an error naming the option.
 void apply_world_options(const WorldOptions& options, std::uint64_t seed, plant::PlantConfig& plant);
-/// The terrain and whatever differs from an ideal world, as one line ("flat", "rough:0.02, servos xm540:12, payload 50 %").
+/// The terrain and whatever differs from an ideal world in ODE, as one line ("flat", "rough:0.02, servos xm540:12, payload 50 %, mujoco").
 std::string describe_world(const WorldOptions& options);
 /// The controller of `preset` for a world of `gravity_mps2`: the default preset scaled to it
 /// (core::for_gravity), the thesis preset as it is; an error if the result is out of range.

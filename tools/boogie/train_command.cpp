@@ -39,19 +39,22 @@ struct TrainOptions {
   bool threads_given = false;
   double late_after_s = 0.0;    ///< under mpirun; 0: three times the median episode time so far
   std::string worker_fault;     ///< under mpirun, for testing: "RANK:exit@N" or "RANK:delay=S[@N]"
-  // The training world: its ground and the sim-to-real ranges (a checkpoint keeps them).
+  // The training world: its engine, its ground and the sim-to-real ranges (a checkpoint keeps them).
+  std::string physics = "ode";
   std::string terrain = "flat";
   bool curriculum = false;
   bool sim2real = false;
   bool rand_servo = false;
   std::optional<double> rand_deadband_Nm, rand_latency_ms, rand_strength, rand_payload, rand_imu_bias_deg, rand_push_N;
   std::string rand_friction;  ///< LO,HI
-  bool world_given = false;   ///< any of them was given
+  bool world_given = false;   ///< any of them but --physics was given
+  bool physics_given = false;
 };
 
 /// The options' training world onto `env` (an error naming the option that is bad).
 void apply_training_world(const TrainOptions& o, env::EnvConfig& env) {
   if (o.curriculum && o.terrain != "flat") throw std::runtime_error("--curriculum chooses each episode's ground: leave --terrain out");
+  env.walk.plant.physics = parse_physics_option(o.physics);
   env.walk.plant.terrain = parse_terrain_option(o.terrain, 0);
   env.curriculum.on = o.curriculum;
   env::SimToReal r = o.sim2real ? env::SimToReal::issue22() : env::SimToReal{};
@@ -108,6 +111,14 @@ void train_here(const TrainOptions& o, train::MpiRollouts* workers) {
     if (o.world_given) throw std::runtime_error("--terrain, --sim2real and --rand-* are the run's: --resume " + o.resume + " keeps the world it began with");
     dir = o.resume;
     trainer = train::Trainer::resume(dir, o.episodes);
+    if (o.physics_given) {  // fine-tuning: the run goes on in the engine given
+      const plant::Physics physics = parse_physics_option(o.physics);
+      if (physics != trainer->preset().env.walk.plant.physics) {
+        trainer->set_provenance(trainer->policy().provenance + "; fine-tuned in " + plant::physics_name(physics) + " from episode " +
+                                std::to_string(trainer->episodes_done()));
+        trainer->set_physics(physics);
+      }
+    }
   } else {
     dir = o.out;
     if (std::filesystem::exists(dir / "checkpoint.bin")) {
@@ -123,7 +134,7 @@ void train_here(const TrainOptions& o, train::MpiRollouts* workers) {
     trainer = std::make_unique<train::Trainer>(preset, algo, threads, o.seed, o.episodes > 0 ? o.episodes : preset.max_episodes);
     trainer->set_provenance("boogie train --preset " + o.preset + " --algo " + algo_name + " --seed " + std::to_string(o.seed) +
                             " --threads " + std::to_string(threads) + " --episodes " + std::to_string(trainer->max_episodes()) +
-                            "; terrain " + train::training_terrain(preset.env) + ", sim-to-real " +
+                            "; physics " + plant::physics_name(preset.env.walk.plant.physics) + ", terrain " + train::training_terrain(preset.env) + ", sim-to-real " +
                             env::sim_to_real_spec(preset.env.sim_to_real) +
                             (workers != nullptr ? " (under mpirun, " + std::to_string(threads) + " worker ranks)" : ""));
   }
@@ -135,10 +146,10 @@ void train_here(const TrainOptions& o, train::MpiRollouts* workers) {
   const bool tty = ::isatty(::fileno(stderr)) != 0;
   const int total = trainer->max_episodes();
   const int first = trainer->episodes_done();
-  std::fprintf(stderr, "training: preset %s, %s, %d episodes of %d steps, %s; terrain %s, sim-to-real %s\n", trainer->preset().name.c_str(),
+  std::fprintf(stderr, "training: preset %s, %s, %d episodes of %d steps, %s; physics %s, terrain %s, sim-to-real %s\n", trainer->preset().name.c_str(),
                trainer->algo() == train::Algo::kTd3 ? "TD3" : "DDPG", total, trainer->preset().env.steps,
                first > 0 ? ("resuming after episode " + std::to_string(first)).c_str() : "from scratch",
-               train::training_terrain(trainer->preset().env).c_str(), env::sim_to_real_spec(trainer->preset().env.sim_to_real).c_str());
+               plant::physics_name(trainer->preset().env.walk.plant.physics), train::training_terrain(trainer->preset().env).c_str(), env::sim_to_real_spec(trainer->preset().env.sim_to_real).c_str());
   const auto t0 = std::chrono::steady_clock::now();
   std::uint64_t steps_at_start = trainer->env_steps();
   std::optional<double> last_eval;
@@ -247,6 +258,11 @@ void add_train_command(CLI::App& app) {
                   "episode time so far (30 s before the first)")
       ->capture_default_str();
   const auto world = [o](const std::string&) { o->world_given = true; };
+  cmd->add_option("--physics", o->physics,
+                  "the engine every episode runs in: ode (the reference) or mujoco (the same robot in MuJoCo 2.2, faster; "
+                  "docs/ARCHITECTURE.md, \"Two physics engines\"). With --resume: the run goes on in this engine (fine-tuning)")
+      ->capture_default_str()
+      ->each([o](const std::string&) { o->physics_given = true; });
   cmd->add_option("--terrain", o->terrain, "the ground of every episode (each its own, from the episode's seed): flat, rough:H, steps:H, mixed:H or slope:DEG")
       ->capture_default_str()
       ->each(world);

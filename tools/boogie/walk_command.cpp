@@ -85,6 +85,9 @@ walk::WalkSpec to_spec(const WalkOptions& o) {
   else if (o.foot != "hemisphere") throw std::runtime_error("unknown foot '" + o.foot + "' (hemisphere or cross)");
   if (o.stepper == "quick") spec.plant.stepper = plant::Stepper::kQuickStep;
   else if (o.stepper != "world") throw std::runtime_error("unknown stepper '" + o.stepper + "' (world or quick)");
+  if (spec.plant.physics == plant::Physics::kMujoco && (o.foot != "hemisphere" || o.stepper != "world")) {
+    throw std::runtime_error("--foot and --stepper are ODE's: the MuJoCo plant has the hemisphere foot and its own solver");
+  }
   if (o.substeps < 1 || o.substeps > 20) throw std::runtime_error("substeps must be in 1..20, got " + std::to_string(o.substeps));
   if (o.sensor_noise) spec.sensors = plant::SensorConfig::realistic(o.control.gait.seed);
   spec.substeps = o.substeps;

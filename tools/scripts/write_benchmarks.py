@@ -44,16 +44,19 @@ def main() -> int:
     def us(b):
         return f"{b['real_time_ns'] / 1e3:.1f} µs"
 
-    ode, quick, mj, walk_tick = plant["BM_PlantStep/quickstep:0"], plant["BM_PlantStep/quickstep:1"], plant["BM_MujocoPeerStep"], plant["BM_WalkTick"]
+    ode, quick, mj, walk_tick = plant["BM_PlantStep/quickstep:0"], plant["BM_PlantStep/quickstep:1"], plant["BM_PlantStepMujoco"], plant["BM_WalkTick"]
     row("plant step, standing, `dWorldStep` (`plant_bench`)", f"{us(ode)} ({ode['rtf']:.1f}× real time)",
-        f"MuJoCo 2.2, the same robot: {us(mj)} ({mj['rtf']:.1f}×)", f"MuJoCo {ode['real_time_ns'] / mj['real_time_ns']:.1f}× faster")
+        f"the MuJoCo plant (`--physics mujoco`): {us(mj)} ({mj['rtf']:.1f}×)", f"MuJoCo {ode['real_time_ns'] / mj['real_time_ns']:.1f}× faster")
     row("plant step, standing, `dWorldQuickStep` (50 iterations; does not walk)", f"{us(quick)} ({quick['rtf']:.1f}×)", f"`dWorldStep`: {us(ode)}",
         f"{ode['real_time_ns'] / quick['real_time_ns']:.2f}×")
     row("plant real-time factor walking (plant + core, `BM_WalkTick`)", f"{walk_tick['rtf']:.1f}× ({us(walk_tick)} a tick)", "real time: 1 ms a tick",
         f"{walk_tick['rtf']:.1f}×")
-    local = bus["BM_LockStepLocalBusWalk/ms:3000"]["rtf"]
+    local = bus["BM_LockStepLocalBusWalk/ms:3000/mujoco:0"]["rtf"]
     row("SIL real-time factor, lock-step 3 s tripod, local bus (the default; one thread: `bus_bench`)", f"{local:.2f}×",
         "real time: 1×", f"{local:.2f}×")
+    local_mj = bus["BM_LockStepLocalBusWalk/ms:3000/mujoco:1"]["rtf"]
+    row("SIL real-time factor, the same walk in the MuJoCo plant (`--physics mujoco`; issue 23's target: 20×)", f"{local_mj:.2f}×",
+        f"ODE: {local:.2f}×", f"{local_mj / local:.2f}")
     virtual = bus["BM_LockStepBusWalk/ms:3000"]["rtf"]
     row("SIL real-time factor, lock-step 3 s tripod, virtual bus (`--can virtual:NAME`, three threads)", f"{virtual:.2f}×",
         f"local bus: {local:.2f}×", f"{virtual / local:.2f}")
@@ -67,11 +70,16 @@ def main() -> int:
     row("command→feedback latency, real time over the virtual bus, p50 / p99 / max (`bus_bench`)",
         f"{rt['p50_us']:.0f} / {rt['p99_us']:.0f} / {rt['max_us']:.0f} µs; {rt['late_pct']:.1f} % of ticks late", "the tick: 1000 µs",
         f"p99 {rt['p99_us'] / 1000:.2f} of a tick")
-    one, two = train["BM_EnvStep/threads:1"], train["BM_EnvStep/threads:2"]
+    one, two = train["BM_EnvStep/mujoco:0/threads:1"], train["BM_EnvStep/mujoco:0/threads:2"]
+    one_mj, two_mj = train["BM_EnvStep/mujoco:1/threads:1"], train["BM_EnvStep/mujoco:1/threads:2"]
     row("environment steps/s, one environment (`train_bench`)", f"{one['steps_per_s']:.0f}", "real time: 20 steps/s (one 0.05 s step)",
         f"{one['steps_per_s'] / 20:.1f}×")
     row("environment steps/s, two threads, one environment each", f"{two['steps_per_s']:.0f}", f"one thread: {one['steps_per_s']:.0f}",
         f"{two['steps_per_s'] / one['steps_per_s']:.2f}× (2 cores)")
+    row("environment steps/s in the MuJoCo plant, one environment (`train --physics mujoco`; issue 23's target: 4× ODE's)",
+        f"{one_mj['steps_per_s']:.0f}", f"ODE: {one['steps_per_s']:.0f}", f"{one_mj['steps_per_s'] / one['steps_per_s']:.2f}×")
+    row("environment steps/s in the MuJoCo plant, two threads", f"{two_mj['steps_per_s']:.0f}", f"ODE: {two['steps_per_s']:.0f}",
+        f"{two_mj['steps_per_s'] / two['steps_per_s']:.2f}×")
     upd = train["BM_AgentUpdate"]
     row("training updates/s (TD3, default preset's networks and batch)", f"{upd['updates_per_s']:.0f}",
         f"environment steps/s: {one['steps_per_s']:.0f} (one update per step)", f"{upd['updates_per_s'] / one['steps_per_s']:.2f}")

@@ -201,12 +201,13 @@ TEST(Checkpoint, ChecksItsNetworksAgainstThePresetBeforeBuildingTheAgent) {
   const std::vector<std::vector<int>> shapes = Agent::network_sizes(env::observation_size(preset.env.observation, preset.env.action_space),
                                                                     env::action_size(preset.env.action_space), preset.agent);
   std::mt19937_64 rng(3);
-  const auto error_of = [](std::int32_t threads, const std::optional<Mlp>& best, const std::vector<Mlp>& networks) {
-    BinaryWriter w("BOOGIECK", 2);
+  const auto error_of = [](std::int32_t threads, const std::optional<Mlp>& best, const std::vector<Mlp>& networks, const char* physics = "ode") {
+    BinaryWriter w("BOOGIECK", 3);
     w.put_string("default");
-    w.put_string("flat");  // the training world: its ground, the curriculum's level, sim-to-real
+    w.put_string("flat");  // the training world: its ground, the curriculum's level, sim-to-real, the engine
     w.put<std::int32_t>(0);
     w.put_string("none");
+    w.put_string(physics);
     w.put<std::uint8_t>(static_cast<std::uint8_t>(Algo::kTd3));
     w.put<std::int32_t>(threads);
     w.put<std::uint64_t>(7);  // seed
@@ -236,6 +237,7 @@ TEST(Checkpoint, ChecksItsNetworksAgainstThePresetBeforeBuildingTheAgent) {
   EXPECT_EQ(error_of(1, other, {}), other_sizes);
   EXPECT_EQ(error_of(1, Mlp(shapes[0], Output::kLinear, rng), {}), "checkpoint 'c.bin' has an actor without its tanh output");
   EXPECT_EQ(error_of(1, actor, {}), "checkpoint 'c.bin' truncated");  // a right best actor, then no networks
+  EXPECT_EQ(error_of(1, std::nullopt, {}, "bullet"), "checkpoint 'c.bin' names an unknown physics engine 'bullet'");
 }
 
 // A checkpoint whose replay buffer has its next row (head) past the rows it holds: resumed, the

@@ -244,6 +244,7 @@ struct MpiRollouts::Impl {
       c.put<std::uint8_t>(static_cast<std::uint8_t>(preset.agent.algo));
       c.put_string(training_terrain(preset.env));  // the training world
       c.put_string(env::sim_to_real_spec(preset.env.sim_to_real));
+      c.put_string(plant::physics_name(preset.env.walk.plant.physics));
       post(w, kConfig, c.finish());
       w.configured = true;
     }
@@ -344,6 +345,7 @@ void MpiRollouts::use_preset(const TrainPreset& preset) {
   impl_->preset.env.walk.plant.terrain = preset.env.walk.plant.terrain;  // the run's world
   impl_->preset.env.curriculum = preset.env.curriculum;
   impl_->preset.env.sim_to_real = preset.env.sim_to_real;
+  impl_->preset.env.walk.plant.physics = preset.env.walk.plant.physics;
   impl_->configured = true;
 }
 
@@ -460,6 +462,7 @@ void run_mpi_worker(MpiSession& mpi, const WorkerFault& fault) {
       preset = train_preset(name, algo);
       if (!set_training_terrain(preset->env, r.get_string())) r.fail("names a bad terrain");
       preset->env.sim_to_real = env::parse_sim_to_real(r.get_string());
+      if (!plant::parse_physics(r.get_string(), preset->env.walk.plant.physics)) r.fail("names an unknown physics engine");
       env = std::make_unique<env::Env>(preset->env);
     } else if (msg->tag == kActor) {
       actor_version = r.get<std::uint64_t>();

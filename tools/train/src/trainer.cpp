@@ -16,7 +16,8 @@ namespace {
 
 constexpr char kMagic[9] = "BOOGIECK";
 // 2: the training world (its terrain and sim-to-real ranges) after the preset's name.
-constexpr std::uint32_t kVersion = 2;
+// 3: and the physics engine after them.
+constexpr std::uint32_t kVersion = 3;
 
 std::uint64_t splitmix(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ULL;
@@ -174,6 +175,7 @@ struct Trainer::Impl {
     w.put_string(training_terrain(preset.env));
     w.put<std::int32_t>(terrain_level);
     w.put_string(env::sim_to_real_spec(preset.env.sim_to_real));
+    w.put_string(plant::physics_name(preset.env.walk.plant.physics));
     w.put<std::uint8_t>(static_cast<std::uint8_t>(algo));
     w.put<std::int32_t>(threads);
     w.put<std::uint64_t>(seed);
@@ -236,6 +238,7 @@ std::unique_ptr<Trainer> Trainer::resume(BinaryReader& r, int max_episodes) {
   const std::string terrain = r.get_string();
   const auto terrain_level = r.get<std::int32_t>();
   const std::string sim_to_real = r.get_string();
+  const std::string physics = r.get_string();
   const auto algo_byte = r.get<std::uint8_t>();
   if (algo_byte > static_cast<std::uint8_t>(Algo::kTd3)) r.fail("names an unknown algorithm");
   const auto algo = static_cast<Algo>(algo_byte);
@@ -245,6 +248,7 @@ std::unique_ptr<Trainer> Trainer::resume(BinaryReader& r, int max_episodes) {
   TrainPreset preset = train_preset(name, algo);
   if (!set_training_terrain(preset.env, terrain)) r.fail("names a bad terrain '" + terrain + "'");
   if (terrain_level < 0 || terrain_level > preset.env.curriculum.levels) r.fail("has a curriculum level out of range");
+  if (!plant::parse_physics(physics, preset.env.walk.plant.physics)) r.fail("names an unknown physics engine '" + physics + "'");
   try {
     preset.env.sim_to_real = env::parse_sim_to_real(sim_to_real);
   } catch (const std::invalid_argument& e) {
@@ -405,6 +409,11 @@ const std::vector<EpisodeRecord>& Trainer::history() const { return impl_->histo
 Policy Trainer::policy() const { return impl_->policy(); }
 const TrainPreset& Trainer::preset() const { return impl_->preset; }
 Algo Trainer::algo() const { return impl_->algo; }
+void Trainer::set_physics(plant::Physics physics) {
+  if (impl_->rollouts != nullptr) throw std::logic_error("set_physics after the run began");
+  impl_->preset.env.walk.plant.physics = physics;
+}
+
 void Trainer::use_rollouts(Rollouts& rollouts) {
   if (rollouts.width() != impl_->threads) {
     throw std::invalid_argument("the run collects " + std::to_string(impl_->threads) + " episodes at a time (its --threads), the rollouts " +

@@ -1,5 +1,6 @@
-// The ODE plant of Boogie (thesis ch. 5): trunk, 18 hinged segments, joint stops, servo model,
-// foot contacts, terrain and gravity, and the sensors the robot carries (thesis 2.2).
+// The plant of Boogie (thesis ch. 5): trunk, 18 hinged segments, joint stops, servo model, foot
+// contacts, terrain and gravity, and the sensors the robot carries (thesis 2.2), stepped by ODE
+// or MuJoCo (PlantConfig::physics); nothing outside the plant knows which.
 // Desktop only. Not thread-safe; one Plant per thread.
 #pragma once
 
@@ -53,7 +54,7 @@ class Plant {
   const PlantState& state() const;
   const PlantConfig& config() const;
 
-  /// Mass of the whole robot [kg] and its trunk [kg], from the ODE bodies.
+  /// Mass of the whole robot [kg] and its trunk [kg], from the engine's bodies.
   double total_mass_kg() const;
   double trunk_mass_kg() const;
   /// Inertia tensor of the trunk body about its CG, body frame [kg·m²].

@@ -1,4 +1,4 @@
-// Parameters of the ODE plant, SI units. Defaults are the project's choices; each one that the
+// Parameters of the plant, SI units. Defaults are the project's choices; each one that the
 // thesis gives differently says so, and docs/ARCHITECTURE.md ("Plant") has the measurements.
 #pragma once
 
@@ -19,9 +19,21 @@ enum class FootShape : std::uint8_t {
   kCross,       ///< five 0.002 m hemispheres in a cross (fig. 5.7b)
 };
 
+/// Which engine steps the robot (docs/ARCHITECTURE.md, "Two physics engines"). Both build it from
+/// this config; nothing outside the plant knows which one runs.
+enum class Physics : std::uint8_t {
+  kOde,     ///< ODE's dWorldStep in maximal coordinates: the default and the reference
+  kMujoco,  ///< MuJoCo 2.2 in generalised coordinates: the second opinion, and the fast one
+};
+
+/// "ode" or "mujoco"; false for anything else.
+bool parse_physics(std::string_view text, Physics& physics);
+/// "ode" or "mujoco".
+const char* physics_name(Physics physics);
+
 enum class Stepper : std::uint8_t {
   kWorldStep,  ///< dWorldStep: exact LCP; the reference (correct for this robot)
-  kQuickStep,  ///< dWorldQuickStep: iterative; measured wrong here (feet never lift)
+  kQuickStep,  ///< dWorldQuickStep: iterative; measured wrong here (feet never lift). ODE only
 };
 
 struct ContactConfig {
@@ -87,6 +99,7 @@ struct Push {
 };
 
 struct PlantConfig {
+  Physics physics = Physics::kOde;
   double gravity_mps2 = robot::kEarthGravity_mps2;
   double step_s = 0.001;  ///< physics step; the walk loop runs `substeps` of it per control tick
   Stepper stepper = Stepper::kWorldStep;

@@ -89,6 +89,10 @@ class Trainer {
   const TrainPreset& preset() const;
   Algo algo() const;
   void set_provenance(const std::string& text);
+  /// The next episodes run in `physics` (fine-tuning: a run trained in one engine goes on in the
+  /// other, its networks, replay buffer and budget kept; the checkpoint keeps the new engine).
+  /// Before run().
+  void set_physics(plant::Physics physics);
   /// Runs the episodes on `rollouts` (its width must be the run's thread count; it must outlive
   /// run()) instead of the worker threads.
   void use_rollouts(Rollouts& rollouts);
