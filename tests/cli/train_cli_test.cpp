@@ -116,6 +116,34 @@ TEST(TrainCli, AResumedRunKeepsItsTerrainAndItsSimToRealRanges) {
   std::filesystem::remove_all(dir);
 }
 
+// Training in MuJoCo (issue 23): the same CLI and outputs, the same run from the same seed, the
+// engine kept by the checkpoint, and a resume with --physics ode fine-tunes the run in ODE.
+TEST(TrainCli, TrainsInMujocoRepeatsItselfAndFineTunesInOde) {
+  const auto dir = fresh_dir("trainmujoco");
+  const std::string smoke = std::string(kSmoke) + " --physics mujoco --out ";
+  const CliResult a = run_boogie(smoke + (dir / "a").string());
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_NE(a.err.find("physics mujoco, terrain flat"), std::string::npos) << a.err;
+  ASSERT_EQ(run_boogie(smoke + (dir / "b").string()).exit_code, 0);
+  EXPECT_EQ(rows(dir / "a" / "metrics.csv"), 8);
+  EXPECT_EQ(metrics_without_wall(dir / "a" / "metrics.csv"), metrics_without_wall(dir / "b" / "metrics.csv"));
+  EXPECT_EQ(slurp(dir / "a" / "policy.bin"), slurp(dir / "b" / "policy.bin"));
+  // Not ODE's run: the same seed in the other engine learns from other episodes.
+  ASSERT_EQ(run_boogie(std::string(kSmoke) + " --out " + (dir / "ode").string()).exit_code, 0);
+  EXPECT_NE(metrics_without_wall(dir / "a" / "metrics.csv"), metrics_without_wall(dir / "ode" / "metrics.csv"));
+  // A resume keeps MuJoCo; one with --physics ode goes on in ODE.
+  const CliResult kept = run_boogie("train --resume " + (dir / "a").string() + " --episodes 10");
+  ASSERT_EQ(kept.exit_code, 0) << kept.err;
+  EXPECT_NE(kept.err.find("physics mujoco"), std::string::npos) << kept.err;
+  const CliResult tuned = run_boogie("train --resume " + (dir / "a").string() + " --episodes 12 --physics ode");
+  ASSERT_EQ(tuned.exit_code, 0) << tuned.err;
+  EXPECT_NE(tuned.err.find("physics ode"), std::string::npos) << tuned.err;
+  EXPECT_EQ(rows(dir / "a" / "metrics.csv"), 12);
+  const CliResult after = run_boogie("train --resume " + (dir / "a").string() + " --episodes 12");
+  EXPECT_NE(after.err.find("physics ode"), std::string::npos) << after.err;  // the checkpoint keeps the new engine
+  std::filesystem::remove_all(dir);
+}
+
 // The terrain curriculum (issue 22): each episode's level is in metrics.csv, the level rises as
 // the gait covers its commanded way, and a run split by a resume goes through the same levels
 // and episodes as one that is not.
@@ -204,6 +232,9 @@ TEST(TrainCli, BadFilesGetOneLineAndNothingIsOverwritten) {
            {"eval --policy " + (dir / "garbage.bin").string(), "wrong magic number"},
            {"eval --policy " + (dir / "run" / "checkpoint.bin").string(), "wrong magic number"},
            {"train --algo ppo --out " + (dir / "x").string(), "unknown --algo 'ppo'"},
+           {"train --physics bullet --out " + (dir / "x").string(), "unknown --physics 'bullet' (ode or mujoco)"},
+           {"train --resume " + (dir / "run").string() + " --physics bullet", "unknown --physics 'bullet' (ode or mujoco)"},
+           {"eval --policy " + std::string(BOOGIE_DEFAULT_POLICY) + " --physics bullet", "unknown --physics 'bullet' (ode or mujoco)"},
            {"train --preset fast --out " + (dir / "x").string(), "unknown preset 'fast'"},
            {"eval --policy " + std::string(BOOGIE_DEFAULT_POLICY) + " --command 0.9,0", "--command '0.9,0': vx 0.9 m/s is outside"},
            {"eval --policy " + std::string(BOOGIE_DEFAULT_POLICY) + " --command 0,0 --duration -1", "--duration must be in (0, 3600] s"},
@@ -217,6 +248,7 @@ TEST(TrainCli, BadFilesGetOneLineAndNothingIsOverwritten) {
     EXPECT_NE(r.err.find(names), std::string::npos) << args << ": " << r.err;
   }
   EXPECT_EQ(slurp(dir / "corrupt" / "checkpoint.bin"), bad);  // a failed resume writes nothing
+  EXPECT_EQ(slurp(dir / "run" / "checkpoint.bin"), checkpoint);
   // walk --policy with a bad file: nothing written.
   std::filesystem::create_directories(dir / "walk");
   expect_rejected("walk --policy " + (dir / "garbage.bin").string() + " --out DIR", "DIR", dir / "walk", dir / "walk", dir / "walk" / "summary.json",
@@ -350,6 +382,32 @@ TEST(TrainCli, EvalScoresAConstantActionInAWorldItNames) {
 // `boogie export` of the shipped trained policy gives the shipped blob and header byte for byte,
 // and its int16 actions stay within 1e-2 of the float network's over 10,000 observations of
 // rollouts (50 episodes on seeds neither training nor calibration used).
+// Sim-to-sim (issue 23): the shipped policy, trained in ODE, scored in MuJoCo on the same 20
+// unseen seeds: no fall, eq. 4.1 within 15 % of its own engine's; on rough 1 cm ground no fall.
+TEST(ShippedPolicy, WalksInTheEngineItWasNotTrainedIn) {
+  const CliResult r = run_boogie(std::string("eval --policy ") + BOOGIE_DEFAULT_POLICY + " --episodes 20 --seed 5000 --command 0.3,0 --physics both --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json both = nlohmann::json::parse(r.out);
+  ASSERT_EQ(both["ode"]["physics"], "ode");
+  ASSERT_EQ(both["mujoco"]["physics"], "mujoco");
+  EXPECT_EQ(both["mujoco"]["falls"], 0);
+  EXPECT_EQ(both["ode"]["falls"], 0);
+  const double ratio = both["sim_to_sim"]["reward_mujoco_over_ode"].get<double>();
+  EXPECT_NEAR(ratio, 1.0, 0.15);
+  EXPECT_NEAR(ratio, both["mujoco"]["reward_mean"].get<double>() / both["ode"]["reward_mean"].get<double>(), 1e-12);
+  const CliResult rough = run_boogie(std::string("eval --policy ") + BOOGIE_DEFAULT_POLICY +
+                                     " --episodes 20 --seed 5000 --command 0.3,0 --physics mujoco --terrain rough:0.01 --json");
+  ASSERT_EQ(rough.exit_code, 0) << rough.err;
+  const nlohmann::json on_rough = nlohmann::json::parse(rough.out);
+  EXPECT_EQ(on_rough["physics"], "mujoco");
+  EXPECT_EQ(on_rough["falls"], 0);
+  std::printf("[figure] shipped policy, 20 unseen seeds, flat: reward ODE %.2f, MuJoCo %.2f (%.3f); falls %d | %d; rough 1 cm in MuJoCo: "
+              "reward %.2f, falls %d, %.0f %% of the way\n",
+              both["ode"]["reward_mean"].get<double>(), both["mujoco"]["reward_mean"].get<double>(), ratio, both["ode"]["falls"].get<int>(),
+              both["mujoco"]["falls"].get<int>(), on_rough["reward_mean"].get<double>(), on_rough["falls"].get<int>(),
+              100.0 * on_rough["mean_progress"].get<double>());
+}
+
 TEST(ShippedPolicy, ExportReproducesTheShippedFilesAndStaysWithin1e2) {
   const auto dir = fresh_dir("export");
   const CliResult x = run_boogie(std::string("export --policy ") + BOOGIE_SHIPPED_FLOAT_POLICY + " --check-episodes 50 --out " + dir.string());

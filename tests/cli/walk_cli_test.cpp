@@ -109,6 +109,9 @@ TEST(WalkCli, WithoutKernelCanSocketCanIsRefusedWithAHint) {
 INSTANTIATE_TEST_SUITE_P(
     WalkCli, WalkCliRejects,
     ::testing::Values(BadInput{"walk --gait gallop --out DIR", "gallop"}, BadInput{"walk --terrain lava --out DIR", "terrain 'lava': unknown"},
+                      BadInput{"walk --physics bullet --out DIR", "unknown --physics 'bullet' (ode or mujoco)"},
+                      BadInput{"sim --physics both --out DIR", "unknown --physics 'both' (ode or mujoco)"},
+                      BadInput{"walk --physics mujoco --stepper quick --out DIR", "--foot and --stepper are ODE's"},
                       BadInput{"walk --terrain rough:-1 --out DIR", "terrain 'rough:-1': the height must be in (0, 0.1] metres"},
                       BadInput{"walk --terrain steps:abc --out DIR", "terrain 'steps:abc': steps needs its height"},
                       BadInput{"walk --terrain slope:95 --out DIR", "terrain 'slope:95': the angle must be within +-30 degrees"},

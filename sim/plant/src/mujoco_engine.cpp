@@ -88,8 +88,12 @@ std::string model_xml(const PlantConfig& config, const Terrain& terrain, int hfi
   x.precision(12);
   x << "<mujoco model=\"boogie\">\n"
     << "  <compiler angle=\"radian\" inertiafromgeom=\"auto\"/>\n"
-    << "  <option timestep=\"" << config.step_s << "\" gravity=\"0 0 " << -config.gravity_mps2 << "\" integrator=\"Euler\" cone=\"elliptic\"/>\n"
-    << "  <size nconmax=\"300\" njmax=\"1500\"/>\n"
+    // PGS: every agreement figure as Newton's to three digits, 1.3x the steps a second. The
+    // buffers for 100 contacts and 400 constraint rows (MuJoCo clears them at every load and
+    // reset: 1500 rows cost 4 ms an episode); more throws in step().
+    << "  <option timestep=\"" << config.step_s << "\" gravity=\"0 0 " << -config.gravity_mps2
+    << "\" integrator=\"Euler\" cone=\"elliptic\" solver=\"PGS\"/>\n"
+    << "  <size nconmax=\"100\" njmax=\"400\"/>\n"
     // Only the robot and the ground collide (contype 2 against conaffinity 2), as in ODE; at full
     // impedance (MuJoCo's default solimp would let the feet sink millimetres).
     << "  <default><geom contype=\"2\" conaffinity=\"1\" friction=\"" << config.contact.friction << " 0.005 0.0001\" solref=\""
