@@ -4,7 +4,7 @@ add_executable(cli_test cpg_cli_test.cpp walk_cli_test.cpp sim_fw_cli_test.cpp t
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(cli_test PRIVATE boogie_test_support boogie_io boogie_telemetry nlohmann_json::nlohmann_json boogie_warnings)
 target_compile_definitions(cli_test PRIVATE BOOGIE_EXE="$<TARGET_FILE:boogie>" BOOGIE_DEFAULT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.bqn"
-  BOOGIE_SHIPPED_FLOAT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.policy" BOOGIE_SHIPPED_POLICY_HEADER="${PROJECT_SOURCE_DIR}/policies/default_policy.hpp"
+  BOOGIE_SHIPPED_FLOAT_POLICY="${PROJECT_SOURCE_DIR}/policies/default.policy" BOOGIE_MUJOCO_POLICY="${PROJECT_SOURCE_DIR}/policies/trained-in-mujoco.policy" BOOGIE_SHIPPED_POLICY_HEADER="${PROJECT_SOURCE_DIR}/policies/default_policy.hpp"
   BOOGIE_LCM_COUNT="$<TARGET_FILE:lcm_count>" BOOGIE_CPG_CSV_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/cpg_csv_check.py")
 add_dependencies(cli_test boogie lcm_count)
 

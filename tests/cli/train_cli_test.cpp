@@ -408,6 +408,27 @@ TEST(ShippedPolicy, WalksInTheEngineItWasNotTrainedIn) {
               100.0 * on_rough["mean_progress"].get<double>());
 }
 
+// The other way round: the policy trained in MuJoCo (policies/README.md), scored in ODE on the same
+// seeds: no fall, within 15 % of its own engine's eq. 4.1; on rough 1 cm no fall.
+TEST(ShippedPolicy, ThePolicyTrainedInMujocoWalksInOde) {
+  const CliResult r = run_boogie(std::string("eval --policy ") + BOOGIE_MUJOCO_POLICY + " --episodes 20 --seed 5000 --command 0.3,0 --physics both --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json both = nlohmann::json::parse(r.out);
+  EXPECT_EQ(both["ode"]["falls"], 0);
+  EXPECT_EQ(both["mujoco"]["falls"], 0);
+  const double ode_over_mujoco = 1.0 / both["sim_to_sim"]["reward_mujoco_over_ode"].get<double>();
+  EXPECT_NEAR(ode_over_mujoco, 1.0, 0.15);
+  const CliResult rough = run_boogie(std::string("eval --policy ") + BOOGIE_MUJOCO_POLICY + " --episodes 20 --seed 5000 --command 0.3,0 --terrain rough:0.01 --json");
+  ASSERT_EQ(rough.exit_code, 0) << rough.err;
+  const nlohmann::json on_rough = nlohmann::json::parse(rough.out);
+  EXPECT_EQ(on_rough["physics"], "ode");
+  EXPECT_EQ(on_rough["falls"], 0);
+  std::printf("[figure] trained in MuJoCo, 20 unseen seeds, flat: reward MuJoCo %.2f, ODE %.2f (%.3f); rough 1 cm in ODE: reward %.2f, falls %d, "
+              "%.0f %% of the way\n",
+              both["mujoco"]["reward_mean"].get<double>(), both["ode"]["reward_mean"].get<double>(), ode_over_mujoco,
+              on_rough["reward_mean"].get<double>(), on_rough["falls"].get<int>(), 100.0 * on_rough["mean_progress"].get<double>());
+}
+
 TEST(ShippedPolicy, ExportReproducesTheShippedFilesAndStaysWithin1e2) {
   const auto dir = fresh_dir("export");
   const CliResult x = run_boogie(std::string("export --policy ") + BOOGIE_SHIPPED_FLOAT_POLICY + " --check-episodes 50 --out " + dir.string());

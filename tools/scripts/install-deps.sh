@@ -20,7 +20,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev valgrind hyperfine time linux-perf
   # training across processes and machines (`mpirun --enable-recovery -np N boogie train`)
   openmpi-bin libopenmpi-dev
-  # the benchmarks' physics peer: the same robot in MuJoCo 2.2 (tests/bench/mujoco_model.hpp)
+  # the second physics engine: the plant in MuJoCo 2.2 (sim/plant/src/mujoco_engine.cpp, --physics mujoco)
   libmujoco-dev
   # the fuzz targets (tests/fuzz, tools/scripts/fuzz.sh): clang-14 and its libFuzzer runtime
   clang libclang-rt-14-dev

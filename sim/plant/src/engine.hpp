@@ -28,6 +28,19 @@ struct EngineState {
   double max_penetration_m = 0.0;
 };
 
+/// The trunk, a regular hexagonal prism of aluminium (thesis table 5.2): its mass and principal
+/// inertia about its CG, before any payload. Both engines build it from here.
+struct TrunkBody {
+  double mass_kg;
+  double ixx_kgm2;  ///< about a diameter (= iyy): m·((5/24)R² + h²/12)
+  double izz_kgm2;  ///< about its axis: m·(5/12)R²
+};
+TrunkBody trunk_body(const PlantConfig& config);
+/// The same prism's inertia for a mass of `mass_kg` (a payload spread like the trunk).
+TrunkBody trunk_body_of_mass(double mass_kg);
+/// The whole robot's mass before any payload: the trunk and 18 solid cylinders (feet massless).
+double robot_mass_kg(const PlantConfig& config);
+
 class Engine {
  public:
   virtual ~Engine() = default;

@@ -68,14 +68,8 @@ std::string part_name(std::size_t leg, const char* part) {
 std::string model_xml(const PlantConfig& config, const Terrain& terrain, int hfield_samples) {
   const double r = robot::kTrunkOuterRadius_m;
   const double h = robot::kTrunkHeight_m;
-  const double trunk_kg = config.mass_scale * robot::kAluminiumDensity_kg_m3 * 1.5 * std::sqrt(3.0) * r * r * h;
-  const double segments_m = robot::kCoxaLength_m + robot::kFemurLength_m + robot::kTibiaLength_m;
-  const double robot_kg =
-      trunk_kg + config.mass_scale * robot::kAluminiumDensity_kg_m3 * 6.0 * robot::kPi * robot::kSegmentRadius_m * robot::kSegmentRadius_m * segments_m;
   // The payload rides on the trunk, spread like it (its CG, its inertia's shape), as in ODE.
-  const double trunk_total_kg = trunk_kg + config.payload_fraction * robot_kg;
-  const double ixx = trunk_total_kg * (5.0 / 24.0 * r * r + h * h / 12.0);
-  const double izz = trunk_total_kg * 5.0 / 12.0 * r * r;
+  const TrunkBody trunk = trunk_body_of_mass(trunk_body(config).mass_kg + config.payload_fraction * robot_mass_kg(config));
   const double density = config.mass_scale * robot::kAluminiumDensity_kg_m3;
   // Contacts and stops as the stiffest constraint MuJoCo steps without chatter: a time constant
   // of two steps, critically damped (its manual's lower bound). ODE's spring-dampers in solref's
@@ -123,7 +117,8 @@ std::string model_xml(const PlantConfig& config, const Terrain& terrain, int hfi
     x << "    <geom name=\"ground\" type=\"plane\" size=\"0 0 1\" euler=\"0 " << -a << " 0\" contype=\"1\" conaffinity=\"2\"/>\n";
   }
   x << "    <body name=\"trunk\" pos=\"0 0 1\">\n      <freejoint/>\n"
-    << "      <inertial pos=\"0 0 0\" mass=\"" << trunk_total_kg << "\" diaginertia=\"" << ixx << ' ' << ixx << ' ' << izz << "\"/>\n"
+    << "      <inertial pos=\"0 0 0\" mass=\"" << trunk.mass_kg << "\" diaginertia=\"" << trunk.ixx_kgm2 << ' ' << trunk.ixx_kgm2 << ' '
+    << trunk.izz_kgm2 << "\"/>\n"
     << "      <geom name=\"trunk\" type=\"mesh\" mesh=\"hexagon\" mass=\"0\"/>\n";
   for (std::size_t leg = 0; leg < kNumLegs; ++leg) {
     const auto pts = kinematics::leg_points<double>(leg, 0.0, 0.0, 0.0);

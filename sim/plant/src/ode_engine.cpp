@@ -246,13 +246,10 @@ class OdeEngine final : public Engine {
     trunk = dBodyCreate(world);
     const double r = robot::kTrunkOuterRadius_m;
     const double h = robot::kTrunkHeight_m;
-    const double area = 1.5 * std::sqrt(3.0) * r * r;
-    const double mass = config.mass_scale * robot::kAluminiumDensity_kg_m3 * area * h;
-    // Regular hexagonal prism: polar moment per area (5/12)R²; about a diameter (5/24)R² + h²/12.
+    const TrunkBody body = trunk_body(config);
     dMass m;
     dMassSetZero(&m);
-    const double ixx = mass * (5.0 / 24.0 * r * r + h * h / 12.0);
-    dMassSetParameters(&m, mass, 0, 0, 0, ixx, ixx, mass * 5.0 / 12.0 * r * r, 0, 0, 0);
+    dMassSetParameters(&m, body.mass_kg, 0, 0, 0, body.ixx_kgm2, body.ixx_kgm2, body.izz_kgm2, 0, 0, 0);
     dBodySetMass(trunk, &m);
     // Collision: the same prism as a convex hull; vertices at the leg mount angles.
     for (int k = 0; k < 6; ++k) {

@@ -54,6 +54,24 @@ bool parse_gravity(std::string_view text, double& gravity_mps2) {
   return true;
 }
 
+TrunkBody trunk_body_of_mass(double mass_kg) {
+  const double r = robot::kTrunkOuterRadius_m;
+  const double h = robot::kTrunkHeight_m;
+  return {mass_kg, mass_kg * (5.0 / 24.0 * r * r + h * h / 12.0), mass_kg * 5.0 / 12.0 * r * r};
+}
+
+TrunkBody trunk_body(const PlantConfig& config) {
+  const double r = robot::kTrunkOuterRadius_m;
+  const double area = 1.5 * std::sqrt(3.0) * r * r;
+  return trunk_body_of_mass(config.mass_scale * robot::kAluminiumDensity_kg_m3 * area * robot::kTrunkHeight_m);
+}
+
+double robot_mass_kg(const PlantConfig& config) {
+  const double segments_m = robot::kCoxaLength_m + robot::kFemurLength_m + robot::kTibiaLength_m;
+  const double rs = robot::kSegmentRadius_m;
+  return trunk_body(config).mass_kg + config.mass_scale * robot::kAluminiumDensity_kg_m3 * 6.0 * robot::kPi * rs * rs * segments_m;
+}
+
 bool parse_physics(std::string_view text, Physics& physics) {
   if (text == "ode") physics = Physics::kOde;
   else if (text == "mujoco") physics = Physics::kMujoco;

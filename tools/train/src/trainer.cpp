@@ -412,6 +412,8 @@ Algo Trainer::algo() const { return impl_->algo; }
 void Trainer::set_physics(plant::Physics physics) {
   if (impl_->rollouts != nullptr) throw std::logic_error("set_physics after the run began");
   impl_->preset.env.walk.plant.physics = physics;
+  // The best actor is chosen anew, by its scores in the engine it goes on in.
+  impl_->best_score = -1e300;
 }
 
 void Trainer::use_rollouts(Rollouts& rollouts) {

@@ -90,8 +90,8 @@ class Trainer {
   Algo algo() const;
   void set_provenance(const std::string& text);
   /// The next episodes run in `physics` (fine-tuning: a run trained in one engine goes on in the
-  /// other, its networks, replay buffer and budget kept; the checkpoint keeps the new engine).
-  /// Before run().
+  /// other, its networks, replay buffer and budget kept; the checkpoint keeps the new engine; the
+  /// best actor is chosen anew by its scores there). Before run().
   void set_physics(plant::Physics physics);
   /// Runs the episodes on `rollouts` (its width must be the run's thread count; it must outlive
   /// run()) instead of the worker threads.
