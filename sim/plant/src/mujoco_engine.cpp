@@ -152,9 +152,10 @@ void quiet_warning(const char*) {}
 
 /// Loads `xml`. MuJoCo's XML compiler is not thread-safe: one load at a time.
 mjModel* load(const std::string& xml) {
+  static std::once_flag quiet;
+  std::call_once(quiet, [] { mju_user_warning = &quiet_warning; });
   static std::mutex loading;
   const std::lock_guard<std::mutex> lock(loading);
-  mju_user_warning = &quiet_warning;
   mjVFS vfs;
   mj_defaultVFS(&vfs);
   if (mj_makeEmptyFileVFS(&vfs, "boogie.xml", static_cast<int>(xml.size())) != 0) throw std::runtime_error("MuJoCo: no room for the model");
