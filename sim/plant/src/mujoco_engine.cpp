@@ -167,39 +167,41 @@ mjModel* load(const std::string& xml) {
   return m;
 }
 
+struct ModelDeleter {
+  void operator()(mjModel* m) const { mj_deleteModel(m); }
+};
+struct DataDeleter {
+  void operator()(mjData* d) const { mj_deleteData(d); }
+};
+
 class MujocoEngine final : public Engine {
  public:
   MujocoEngine(const PlantConfig& c, const Terrain& terrain) : config_(c) {
     if (config_.foot != FootShape::kHemisphere) throw std::invalid_argument("plant: the MuJoCo engine has only the hemisphere foot");
     if (config_.stepper != Stepper::kWorldStep) throw std::invalid_argument("plant: the quick step is ODE's; MuJoCo has its own solver");
     const int samples = terrain.is_heightfield() ? static_cast<int>(std::lround(kMujocoGround_m / terrain.sample_step_m())) + 1 : 0;
-    model_ = load(model_xml(config_, terrain, samples));
+    model_.reset(load(model_xml(config_, terrain, samples)));
     if (samples > 0) fill_heightfield(terrain, samples);
-    data_ = mj_makeData(model_);
+    data_.reset(mj_makeData(model_.get()));
+    if (!data_) throw std::runtime_error("MuJoCo: no memory for the robot's data");
     load_.assign(static_cast<std::size_t>(std::max(1L, std::lround(kFootWindow_s / config_.step_s))), LegArray{});
-    trunk_ = mj_name2id(model_, mjOBJ_BODY, "trunk");
+    trunk_ = mj_name2id(model_.get(), mjOBJ_BODY, "trunk");
     kind_.assign(static_cast<std::size_t>(model_->ngeom), Kind::kGround);
     leg_.assign(static_cast<std::size_t>(model_->ngeom), 0);
-    kind_[static_cast<std::size_t>(mj_name2id(model_, mjOBJ_GEOM, "trunk"))] = Kind::kTrunk;
+    kind_[static_cast<std::size_t>(mj_name2id(model_.get(), mjOBJ_GEOM, "trunk"))] = Kind::kTrunk;
     for (std::size_t leg = 0; leg < kNumLegs; ++leg) {
       for (const char* j : kJointNames) tag(part_name(leg, j), Kind::kSegment, leg);
       tag(part_name(leg, "foot"), Kind::kFoot, leg);
     }
   }
 
-  ~MujocoEngine() override {
-    mj_deleteData(data_);
-    mj_deleteModel(model_);
-  }
-  MujocoEngine(const MujocoEngine&) = delete;
-  MujocoEngine& operator=(const MujocoEngine&) = delete;
 
   void place(const JointArray& q, const Vector3d& base) override {
-    mj_resetData(model_, data_);
+    mj_resetData(model_.get(), data_.get());
     for (int k = 0; k < 3; ++k) data_->qpos[k] = base[k];
     data_->qpos[3] = 1.0;  // identity quaternion (w, x, y, z)
     for (std::size_t i = 0; i < kNumJoints; ++i) data_->qpos[7 + i] = q[i];
-    mj_forward(model_, data_);
+    mj_forward(model_.get(), data_.get());
     raw_ = EngineState{};
     load_next_ = 0;
     load_filled_ = 0;
@@ -209,7 +211,7 @@ class MujocoEngine final : public Engine {
   void step(const JointArray& tau, const Vector3d& trunk_force) override {
     for (std::size_t i = 0; i < kNumJoints; ++i) data_->qfrc_applied[6 + i] = tau[i];
     for (int k = 0; k < 3; ++k) data_->xfrc_applied[6 * trunk_ + k] = trunk_force[k];
-    mj_step(model_, data_);
+    mj_step(model_.get(), data_.get());
     for (const int w : {mjWARN_BADQACC, mjWARN_BADQVEL, mjWARN_BADQPOS, mjWARN_CONTACTFULL, mjWARN_CNSTRFULL}) {
       if (data_->warning[w].number > 0) {
         char what[96];
@@ -224,7 +226,7 @@ class MujocoEngine final : public Engine {
 
   void read(EngineState& out) const override { out = raw_; }
 
-  double total_mass_kg() const override { return mj_getTotalmass(model_); }
+  double total_mass_kg() const override { return mj_getTotalmass(model_.get()); }
   double trunk_mass_kg() const override { return model_->body_mass[trunk_]; }
   Matrix3d trunk_inertia_kgm2() const override {
     const mjtNum* i = model_->body_inertia + 3 * trunk_;  // principal, along the trunk's axes (diaginertia)
@@ -235,7 +237,7 @@ class MujocoEngine final : public Engine {
   enum class Kind : std::uint8_t { kGround, kTrunk, kSegment, kFoot };
 
   void tag(const std::string& name, Kind kind, std::size_t leg) {
-    const int id = mj_name2id(model_, mjOBJ_GEOM, name.c_str());
+    const int id = mj_name2id(model_.get(), mjOBJ_GEOM, name.c_str());
     kind_[static_cast<std::size_t>(id)] = kind;
     leg_[static_cast<std::size_t>(id)] = leg;
   }
@@ -283,7 +285,7 @@ class MujocoEngine final : public Engine {
       if (kind_[g] == Kind::kSegment) raw_.leg_contact = true;
       if (kind_[g] == Kind::kFoot) {
         mjtNum f[6];
-        mj_contactForce(model_, data_, k, f);  // the contact's frame: normal first
+        mj_contactForce(model_.get(), data_.get(), k, f);  // the contact's frame: normal first
         raw_.foot_force_N[leg_[g]] += std::abs(f[0]);
       }
     }
@@ -299,8 +301,8 @@ class MujocoEngine final : public Engine {
   }
 
   PlantConfig config_;
-  mjModel* model_ = nullptr;
-  mjData* data_ = nullptr;
+  std::unique_ptr<mjModel, ModelDeleter> model_;
+  std::unique_ptr<mjData, DataDeleter> data_;
   int trunk_ = 0;
   std::vector<Kind> kind_;         ///< by geom id
   std::vector<std::size_t> leg_;   ///< by geom id
