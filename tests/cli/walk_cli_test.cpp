@@ -61,7 +61,7 @@ TEST(WalkCli, HelpExplainsEveryOption) {
   const auto r = run_boogie("walk --help");
   EXPECT_EQ(r.exit_code, 0);
   for (const char* option : {"--gait", "--duration", "--gravity", "--terrain", "--seed", "--out", "--json", "--controller",
-                             "--sensor-noise", "--timing", "--reflex"}) {
+                             "--sensor-noise", "--timing", "--reflex", "--physics"}) {
     EXPECT_NE(r.out.find(option), std::string::npos) << option;
   }
 }
@@ -82,6 +82,18 @@ TEST(WalkCli, TheSummaryNamesTheReflexesTheFirmwareRan) {
   EXPECT_EQ(reflex_of("--reflex hold:4,level:2,nose-up:1,max:10"), "hold:4,level:2,nose-up:1,max:10");
   EXPECT_EQ(reflex_of("--reflex lift:6,early:3"), "max:12,lift:6,early:3");
   EXPECT_EQ(reflex_of("--preset thesis"), "off");
+  std::filesystem::remove_all(dir);
+}
+
+// summary.json names the engine that stepped the walk (issue 23), and `sim` takes --physics too.
+TEST(WalkCli, TheSummaryNamesThePhysicsEngine) {
+  const auto dir = fresh_dir("walkphysics");
+  for (const char* physics : {"ode", "mujoco"}) {
+    const auto r = run_boogie(std::string("walk --policy none --duration 0.2 --physics ") + physics + " --out " + dir.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(slurp(dir / "summary.json").find(std::string("\"physics\": \"") + physics + "\""), std::string::npos) << physics;
+  }
+  EXPECT_NE(run_boogie("sim --help").out.find("--physics"), std::string::npos);
   std::filesystem::remove_all(dir);
 }
 

@@ -124,6 +124,7 @@ std::string summary_json(const walk::WalkSummary& s, bool with_timing) {
     j += value;
     j += last ? "\n" : ",\n";
   };
+  field("physics", "\"" + s.physics + "\"");
   field("terrain", "{\"spec\": \"" + s.terrain + "\", \"seed\": " + std::to_string(s.terrain_seed) + "}");
   field("reflex", "\"" + s.reflex + "\"");
   field("distance_m", num(s.distance_m));

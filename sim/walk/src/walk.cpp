@@ -291,6 +291,7 @@ struct Walk::Impl {
     link->report(sum);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     sum.sim_time_s = static_cast<double>(n) / spec.control.rate_hz;
+    sum.physics = plant::physics_name(spec.plant.physics);
     sum.terrain = plant::terrain_spec(spec.plant.terrain);
     sum.terrain_seed = spec.plant.terrain.seed;
     sum.reflex = reflex_spec(spec.control.reflex);

@@ -202,6 +202,7 @@ struct BusReport {
 };
 
 struct WalkSummary {
+  std::string physics = "ode";             ///< the engine that stepped it (plant::physics_name)
   std::string terrain = "flat";            ///< the ground, as plant::parse_terrain reads it
   std::uint64_t terrain_seed = 0;          ///< which ground of that kind (flat and slope have one)
   std::string reflex = "off";              ///< the firmware's knee reflexes, as --reflex reads them (reflex_spec)
