@@ -26,8 +26,8 @@ add_test(NAME bench.train_smoke COMMAND train_bench --benchmark_min_time=0.01)
 
 # The documented command that regenerates docs/BENCHMARKS.md, as a smoke run into a temporary file
 # (release build only: the script runs build/release's benchmarks, the mcu tests' QEMU runs and
-# training under mpirun; 2.5 min on 2 cores). The table has 25 rows.
+# training under mpirun; 2.5 min on 2 cores). The table has 28 rows.
 if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
-  add_test(NAME Benchmarks.QuickRunWritesEveryRow COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks_smoke.sh ${PROJECT_SOURCE_DIR} 25)
+  add_test(NAME Benchmarks.QuickRunWritesEveryRow COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks_smoke.sh ${PROJECT_SOURCE_DIR} 28)
   set_tests_properties(Benchmarks.QuickRunWritesEveryRow PROPERTIES TIMEOUT 900 COST 400)
 endif()
