@@ -1,3 +1,6 @@
+// The plant's half that no engine owns (plant.hpp): the servo model (the ±10 N·m clamp, latency,
+// deadband, torque-speed line, backlash), the pushes' timing, the initial pose on the terrain and
+// every quantity the sensors derive from an engine's raw state. The engines: engine.hpp.
 #include "boogie/plant/plant.hpp"
 
 #include <algorithm>
