@@ -382,52 +382,39 @@ TEST(TrainCli, EvalScoresAConstantActionInAWorldItNames) {
 // `boogie export` of the shipped trained policy gives the shipped blob and header byte for byte,
 // and its int16 actions stay within 1e-2 of the float network's over 10,000 observations of
 // rollouts (50 episodes on seeds neither training nor calibration used).
-// Sim-to-sim (issue 23): the shipped policy, trained in ODE, scored in MuJoCo on the same 20
-// unseen seeds: no fall, eq. 4.1 within 15 % of its own engine's; on rough 1 cm ground no fall.
-TEST(ShippedPolicy, WalksInTheEngineItWasNotTrainedIn) {
-  const CliResult r = run_boogie(std::string("eval --policy ") + BOOGIE_DEFAULT_POLICY + " --episodes 20 --seed 5000 --command 0.3,0 --physics both --json");
+// Sim-to-sim (issue 23): `policy`, trained in `own`, scored in both engines on the same 20 unseen
+// seeds at 0.3 m/s (`eval --physics both`): no fall in either, eq. 4.1 in `other` within 15 % of
+// its own engine's; on rough 1 cm in `other` no fall.
+void expect_walks_in_the_other_engine(const std::string& policy, const std::string& own, const std::string& other) {
+  const CliResult r = run_boogie("eval --policy " + policy + " --episodes 20 --seed 5000 --command 0.3,0 --physics both --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json both = nlohmann::json::parse(r.out);
   ASSERT_EQ(both["ode"]["physics"], "ode");
   ASSERT_EQ(both["mujoco"]["physics"], "mujoco");
   EXPECT_EQ(both["mujoco"]["falls"], 0);
   EXPECT_EQ(both["ode"]["falls"], 0);
-  const double ratio = both["sim_to_sim"]["reward_mujoco_over_ode"].get<double>();
-  EXPECT_NEAR(ratio, 1.0, 0.15);
-  EXPECT_NEAR(ratio, both["mujoco"]["reward_mean"].get<double>() / both["ode"]["reward_mean"].get<double>(), 1e-12);
-  const CliResult rough = run_boogie(std::string("eval --policy ") + BOOGIE_DEFAULT_POLICY +
-                                     " --episodes 20 --seed 5000 --command 0.3,0 --physics mujoco --terrain rough:0.01 --json");
+  const double mujoco_over_ode = both["sim_to_sim"]["reward_mujoco_over_ode"].get<double>();
+  EXPECT_NEAR(mujoco_over_ode, both["mujoco"]["reward_mean"].get<double>() / both["ode"]["reward_mean"].get<double>(), 1e-12);
+  const double other_over_own = both[other]["reward_mean"].get<double>() / both[own]["reward_mean"].get<double>();
+  EXPECT_NEAR(other_over_own, 1.0, 0.15);
+  const CliResult rough = run_boogie("eval --policy " + policy + " --episodes 20 --seed 5000 --command 0.3,0 --physics " + other +
+                                     " --terrain rough:0.01 --json");
   ASSERT_EQ(rough.exit_code, 0) << rough.err;
   const nlohmann::json on_rough = nlohmann::json::parse(rough.out);
-  EXPECT_EQ(on_rough["physics"], "mujoco");
+  EXPECT_EQ(on_rough["physics"], other);
   EXPECT_EQ(on_rough["falls"], 0);
-  std::printf("[figure] shipped policy, 20 unseen seeds, flat: reward ODE %.2f, MuJoCo %.2f (%.3f); falls %d | %d; rough 1 cm in MuJoCo: "
+  std::printf("[figure] trained in %s, 20 unseen seeds, flat: reward %s %.2f, %s %.2f (%.3f); falls ODE %d, MuJoCo %d; rough 1 cm in %s: "
               "reward %.2f, falls %d, %.0f %% of the way\n",
-              both["ode"]["reward_mean"].get<double>(), both["mujoco"]["reward_mean"].get<double>(), ratio, both["ode"]["falls"].get<int>(),
-              both["mujoco"]["falls"].get<int>(), on_rough["reward_mean"].get<double>(), on_rough["falls"].get<int>(),
-              100.0 * on_rough["mean_progress"].get<double>());
-}
-
-// The other way round: the policy trained in MuJoCo (policies/README.md), scored in ODE on the same
-// seeds: no fall, within 15 % of its own engine's eq. 4.1; on rough 1 cm no fall.
-TEST(ShippedPolicy, ThePolicyTrainedInMujocoWalksInOde) {
-  const CliResult r = run_boogie(std::string("eval --policy ") + BOOGIE_MUJOCO_POLICY + " --episodes 20 --seed 5000 --command 0.3,0 --physics both --json");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const nlohmann::json both = nlohmann::json::parse(r.out);
-  EXPECT_EQ(both["ode"]["falls"], 0);
-  EXPECT_EQ(both["mujoco"]["falls"], 0);
-  const double ode_over_mujoco = 1.0 / both["sim_to_sim"]["reward_mujoco_over_ode"].get<double>();
-  EXPECT_NEAR(ode_over_mujoco, 1.0, 0.15);
-  const CliResult rough = run_boogie(std::string("eval --policy ") + BOOGIE_MUJOCO_POLICY + " --episodes 20 --seed 5000 --command 0.3,0 --terrain rough:0.01 --json");
-  ASSERT_EQ(rough.exit_code, 0) << rough.err;
-  const nlohmann::json on_rough = nlohmann::json::parse(rough.out);
-  EXPECT_EQ(on_rough["physics"], "ode");
-  EXPECT_EQ(on_rough["falls"], 0);
-  std::printf("[figure] trained in MuJoCo, 20 unseen seeds, flat: reward MuJoCo %.2f, ODE %.2f (%.3f); rough 1 cm in ODE: reward %.2f, falls %d, "
-              "%.0f %% of the way\n",
-              both["mujoco"]["reward_mean"].get<double>(), both["ode"]["reward_mean"].get<double>(), ode_over_mujoco,
+              own.c_str(), own.c_str(), both[own]["reward_mean"].get<double>(), other.c_str(), both[other]["reward_mean"].get<double>(),
+              other_over_own, both["ode"]["falls"].get<int>(), both["mujoco"]["falls"].get<int>(), other.c_str(),
               on_rough["reward_mean"].get<double>(), on_rough["falls"].get<int>(), 100.0 * on_rough["mean_progress"].get<double>());
 }
+
+// The shipped policy, trained in ODE, in MuJoCo.
+TEST(ShippedPolicy, WalksInTheEngineItWasNotTrainedIn) { expect_walks_in_the_other_engine(BOOGIE_DEFAULT_POLICY, "ode", "mujoco"); }
+
+// The other way round: the policy trained in MuJoCo (policies/README.md), in ODE.
+TEST(ShippedPolicy, ThePolicyTrainedInMujocoWalksInOde) { expect_walks_in_the_other_engine(BOOGIE_MUJOCO_POLICY, "mujoco", "ode"); }
 
 TEST(ShippedPolicy, ExportReproducesTheShippedFilesAndStaysWithin1e2) {
   const auto dir = fresh_dir("export");
