@@ -239,6 +239,7 @@ nlohmann::ordered_json evaluate(const EvalOptions& o) {
         {"drift_under_10_percent", worst_drift_ratio < 0.1}}},
       {"mean_mechanical_power_W", mean_of(episodes, [](const EvalEpisode& e) { return e.s.mean_mechanical_power_W; })},
       {"cost_of_transport", cot_n > 0 ? nlohmann::ordered_json(cot_sum / cot_n) : nlohmann::ordered_json(nullptr)},
+      {"cost_of_transport_episodes", cot_n},
       {"command_tracking", o.command.empty() ? nlohmann::ordered_json(nullptr)
                                              : nlohmann::ordered_json{{"command", o.command},
                                                               {"vx_mean_mps", vx_mean},
@@ -287,8 +288,8 @@ void print_report(const EvalOptions& o, const nlohmann::ordered_json& j) {
   }
   char cot[32] = "none";
   if (!j["cost_of_transport"].is_null()) std::snprintf(cot, sizeof cot, "%.3f", j["cost_of_transport"].get<double>());
-  std::printf("  mechanical power at the joints %.2f W; cost of transport %s (mean of the episodes that moved)\n",
-              j["mean_mechanical_power_W"].get<double>(), cot);
+  std::printf("  mechanical power at the joints %.2f W; cost of transport %s (mean of the %d episodes that moved)\n",
+              j["mean_mechanical_power_W"].get<double>(), cot, j["cost_of_transport_episodes"].get<int>());
   if (!j["command_tracking"].is_null()) {
     const auto& t = j["command_tracking"];
     std::printf("  command %s: RMS error of the cycles' means after 1 s, mean %.4f m/s %.4f rad/s, worst %.4f m/s %.4f rad/s; "

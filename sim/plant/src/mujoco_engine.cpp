@@ -176,15 +176,15 @@ struct DataDeleter {
 
 class MujocoEngine final : public Engine {
  public:
-  MujocoEngine(const PlantConfig& c, const Terrain& terrain) : config_(c) {
-    if (config_.foot != FootShape::kHemisphere) throw std::invalid_argument("plant: the MuJoCo engine has only the hemisphere foot");
-    if (config_.stepper != Stepper::kWorldStep) throw std::invalid_argument("plant: the quick step is ODE's; MuJoCo has its own solver");
+  MujocoEngine(const PlantConfig& config, const Terrain& terrain) {
+    if (config.foot != FootShape::kHemisphere) throw std::invalid_argument("plant: the MuJoCo engine has only the hemisphere foot");
+    if (config.stepper != Stepper::kWorldStep) throw std::invalid_argument("plant: the quick step is ODE's; MuJoCo has its own solver");
     const int samples = terrain.is_heightfield() ? static_cast<int>(std::lround(kMujocoGround_m / terrain.sample_step_m())) + 1 : 0;
-    model_.reset(load(model_xml(config_, terrain, samples)));
+    model_.reset(load(model_xml(config, terrain, samples)));
     if (samples > 0) fill_heightfield(terrain, samples);
     data_.reset(mj_makeData(model_.get()));
     if (!data_) throw std::runtime_error("MuJoCo: no memory for the robot's data");
-    load_.assign(static_cast<std::size_t>(std::max(1L, std::lround(kFootWindow_s / config_.step_s))), LegArray{});
+    load_.assign(static_cast<std::size_t>(std::max(1L, std::lround(kFootWindow_s / config.step_s))), LegArray{});
     trunk_ = mj_name2id(model_.get(), mjOBJ_BODY, "trunk");
     kind_.assign(static_cast<std::size_t>(model_->ngeom), Kind::kGround);
     leg_.assign(static_cast<std::size_t>(model_->ngeom), 0);
@@ -289,7 +289,7 @@ class MujocoEngine final : public Engine {
         raw_.foot_force_N[leg_[g]] += std::abs(f[0]);
       }
     }
-    // The foot sensor: the mean normal force over the last kFootWindow_s (see the class).
+    // The foot sensor: the mean normal force over the last kFootWindow_s (why: that constant).
     load_[load_next_] = raw_.foot_force_N;
     load_next_ = (load_next_ + 1) % load_.size();
     load_filled_ = std::min(load_filled_ + 1, load_.size());
@@ -300,7 +300,6 @@ class MujocoEngine final : public Engine {
     raw_.foot_force_N = mean;
   }
 
-  PlantConfig config_;
   std::unique_ptr<mjModel, ModelDeleter> model_;
   std::unique_ptr<mjData, DataDeleter> data_;
   int trunk_ = 0;
